@@ -1,0 +1,182 @@
+#include "core/yaml_view.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace frlq {
+
+YamlView::YamlView(YAML::Node node, std::shared_ptr<const std::string> file, std::string path)
+    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
+
+YamlView YamlView::LoadFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "", "a readable YAML file (cannot open it)");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return LoadString(buffer.str(), path);
+}
+
+YamlView YamlView::LoadString(const std::string& text, const std::string& file_label) {
+  try {
+    return YamlView(YAML::Load(text), std::make_shared<const std::string>(file_label), "");
+  } catch (const YAML::Exception& e) {
+    throw InputError(file_label, "", e.msg, "valid YAML", e.mark.line >= 0 ? e.mark.line + 1 : -1);
+  }
+}
+
+int YamlView::line() const {
+  const YAML::Mark mark = node_.Mark();
+  return mark.line >= 0 ? mark.line + 1 : -1;
+}
+
+bool YamlView::Has(std::string_view key) const {
+  return node_.IsMap() && node_[std::string(key)] && !node_[std::string(key)].IsNull();
+}
+
+YamlView YamlView::Required(std::string_view key) const {
+  const std::string child_path = path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+  if (!node_.IsMap()) Fail("a mapping with key '" + std::string(key) + "'");
+  YAML::Node child = node_[std::string(key)];
+  if (!child || child.IsNull()) {
+    throw InputError(*file_, child_path, "", "a value (required key)", line());
+  }
+  return YamlView(child, file_, child_path);
+}
+
+std::optional<YamlView> YamlView::Optional(std::string_view key) const {
+  if (!Has(key)) return std::nullopt;
+  return Required(key);
+}
+
+std::vector<YamlView> YamlView::Elements() const {
+  if (!node_.IsSequence()) Fail("a sequence");
+  std::vector<YamlView> out;
+  for (std::size_t i = 0; i < node_.size(); ++i) {
+    out.push_back(YamlView(node_[i], file_, path_ + "[" + std::to_string(i) + "]"));
+  }
+  return out;
+}
+
+std::vector<std::pair<std::string, YamlView>> YamlView::Entries() const {
+  if (!node_.IsMap()) Fail("a mapping");
+  std::vector<std::pair<std::string, YamlView>> out;
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const std::string key = it->first.as<std::string>();
+    out.emplace_back(key, YamlView(it->second, file_, path_.empty() ? key : path_ + "." + key));
+  }
+  return out;
+}
+
+void YamlView::CheckKeys(std::initializer_list<std::string_view> allowed) const {
+  CheckKeys(std::vector<std::string>(allowed.begin(), allowed.end()));
+}
+
+void YamlView::CheckKeys(const std::vector<std::string>& allowed) const {
+  if (!node_.IsMap()) Fail("a mapping");
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const std::string key = it->first.as<std::string>();
+    bool known = false;
+    for (const auto& a : allowed) known = known || key == a;
+    if (!known) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      const YAML::Mark mark = it->first.Mark();
+      throw InputError(*file_, path_.empty() ? key : path_ + "." + key, "",
+                       "a known key (unknown key; allowed: " + list + ")",
+                       mark.line >= 0 ? mark.line + 1 : -1);
+    }
+  }
+}
+
+std::string YamlView::ValueText() const {
+  if (node_.IsScalar()) return node_.Scalar();
+  if (node_.IsSequence()) return "<sequence>";
+  if (node_.IsMap()) return "<mapping>";
+  return "";
+}
+
+void YamlView::Fail(const std::string& expected) const {
+  throw InputError(*file_, path_, ValueText(), expected, line());
+}
+
+std::string YamlView::AsString() const {
+  if (!node_.IsScalar()) Fail("a text value");
+  return node_.Scalar();
+}
+
+double YamlView::AsDouble() const {
+  if (!node_.IsScalar()) Fail("a number");
+  const std::string& text = node_.Scalar();
+  std::size_t used = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    Fail("a number");
+  }
+  while (used < text.size() && std::isspace(static_cast<unsigned char>(text[used]))) ++used;
+  if (used != text.size()) Fail("a number");
+  if (!std::isfinite(value)) Fail("a finite number");
+  return value;
+}
+
+double YamlView::AsPositiveDouble() const {
+  const double value = AsDouble();
+  if (!(value > 0.0)) Fail("a positive number");
+  return value;
+}
+
+double YamlView::AsNonNegativeDouble() const {
+  const double value = AsDouble();
+  if (!(value >= 0.0)) Fail("a non-negative number");
+  return value;
+}
+
+int YamlView::AsInt() const {
+  const double value = AsDouble();
+  if (value != std::floor(value) || std::abs(value) > 2e9) Fail("an integer");
+  return static_cast<int>(value);
+}
+
+bool YamlView::AsBool() const {
+  if (!node_.IsScalar()) Fail("true or false");
+  const std::string& text = node_.Scalar();
+  if (text == "true" || text == "True" || text == "yes" || text == "on") return true;
+  if (text == "false" || text == "False" || text == "no" || text == "off") return false;
+  Fail("true or false");
+}
+
+std::vector<double> YamlView::AsDoubleVector() const {
+  std::vector<double> out;
+  for (const auto& element : Elements()) out.push_back(element.AsDouble());
+  return out;
+}
+
+std::string YamlView::AsChoice(std::initializer_list<std::string_view> choices) const {
+  const std::string value = AsString();
+  std::string list;
+  for (auto c : choices) {
+    if (value == c) return value;
+    list += (list.empty() ? "" : ", ") + std::string(c);
+  }
+  Fail("one of: " + list);
+}
+
+double YamlView::GetDouble(std::string_view key, double default_value) const {
+  return Has(key) ? Required(key).AsDouble() : default_value;
+}
+double YamlView::GetPositiveDouble(std::string_view key, double default_value) const {
+  return Has(key) ? Required(key).AsPositiveDouble() : default_value;
+}
+int YamlView::GetInt(std::string_view key, int default_value) const {
+  return Has(key) ? Required(key).AsInt() : default_value;
+}
+bool YamlView::GetBool(std::string_view key, bool default_value) const {
+  return Has(key) ? Required(key).AsBool() : default_value;
+}
+std::string YamlView::GetString(std::string_view key, const std::string& default_value) const {
+  return Has(key) ? Required(key).AsString() : default_value;
+}
+
+}  // namespace frlq
