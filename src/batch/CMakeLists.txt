@@ -1,0 +1,6 @@
+# frlq::batch. Sources are globbed so that several people can add files to the area at once;
+# CONFIGURE_DEPENDS re-runs the glob on every build.
+file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+if(sources)
+  frlq_add_library(batch SOURCES ${sources} PUBLIC_LINKS frlq::tune frlq::identify frlq::report)
+endif()
