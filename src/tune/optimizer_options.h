@@ -1,0 +1,171 @@
+// Optimizer options: backend-independent (OptimizerOptions) and
+// backend-specific (NLoptOptions, IpoptOptions), and the progress report passed
+// to OptimizerOptions::progress_callback.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace frlq {
+
+/// Snapshot of a running optimization, delivered to
+/// OptimizerOptions::progress_callback.
+struct ProgressReport {
+  std::string backend; ///< "nlopt" or "ipopt"
+  int start_index = 0; ///< 0-based index of the current start
+  int num_starts = 1;  ///< OptimizerOptions::num_starts
+  std::int64_t evaluations =
+      0; ///< problem evaluations so far (all starts, incl. FD ones)
+  std::int64_t iterations =
+      0; ///< backend iterations so far (Ipopt); equals evaluations
+         ///< for NLopt, whose algorithms have no common iteration
+  double elapsed_s = 0.0;         ///< wall time since Minimize() began, seconds
+  double best_feasible_objective; ///< best feasible objective so far; +inf when
+                                  ///< none yet
+  double best_violation; ///< smallest max constraint violation seen so far
+  double evaluations_per_second = 0.0;
+  /// Estimated seconds left: the smaller of (max_time_s - elapsed) and the time
+  /// the remaining evaluation budget takes at the current rate. NaN when
+  /// neither limit is set.
+  double estimated_remaining_s;
+};
+
+/// One line such as "ipopt start 2/4  eval 1234 (410/s)  best 1.234e-02  viol 0
+/// ~12 s left".
+std::string FormatProgressLine(const ProgressReport &report);
+
+struct OptimizerOptions {
+  /// Upper limit on problem evaluations (calls of
+  /// OptimizationProblem::Evaluate, including the finite-difference ones),
+  /// summed over all starts. Range >= 1. Default 20000: a closed-loop
+  /// simulation costs ~1 ms, so the default run stays around 20 s.
+  std::int64_t max_evaluations = 20000;
+  /// Wall-clock limit for the whole Minimize() call, seconds. 0 = no limit;
+  /// otherwise > 0. A time limit makes results depend on machine speed (not
+  /// reproducible); prefer max_evaluations when reproducibility matters.
+  double max_time_s = 0.0;
+  /// Stop when a step changes every x_j by less than
+  /// x_relative_tolerance·|x_j|. Range >= 0 (0 disables). NLopt xtol_rel.
+  /// Default 1e-6. Ipopt ignores it (uses IpoptOptions::tol on the KKT error).
+  double x_relative_tolerance = 1e-6;
+  /// Stop when a step changes every x_j by less than this absolute amount.
+  /// Range >= 0 (0 disables). NLopt xtol_abs. Default 0. Ipopt ignores it.
+  double x_absolute_tolerance = 0.0;
+  /// Stop when f changes by less than f_relative_tolerance·|f|. Range >= 0 (0
+  /// disables). NLopt ftol_rel. Default 1e-10. Ipopt ignores it.
+  double f_relative_tolerance = 1e-10;
+  /// Stop when f changes by less than this absolute amount. Range >= 0 (0
+  /// disables). NLopt ftol_abs. Default 0. Ipopt ignores it.
+  double f_absolute_tolerance = 0.0;
+  /// A point is feasible when max_i g_i(x) <= constraint_tolerance (in the
+  /// units of g). Range (0, 1). Default 1e-6. Passed to NLopt as the constraint
+  /// tolerance and to Ipopt as constr_viol_tol.
+  double constraint_tolerance = 1e-6;
+  /// Seed of the std::mt19937_64 that draws the multi-start points and the
+  /// per-start backend seeds (NLopt's ISRES/CRS2 are stochastic). Same seed,
+  /// same options, same problem => identical result (without a time limit). Any
+  /// value.
+  std::uint64_t seed = 1;
+  /// Number of starts. Start 0 begins at the problem's initial point;
+  /// starts 1.. at points drawn uniformly within the bounds (the bounds must
+  /// then be finite). Range [1, 10000]. Default 1.
+  int num_starts = 1;
+  /// Record every evaluation in OptimizationSummary::history (for
+  /// HistoryCsv()). Costs ~48 bytes per evaluation. Default true.
+  bool record_history = true;
+  /// Called at most once per progress_interval_s (and once at the end) from the
+  /// optimizing thread. May be empty. Exceptions it throws are treated like
+  /// callback errors.
+  std::function<void(const ProgressReport &)> progress_callback;
+  /// Minimum seconds between progress callbacks. Range >= 0. Default 0.2 (5
+  /// lines per second).
+  double progress_interval_s = 0.2;
+
+  /// True when every field is in range; otherwise false and *error names the
+  /// field, its value and the violated constraint (error may be nullptr).
+  bool IsValid(std::string *error) const;
+};
+
+/// Options of the NLopt backend (nlopt_optimizer.h).
+struct NLoptOptions {
+  /// Derivative-free global stage run first in every start: "ISRES" (handles
+  /// the inequality constraints itself), "DIRECT_L" or "CRS2_LM" (wrapped in
+  /// NLopt's AUGLAG when the problem has constraints), or "none" (local stage
+  /// only). Global algorithms need finite bounds. Default "ISRES".
+  std::string global_algorithm = "ISRES";
+  /// Derivative-free local polish started from the global stage's best point:
+  /// "COBYLA" (handles constraints), "BOBYQA" or "SBPLX" (wrapped in AUGLAG
+  /// when there are constraints), or "none". Default "COBYLA".
+  std::string local_algorithm = "COBYLA";
+  /// Evaluation budget of the global stage per start. Range >= 1. Default 4000:
+  /// ISRES needs a few hundred generations of its default population 20(n+1) to
+  /// locate the basin for n <= 20.
+  int global_max_evaluations = 4000;
+  /// Evaluation budget of the local stage per start. Range >= 1. Default 2000.
+  int local_max_evaluations = 2000;
+  /// Population of ISRES/CRS2_LM. 0 = NLopt's default (ISRES 20(n+1), CRS2
+  /// 10(n+1)); otherwise
+  /// >= n+1 (CRS2 needs a simplex). Default 0.
+  int population = 0;
+  /// Initial step of the local algorithm as a fraction of each variable's bound
+  /// range (used only where both bounds are finite; NLopt's heuristic
+  /// otherwise). Range (0, 1]. Default 0.05: the local stage polishes a point
+  /// the global stage already placed in the right basin.
+  double local_initial_step_fraction = 0.05;
+  /// Evaluation budget of each AUGLAG subproblem as a fraction of its stage
+  /// budget. Range (0, 1]. Default 0.2: AUGLAG needs several penalty updates,
+  /// each a full subproblem solve.
+  double auglag_subproblem_fraction = 0.2;
+
+  /// True when every field is valid; otherwise false with *error naming field,
+  /// value and constraint (error may be nullptr).
+  bool IsValid(std::string *error) const;
+};
+
+/// Options of the Ipopt backend (ipopt_optimizer.h). The Hessian is always
+/// approximated by limited-memory BFGS (hessian_approximation =
+/// limited-memory): the problems here give at most first derivatives. Ipopt's
+/// banner and output are always suppressed (print_level 0, sb yes).
+struct IpoptOptions {
+  /// Ipopt "tol": desired convergence tolerance on the scaled NLP error (KKT
+  /// residual). Range (0, 1). Default 1e-8 (Ipopt's default).
+  double tol = 1e-8;
+  /// Ipopt "acceptable_tol": looser tolerance that terminates with
+  /// Solved_To_Acceptable_Level after acceptable_iter acceptable iterations.
+  /// Range [tol, 1). Default 1e-6; finite-difference gradients rarely allow the
+  /// KKT error much below ~1e-7.
+  double acceptable_tol = 1e-6;
+  /// Ipopt "acceptable_iter". Range >= 0. Default 15 (Ipopt's default).
+  int acceptable_iter = 15;
+  /// Ipopt "max_iter" per start. Range >= 0. Default 3000 (Ipopt's default).
+  int max_iter = 3000;
+  /// Ipopt "mu_strategy": "monotone" or "adaptive". Default "adaptive": with
+  /// quasi-Newton Hessians it usually needs fewer iterations than
+  /// Fiacco-McCormick.
+  std::string mu_strategy = "adaptive";
+  /// Ipopt "derivative_test": "none" or "first-order" (checks the problem's
+  /// analytic gradients; the output is suppressed with print_level 0, so use
+  /// finite_difference.h's CheckGradients() for a result you can read). Default
+  /// "none".
+  std::string derivative_test = "none";
+  /// Ipopt "linear_solver". Debian's coinor-libipopt ships only "mumps".
+  /// Default "mumps".
+  std::string linear_solver = "mumps";
+  /// Ipopt "limited_memory_max_history". Range >= 0. Default 6 (Ipopt's
+  /// default).
+  int limited_memory_max_history = 6;
+  /// Ipopt "bound_relax_factor". Range >= 0. Default 0 (Ipopt uses 1e-8): the
+  /// problem is then never evaluated outside its bounds, where the tuning
+  /// layer's simulation may be undefined.
+  double bound_relax_factor = 0.0;
+  /// Ipopt "print_level", 0..12. Default 0 (silent); larger values print to
+  /// stdout.
+  int print_level = 0;
+
+  /// True when every field is valid; otherwise false with *error naming field,
+  /// value and constraint (error may be nullptr).
+  bool IsValid(std::string *error) const;
+};
+
+} // namespace frlq
