@@ -5,4 +5,18 @@ if(TARGET frlq::report)
     get_filename_component(name ${source} NAME_WE)
     frlq_add_test(report_${name} SOURCES ${source} LINKS frlq::report)
   endforeach()
+
+  # Headless-browser check (label "browser"): the sample program writes a report with every
+  # element plus deliberately broken variants; scripts/check_report_in_browser.py loads each in
+  # headless Chromium and requires the good page to draw all charts without errors and each broken
+  # page to be caught. Fails (does not skip) when Chromium is missing: scripts/setup.sh --test
+  # installs it.
+  add_executable(frlq_report_browser_sample report_browser_sample.cc)
+  target_link_libraries(frlq_report_browser_sample PRIVATE frlq::report)
+  frlq_set_warnings(frlq_report_browser_sample)
+  add_test(NAME report_browser_check
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_report_in_browser.py
+                   --self-test --sample-program $<TARGET_FILE:frlq_report_browser_sample>
+                   --work-dir ${CMAKE_CURRENT_BINARY_DIR}/browser_check)
+  set_tests_properties(report_browser_check PROPERTIES LABELS browser TIMEOUT 600)
 endif()
