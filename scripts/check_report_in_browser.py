@@ -98,17 +98,56 @@ def decode_png(data):
         elif kind == 4:  # Paeth
             for i in range(stride):
                 a = line[i - channels] if i >= channels else 0
-                b = previous[i]
                 c = previous[i - channels] if i >= channels else 0
-                p = a + b - c
-                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                predictor = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
-                line[i] = (line[i] + predictor) & 0xFF
+                line[i] = (line[i] + paeth_predictor(a, previous[i], c)) & 0xFF
         elif kind != 0:
             raise ValueError(f"bad PNG filter type {kind} in row {y}")
         rows.append(bytes(line))
         previous = line
     return width, height, channels, rows
+
+
+def paeth_predictor(a, b, c):
+    p = a + b - c
+    pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+    return a if pa <= pb and pa <= pc else (b if pb <= pc else c)
+
+
+def encode_png_all_filters(width, height, pixel):
+    """Test encoder: RGB PNG whose row y uses filter type y % 5, so decode_png is checked on
+    every filter (Chromium's choice of filters is not ours to control)."""
+    raw, previous = bytearray(), bytes(3 * width)
+    for y in range(height):
+        line = bytes(v for x in range(width) for v in pixel(x, y))
+        kind = y % 5
+        out = bytearray([kind])
+        for i, v in enumerate(line):
+            a = line[i - 3] if i >= 3 else 0
+            b = previous[i]
+            c = previous[i - 3] if i >= 3 else 0
+            predictor = [0, a, b, (a + b) >> 1, paeth_predictor(a, b, c)][kind]
+            out.append((v - predictor) & 0xFF)
+        raw += out
+        previous = line
+
+    def chunk(kind, body):
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(
+            ">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0,
+                                                                   0, 0))
+            + chunk(b"IDAT", zlib.compress(bytes(raw))) + chunk(b"IEND", b""))
+
+
+def check_png_decoder():
+    """Round trip through all five PNG filter types; returns an error message or None."""
+    def pixel(x, y):
+        return ((7 * x + 3 * y) % 256, (x * y) % 256, (255 - 11 * x + 5 * y * y) % 256)
+    width, height = 23, 15
+    w, h, channels, rows = decode_png(encode_png_all_filters(width, height, pixel))
+    expected = [bytes(v for x in range(width) for v in pixel(x, y)) for y in range(height)]
+    if (w, h, channels) != (width, height, 3) or rows != expected:
+        return "decode_png does not reproduce a synthetic image using all five filter types"
+    return None
 
 
 def screenshot_statistics(png_path):
@@ -241,10 +280,15 @@ def main():
     if chromium is None:
         print("check_report_in_browser: Chromium not found (looked for --chromium, $FRLQ_CHROMIUM, "
               "/usr/bin/chromium, chromium on PATH). Install the Debian package 'chromium' "
-              "(scripts/setup.sh --test does). The browser check cannot pass without it.",
+              "(scripts/setup.sh --test does). The browser check cannot pass without it "
+              "(exit status 2).",
               file=sys.stderr)
         return 2
     started = time.monotonic()
+    decoder_error = check_png_decoder()
+    if decoder_error:
+        print(f"check_report_in_browser: {decoder_error}", file=sys.stderr)
+        return 1
     expectations = {}
     pages = list(args.pages)
     if args.self_test:

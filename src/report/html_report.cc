@@ -387,9 +387,22 @@ constexpr const char* kRenderScript = R"js(
         interaction: {mode: 'nearest', intersect: false},
         plugins: {
           title: {display: spec.title !== '', text: spec.title},
-          legend: {labels: {filter: function (item, data) {
-            return data.datasets[item.datasetIndex].frlqInLegend !== false;
-          }}}
+          legend: {labels: {
+            usePointStyle: true,
+            filter: function (item, data) {
+              return data.datasets[item.datasetIndex].frlqInLegend !== false;
+            },
+            // Legend symbols as drawn: a (dashed) line, a dot for point data, a box for bands.
+            generateLabels: function (chart) {
+              var items = Chart.defaults.plugins.legend.labels.generateLabels(chart);
+              items.forEach(function (item) {
+                var kind = spec.datasets[item.datasetIndex].kind;
+                item.pointStyle = kind === 'points' ? 'circle'
+                                : kind === 'bandUpper' ? 'rect' : 'line';
+              });
+              return items;
+            }
+          }}
         },
         scales: {x: buildScale(spec.xScale, spec.xLabel, spec.xRange),
                  y: buildScale(spec.yScale, spec.yLabel, spec.yRange)}

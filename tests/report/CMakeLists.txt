@@ -19,4 +19,10 @@ if(TARGET frlq::report)
                    --self-test --sample-program $<TARGET_FILE:frlq_report_browser_sample>
                    --work-dir ${CMAKE_CURRENT_BINARY_DIR}/browser_check)
   set_tests_properties(report_browser_check PROPERTIES LABELS browser TIMEOUT 600)
+  # Without Chromium the checker must fail loudly (exit 2, naming the package), never pass.
+  add_test(NAME report_browser_check_without_chromium
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_report_in_browser.py
+                   --chromium /nonexistent/chromium unused.html)
+  set_tests_properties(report_browser_check_without_chromium PROPERTIES LABELS browser TIMEOUT 60
+    PASS_REGULAR_EXPRESSION "Install the Debian package 'chromium'.*exit status 2")
 endif()
