@@ -7,8 +7,9 @@
 
 namespace frlq::report {
 
-/// The complete chart.min.js text, with its licence comment. Built once (thread-safe) from the
-/// generated chunks.
+/// The complete chart.min.js text, with its licence comment (embedded as a char array generated
+/// by src/report/EmbedChartJs.cmake, so no string-literal length limit applies). Built once,
+/// thread-safe (function-local static).
 const std::string& ChartJsScript();
 
 /// Version string of the embedded script ("3.9.1"), read from its banner at configure time.

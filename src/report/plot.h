@@ -16,9 +16,11 @@ enum class SeriesStyle {
   kPoints,  ///< markers only, no line (measured data, margin markers)
 };
 
-/// One curve or point set. x and y must have equal length. Non-finite y values (NaN, +-inf) are
-/// drawn as gaps (Chart.js JSON cannot carry NaN: they are emitted as null). On a logarithmic axis
-/// non-positive values are also emitted as null (log undefined), i.e. shown as gaps.
+/// One curve or point set. x and y must have equal length. Series longer than
+/// HtmlReportOptions::max_points_per_series are downsampled with DownsampleMinMax (extremes kept).
+/// Non-finite y values (NaN, +-inf) are drawn as gaps (Chart.js JSON cannot carry NaN: they are
+/// emitted as null). On a logarithmic axis non-positive values are also emitted as null (log
+/// undefined), i.e. shown as gaps.
 struct Series {
   std::string label;      ///< legend text; HTML-escaped on output
   std::vector<double> x;  ///< abscissa, in the plot's x_label units
@@ -30,7 +32,9 @@ struct Series {
 
 /// Shaded region between a lower and an upper curve over x (a spec envelope, e.g. the settling
 /// band final value +- 3.175 mm from the settling time on). lower/upper have x's length; use
-/// Band::Constant for constant limits over an x interval.
+/// Band::Constant for constant limits over an x interval. Bands longer than
+/// HtmlReportOptions::max_points_per_series are decimated uniformly (lower and upper must share
+/// their x, so the min/max selection of series does not apply; envelopes are smooth).
 struct Band {
   std::string label;
   std::vector<double> x;
