@@ -1,7 +1,9 @@
 #include "linear/frequency_response.h"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <vector>
 
 #include "core/input_error.h"
 #include "linear/balancing.h"
@@ -11,38 +13,95 @@ namespace {
 
 using Complex = std::complex<double>;
 
-// Solves (s I - H) X = R in place for X (R is overwritten), H upper Hessenberg, in O(n^2 m).
-// Gaussian elimination with partial pivoting: in column k only rows k and k+1 are nonzero at or
-// below the diagonal, so each step compares two candidates, optionally swaps the two rows (the
-// row-k+1 fill stays within the upper Hessenberg band), and eliminates one entry. The result is
-// upper triangular U; back substitution gives X. `work` must be n x n; it receives s I - H.
-// At an exact pole (a zero pivot) the solution contains infinities, which is the mathematically
-// right answer for the response at a pole and is reported, not hidden.
-void SolveShiftedHessenberg(const Eigen::MatrixXcd& H, Complex s, Eigen::MatrixXcd& work,
-                            Eigen::MatrixXcd& R) {
-  const Eigen::Index n = H.rows();
-  const Eigen::Index m = R.cols();
-  work.noalias() = -H;
-  work.diagonal().array() += s;
-  for (Eigen::Index k = 0; k + 1 < n; ++k) {
-    if (std::abs(work(k + 1, k)) > std::abs(work(k, k))) {
-      for (Eigen::Index j = k; j < n; ++j) std::swap(work(k, j), work(k + 1, j));
-      for (Eigen::Index j = 0; j < m; ++j) std::swap(R(k, j), R(k + 1, j));
+// LU factorization of s I - H, H upper Hessenberg, in O(n^2). Gaussian elimination with partial
+// pivoting: in column k only rows k and k+1 are nonzero at or below the diagonal, so each step
+// compares two candidates, optionally swaps the two rows (the fill stays inside the Hessenberg
+// band, so U is upper triangular), and eliminates one entry with one multiplier. At an exact pole
+// on the contour a pivot is zero and the solve returns inf/nan, which is the right answer there.
+struct HessenbergLu {
+  Eigen::MatrixXcd U;
+  Eigen::VectorXcd multipliers;
+  std::vector<char> swapped;
+
+  explicit HessenbergLu(Eigen::Index n) : U(n, n), multipliers(n), swapped(n, 0) {}
+
+  void Factor(const Eigen::MatrixXcd& H, Complex s) {
+    const Eigen::Index n = H.rows();
+    U.noalias() = -H;
+    U.diagonal().array() += s;
+    for (Eigen::Index k = 0; k + 1 < n; ++k) {
+      swapped[k] = std::abs(U(k + 1, k)) > std::abs(U(k, k));
+      if (swapped[k]) {
+        for (Eigen::Index j = k; j < n; ++j) std::swap(U(k, j), U(k + 1, j));
+      }
+      const Complex pivot = U(k, k);
+      const Complex l = pivot == Complex(0.0, 0.0) ? Complex(0.0, 0.0) : U(k + 1, k) / pivot;
+      multipliers(k) = l;
+      U(k + 1, k) = 0.0;
+      if (l != Complex(0.0, 0.0)) {
+        for (Eigen::Index j = k + 1; j < n; ++j) U(k + 1, j) -= l * U(k, j);
+      }
     }
-    const Complex pivot = work(k, k);
-    if (pivot == Complex(0.0, 0.0)) continue;  // column already zero below the diagonal
-    const Complex l = work(k + 1, k) / pivot;
-    if (l == Complex(0.0, 0.0)) continue;
-    work(k + 1, k) = 0.0;
-    for (Eigen::Index j = k + 1; j < n; ++j) work(k + 1, j) -= l * work(k, j);
-    for (Eigen::Index j = 0; j < m; ++j) R(k + 1, j) -= l * R(k, j);
   }
-  for (Eigen::Index j = 0; j < m; ++j) {
-    for (Eigen::Index i = n - 1; i >= 0; --i) {
-      Complex sum = R(i, j);
-      for (Eigen::Index c = i + 1; c < n; ++c) sum -= work(i, c) * R(c, j);
-      R(i, j) = sum / work(i, i);
+
+  // Overwrites x (n) with (s I - H)^{-1} x: apply the row swaps and multipliers, then back
+  // substitution with U.
+  void Solve(Eigen::Ref<Eigen::VectorXcd> x) const {
+    const Eigen::Index n = U.rows();
+    for (Eigen::Index k = 0; k + 1 < n; ++k) {
+      if (swapped[k]) std::swap(x(k), x(k + 1));
+      x(k + 1) -= multipliers(k) * x(k);
     }
+    for (Eigen::Index i = n - 1; i >= 0; --i) {
+      Complex sum = x(i);
+      for (Eigen::Index c = i + 1; c < n; ++c) sum -= U(i, c) * x(c);
+      x(i) = sum / U(i, i);
+    }
+  }
+};
+
+// Fixed-precision iterative refinement. The Hessenberg reduction's rounding error is of size
+// eps ||A_b|| in EVERY entry, including entries that are exactly zero or one in the physical
+// model; for a stiff chain (||A_b|| ~ 1e8, slow modes ~ 1 rad/s) that costs up to 1e-7 relative
+// accuracy at low frequency and all accuracy in a deep roll-off (measured: relative error > 1 at
+// 1e8 rad/s for a response 1e-24 below its DC value). Computing the residual
+// r = b - (s I - A_b) x with the balanced matrix itself, whose rounding is componentwise
+// (exact zeros contribute nothing), and correcting with the Hessenberg factorization brings the
+// solution to the accuracy set by the componentwise conditioning (Skeel 1980; Higham, Accuracy and
+// Stability, ch. 12). Each step costs O(n^2). Steps stop when the residual stops decreasing; a step
+// that increased it is undone.
+constexpr int kMaxRefinementSteps = 5;
+
+struct RefinementWorkspace {
+  HessenbergLu lu;
+  Eigen::VectorXcd x, x_previous, r, y;
+  explicit RefinementWorkspace(Eigen::Index n) : lu(n), x(n), x_previous(n), r(n), y(n) {}
+};
+
+// On return ws.x holds (s I - A_b)^{-1} b in balanced coordinates; ws.lu must already be
+// factored for s.
+void SolveRefined(const Eigen::MatrixXcd& A_balanced, const Eigen::MatrixXcd& Q,
+                  const Eigen::Ref<const Eigen::VectorXcd>& b,
+                  const Eigen::Ref<const Eigen::VectorXcd>& Qtb, Complex s,
+                  RefinementWorkspace& ws) {
+  ws.y = Qtb;
+  ws.lu.Solve(ws.y);
+  ws.x.noalias() = Q * ws.y;
+  double best_residual = std::numeric_limits<double>::infinity();
+  for (int step = 0; step <= kMaxRefinementSteps; ++step) {
+    ws.r.noalias() = A_balanced * ws.x;
+    ws.r += b - s * ws.x;
+    const double residual = ws.r.cwiseAbs().maxCoeff();
+    if (!(residual < best_residual)) {
+      if (step > 0) ws.x = ws.x_previous;  // the last correction did not help: undo it
+      break;
+    }
+    best_residual = residual;
+    if (step == kMaxRefinementSteps || residual == 0.0) break;
+    ws.y.noalias() = Q.adjoint() * ws.r;
+    ws.lu.Solve(ws.y);
+    ws.x_previous = ws.x;
+    ws.x.noalias() += Q * ws.y;
   }
 }
 
@@ -84,17 +143,24 @@ FrequencyResponseEvaluator::FrequencyResponseEvaluator(const StateSpace& system)
   H_ = H.cast<Complex>();
   QtB_ = (Q.transpose() * Bb).cast<Complex>();
   CQ_ = (Cb * Q).cast<Complex>();
+  A_balanced_ = balanced.balanced.cast<Complex>();
+  Q_ = Q.cast<Complex>();
+  B_balanced_ = Bb.cast<Complex>();
+  C_balanced_ = Cb.cast<Complex>();
 }
 
 Eigen::MatrixXcd FrequencyResponseEvaluator::Evaluate(double omega_rad_s) const {
   Require(std::isfinite(omega_rad_s), "FrequencyResponseEvaluator::Evaluate: omega not finite");
   const Eigen::Index n = H_.rows();
   if (n == 0) return D_;
-  Eigen::MatrixXcd work(n, n);
-  Eigen::MatrixXcd X = QtB_;
-  SolveShiftedHessenberg(H_, FrequencyVariable(omega_rad_s, sample_time_s_), work, X);
+  const Complex s = FrequencyVariable(omega_rad_s, sample_time_s_);
+  RefinementWorkspace ws(n);
+  ws.lu.Factor(H_, s);
   Eigen::MatrixXcd G = D_;
-  G.noalias() += CQ_ * X;
+  for (Eigen::Index j = 0; j < D_.cols(); ++j) {
+    SolveRefined(A_balanced_, Q_, B_balanced_.col(j), QtB_.col(j), s, ws);
+    G.col(j).noalias() += C_balanced_ * ws.x;
+  }
   return G;
 }
 
@@ -114,13 +180,12 @@ Eigen::VectorXcd FrequencyResponseEvaluator::Evaluate(
     response.setConstant(D_(output, input));
     return response;
   }
-  // Workspaces allocated once for all frequencies.
-  Eigen::MatrixXcd work(n, n);
-  Eigen::MatrixXcd x(n, 1);
+  RefinementWorkspace ws(n);  // allocated once for all frequencies
   for (Eigen::Index k = 0; k < omega_rad_s.size(); ++k) {
-    x = QtB_.col(input);
-    SolveShiftedHessenberg(H_, FrequencyVariable(omega_rad_s(k), sample_time_s_), work, x);
-    response(k) = CQ_.row(output).transpose().cwiseProduct(x.col(0)).sum() + D_(output, input);
+    const Complex s = FrequencyVariable(omega_rad_s(k), sample_time_s_);
+    ws.lu.Factor(H_, s);
+    SolveRefined(A_balanced_, Q_, B_balanced_.col(input), QtB_.col(input), s, ws);
+    response(k) = C_balanced_.row(output).transpose().cwiseProduct(ws.x).sum() + D_(output, input);
   }
   return response;
 }

@@ -5,10 +5,13 @@
 // upper Hessenberg form H = Q' A Q, and each frequency solves the shifted Hessenberg system
 // (s I - H) X = Q' B in O(n^2). This stays accurate when the entries of A span 1e-6..1e10, as in
 // the IIBM 13-state model, where polynomial coefficients lose every significant digit.
+// Each solve is followed by a few O(n^2) steps of iterative refinement whose residual is computed
+// with the balanced (not the Hessenberg) matrix, so the structural zeros of A are respected and
+// deep roll-offs (|H| many decades below ||C|| ||B|| / w) keep their relative accuracy.
+// At an exact pole on the evaluation contour the result is non-finite (inf/nan), not an error.
 #pragma once
 
 #include <Eigen/Dense>
-
 #include <complex>
 #include <vector>
 
@@ -27,11 +30,16 @@ class FrequencyResponseEvaluator {
                             Eigen::Index output, Eigen::Index input) const;
 
  private:
-  Eigen::MatrixXcd H_;   // Hessenberg form of the balanced A
-  Eigen::MatrixXcd QtB_; // transformed B
-  Eigen::MatrixXcd CQ_;  // transformed C
+  Eigen::MatrixXcd H_;    // Hessenberg form of the balanced A
+  Eigen::MatrixXcd QtB_;  // transformed B
+  Eigen::MatrixXcd CQ_;   // transformed C
   Eigen::MatrixXcd D_;
   double sample_time_s_ = 0.0;
+  // For iterative refinement in balanced coordinates: A_b = D^{-1} A D, Q, D^{-1} B, C D.
+  Eigen::MatrixXcd A_balanced_;
+  Eigen::MatrixXcd Q_;
+  Eigen::MatrixXcd B_balanced_;
+  Eigen::MatrixXcd C_balanced_;
 };
 
 /// One-shot convenience: response of output `output` to input `input` at omega_rad_s.
