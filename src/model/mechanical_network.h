@@ -133,6 +133,8 @@ class MechanicalNetwork {
     std::string name, symbol, group, description;
     CoordinateKind kind = CoordinateKind::kTranslational;
     ParameterExpression inertia;
+    std::string source_key;  ///< e.g. "coordinates[2]" (for error messages)
+    int source_line = -1;
   };
   struct Connection {
     std::string name;
@@ -142,11 +144,15 @@ class MechanicalNetwork {
     ParameterExpression coefficient;  ///< stiffness, damping, or EA when has_length
     bool has_length = false;
     ParameterExpression length;  ///< k = coefficient / length when has_length
+    std::string source_key;      ///< e.g. "springs[0]"
+    int source_line = -1;
   };
   struct Input {
     int coordinate = -1;
     ParameterExpression ratio;
     ParameterExpression resistance, inductance, back_emf, torque_constant, amplifier_gain;
+    std::string source_key;  ///< "motor" or "force_input"
+    int source_line = -1;
   };
   enum class OutputQuantity { kPosition, kVelocity };
   struct Output {
