@@ -1,0 +1,56 @@
+// A MechanicalNetwork's frequency response as a FrequencyResponseModel of chosen parameters.
+//
+// The response of one named output to the network's command u, as a function of a subset of the
+// network's named parameters (the "free" ones, e.g. amplifier_gain, b_m, b_f, K_belt); the others
+// stay at the values of `base_parameters` (default: the network's nominal values). Evaluation
+// assembles the second-order form with MechanicalNetwork::AssembleSecondOrder<T> and solves the
+// dynamic stiffness with SecondOrderFrequencyResponse<T>, for T = double and T = FitJet, so Ceres
+// differentiates the whole model automatically.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "identify/frequency_model.h"
+#include "model/mechanical_network.h"
+
+namespace frlq {
+
+class NetworkFrequencyModel final : public FrequencyResponseModel {
+ public:
+  /// Throws InputError naming the unknown parameter or output (listing the available names), a
+  /// parameter listed twice, or a base vector of the wrong size.
+  NetworkFrequencyModel(MechanicalNetwork network, std::vector<std::string> free_parameters,
+                        const std::string& output_name,
+                        Eigen::VectorXd base_parameters = Eigen::VectorXd());
+
+  std::vector<std::string> ParameterNames() const override { return free_parameters_; }
+  std::vector<Complex<double>> Evaluate(const std::vector<double>& parameters,
+                                        const std::vector<double>& omega_rad_s) const override;
+  std::vector<Complex<FitJet>> Evaluate(const std::vector<FitJet>& parameters,
+                                        const std::vector<double>& omega_rad_s) const override;
+
+  /// The network's full parameter vector with the free values inserted (network order).
+  Eigen::VectorXd FullParameters(const std::vector<double>& free_values) const;
+  /// Current values of the free parameters in `base_parameters`.
+  std::vector<double> BaseFreeValues() const;
+
+  const MechanicalNetwork& network() const { return network_; }
+  const std::string& output_name() const { return output_name_; }
+  int output_index() const { return output_; }
+
+ private:
+  template <typename T>
+  std::vector<Complex<T>> EvaluateTemplate(const std::vector<T>& parameters,
+                                           const std::vector<double>& omega_rad_s) const;
+
+  MechanicalNetwork network_;
+  std::vector<std::string> free_parameters_;
+  std::vector<Eigen::Index> free_indices_;
+  Eigen::VectorXd base_;
+  std::string output_name_;
+  int output_ = -1;
+};
+
+}  // namespace frlq
