@@ -16,10 +16,10 @@ enum class TerminationType {
   kMaxEvaluations, ///< OptimizerOptions::max_evaluations or a backend budget
                    ///< (NLopt stage budget, Ipopt max_iter) ran out; best point
                    ///< feasible
-  kMaxTime,    ///< OptimizerOptions::max_time_s ran out; best point feasible
-  kInfeasible, ///< no evaluated point had max violation <=
-               ///< constraint_tolerance, or the backend proved local
-               ///< infeasibility
+  kMaxTime,       ///< OptimizerOptions::max_time_s ran out; best point feasible
+  kInfeasible,    ///< no evaluated point had max violation <=
+                  ///< constraint_tolerance, or the backend proved local
+                  ///< infeasibility
   kCallbackError, ///< a problem callback (or the progress callback) threw; see
                   ///< message
   kNumericalFailure, ///< backend failed numerically (round-off, restoration

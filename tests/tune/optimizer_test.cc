@@ -1,0 +1,258 @@
+// Backend-independent tests: options validation, the factory, problem
+// validation, reports, history and progress, and agreement of the two backends
+// on the same problems.
+#include "tune/optimizer.h"
+
+#include "core/input_error.h"
+#include "testing/optimization_problems.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+namespace frlq {
+namespace {
+
+using testing::Hs35Problem;
+using testing::RosenbrockProblem;
+using testing::SampledDiskProblem;
+
+std::string ErrorOf(const OptimizerOptions &options) {
+  std::string error;
+  EXPECT_FALSE(options.IsValid(&error));
+  return error;
+}
+
+TEST(OptimizerOptionsTest, DefaultsAreValid) {
+  std::string error;
+  EXPECT_TRUE(OptimizerOptions().IsValid(&error)) << error;
+  EXPECT_TRUE(NLoptOptions().IsValid(&error)) << error;
+  EXPECT_TRUE(IpoptOptions().IsValid(&error)) << error;
+  EXPECT_TRUE(OptimizerOptions().IsValid(nullptr));
+}
+
+TEST(OptimizerOptionsTest, MessagesNameFieldValueAndConstraint) {
+  OptimizerOptions options;
+  options.max_evaluations = 0;
+  EXPECT_EQ(ErrorOf(options),
+            "OptimizerOptions.max_evaluations = 0: must be >= 1");
+  options = OptimizerOptions();
+  options.num_starts = 0;
+  EXPECT_EQ(ErrorOf(options),
+            "OptimizerOptions.num_starts = 0: must be in [1, 10000]");
+  options = OptimizerOptions();
+  options.constraint_tolerance = 0.0;
+  EXPECT_EQ(ErrorOf(options),
+            "OptimizerOptions.constraint_tolerance = 0: must be in (0, 1)");
+  options = OptimizerOptions();
+  options.max_time_s = -1.0;
+  EXPECT_NE(ErrorOf(options).find("max_time_s = -1"), std::string::npos);
+  options = OptimizerOptions();
+  options.f_relative_tolerance = std::nan("");
+  EXPECT_NE(ErrorOf(options).find("f_relative_tolerance = nan"),
+            std::string::npos);
+
+  std::string error;
+  NLoptOptions nlopt;
+  nlopt.global_algorithm = "GA";
+  EXPECT_FALSE(nlopt.IsValid(&error));
+  EXPECT_EQ(error, "NLoptOptions.global_algorithm = GA: must be one of: ISRES, "
+                   "DIRECT_L, CRS2_LM, none");
+  nlopt = NLoptOptions();
+  nlopt.global_algorithm = "none";
+  nlopt.local_algorithm = "none";
+  EXPECT_FALSE(nlopt.IsValid(&error));
+  EXPECT_NE(error.find("local_algorithm = none"), std::string::npos) << error;
+  nlopt = NLoptOptions();
+  nlopt.local_initial_step_fraction = 2.0;
+  EXPECT_FALSE(nlopt.IsValid(&error));
+  EXPECT_EQ(error,
+            "NLoptOptions.local_initial_step_fraction = 2: must be in (0, 1]");
+
+  IpoptOptions ipopt;
+  ipopt.acceptable_tol = 1e-10; // below tol = 1e-8
+  EXPECT_FALSE(ipopt.IsValid(&error));
+  EXPECT_EQ(error, "IpoptOptions.acceptable_tol = 1e-10: must be in [tol, 1)");
+  ipopt = IpoptOptions();
+  ipopt.linear_solver = "ma27";
+  EXPECT_FALSE(ipopt.IsValid(&error));
+  EXPECT_NE(error.find("linear_solver = ma27"), std::string::npos) << error;
+  ipopt = IpoptOptions();
+  ipopt.mu_strategy = "probing";
+  EXPECT_FALSE(ipopt.IsValid(&error));
+  EXPECT_EQ(
+      error,
+      "IpoptOptions.mu_strategy = probing: must be one of: monotone, adaptive");
+}
+
+TEST(MakeOptimizerTest, BuildsBothBackendsAndRejectsOthers) {
+  EXPECT_EQ(MakeOptimizer("nlopt", OptimizerOptions())->backend(), "nlopt");
+  EXPECT_EQ(MakeOptimizer("ipopt", OptimizerOptions())->backend(), "ipopt");
+  try {
+    MakeOptimizer("snopt", OptimizerOptions());
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError &e) {
+    EXPECT_EQ(e.location(), "optimizer.backend");
+    EXPECT_EQ(e.value(), "snopt");
+  }
+  OptimizerOptions invalid;
+  invalid.num_starts = -3;
+  EXPECT_THROW(MakeOptimizer("ipopt", invalid), ContractError);
+}
+
+TEST(OptimizerTest, InvalidProblemsAreReportedNotThrown) {
+  class OutsideStart : public RosenbrockProblem {
+  public:
+    Eigen::VectorXd initial_point() const override {
+      return Eigen::Vector2d(3.0, 0.0);
+    }
+  } outside;
+  class WrongConstraintCount : public Hs35Problem {
+  public:
+    Eigen::VectorXd Constraints(const Eigen::VectorXd &) override {
+      return Eigen::VectorXd::Zero(2);
+    }
+  } wrong_count;
+  for (const char *backend : {"nlopt", "ipopt"}) {
+    const OptimizationSummary a =
+        MakeOptimizer(backend, OptimizerOptions())->Minimize(outside);
+    EXPECT_EQ(a.termination, TerminationType::kInvalidProblem) << backend;
+    EXPECT_NE(a.message.find("initial_point()[0] = 3"), std::string::npos)
+        << a.message;
+    const OptimizationSummary b =
+        MakeOptimizer(backend, OptimizerOptions())->Minimize(wrong_count);
+    EXPECT_EQ(b.termination, TerminationType::kCallbackError) << backend;
+    EXPECT_NE(b.message.find("expected num_constraints() = 1"),
+              std::string::npos)
+        << b.message;
+  }
+}
+
+// The issue requires both backends to agree. NLopt (ISRES global + COBYLA
+// polish, derivative free) and Ipopt (interior point, finite-difference
+// gradients) are independent methods; both should land on the analytic optimum
+// to 1e-6 in f, so they agree to 2e-6 in f and, for these problems with unique,
+// well-conditioned minimizers (HS35: strictly convex), to 1e-3 in x.
+constexpr double kBackendObjectiveAgreement = 2e-6;
+constexpr double kBackendPointAgreement = 1e-3;
+
+TEST(OptimizerTest, BothBackendsAgreeOnHs35AndTheSampledProblem) {
+  OptimizerOptions options;
+  options.x_relative_tolerance = 1e-8;
+  options.f_relative_tolerance = 1e-12;
+  {
+    Hs35Problem for_nlopt(/*with_gradients=*/false),
+        for_ipopt(/*with_gradients=*/false);
+    const OptimizationSummary n =
+        MakeOptimizer("nlopt", options)->Minimize(for_nlopt);
+    const OptimizationSummary i =
+        MakeOptimizer("ipopt", options)->Minimize(for_ipopt);
+    std::cout << n.BriefReport() << "\n" << i.BriefReport() << "\n";
+    ASSERT_TRUE(n.IsUsable() && i.IsUsable())
+        << n.FullReport() << i.FullReport();
+    EXPECT_NEAR(n.objective, i.objective, kBackendObjectiveAgreement);
+    EXPECT_LT((n.x - i.x).cwiseAbs().maxCoeff(), kBackendPointAgreement);
+  }
+  {
+    SampledDiskProblem for_nlopt, for_ipopt;
+    NLoptOptions local_only;
+    local_only.global_algorithm = "none";
+    const OptimizationSummary n =
+        MakeOptimizer("nlopt", options, local_only)->Minimize(for_nlopt);
+    const OptimizationSummary i =
+        MakeOptimizer("ipopt", options)->Minimize(for_ipopt);
+    std::cout << n.BriefReport() << "\n" << i.BriefReport() << "\n";
+    ASSERT_TRUE(n.IsUsable() && i.IsUsable())
+        << n.FullReport() << i.FullReport();
+    EXPECT_NEAR(n.objective, i.objective, kBackendObjectiveAgreement);
+    // The optimal set is a face of length 2 tan(π/4000) ≈ 1.6e-3; both points
+    // must lie on it.
+    EXPECT_LT((n.x - i.x).cwiseAbs().maxCoeff(), 1.6e-3);
+  }
+}
+
+TEST(OptimizerTest, HistoryCsvAndReportsDescribeTheRun) {
+  Hs35Problem problem;
+  OptimizerOptions options;
+  options.num_starts = 2;
+  const OptimizationSummary summary =
+      MakeOptimizer("ipopt", options)->Minimize(problem);
+  ASSERT_TRUE(summary.IsUsable()) << summary.FullReport();
+  ASSERT_EQ(static_cast<std::int64_t>(summary.history.size()),
+            summary.num_evaluations);
+  // Property: best_feasible_objective is non-increasing and ends at the
+  // summary's objective.
+  for (std::size_t k = 1; k < summary.history.size(); ++k) {
+    EXPECT_LE(summary.history[k].best_feasible_objective,
+              summary.history[k - 1].best_feasible_objective);
+    EXPECT_EQ(summary.history[k].evaluation,
+              summary.history[k - 1].evaluation + 1);
+  }
+  EXPECT_EQ(summary.history.back().best_feasible_objective, summary.objective);
+  EXPECT_EQ(summary.history.back().start_index, 1);
+
+  const std::string csv = summary.HistoryCsv();
+  std::istringstream lines(csv);
+  std::string header;
+  std::getline(lines, header);
+  EXPECT_EQ(header, "evaluation,start,elapsed_s,objective,constraint_violation,"
+                    "best_feasible_objective");
+  std::int64_t rows = 0;
+  for (std::string line; std::getline(lines, line);)
+    ++rows;
+  EXPECT_EQ(rows, summary.num_evaluations);
+
+  const std::string brief = summary.BriefReport();
+  EXPECT_NE(brief.find("CONVERGED"), std::string::npos) << brief;
+  EXPECT_EQ(brief.find('\n'), std::string::npos);
+  const std::string full = summary.FullReport();
+  EXPECT_NE(full.find("Solve_Succeeded"), std::string::npos) << full;
+  EXPECT_NE(full.find("start 1 seed"), std::string::npos) << full;
+  EXPECT_EQ(summary.starts.size(), 2u);
+}
+
+TEST(OptimizerTest, ProgressCallbackIsThrottledAndEndsWithTheFinalCount) {
+  RosenbrockProblem problem(/*with_gradients=*/false);
+  std::vector<ProgressReport> reports;
+  OptimizerOptions options;
+  options.progress_interval_s =
+      3600.0; // only the first and the final report can pass
+  options.max_evaluations = 5000;
+  options.progress_callback = [&](const ProgressReport &report) {
+    reports.push_back(report);
+  };
+  NLoptOptions nlopt;
+  nlopt.local_algorithm = "BOBYQA";
+  const OptimizationSummary summary =
+      MakeOptimizer("nlopt", options, nlopt)->Minimize(problem);
+  ASSERT_EQ(reports.size(), 2u);
+  EXPECT_EQ(reports.front().evaluations, 1);
+  EXPECT_EQ(reports.back().evaluations, summary.num_evaluations);
+  EXPECT_EQ(reports.back().best_feasible_objective, summary.objective);
+  EXPECT_GE(reports.back().estimated_remaining_s,
+            0.0); // from the evaluation budget
+  const std::string line = FormatProgressLine(reports.back());
+  EXPECT_NE(line.find("nlopt start 1/1"), std::string::npos) << line;
+  EXPECT_NE(line.find("eval " + std::to_string(summary.num_evaluations)),
+            std::string::npos);
+}
+
+TEST(OptimizerTest, ThrowingProgressCallbackStopsTheRun) {
+  RosenbrockProblem problem;
+  OptimizerOptions options;
+  options.progress_callback = [](const ProgressReport &) {
+    throw std::runtime_error("stderr closed");
+  };
+  for (const char *backend : {"nlopt", "ipopt"}) {
+    const OptimizationSummary summary =
+        MakeOptimizer(backend, options)->Minimize(problem);
+    EXPECT_EQ(summary.termination, TerminationType::kCallbackError) << backend;
+    EXPECT_NE(summary.message.find("stderr closed"), std::string::npos)
+        << summary.message;
+  }
+}
+
+} // namespace
+} // namespace frlq
