@@ -21,6 +21,12 @@
 
 namespace frlq {
 
+/// The rest state d of x' = A x + B u, y = C x with unit output and zero input: A d = 0, C d = 1
+/// ([1; 0] for [position; velocity] states). Empty vector when none exists (no free integrator
+/// in the plant). Shapes: A n×n, C 1×n (ContractError otherwise).
+Eigen::VectorXd RestStateWithUnitOutput(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                        const Eigen::Ref<const Eigen::MatrixXd>& C);
+
 /// Builds the continuous FRLQ tracking controller from an augmented plant and its gain
 /// (u = -K xa). States "weight_state_<k>" then "integral_of_position_error_m_s". Throws
 /// ContractError on shape mismatch or when the design model has no rest state with unit output
