@@ -1,0 +1,122 @@
+// Stability margins of a SISO loop broken at the plant input.
+//
+// Loop gain (negative-feedback convention, loop broken at the command u):
+//   L(jω) = -(C_p(jω) P_p(jω) + C_v(jω) P_v(jω))
+// where C_p, C_v are the controller's responses from the position and velocity measurements to
+// u and P_p, P_v the plant's from u to the measured position and velocity. The return
+// difference is 1 + L, the input sensitivity S = 1/(1 + L), T = L/(1 + L).
+// A discrete (sampled-data) controller is evaluated at z = e^{jωT} against the ZOH-discretized
+// plant, on frequencies up to the Nyquist frequency π/T.
+//
+// Definitions (all computed from L sampled on a dense log grid; crossings interpolated linearly
+// in log ω between adjacent samples):
+// - Gain crossover: |L| = 1. Phase margin = 180° + ∠L there, wrapped to (-180°, 180°]; the
+//   reported margin is the smallest over all crossovers.
+// - Phase crossover: ∠L (unwrapped) = -180° + k·360°. Gain margin factor there = 1/|L|. The
+//   upper gain margin is the smallest factor > 1 (how much the gain may grow), the lower gain
+//   margin the largest factor < 1 (how much it may shrink, for conditionally stable loops);
+//   infinity / 0 when there is no such crossing.
+// - Disk margins (Seiler, Packard & Gahinet, "An introduction to disk margins", IEEE CSM 2020):
+//   * symmetric (balanced, skew σ = 0) disk margin α = 1/max|S - 1/2| = 2/max|S - T|: the loop
+//     tolerates any simultaneous gain and phase change f = (1 + δ/2)/(1 - δ/2), |δ| < α, i.e.
+//     gains in [(2 - α)/(2 + α), (2 + α)/(2 - α)] and phases within ±2 atan(α/2);
+//   * sensitivity disk (skew σ = 1) α_S = 1/max|S| (the classical "distance of L from -1"):
+//     gains in [1/(1 + α_S), 1/(1 - α_S)] (upper bound infinite for α_S >= 1) and phases within
+//     ±2 asin(α_S/2).
+//   DECISION: the issue text mixes the two ("1/max|S| for the symmetric disk"); both are
+//   reported, each with its own, correct gain/phase ranges.
+// Margins are meaningful only for a loop that is closed-loop stable; the result carries the
+// closed-loop stability given by the caller or computed from the loop.
+#pragma once
+
+#include <Eigen/Dense>
+#include <complex>
+#include <limits>
+#include <string>
+
+#include "control/closed_loop.h"
+#include "linear/state_space.h"
+
+namespace frlq {
+
+struct MarginOptions {
+  /// Lowest grid frequency, rad/s. > 0. Default 1e-2: far below any crossover of the axis.
+  double omega_min_rad_s = 1e-2;
+  /// Highest grid frequency, rad/s. > omega_min. Default 1e5: above the belt modes (~2e4 rad/s).
+  /// For a discrete loop the grid stops at 0.999 π/T.
+  double omega_max_rad_s = 1e5;
+  /// Number of log-spaced points. >= 16. Default 3000 (~430 per decade): the peak of |S| near a
+  /// lightly damped belt mode is resolved to well under 1 %.
+  int num_points = 3000;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct LoopMargins {
+  /// Whether the closed loop (that the margins describe) is stable; margins of an unstable loop
+  /// are still computed but do not mean robustness.
+  LoopStability closed_loop_stability = LoopStability::kUnstable;
+  std::string message;
+
+  /// Upper gain margin factor (> 1), +inf when no phase crossover has |L| < 1.
+  double gain_margin = std::numeric_limits<double>::infinity();
+  double gain_margin_db = std::numeric_limits<double>::infinity();
+  /// Frequency of the upper-gain-margin phase crossover, rad/s (NaN when none).
+  double phase_crossover_rad_s = std::numeric_limits<double>::quiet_NaN();
+  /// Lower gain margin factor (< 1), 0 when no phase crossover has |L| > 1.
+  double lower_gain_margin = 0.0;
+  double lower_phase_crossover_rad_s = std::numeric_limits<double>::quiet_NaN();
+
+  /// Smallest phase margin over the gain crossovers, degrees; +inf when |L| never crosses 1.
+  double phase_margin_deg = std::numeric_limits<double>::infinity();
+  double gain_crossover_rad_s = std::numeric_limits<double>::quiet_NaN();
+  /// Delay margin of that crossover, s: phase margin (rad) / crossover frequency.
+  double delay_margin_s = std::numeric_limits<double>::infinity();
+
+  /// max |S| on the grid and where.
+  double peak_sensitivity = 0.0;
+  double peak_sensitivity_rad_s = std::numeric_limits<double>::quiet_NaN();
+  /// Symmetric disk margin α = 1/max|S - 1/2| and its gain/phase ranges.
+  double disk_margin = 0.0;
+  double disk_gain_low = 1.0, disk_gain_high = 1.0;
+  double disk_phase_deg = 0.0;
+  /// Sensitivity disk margin α_S = 1/max|S| and its gain/phase ranges.
+  double sensitivity_disk_margin = 0.0;
+  double sensitivity_disk_gain_low = 1.0, sensitivity_disk_gain_high = 1.0;
+  double sensitivity_disk_phase_deg = 0.0;
+
+  /// One line for logs.
+  std::string BriefReport() const;
+};
+
+/// Margins from samples of L at strictly increasing frequencies (size >= 2 each; ContractError
+/// otherwise). `stability` is copied into the result (the samples alone cannot tell).
+LoopMargins ComputeMarginsFromResponse(const Eigen::Ref<const Eigen::VectorXd>& omega_rad_s,
+                                       const Eigen::Ref<const Eigen::VectorXcd>& loop_gain,
+                                       LoopStability stability);
+
+/// The frequency grid that ComputeLoopMargins uses for a loop at sample time T (0: continuous).
+Eigen::VectorXd MarginFrequencyGrid(const MarginOptions& options, double sample_time_s);
+
+/// L(jω) of plant (continuous; ZOH-discretized at the controller's period if the controller is
+/// discrete) and controller [reference, position, velocity] -> u, on the grid.
+Eigen::VectorXcd LoopGainAtPlantInput(const StateSpace& plant, const StateSpace& controller,
+                                      const FeedbackSignals& signals,
+                                      const Eigen::Ref<const Eigen::VectorXd>& omega_rad_s);
+
+/// L(jω) from the plant's responses P_p, P_v (u -> measured position, velocity) at omega_rad_s
+/// (already at e^{jωT} for a discrete controller) and the controller [r, y_p, y_v] -> u, which
+/// is evaluated here (at s = jω, or z = e^{jωT} when discrete). Cost O(n_c) per frequency after
+/// one eigen-decomposition of the controller (falls back to a solve per frequency when the
+/// controller's A is not safely diagonalizable). Thread-safe, no shared state.
+Eigen::VectorXcd LoopGainFromPlantResponse(const StateSpace& controller,
+                                           const Eigen::Ref<const Eigen::VectorXd>& omega_rad_s,
+                                           const Eigen::Ref<const Eigen::VectorXcd>& Pp,
+                                           const Eigen::Ref<const Eigen::VectorXcd>& Pv);
+
+/// Margins at the plant input (builds the closed loop too, for its stability).
+LoopMargins ComputeLoopMargins(const StateSpace& plant, const StateSpace& controller,
+                               const FeedbackSignals& signals = {},
+                               const MarginOptions& options = {});
+
+}  // namespace frlq
