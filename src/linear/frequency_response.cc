@@ -71,6 +71,8 @@ struct HessenbergLu {
 // Stability, ch. 12). Each step costs O(n^2). Steps stop when the residual stops decreasing; a step
 // that increased it is undone.
 constexpr int kMaxRefinementSteps = 5;
+// A correction below 4 unit roundoffs of the solution cannot improve it further.
+constexpr double kConvergedCorrection = 4.0 * std::numeric_limits<double>::epsilon() / 2.0;
 
 struct RefinementWorkspace {
   HessenbergLu lu;
@@ -80,7 +82,7 @@ struct RefinementWorkspace {
 
 // On return ws.x holds (s I - A_b)^{-1} b in balanced coordinates; ws.lu must already be
 // factored for s.
-void SolveRefined(const Eigen::MatrixXcd& A_balanced, const Eigen::MatrixXcd& Q,
+void SolveRefined(const Eigen::MatrixXd& A_balanced, const Eigen::MatrixXd& Q,
                   const Eigen::Ref<const Eigen::VectorXcd>& b,
                   const Eigen::Ref<const Eigen::VectorXcd>& Qtb, Complex s,
                   RefinementWorkspace& ws) {
@@ -98,10 +100,12 @@ void SolveRefined(const Eigen::MatrixXcd& A_balanced, const Eigen::MatrixXcd& Q,
     }
     best_residual = residual;
     if (step == kMaxRefinementSteps || residual == 0.0) break;
-    ws.y.noalias() = Q.adjoint() * ws.r;
+    ws.y.noalias() = Q.transpose() * ws.r;
     ws.lu.Solve(ws.y);
     ws.x_previous = ws.x;
     ws.x.noalias() += Q * ws.y;
+    // Converged: the correction is at the rounding level of x (Q is orthogonal, so |y| ~ |dx|).
+    if (ws.y.cwiseAbs().maxCoeff() <= kConvergedCorrection * ws.x.cwiseAbs().maxCoeff()) break;
   }
 }
 
@@ -143,8 +147,8 @@ FrequencyResponseEvaluator::FrequencyResponseEvaluator(const StateSpace& system)
   H_ = H.cast<Complex>();
   QtB_ = (Q.transpose() * Bb).cast<Complex>();
   CQ_ = (Cb * Q).cast<Complex>();
-  A_balanced_ = balanced.balanced.cast<Complex>();
-  Q_ = Q.cast<Complex>();
+  A_balanced_ = balanced.balanced;
+  Q_ = Q;
   B_balanced_ = Bb.cast<Complex>();
   C_balanced_ = Cb.cast<Complex>();
 }

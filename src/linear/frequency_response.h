@@ -36,8 +36,8 @@ class FrequencyResponseEvaluator {
   Eigen::MatrixXcd D_;
   double sample_time_s_ = 0.0;
   // For iterative refinement in balanced coordinates: A_b = D^{-1} A D, Q, D^{-1} B, C D.
-  Eigen::MatrixXcd A_balanced_;
-  Eigen::MatrixXcd Q_;
+  Eigen::MatrixXd A_balanced_;
+  Eigen::MatrixXd Q_;
   Eigen::MatrixXcd B_balanced_;
   Eigen::MatrixXcd C_balanced_;
 };

@@ -1,0 +1,212 @@
+#include "linear/step_metrics.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <numbers>
+
+#include "core/input_error.h"
+#include "linear/simulation.h"
+
+namespace frlq {
+namespace {
+
+Eigen::VectorXd Vec(std::initializer_list<double> values) {
+  Eigen::VectorXd v(values.size());
+  Eigen::Index i = 0;
+  for (double x : values) v(i++) = x;
+  return v;
+}
+
+// Hand-made sequences: every metric follows from a line or two of arithmetic.
+constexpr double kArithmeticTol = 1e-14;
+
+TEST(StepMetricsTest, InterpolatedCrossingsAndOvershootOnHandMadeSequence) {
+  const Eigen::VectorXd t = Vec({0, 1, 2, 3, 4, 5});
+  const Eigen::VectorXd y = Vec({0, 0.5, 1.2, 0.95, 1.01, 1.0});
+  const Eigen::VectorXd u = Vec({3, -4, 1, 0, 0, 0});
+  StepMetricsOptions options;
+  options.absolute_band = 0.1;
+  const StepMetrics m = ComputeStepMetrics(t, y, 1.0, u, options);
+  EXPECT_EQ(m.target, 1.0);
+  EXPECT_NEAR(m.overshoot_fraction, 0.2, kArithmeticTol);
+  EXPECT_EQ(m.peak_value, 1.2);
+  EXPECT_EQ(m.peak_time_s, 2.0);
+  EXPECT_EQ(m.undershoot_fraction, 0.0);
+  // Relative band 0.02: last outside at t = 3 (e = -0.05), inside at t = 4 (e = +0.01); the
+  // line crosses e = -0.02 halfway.
+  ASSERT_EQ(m.relative_status, SettlingStatus::kSettled);
+  EXPECT_NEAR(*m.settling_time_relative_s, 3.5, kArithmeticTol);
+  // Absolute band 0.1: last outside at t = 2 (e = +0.2), then e = -0.05: crosses e = +0.1 at
+  // 2 + 0.1 / 0.25.
+  ASSERT_EQ(m.absolute_status, SettlingStatus::kSettled);
+  EXPECT_NEAR(*m.settling_time_absolute_s, 2.4, kArithmeticTol);
+  // 10 % reached at 0.2 (0.1 / 0.5); 90 % at 1 + 0.4 / 0.7.
+  ASSERT_TRUE(m.rise_time_s.has_value());
+  EXPECT_NEAR(*m.rise_time_s, 1.0 + 0.4 / 0.7 - 0.2, kArithmeticTol);
+  EXPECT_EQ(m.final_value, 1.0);
+  EXPECT_EQ(m.steady_state_error, 0.0);
+  EXPECT_EQ(m.peak_input, 4.0);
+  EXPECT_EQ(m.horizon_s, 5.0);
+}
+
+// A sample exactly on the band edge counts as inside, so the settling time is that sample's time
+// (no interpolation beyond it). 0.25 and 0.75 are exact in binary.
+TEST(StepMetricsTest, SettledExactlyAtASample) {
+  const Eigen::VectorXd t = Vec({0, 0.5, 1.0, 1.5, 2.0});
+  const Eigen::VectorXd y = Vec({0, 0.5, 0.75, 1.0, 1.0});
+  StepMetricsOptions options;
+  options.absolute_band = 0.25;
+  const StepMetrics m = ComputeStepMetrics(t, y, 1.0, Eigen::VectorXd(), options);
+  ASSERT_EQ(m.absolute_status, SettlingStatus::kSettled);
+  EXPECT_EQ(*m.settling_time_absolute_s, 1.0);
+  EXPECT_EQ(m.peak_input, 0.0);  // no input given
+  // A response inside the band from the first sample settles at t[0].
+  const StepMetrics inside =
+      ComputeStepMetrics(t, Vec({1, 1, 1, 1, 1}), 1.0, Eigen::VectorXd(), options);
+  EXPECT_EQ(*inside.settling_time_absolute_s, 0.0);
+}
+
+TEST(StepMetricsTest, NeverSettlesIsAnExplicitStatus) {
+  const Eigen::VectorXd t = Vec({0, 1, 2, 3});
+  // Converges to 0.9 instead of 1: the error 0.1 exceeds both the 3.175 mm absolute band and
+  // the 2 % relative band at the last sample.
+  const StepMetrics m = ComputeStepMetrics(t, Vec({0, 0.6, 0.85, 0.9}), 1.0);
+  EXPECT_EQ(m.absolute_status, SettlingStatus::kNotSettledWithinHorizon);
+  EXPECT_FALSE(m.settling_time_absolute_s.has_value());
+  EXPECT_EQ(m.relative_status, SettlingStatus::kNotSettledWithinHorizon);
+  EXPECT_FALSE(m.settling_time_relative_s.has_value());
+  EXPECT_NEAR(m.steady_state_error, 0.1, kArithmeticTol);
+  // 90 % reached exactly at the last sample.
+  ASSERT_TRUE(m.rise_time_s.has_value());
+  // Never reaching 90 %: no rise time.
+  const StepMetrics slow = ComputeStepMetrics(t, Vec({0, 0.3, 0.5, 0.6}), 1.0);
+  EXPECT_FALSE(slow.rise_time_s.has_value());
+  EXPECT_STREQ(ToString(SettlingStatus::kNotSettledWithinHorizon), "not_settled_within_horizon");
+  EXPECT_STREQ(ToString(SettlingStatus::kSettled), "settled");
+}
+
+// A negative step is the mirror image of a positive one: same fractions and times, signed
+// values. The initial dip is against the step direction (undershoot).
+TEST(StepMetricsTest, NegativeStepMirrorsPositiveStep) {
+  const Eigen::VectorXd t = Vec({0, 1, 2, 3, 4, 5, 6});
+  const Eigen::VectorXd y = Vec({0, -0.1, 0.6, 1.1, 0.97, 1.005, 1.0});
+  const StepMetrics up = ComputeStepMetrics(t, 2.0 * y, 2.0);
+  const StepMetrics down = ComputeStepMetrics(t, -2.0 * y, -2.0);
+  EXPECT_NEAR(up.overshoot_fraction, 0.1, kArithmeticTol);
+  EXPECT_EQ(down.overshoot_fraction, up.overshoot_fraction);
+  EXPECT_NEAR(up.undershoot_fraction, 0.1, kArithmeticTol);
+  EXPECT_EQ(down.undershoot_fraction, up.undershoot_fraction);
+  EXPECT_EQ(down.peak_value, -up.peak_value);
+  EXPECT_EQ(down.peak_time_s, 3.0);
+  EXPECT_EQ(down.settling_time_relative_s, up.settling_time_relative_s);
+  EXPECT_EQ(down.settling_time_absolute_s, up.settling_time_absolute_s);
+  EXPECT_EQ(down.rise_time_s, up.rise_time_s);
+  EXPECT_EQ(down.target, -2.0);
+  EXPECT_EQ(down.final_value, -2.0);
+}
+
+// Underdamped second order wn^2/(s^2 + 2 zeta wn s + wn^2), simulated exactly (ZOH of a step) at
+// T = 1e-4 s. Closed form: y(t) = 1 - e^{-zeta wn t}(cos wd t + zeta/sqrt(1-zeta^2) sin wd t),
+// peak at pi/wd with overshoot exp(-zeta pi/sqrt(1-zeta^2)). Rise and settling times are the
+// roots of y(t) = level of the closed form, found by bisection.
+TEST(StepMetricsTest, LightlyDampedSecondOrderMatchesClosedForm) {
+  const double wn = 20.0, zeta = 0.15, T = 1e-4, t_final = 3.0;
+  const double wd = wn * std::sqrt(1.0 - zeta * zeta);
+  const StateSpace s = MakeStateSpace(
+      (Eigen::MatrixXd(2, 2) << 0, 1, -wn * wn, -2 * zeta * wn).finished(),
+      (Eigen::MatrixXd(2, 1) << 0, wn * wn).finished(), (Eigen::MatrixXd(1, 2) << 1, 0).finished());
+  const SimulationResult r = SimulateStep(s, 1.0, t_final, T);
+  const StepMetrics m =
+      ComputeStepMetrics(r.time_s, r.outputs.row(0).transpose(), 1.0, r.inputs.row(0).transpose());
+  auto y = [&](double t) {
+    return 1.0 - std::exp(-zeta * wn * t) *
+                     (std::cos(wd * t) + zeta / std::sqrt(1.0 - zeta * zeta) * std::sin(wd * t));
+  };
+  auto bisect = [](const std::function<double(double)>& f, double lo, double hi) {
+    for (int i = 0; i < 200; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      ((f(lo) < 0) == (f(mid) < 0) ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
+  // Sampled peak: within (T/2)^2 |y''| / 2 ~ 1e-8 of the true peak.
+  constexpr double kPeakTol = 1e-7;
+  EXPECT_NEAR(m.overshoot_fraction, std::exp(-zeta * std::numbers::pi / std::sqrt(1 - zeta * zeta)),
+              kPeakTol);
+  EXPECT_NEAR(m.peak_time_s, std::numbers::pi / wd, T);
+  // Linear interpolation between samples: time error <= (T^2/8) |y''| / |y'| ~ 1e-7 s here.
+  constexpr double kInterpolatedTimeTol = 1e-6;
+  const double t10 = bisect([&](double t) { return y(t) - 0.1; }, 0.0, 0.5 * std::numbers::pi / wd);
+  const double t90 = bisect([&](double t) { return y(t) - 0.9; }, 0.0, std::numbers::pi / wd);
+  ASSERT_TRUE(m.rise_time_s.has_value());
+  EXPECT_NEAR(*m.rise_time_s, t90 - t10, kInterpolatedTimeTol);
+  // Settling into the 2 % band: scan the closed form backwards on a fine grid for the last
+  // crossing of |y - 1| = 0.02, then bisect.
+  auto last_exit = [&](double band) {
+    const double dt = 1e-5;
+    for (double t = t_final; t > 0.0; t -= dt) {
+      if (std::abs(y(t - dt) - 1.0) > band) {
+        return bisect([&](double x) { return std::abs(y(x) - 1.0) - band; }, t - dt, t);
+      }
+    }
+    return 0.0;
+  };
+  ASSERT_EQ(m.relative_status, SettlingStatus::kSettled);
+  EXPECT_NEAR(*m.settling_time_relative_s, last_exit(0.02), kInterpolatedTimeTol);
+  ASSERT_EQ(m.absolute_status, SettlingStatus::kSettled);
+  EXPECT_NEAR(*m.settling_time_absolute_s, last_exit(3.175e-3), kInterpolatedTimeTol);
+  // The envelope estimate 4/(zeta wn) = 1.33 s is only an approximation of the 2 % time.
+  EXPECT_NEAR(*m.settling_time_relative_s, 4.0 / (zeta * wn), 0.2);
+  EXPECT_EQ(m.peak_input, 1.0);
+  EXPECT_NEAR(m.steady_state_error, std::abs(y(t_final) - 1.0), 1e-12);
+  // A horizon that ends inside an excursion from the 0.1 mm band reports "not settled".
+  StepMetricsOptions tight;
+  tight.absolute_band = 1e-4;
+  const StepMetrics short_horizon = ComputeStepMetrics(
+      r.time_s.head(5001), r.outputs.row(0).head(5001).transpose(), 1.0, Eigen::VectorXd(), tight);
+  EXPECT_EQ(short_horizon.absolute_status, SettlingStatus::kNotSettledWithinHorizon);
+}
+
+TEST(StepMetricsTest, OptionsValidationAndContract) {
+  StepMetricsOptions options;
+  std::string error;
+  EXPECT_TRUE(options.IsValid(&error)) << error;
+  options.absolute_band = 0.0;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_NE(error.find("absolute_band = 0"), std::string::npos) << error;
+  options = StepMetricsOptions();
+  options.relative_band = 1.5;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_NE(error.find("relative_band = 1.5"), std::string::npos) << error;
+  options = StepMetricsOptions();
+  options.rise_low = 0.9;
+  options.rise_high = 0.1;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_NE(error.find("rise_low = 0.9"), std::string::npos) << error;
+  EXPECT_THROW(ComputeStepMetrics(Vec({0, 1}), Vec({0, 1}), 1.0, Eigen::VectorXd(), options),
+               ContractError);
+  EXPECT_THROW(ComputeStepMetrics(Vec({0, 1}), Vec({0, 1}), 0.0), ContractError);
+  EXPECT_THROW(ComputeStepMetrics(Vec({0, 1, 2}), Vec({0, 1}), 1.0), ContractError);
+  EXPECT_THROW(ComputeStepMetrics(Vec({0, 1, 1}), Vec({0, 1, 1}), 1.0), ContractError);
+  EXPECT_THROW(ComputeStepMetrics(Vec({0}), Vec({0}), 1.0), ContractError);
+  EXPECT_THROW(ComputeStepMetrics(Vec({0, 1}), Vec({0, 1}), 1.0, Vec({1, 2, 3})), ContractError);
+}
+
+TEST(SteadyStateAmplitudeTest, HalfPeakToPeakAfterStartTime) {
+  const Eigen::Index N = 1001;
+  Eigen::VectorXd t(N), x(N);
+  for (Eigen::Index k = 0; k < N; ++k) {
+    t(k) = 0.01 * k;
+    // A large transient before t = 5, then 0.3 sin + 0.1 offset sampled at its crests.
+    x(k) = (t(k) < 5.0 ? 10.0 : 0.0) + 0.1 + 0.3 * std::sin(std::numbers::pi / 2 * k);
+  }
+  EXPECT_NEAR(SteadyStateAmplitude(t, x, 5.0), 0.3, 1e-12);
+  EXPECT_NEAR(SteadyStateAmplitude(t, x, 0.0), (10.4 - (-0.2)) / 2.0, 1e-12);
+  EXPECT_THROW(SteadyStateAmplitude(t, x, 20.0), ContractError);
+  EXPECT_THROW(SteadyStateAmplitude(t.head(3), x, 0.0), ContractError);
+}
+
+}  // namespace
+}  // namespace frlq
