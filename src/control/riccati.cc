@@ -15,7 +15,8 @@
 //     so it keeps the Hamiltonian structure and X = D^{-1} X~ D^{-1} exactly. D is chosen by an
 //     Osborne-type sweep that balances the 1-norms of the coupled row/column pairs (i, n+i); this
 //     also equalizes ||Q|| against ||G||, which is what matters for badly scaled problems.
-//  4. Complex Schur form of H~ (Eigen's ComplexSchur), reordered by Givens swaps of adjacent 1x1
+//  4. Real Schur form of H~ (Eigen's RealSchur), made triangular by one complex rotation per 2x2
+//     block, then reordered by Givens swaps of adjacent 1x1
 //     diagonal entries so that the n stable eigenvalues come first (Eigen does not reorder).
 //  5. X from the graph of the stable subspace, symmetrized, real part; the estimated condition of
 //     U11 is checked (an ill-conditioned U11 means the subspace is numerically not a graph).
@@ -113,26 +114,18 @@ Eigen::VectorXd BalanceHamiltonian(Eigen::MatrixXd& H, int n) {
   return d;
 }
 
-// Swaps the adjacent diagonal entries k, k+1 of the upper triangular T (A = U T U^H) by a unitary
-// 2x2 rotation. The first column of the rotation is the eigenvector [t12; t22 - t11] of the 2x2
-// block for eigenvalue t22, so after the similarity t22 sits at position k (as in LAPACK ztrexc).
-void SwapSchurEntries(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U, int k) {
-  const Complex t11 = T(k, k), t22 = T(k + 1, k + 1), t12 = T(k, k + 1);
-  const Complex v1 = t12, v2 = t22 - t11;
-  const double norm = std::hypot(std::abs(v1), std::abs(v2));
-  if (norm == 0.0) return;  // equal eigenvalues in a diagonal block: nothing to swap
-  const Complex g11 = v1 / norm, g21 = v2 / norm;
-  // G = [g11, -conj(g21); g21, conj(g11)], unitary with det 1.
+// Applies the unitary similarity T <- G^H T G, U <- U G on rows/columns k, k+1, where
+// G = [g1, -conj(g2); g2, conj(g1)] (|g1|^2 + |g2|^2 = 1), and zeroes T(k+1, k). The caller picks
+// [g1; g2] as a unit eigenvector of the 2x2 diagonal block, so T stays upper triangular.
+void RotateSchurPair(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U, int k, Complex g11, Complex g21) {
   const Complex g12 = -std::conj(g21), g22 = std::conj(g11);
   const int size = static_cast<int>(T.rows());
-  // T <- G^H T on rows k, k+1 (columns k.. only; the rest is zero).
-  for (int c = k; c < size; ++c) {
+  for (int c = k; c < size; ++c) {  // T <- G^H T on rows k, k+1 (columns before k are zero)
     const Complex a = T(k, c), b = T(k + 1, c);
     T(k, c) = std::conj(g11) * a + std::conj(g21) * b;
     T(k + 1, c) = std::conj(g12) * a + std::conj(g22) * b;
   }
-  // T <- T G on columns k, k+1 (rows 0..k+1).
-  for (int r = 0; r <= k + 1; ++r) {
+  for (int r = 0; r <= k + 1; ++r) {  // T <- T G on columns k, k+1 (rows below k+1 are zero)
     const Complex a = T(r, k), b = T(r, k + 1);
     T(r, k) = a * g11 + b * g21;
     T(r, k + 1) = a * g12 + b * g22;
@@ -143,8 +136,45 @@ void SwapSchurEntries(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U, int k) {
     U(r, k + 1) = a * g12 + b * g22;
   }
   T(k + 1, k) = 0.0;
+}
+
+// Swaps the adjacent diagonal entries k, k+1 of the upper triangular T (A = U T U^H). The first
+// column of the rotation is the eigenvector [t12; t22 - t11] of the 2x2 block for eigenvalue t22,
+// so after the similarity t22 sits at position k (as in LAPACK ztrexc).
+void SwapSchurEntries(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U, int k) {
+  const Complex t11 = T(k, k), t22 = T(k + 1, k + 1), t12 = T(k, k + 1);
+  const Complex v1 = t12, v2 = t22 - t11;
+  const double norm = std::hypot(std::abs(v1), std::abs(v2));
+  if (norm == 0.0) return;  // equal eigenvalues in a diagonal block: nothing to swap
+  RotateSchurPair(T, U, k, v1 / norm, v2 / norm);
   T(k, k) = t22;
   T(k + 1, k + 1) = t11;
+}
+
+// Real Schur form (quasi-triangular, 2x2 blocks for complex pairs) -> complex Schur form: each
+// 2x2 block [a b; c d] with c != 0 has eigenvalue lambda with eigenvector [b; lambda - a]
+// (b != 0 because bc < 0 for a complex pair). Cheaper than a complex QR iteration from scratch.
+void RealToComplexSchur(const Eigen::MatrixXd& real_T, const Eigen::MatrixXd& real_U,
+                        Eigen::MatrixXcd& T, Eigen::MatrixXcd& U) {
+  T = real_T.cast<Complex>();
+  U = real_U.cast<Complex>();
+  const int size = static_cast<int>(T.rows());
+  for (int k = 0; k + 1 < size; ++k) {
+    if (real_T(k + 1, k) == 0.0) continue;
+    const double a = real_T(k, k), b = real_T(k, k + 1), c = real_T(k + 1, k),
+                 d = real_T(k + 1, k + 1);
+    const double half_trace = 0.5 * (a + d);
+    const double discriminant = 0.25 * (a - d) * (a - d) + b * c;  // < 0 for a complex pair
+    const Complex lambda(half_trace, std::sqrt(std::max(-discriminant, 0.0)));
+    const Complex v1 = b, v2 = lambda - a;
+    const double norm = std::hypot(std::abs(v1), std::abs(v2));
+    if (norm > 0.0) {
+      RotateSchurPair(T, U, k, v1 / norm, v2 / norm);
+      T(k, k) = lambda;
+      T(k + 1, k + 1) = std::conj(lambda);
+    }
+    ++k;  // skip the second row of the block
+  }
 }
 
 // Moves all diagonal entries with negative real part to the top, keeping their relative order.
@@ -406,13 +436,13 @@ ContinuousRiccatiSolver& ContinuousRiccatiSolver::compute(
     }
   }
 
-  Eigen::ComplexSchur<Eigen::MatrixXcd> schur(H.cast<Complex>());
+  Eigen::RealSchur<Eigen::MatrixXd> schur(H);
   if (schur.info() != Eigen::Success) {
     return fail(RiccatiStatus::kNotConverged,
-                "complex Schur iteration on the Hamiltonian did not converge");
+                "Schur (QR) iteration on the Hamiltonian did not converge");
   }
-  Eigen::MatrixXcd T = schur.matrixT();
-  Eigen::MatrixXcd U = schur.matrixU();
+  Eigen::MatrixXcd T, U;
+  RealToComplexSchur(schur.matrixT(), schur.matrixU(), T, U);
   int stable_count = 0;
   for (Eigen::Index k = 0; k < n2; ++k) {
     const Complex lambda = T(k, k);
