@@ -8,12 +8,11 @@
 // bounds. Both formulas have O(h²) truncation error.
 #pragma once
 
-#include "tune/optimizer_problem.h"
-
 #include <Eigen/Dense>
-
 #include <functional>
 #include <string>
+
+#include "tune/optimizer_problem.h"
 
 namespace frlq {
 
@@ -29,14 +28,12 @@ struct FiniteDifferenceOptions {
   /// of O(1).
   double typical_scale = 1.0;
 
-  bool IsValid(std::string *error) const;
+  bool IsValid(std::string* error) const;
 };
 
 struct FiniteDifferenceJacobian {
-  Eigen::MatrixXd
-      jacobian; ///< rows = outputs of the function, columns = variables
-  int num_evaluations =
-      0; ///< function calls made (not counting the given value at x)
+  Eigen::MatrixXd jacobian;  ///< rows = outputs of the function, columns = variables
+  int num_evaluations = 0;   ///< function calls made (not counting the given value at x)
 };
 
 /// Jacobian of `function` (R^n -> R^k) at x within [lower, upper]. value_at_x =
@@ -44,12 +41,10 @@ struct FiniteDifferenceJacobian {
 /// `function` propagate. Throws ContractError on mismatched sizes or x outside
 /// the bounds.
 FiniteDifferenceJacobian ComputeFiniteDifferenceJacobian(
-    const std::function<Eigen::VectorXd(const Eigen::VectorXd &)> &function,
-    const Eigen::Ref<const Eigen::VectorXd> &x,
-    const Eigen::Ref<const Eigen::VectorXd> &value_at_x,
-    const Eigen::Ref<const Eigen::VectorXd> &lower,
-    const Eigen::Ref<const Eigen::VectorXd> &upper,
-    const FiniteDifferenceOptions &options = {});
+    const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& function,
+    const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& value_at_x,
+    const Eigen::Ref<const Eigen::VectorXd>& lower, const Eigen::Ref<const Eigen::VectorXd>& upper,
+    const FiniteDifferenceOptions& options = {});
 
 struct GradientCheckResult {
   /// |analytic - fd| / max(|analytic|, |fd|, error_floor) per variable for
@@ -61,7 +56,7 @@ struct GradientCheckResult {
   /// size n.
   Eigen::VectorXd worst_relative_error_per_variable;
   double max_relative_error = 0.0;
-  int worst_function = -1; ///< -1 = objective, i >= 0 = constraint i
+  int worst_function = -1;  ///< -1 = objective, i >= 0 = constraint i
   int worst_variable = -1;
   Eigen::VectorXd analytic_objective_gradient;
   Eigen::VectorXd finite_difference_objective_gradient;
@@ -71,9 +66,9 @@ struct GradientCheckResult {
 /// differences at x. error_floor (> 0) keeps near-zero derivatives from giving
 /// huge relative errors; default 1e-6. Requires problem.HasGradients()
 /// (ContractError otherwise); exceptions from callbacks propagate.
-GradientCheckResult CheckGradients(OptimizationProblem &problem,
-                                   const Eigen::Ref<const Eigen::VectorXd> &x,
-                                   const FiniteDifferenceOptions &options = {},
+GradientCheckResult CheckGradients(OptimizationProblem& problem,
+                                   const Eigen::Ref<const Eigen::VectorXd>& x,
+                                   const FiniteDifferenceOptions& options = {},
                                    double error_floor = 1e-6);
 
-} // namespace frlq
+}  // namespace frlq

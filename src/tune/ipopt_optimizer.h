@@ -13,19 +13,18 @@
 namespace frlq {
 
 class IpoptOptimizer : public Optimizer {
-public:
+ public:
   /// Throws ContractError when options or ipopt_options are invalid.
-  IpoptOptimizer(const OptimizerOptions &options,
-                 const IpoptOptions &ipopt_options);
+  IpoptOptimizer(const OptimizerOptions& options, const IpoptOptions& ipopt_options);
 
-  OptimizationSummary Minimize(OptimizationProblem &problem) override;
+  OptimizationSummary Minimize(OptimizationProblem& problem) override;
   std::string backend() const override { return "ipopt"; }
-  const OptimizerOptions &options() const override { return options_; }
-  const IpoptOptions &ipopt_options() const { return ipopt_options_; }
+  const OptimizerOptions& options() const override { return options_; }
+  const IpoptOptions& ipopt_options() const { return ipopt_options_; }
 
-private:
+ private:
   OptimizerOptions options_;
   IpoptOptions ipopt_options_;
 };
 
-} // namespace frlq
+}  // namespace frlq

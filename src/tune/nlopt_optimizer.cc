@@ -7,9 +7,6 @@
 // returns a code that is translated below.
 #include "tune/nlopt_optimizer.h"
 
-#include "core/input_error.h"
-#include "tune/optimizer_evaluator.h"
-
 #include <nlopt.h>
 
 #include <algorithm>
@@ -18,6 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "core/input_error.h"
+#include "tune/optimizer_evaluator.h"
+
 namespace frlq {
 namespace {
 
@@ -25,28 +25,25 @@ using internal::ProblemEvaluator;
 using internal::StartOutcome;
 
 struct CallbackData {
-  ProblemEvaluator *evaluator = nullptr;
-  nlopt_opt outer = nullptr; // the optimizer whose nlopt_optimize() is running
+  ProblemEvaluator* evaluator = nullptr;
+  nlopt_opt outer = nullptr;  // the optimizer whose nlopt_optimize() is running
 };
 
 // Objective callback. Derivative-free algorithms only, so `gradient` is always
 // null; it is filled anyway (from the evaluator) should a caller ever pass one.
-double ObjectiveCallback(unsigned n, const double *x, double *gradient,
-                         void *data) noexcept {
-  auto *d = static_cast<CallbackData *>(data);
+double ObjectiveCallback(unsigned n, const double* x, double* gradient, void* data) noexcept {
+  auto* d = static_cast<CallbackData*>(data);
   try {
     const Eigen::VectorXd point = Eigen::Map<const Eigen::VectorXd>(x, n);
     d->evaluator->CountObjectiveRequest();
-    const ProblemEvaluation *evaluation = d->evaluator->Evaluate(point);
+    const ProblemEvaluation* evaluation = d->evaluator->Evaluate(point);
     if (evaluation == nullptr) {
       nlopt_force_stop(d->outer);
       return HUGE_VAL;
     }
-    const double objective =
-        evaluation->objective; // copy: Gradients() may re-evaluate
+    const double objective = evaluation->objective;  // copy: Gradients() may re-evaluate
     if (gradient != nullptr) {
-      const internal::GradientEvaluation *gradients =
-          d->evaluator->Gradients(point);
+      const internal::GradientEvaluation* gradients = d->evaluator->Gradients(point);
       if (gradients == nullptr) {
         nlopt_force_stop(d->outer);
         return HUGE_VAL;
@@ -63,13 +60,13 @@ double ObjectiveCallback(unsigned n, const double *x, double *gradient,
 }
 
 // All m inequality constraints at once (nlopt_add_inequality_mconstraint).
-void ConstraintCallback(unsigned m, double *result, unsigned n, const double *x,
-                        double *gradient, void *data) noexcept {
-  auto *d = static_cast<CallbackData *>(data);
+void ConstraintCallback(unsigned m, double* result, unsigned n, const double* x, double* gradient,
+                        void* data) noexcept {
+  auto* d = static_cast<CallbackData*>(data);
   try {
     const Eigen::VectorXd point = Eigen::Map<const Eigen::VectorXd>(x, n);
     d->evaluator->CountConstraintRequest();
-    const ProblemEvaluation *evaluation = d->evaluator->Evaluate(point);
+    const ProblemEvaluation* evaluation = d->evaluator->Evaluate(point);
     if (evaluation == nullptr) {
       std::fill(result, result + m, HUGE_VAL);
       nlopt_force_stop(d->outer);
@@ -80,16 +77,14 @@ void ConstraintCallback(unsigned m, double *result, unsigned n, const double *x,
       result[i] = std::isfinite(value) ? value : HUGE_VAL;
     }
     if (gradient != nullptr) {
-      const internal::GradientEvaluation *gradients =
-          d->evaluator->Gradients(point);
+      const internal::GradientEvaluation* gradients = d->evaluator->Gradients(point);
       if (gradients == nullptr) {
         nlopt_force_stop(d->outer);
         return;
       }
       // NLopt wants gradient[i*n + j] = d c_i / d x_j (row-major).
-      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
-                               Eigen::RowMajor>>(gradient, m, n) =
-          gradients->constraint_jacobian;
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+          gradient, m, n) = gradients->constraint_jacobian;
     }
   } catch (...) {
     std::fill(result, result + m, HUGE_VAL);
@@ -104,53 +99,46 @@ struct OptDeleter {
 };
 using OptPtr = std::unique_ptr<std::remove_pointer_t<nlopt_opt>, OptDeleter>;
 
-nlopt_algorithm GlobalAlgorithm(const std::string &name) {
-  if (name == "ISRES")
-    return NLOPT_GN_ISRES;
-  if (name == "DIRECT_L")
-    return NLOPT_GN_DIRECT_L;
+nlopt_algorithm GlobalAlgorithm(const std::string& name) {
+  if (name == "ISRES") return NLOPT_GN_ISRES;
+  if (name == "DIRECT_L") return NLOPT_GN_DIRECT_L;
   return NLOPT_GN_CRS2_LM;
 }
 
-nlopt_algorithm LocalAlgorithm(const std::string &name) {
-  if (name == "COBYLA")
-    return NLOPT_LN_COBYLA;
-  if (name == "BOBYQA")
-    return NLOPT_LN_BOBYQA;
+nlopt_algorithm LocalAlgorithm(const std::string& name) {
+  if (name == "COBYLA") return NLOPT_LN_COBYLA;
+  if (name == "BOBYQA") return NLOPT_LN_BOBYQA;
   return NLOPT_LN_SBPLX;
 }
 
-bool HandlesConstraints(const std::string &name) {
-  return name == "ISRES" || name == "COBYLA";
-}
+bool HandlesConstraints(const std::string& name) { return name == "ISRES" || name == "COBYLA"; }
 
-std::string StageName(const std::string &algorithm, int num_constraints) {
-  if (num_constraints > 0 && !HandlesConstraints(algorithm))
-    return "AUGLAG(" + algorithm + ")";
+std::string StageName(const std::string& algorithm, int num_constraints) {
+  if (num_constraints > 0 && !HandlesConstraints(algorithm)) return "AUGLAG(" + algorithm + ")";
   return algorithm;
 }
 
 TerminationType Translate(nlopt_result result) {
   switch (result) {
-  case NLOPT_SUCCESS:
-  case NLOPT_STOPVAL_REACHED:
-  case NLOPT_FTOL_REACHED:
-  case NLOPT_XTOL_REACHED:
-    return TerminationType::kConverged;
-  case NLOPT_MAXEVAL_REACHED:
-    return TerminationType::kMaxEvaluations;
-  case NLOPT_MAXTIME_REACHED:
-    return TerminationType::kMaxTime;
-  case NLOPT_ROUNDOFF_LIMITED:
-    return TerminationType::kNumericalFailure;
-  case NLOPT_INVALID_ARGS:
-    return TerminationType::kInvalidProblem;
-  case NLOPT_FORCED_STOP: // the evaluator knows why; RunMultiStart uses its
-                          // stop reason
-  case NLOPT_OUT_OF_MEMORY:
-  case NLOPT_FAILURE:
-  default:
-    return TerminationType::kFailure;
+    case NLOPT_SUCCESS:
+    case NLOPT_STOPVAL_REACHED:
+    case NLOPT_FTOL_REACHED:
+    case NLOPT_XTOL_REACHED:
+      return TerminationType::kConverged;
+    case NLOPT_MAXEVAL_REACHED:
+      return TerminationType::kMaxEvaluations;
+    case NLOPT_MAXTIME_REACHED:
+      return TerminationType::kMaxTime;
+    case NLOPT_ROUNDOFF_LIMITED:
+      return TerminationType::kNumericalFailure;
+    case NLOPT_INVALID_ARGS:
+      return TerminationType::kInvalidProblem;
+    case NLOPT_FORCED_STOP:  // the evaluator knows why; RunMultiStart uses its
+                             // stop reason
+    case NLOPT_OUT_OF_MEMORY:
+    case NLOPT_FAILURE:
+    default:
+      return TerminationType::kFailure;
   }
 }
 
@@ -160,13 +148,12 @@ struct StageResult {
 };
 
 class NLoptStartRunner {
-public:
-  NLoptStartRunner(const OptimizerOptions &options,
-                   const NLoptOptions &nlopt_options)
+ public:
+  NLoptStartRunner(const OptimizerOptions& options, const NLoptOptions& nlopt_options)
       : options_(options), nlopt_options_(nlopt_options) {}
 
-  StartOutcome Run(const Eigen::VectorXd &start_point, std::uint64_t seed,
-                   ProblemEvaluator &evaluator) {
+  StartOutcome Run(const Eigen::VectorXd& start_point, std::uint64_t seed,
+                   ProblemEvaluator& evaluator) {
     // ISRES and CRS2 draw from NLopt's global generator; seeding it per start
     // makes every start (and so the run) reproducible whatever ran before.
     nlopt_srand(static_cast<unsigned long>(seed));
@@ -174,51 +161,40 @@ public:
     StageResult last;
     std::string stage_name;
     if (nlopt_options_.global_algorithm != "none") {
-      stage_name = StageName(nlopt_options_.global_algorithm,
-                             evaluator.num_constraints());
+      stage_name = StageName(nlopt_options_.global_algorithm, evaluator.num_constraints());
       last = RunStage(GlobalAlgorithm(nlopt_options_.global_algorithm),
-                      nlopt_options_.global_max_evaluations, /*is_global=*/true,
-                      x, evaluator);
-      if (evaluator.StopRequested() || last.result < 0)
-        return Outcome(last, stage_name);
-      if (!evaluator.start_best().empty())
-        x = evaluator.start_best().x;
+                      nlopt_options_.global_max_evaluations, /*is_global=*/true, x, evaluator);
+      if (evaluator.StopRequested() || last.result < 0) return Outcome(last, stage_name);
+      if (!evaluator.start_best().empty()) x = evaluator.start_best().x;
     }
     if (nlopt_options_.local_algorithm != "none") {
-      stage_name = StageName(nlopt_options_.local_algorithm,
-                             evaluator.num_constraints());
+      stage_name = StageName(nlopt_options_.local_algorithm, evaluator.num_constraints());
       last = RunStage(LocalAlgorithm(nlopt_options_.local_algorithm),
-                      nlopt_options_.local_max_evaluations, /*is_global=*/false,
-                      x, evaluator);
+                      nlopt_options_.local_max_evaluations, /*is_global=*/false, x, evaluator);
     }
     return Outcome(last, stage_name);
   }
 
-private:
-  static StartOutcome Outcome(const StageResult &stage,
-                              const std::string &stage_name) {
+ private:
+  static StartOutcome Outcome(const StageResult& stage, const std::string& stage_name) {
     StartOutcome outcome;
     outcome.termination = Translate(stage.result);
     outcome.backend_status.code = static_cast<int>(stage.result);
-    outcome.backend_status.name =
-        std::string("NLOPT_") + nlopt_result_to_string(stage.result);
+    outcome.backend_status.name = std::string("NLOPT_") + nlopt_result_to_string(stage.result);
     outcome.backend_status.message = stage.error_message;
     outcome.message = stage_name + " returned " + outcome.backend_status.name;
-    if (!stage.error_message.empty())
-      outcome.message += ": " + stage.error_message;
+    if (!stage.error_message.empty()) outcome.message += ": " + stage.error_message;
     return outcome;
   }
 
   // One nlopt_optimize() from x (updated in place to NLopt's returned point).
-  StageResult RunStage(nlopt_algorithm algorithm, int stage_budget,
-                       bool is_global, Eigen::VectorXd &x,
-                       ProblemEvaluator &evaluator) {
+  StageResult RunStage(nlopt_algorithm algorithm, int stage_budget, bool is_global,
+                       Eigen::VectorXd& x, ProblemEvaluator& evaluator) {
     const unsigned n = static_cast<unsigned>(evaluator.num_variables());
     const unsigned m = static_cast<unsigned>(evaluator.num_constraints());
-    const int budget = static_cast<int>(std::min<std::int64_t>(
-        stage_budget, evaluator.remaining_evaluations()));
-    const bool wrap =
-        m > 0 && algorithm != NLOPT_GN_ISRES && algorithm != NLOPT_LN_COBYLA;
+    const int budget =
+        static_cast<int>(std::min<std::int64_t>(stage_budget, evaluator.remaining_evaluations()));
+    const bool wrap = m > 0 && algorithm != NLOPT_GN_ISRES && algorithm != NLOPT_LN_COBYLA;
 
     OptPtr inner(nlopt_create(algorithm, n));
     OptPtr outer(wrap ? nlopt_create(NLOPT_AUGLAG, n) : nullptr);
@@ -230,19 +206,16 @@ private:
     nlopt_set_min_objective(main, ObjectiveCallback, &data);
     if (m > 0) {
       const std::vector<double> tolerances(m, options_.constraint_tolerance);
-      nlopt_add_inequality_mconstraint(main, m, ConstraintCallback, &data,
-                                       tolerances.data());
+      nlopt_add_inequality_mconstraint(main, m, ConstraintCallback, &data, tolerances.data());
     }
     nlopt_set_maxeval(main, std::max(1, budget));
-    if (options_.max_time_s > 0.0)
-      nlopt_set_maxtime(main, evaluator.remaining_time_s());
+    if (options_.max_time_s > 0.0) nlopt_set_maxtime(main, evaluator.remaining_time_s());
 
     // The algorithm proper (the AUGLAG subproblem solver when wrapped).
     nlopt_opt algo = inner.get();
     if (nlopt_options_.population > 0 &&
         (algorithm == NLOPT_GN_ISRES || algorithm == NLOPT_GN_CRS2_LM)) {
-      nlopt_set_population(algo,
-                           static_cast<unsigned>(nlopt_options_.population));
+      nlopt_set_population(algo, static_cast<unsigned>(nlopt_options_.population));
     }
     if (!is_global) {
       // Global stages run to their budget: their f/x tolerance tests would stop
@@ -257,17 +230,14 @@ private:
       for (unsigned j = 0; j < n; ++j) {
         const double range = evaluator.upper()[j] - evaluator.lower()[j];
         step[j] = nlopt_options_.local_initial_step_fraction *
-                  (std::isfinite(range) && range > 0.0
-                       ? range
-                       : std::max(1.0, std::abs(x[j])));
+                  (std::isfinite(range) && range > 0.0 ? range : std::max(1.0, std::abs(x[j])));
       }
       nlopt_set_initial_step(algo, step.data());
     }
     if (wrap) {
       nlopt_set_maxeval(
-          algo, std::max(1, static_cast<int>(std::ceil(
-                                nlopt_options_.auglag_subproblem_fraction *
-                                budget))));
+          algo, std::max(1, static_cast<int>(
+                                std::ceil(nlopt_options_.auglag_subproblem_fraction * budget))));
       nlopt_set_local_optimizer(main, algo);
     }
 
@@ -275,36 +245,33 @@ private:
     if (budget < 1) {
       evaluator.RequestStop(internal::StopReason::kMaxEvaluations,
                             "evaluation budget max_evaluations = " +
-                                std::to_string(options_.max_evaluations) +
-                                " used up");
+                                std::to_string(options_.max_evaluations) + " used up");
       stage.result = NLOPT_MAXEVAL_REACHED;
       return stage;
     }
     double objective = 0.0;
     stage.result = nlopt_optimize(main, x.data(), &objective);
     if (stage.result < 0) {
-      const char *message = nlopt_get_errmsg(main);
-      if (message != nullptr)
-        stage.error_message = message;
+      const char* message = nlopt_get_errmsg(main);
+      if (message != nullptr) stage.error_message = message;
     }
     return stage;
   }
 
-  const OptimizerOptions &options_;
-  const NLoptOptions &nlopt_options_;
+  const OptimizerOptions& options_;
+  const NLoptOptions& nlopt_options_;
 };
 
-} // namespace
+}  // namespace
 
-NLoptOptimizer::NLoptOptimizer(const OptimizerOptions &options,
-                               const NLoptOptions &nlopt_options)
+NLoptOptimizer::NLoptOptimizer(const OptimizerOptions& options, const NLoptOptions& nlopt_options)
     : options_(options), nlopt_options_(nlopt_options) {
   std::string error;
   Require(options_.IsValid(&error), "NLoptOptimizer: " + error);
   Require(nlopt_options_.IsValid(&error), "NLoptOptimizer: " + error);
 }
 
-OptimizationSummary NLoptOptimizer::Minimize(OptimizationProblem &problem) {
+OptimizationSummary NLoptOptimizer::Minimize(OptimizationProblem& problem) {
   int m = 0;
   try {
     m = problem.num_constraints();
@@ -315,18 +282,16 @@ OptimizationSummary NLoptOptimizer::Minimize(OptimizationProblem &problem) {
     algorithm = StageName(nlopt_options_.global_algorithm, m);
   }
   if (nlopt_options_.local_algorithm != "none") {
-    if (!algorithm.empty())
-      algorithm += "+";
+    if (!algorithm.empty()) algorithm += "+";
     algorithm += StageName(nlopt_options_.local_algorithm, m);
   }
   NLoptStartRunner runner(options_, nlopt_options_);
   return internal::RunMultiStart(
       problem, options_, backend(), algorithm,
       /*require_finite_bounds=*/nlopt_options_.global_algorithm != "none",
-      [&runner](const Eigen::VectorXd &start, std::uint64_t seed,
-                ProblemEvaluator &evaluator) {
+      [&runner](const Eigen::VectorXd& start, std::uint64_t seed, ProblemEvaluator& evaluator) {
         return runner.Run(start, seed, evaluator);
       });
 }
 
-} // namespace frlq
+}  // namespace frlq

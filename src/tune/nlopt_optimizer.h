@@ -11,19 +11,18 @@
 namespace frlq {
 
 class NLoptOptimizer : public Optimizer {
-public:
+ public:
   /// Throws ContractError when options or nlopt_options are invalid.
-  NLoptOptimizer(const OptimizerOptions &options,
-                 const NLoptOptions &nlopt_options);
+  NLoptOptimizer(const OptimizerOptions& options, const NLoptOptions& nlopt_options);
 
-  OptimizationSummary Minimize(OptimizationProblem &problem) override;
+  OptimizationSummary Minimize(OptimizationProblem& problem) override;
   std::string backend() const override { return "nlopt"; }
-  const OptimizerOptions &options() const override { return options_; }
-  const NLoptOptions &nlopt_options() const { return nlopt_options_; }
+  const OptimizerOptions& options() const override { return options_; }
+  const NLoptOptions& nlopt_options() const { return nlopt_options_; }
 
-private:
+ private:
   OptimizerOptions options_;
   NLoptOptions nlopt_options_;
 };
 
-} // namespace frlq
+}  // namespace frlq

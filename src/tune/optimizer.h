@@ -15,32 +15,32 @@
 // user-supplied options first to get a message for the user).
 #pragma once
 
+#include <memory>
+#include <string>
+
 #include "tune/optimizer_options.h"
 #include "tune/optimizer_problem.h"
 #include "tune/optimizer_summary.h"
 
-#include <memory>
-#include <string>
-
 namespace frlq {
 
 class Optimizer {
-public:
+ public:
   virtual ~Optimizer() = default;
   /// Runs options().num_starts starts and returns the best result with the
   /// per-start results.
-  virtual OptimizationSummary Minimize(OptimizationProblem &problem) = 0;
+  virtual OptimizationSummary Minimize(OptimizationProblem& problem) = 0;
   /// "nlopt" or "ipopt".
   virtual std::string backend() const = 0;
-  virtual const OptimizerOptions &options() const = 0;
+  virtual const OptimizerOptions& options() const = 0;
 };
 
 /// backend: "nlopt" or "ipopt". Throws InputError (location
 /// "optimizer.backend") for any other name and ContractError when an options
 /// struct is invalid.
-std::unique_ptr<Optimizer>
-MakeOptimizer(const std::string &backend, const OptimizerOptions &options,
-              const NLoptOptions &nlopt_options = {},
-              const IpoptOptions &ipopt_options = {});
+std::unique_ptr<Optimizer> MakeOptimizer(const std::string& backend,
+                                         const OptimizerOptions& options,
+                                         const NLoptOptions& nlopt_options = {},
+                                         const IpoptOptions& ipopt_options = {});
 
-} // namespace frlq
+}  // namespace frlq

@@ -1,11 +1,11 @@
 #include "tune/optimizer_evaluator.h"
 
-#include "core/input_error.h"
-
 #include <algorithm>
 #include <cmath>
 #include <exception>
 #include <random>
+
+#include "core/input_error.h"
 
 namespace frlq::internal {
 namespace {
@@ -17,40 +17,38 @@ struct EvaluationRefused {};
 // True when candidate (objective f, violation v) beats best. Feasible beats
 // infeasible; among feasible points the lower objective wins; among infeasible
 // ones the lower violation wins.
-bool Better(double f, double v, bool feasible, const BestPoint &best) {
-  if (best.empty())
-    return true;
-  if (feasible != best.feasible)
-    return feasible;
-  if (feasible)
-    return f < best.objective;
+bool Better(double f, double v, bool feasible, const BestPoint& best) {
+  if (best.empty()) return true;
+  if (feasible != best.feasible) return feasible;
+  if (feasible) return f < best.objective;
   return v < best.violation;
 }
 
-std::string DescribeException(const std::exception_ptr &exception) {
+std::string DescribeException(const std::exception_ptr& exception) {
   try {
     std::rethrow_exception(exception);
-  } catch (const std::exception &e) {
+  } catch (const std::exception& e) {
     return e.what();
   } catch (...) {
     return "unknown exception (not derived from std::exception)";
   }
 }
 
-} // namespace
+}  // namespace
 
-ProblemEvaluator::ProblemEvaluator(OptimizationProblem &problem,
-                                   const OptimizerOptions &options,
+ProblemEvaluator::ProblemEvaluator(OptimizationProblem& problem, const OptimizerOptions& options,
                                    std::string backend)
-    : problem_(problem), options_(options), backend_(std::move(backend)),
-      n_(problem.num_variables()), m_(problem.num_constraints()),
-      lower_(problem.lower_bounds()), upper_(problem.upper_bounds()),
+    : problem_(problem),
+      options_(options),
+      backend_(std::move(backend)),
+      n_(problem.num_variables()),
+      m_(problem.num_constraints()),
+      lower_(problem.lower_bounds()),
+      upper_(problem.upper_bounds()),
       start_time_(std::chrono::steady_clock::now()) {}
 
 double ProblemEvaluator::ElapsedSeconds() const {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                       start_time_)
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time_).count();
 }
 
 std::int64_t ProblemEvaluator::remaining_evaluations() const {
@@ -58,51 +56,44 @@ std::int64_t ProblemEvaluator::remaining_evaluations() const {
 }
 
 double ProblemEvaluator::remaining_time_s() const {
-  if (options_.max_time_s <= 0.0)
-    return std::numeric_limits<double>::infinity();
+  if (options_.max_time_s <= 0.0) return std::numeric_limits<double>::infinity();
   return std::max(0.0, options_.max_time_s - ElapsedSeconds());
 }
 
-void ProblemEvaluator::RequestStop(StopReason reason,
-                                   const std::string &message) {
-  if (stop_reason_ != StopReason::kNone)
-    return;
+void ProblemEvaluator::RequestStop(StopReason reason, const std::string& message) {
+  if (stop_reason_ != StopReason::kNone) return;
   stop_reason_ = reason;
   stop_message_ = message;
 }
 
 bool ProblemEvaluator::CheckBudgets() {
-  if (StopRequested())
-    return false;
+  if (StopRequested()) return false;
   if (num_evaluations_ >= options_.max_evaluations) {
     RequestStop(StopReason::kMaxEvaluations,
-                "evaluation budget max_evaluations = " +
-                    std::to_string(options_.max_evaluations) + " used up");
+                "evaluation budget max_evaluations = " + std::to_string(options_.max_evaluations) +
+                    " used up");
     return false;
   }
   if (options_.max_time_s > 0.0 && ElapsedSeconds() >= options_.max_time_s) {
-    RequestStop(StopReason::kMaxTime, "time limit max_time_s = " +
-                                          std::to_string(options_.max_time_s) +
-                                          " s reached");
+    RequestStop(StopReason::kMaxTime,
+                "time limit max_time_s = " + std::to_string(options_.max_time_s) + " s reached");
     return false;
   }
   return true;
 }
 
-const ProblemEvaluation *ProblemEvaluator::Evaluate(const Eigen::VectorXd &x) {
-  if (has_cached_evaluation_ && x.size() == cached_x_.size() &&
-      x == cached_x_) {
+const ProblemEvaluation* ProblemEvaluator::Evaluate(const Eigen::VectorXd& x) {
+  if (has_cached_evaluation_ && x.size() == cached_x_.size() && x == cached_x_) {
     return &cached_evaluation_;
   }
-  if (!CheckBudgets())
-    return nullptr;
+  if (!CheckBudgets()) return nullptr;
   ProblemEvaluation evaluation;
   try {
     evaluation = problem_.Evaluate(x);
   } catch (...) {
     RequestStop(StopReason::kCallbackError,
-                "problem '" + problem_.name() + "' threw in Evaluate(): " +
-                    DescribeException(std::current_exception()));
+                "problem '" + problem_.name() +
+                    "' threw in Evaluate(): " + DescribeException(std::current_exception()));
     return nullptr;
   }
   ++num_evaluations_;
@@ -110,8 +101,7 @@ const ProblemEvaluation *ProblemEvaluator::Evaluate(const Eigen::VectorXd &x) {
     RequestStop(StopReason::kCallbackError,
                 "problem '" + problem_.name() + "' returned " +
                     std::to_string(evaluation.constraints.size()) +
-                    " constraint values, expected num_constraints() = " +
-                    std::to_string(m_));
+                    " constraint values, expected num_constraints() = " + std::to_string(m_));
     return nullptr;
   }
   cached_x_ = x;
@@ -122,15 +112,12 @@ const ProblemEvaluation *ProblemEvaluator::Evaluate(const Eigen::VectorXd &x) {
   return StopRequested() ? nullptr : &cached_evaluation_;
 }
 
-void ProblemEvaluator::Record(const Eigen::VectorXd &x,
-                              const ProblemEvaluation &evaluation) {
-  const double violation =
-      MaxConstraintViolation(evaluation.constraints, x, lower_, upper_);
-  const bool finite =
-      std::isfinite(evaluation.objective) && std::isfinite(violation);
+void ProblemEvaluator::Record(const Eigen::VectorXd& x, const ProblemEvaluation& evaluation) {
+  const double violation = MaxConstraintViolation(evaluation.constraints, x, lower_, upper_);
+  const bool finite = std::isfinite(evaluation.objective) && std::isfinite(violation);
   const bool feasible = finite && violation <= options_.constraint_tolerance;
   if (finite) {
-    const auto update = [&](BestPoint &best) {
+    const auto update = [&](BestPoint& best) {
       if (Better(evaluation.objective, violation, feasible, best)) {
         best.x = x;
         best.objective = evaluation.objective;
@@ -149,20 +136,16 @@ void ProblemEvaluator::Record(const Eigen::VectorXd &x,
     entry.objective = evaluation.objective;
     entry.constraint_violation = violation;
     entry.best_feasible_objective =
-        overall_best_.feasible ? overall_best_.objective
-                               : std::numeric_limits<double>::infinity();
+        overall_best_.feasible ? overall_best_.objective : std::numeric_limits<double>::infinity();
     history_.push_back(entry);
   }
 }
 
-const GradientEvaluation *
-ProblemEvaluator::Gradients(const Eigen::VectorXd &x) {
-  if (has_cached_gradients_ && x.size() == cached_gradient_x_.size() &&
-      x == cached_gradient_x_) {
+const GradientEvaluation* ProblemEvaluator::Gradients(const Eigen::VectorXd& x) {
+  if (has_cached_gradients_ && x.size() == cached_gradient_x_.size() && x == cached_gradient_x_) {
     return &cached_gradients_;
   }
-  if (StopRequested())
-    return nullptr;
+  if (StopRequested()) return nullptr;
   GradientEvaluation gradients;
   if (problem_.HasGradients()) {
     try {
@@ -170,34 +153,29 @@ ProblemEvaluator::Gradients(const Eigen::VectorXd &x) {
       gradients.constraint_jacobian =
           m_ > 0 ? problem_.ConstraintJacobian(x) : Eigen::MatrixXd(0, n_);
     } catch (...) {
-      RequestStop(StopReason::kCallbackError,
-                  "problem '" + problem_.name() +
-                      "' threw in a gradient callback: " +
-                      DescribeException(std::current_exception()));
+      RequestStop(StopReason::kCallbackError, "problem '" + problem_.name() +
+                                                  "' threw in a gradient callback: " +
+                                                  DescribeException(std::current_exception()));
       return nullptr;
     }
-    if (gradients.objective_gradient.size() != n_ ||
-        gradients.constraint_jacobian.rows() != m_ ||
+    if (gradients.objective_gradient.size() != n_ || gradients.constraint_jacobian.rows() != m_ ||
         gradients.constraint_jacobian.cols() != n_) {
-      RequestStop(StopReason::kCallbackError,
-                  "problem '" + problem_.name() +
-                      "' returned a gradient or Jacobian of the "
-                      "wrong shape");
+      RequestStop(StopReason::kCallbackError, "problem '" + problem_.name() +
+                                                  "' returned a gradient or Jacobian of the "
+                                                  "wrong shape");
       return nullptr;
     }
   } else {
     // Finite differences of [f; g] together, so that each perturbed point costs
     // one Evaluate().
-    const ProblemEvaluation *center = Evaluate(x);
-    if (center == nullptr)
-      return nullptr;
+    const ProblemEvaluation* center = Evaluate(x);
+    if (center == nullptr) return nullptr;
     Eigen::VectorXd value(1 + m_);
     value[0] = center->objective;
     value.tail(m_) = center->constraints;
-    const auto stacked = [this](const Eigen::VectorXd &at) {
-      const ProblemEvaluation *evaluation = Evaluate(at);
-      if (evaluation == nullptr)
-        throw EvaluationRefused{};
+    const auto stacked = [this](const Eigen::VectorXd& at) {
+      const ProblemEvaluation* evaluation = Evaluate(at);
+      if (evaluation == nullptr) throw EvaluationRefused{};
       Eigen::VectorXd out(1 + m_);
       out[0] = evaluation->objective;
       out.tail(m_) = evaluation->constraints;
@@ -208,12 +186,11 @@ ProblemEvaluator::Gradients(const Eigen::VectorXd &x) {
           ComputeFiniteDifferenceJacobian(stacked, x, value, lower_, upper_);
       gradients.objective_gradient = fd.jacobian.row(0).transpose();
       gradients.constraint_jacobian = fd.jacobian.bottomRows(m_);
-    } catch (const EvaluationRefused &) {
+    } catch (const EvaluationRefused&) {
       return nullptr;
     } catch (...) {
       RequestStop(StopReason::kCallbackError,
-                  "finite differences failed: " +
-                      DescribeException(std::current_exception()));
+                  "finite differences failed: " + DescribeException(std::current_exception()));
       return nullptr;
     }
   }
@@ -241,43 +218,33 @@ void ProblemEvaluator::BeginStart(int start_index) {
 }
 
 void ProblemEvaluator::MaybeReportProgress() {
-  if (!options_.progress_callback)
-    return;
+  if (!options_.progress_callback) return;
   const double now = ElapsedSeconds();
-  if (last_progress_s_ >= 0.0 &&
-      now - last_progress_s_ < options_.progress_interval_s)
-    return;
+  if (last_progress_s_ >= 0.0 && now - last_progress_s_ < options_.progress_interval_s) return;
   ReportProgress();
 }
 
 void ProblemEvaluator::ReportProgress() {
-  if (!options_.progress_callback)
-    return;
+  if (!options_.progress_callback) return;
   ProgressReport report;
   report.backend = backend_;
   report.start_index = start_index_;
   report.num_starts = options_.num_starts;
   report.evaluations = num_evaluations_;
-  report.iterations = backend_ == "ipopt"
-                          ? iterations_before_start_ + start_iterations_
-                          : num_evaluations_;
+  report.iterations =
+      backend_ == "ipopt" ? iterations_before_start_ + start_iterations_ : num_evaluations_;
   report.elapsed_s = ElapsedSeconds();
   report.best_feasible_objective =
-      overall_best_.feasible ? overall_best_.objective
-                             : std::numeric_limits<double>::infinity();
+      overall_best_.feasible ? overall_best_.objective : std::numeric_limits<double>::infinity();
   report.best_violation = overall_best_.violation;
   report.evaluations_per_second =
-      report.elapsed_s > 0.0
-          ? static_cast<double>(num_evaluations_) / report.elapsed_s
-          : 0.0;
+      report.elapsed_s > 0.0 ? static_cast<double>(num_evaluations_) / report.elapsed_s : 0.0;
   double remaining = std::numeric_limits<double>::quiet_NaN();
-  if (options_.max_time_s > 0.0)
-    remaining = remaining_time_s();
+  if (options_.max_time_s > 0.0) remaining = remaining_time_s();
   if (report.evaluations_per_second > 0.0) {
-    const double by_evaluations = static_cast<double>(remaining_evaluations()) /
-                                  report.evaluations_per_second;
-    remaining = std::isnan(remaining) ? by_evaluations
-                                      : std::min(remaining, by_evaluations);
+    const double by_evaluations =
+        static_cast<double>(remaining_evaluations()) / report.evaluations_per_second;
+    remaining = std::isnan(remaining) ? by_evaluations : std::min(remaining, by_evaluations);
   }
   report.estimated_remaining_s = remaining;
   last_progress_s_ = report.elapsed_s;
@@ -285,12 +252,11 @@ void ProblemEvaluator::ReportProgress() {
     options_.progress_callback(report);
   } catch (...) {
     RequestStop(StopReason::kCallbackError,
-                "progress callback threw: " +
-                    DescribeException(std::current_exception()));
+                "progress callback threw: " + DescribeException(std::current_exception()));
   }
 }
 
-void ProblemEvaluator::FillSummary(OptimizationSummary *summary) const {
+void ProblemEvaluator::FillSummary(OptimizationSummary* summary) const {
   summary->num_evaluations = num_evaluations_;
   summary->num_objective_requests = num_objective_requests_;
   summary->num_constraint_requests = num_constraint_requests_;
@@ -309,48 +275,44 @@ void ProblemEvaluator::FillSummary(OptimizationSummary *summary) const {
 namespace {
 
 bool IsBudgetOrSuccess(TerminationType type) {
-  return type == TerminationType::kConverged ||
-         type == TerminationType::kMaxEvaluations ||
+  return type == TerminationType::kConverged || type == TerminationType::kMaxEvaluations ||
          type == TerminationType::kMaxTime;
 }
 
 TerminationType FromStopReason(StopReason reason) {
   switch (reason) {
-  case StopReason::kMaxEvaluations:
-    return TerminationType::kMaxEvaluations;
-  case StopReason::kMaxTime:
-    return TerminationType::kMaxTime;
-  case StopReason::kCallbackError:
-    return TerminationType::kCallbackError;
-  case StopReason::kNone:
-    break;
+    case StopReason::kMaxEvaluations:
+      return TerminationType::kMaxEvaluations;
+    case StopReason::kMaxTime:
+      return TerminationType::kMaxTime;
+    case StopReason::kCallbackError:
+      return TerminationType::kCallbackError;
+    case StopReason::kNone:
+      break;
   }
   return TerminationType::kFailure;
 }
 
-} // namespace
+}  // namespace
 
-OptimizationSummary
-RunMultiStart(OptimizationProblem &problem, const OptimizerOptions &options,
-              const std::string &backend, const std::string &algorithm,
-              bool require_finite_bounds, const StartFunction &run_start) {
+OptimizationSummary RunMultiStart(OptimizationProblem& problem, const OptimizerOptions& options,
+                                  const std::string& backend, const std::string& algorithm,
+                                  bool require_finite_bounds, const StartFunction& run_start) {
   OptimizationSummary summary;
   summary.backend = backend;
   summary.algorithm = algorithm;
   const auto begin = std::chrono::steady_clock::now();
-  const auto invalid = [&](const std::string &message) {
+  const auto invalid = [&](const std::string& message) {
     summary.termination = TerminationType::kInvalidProblem;
     summary.message = message;
     summary.wall_time_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - begin)
-            .count();
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     return summary;
   };
   std::string error;
   try {
     summary.problem_name = problem.name();
-    if (!ValidateProblem(problem, &error))
-      return invalid(error);
+    if (!ValidateProblem(problem, &error)) return invalid(error);
   } catch (...) {
     return invalid("problem threw while describing itself: " +
                    DescribeException(std::current_exception()));
@@ -359,13 +321,11 @@ RunMultiStart(OptimizationProblem &problem, const OptimizerOptions &options,
   const Eigen::VectorXd upper = problem.upper_bounds();
   const bool finite_bounds = lower.allFinite() && upper.allFinite();
   if (!finite_bounds && (require_finite_bounds || options.num_starts > 1)) {
-    return invalid(std::string("problem '") + problem.name() +
-                   "' has infinite bounds, but " +
+    return invalid(std::string("problem '") + problem.name() + "' has infinite bounds, but " +
                    (require_finite_bounds
                         ? "algorithm " + algorithm + " needs finite bounds"
                         : "multi-start sampling (num_starts = " +
-                              std::to_string(options.num_starts) +
-                              ") needs finite bounds"));
+                              std::to_string(options.num_starts) + ") needs finite bounds"));
   }
 
   ProblemEvaluator evaluator(problem, options, backend);
@@ -396,8 +356,7 @@ RunMultiStart(OptimizationProblem &problem, const OptimizerOptions &options,
       // Adapters catch everything at the backend boundary; this is the last
       // line of defence.
       outcome.termination = TerminationType::kFailure;
-      outcome.message = "backend adapter threw: " +
-                        DescribeException(std::current_exception());
+      outcome.message = "backend adapter threw: " + DescribeException(std::current_exception());
     }
     StartResult result;
     result.start_index = k;
@@ -406,10 +365,9 @@ RunMultiStart(OptimizationProblem &problem, const OptimizerOptions &options,
     result.backend_status = outcome.backend_status;
     result.evaluations = evaluator.start_evaluations();
     result.iterations = evaluator.start_iterations();
-    result.wall_time_s = std::chrono::duration<double>(
-                             std::chrono::steady_clock::now() - start_begin)
-                             .count();
-    const BestPoint &best = evaluator.start_best();
+    result.wall_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_begin).count();
+    const BestPoint& best = evaluator.start_best();
     if (!best.empty()) {
       result.x = best.x;
       result.objective = best.objective;
@@ -423,20 +381,18 @@ RunMultiStart(OptimizationProblem &problem, const OptimizerOptions &options,
       result.message = evaluator.stop_message();
     }
     if (!result.feasible && IsBudgetOrSuccess(result.termination)) {
-      result.message = "no evaluated point satisfies the constraints within "
-                       "constraint_tolerance = " +
-                       std::to_string(options.constraint_tolerance) +
-                       " (backend: " + ToString(result.termination) +
-                       (result.message.empty() ? "" : ", " + result.message) +
-                       ")";
+      result.message =
+          "no evaluated point satisfies the constraints within "
+          "constraint_tolerance = " +
+          std::to_string(options.constraint_tolerance) +
+          " (backend: " + ToString(result.termination) +
+          (result.message.empty() ? "" : ", " + result.message) + ")";
       result.termination = TerminationType::kInfeasible;
     }
     summary.starts.push_back(result);
-    if (evaluator.stop_reason() == StopReason::kCallbackError)
-      break;
+    if (evaluator.stop_reason() == StopReason::kCallbackError) break;
   }
-  if (evaluator.StopRequested() &&
-      static_cast<int>(summary.starts.size()) < options.num_starts) {
+  if (evaluator.StopRequested() && static_cast<int>(summary.starts.size()) < options.num_starts) {
     cut_short = true;
   }
 
@@ -445,20 +401,19 @@ RunMultiStart(OptimizationProblem &problem, const OptimizerOptions &options,
   // The best start is the one whose best point is the overall best (the first
   // such one).
   for (std::size_t k = 0; k < summary.starts.size(); ++k) {
-    const StartResult &start = summary.starts[k];
-    if (start.x.size() == summary.x.size() && summary.x.size() > 0 &&
-        start.x == summary.x && start.objective == summary.objective) {
+    const StartResult& start = summary.starts[k];
+    if (start.x.size() == summary.x.size() && summary.x.size() > 0 && start.x == summary.x &&
+        start.objective == summary.objective) {
       summary.best_start = static_cast<int>(k);
       break;
     }
   }
-  if (summary.best_start < 0 && !summary.starts.empty())
-    summary.best_start = 0;
+  if (summary.best_start < 0 && !summary.starts.empty()) summary.best_start = 0;
 
   // Overall termination: a callback error anywhere wins; then the best start's
   // own termination, replaced by the budget that cut the run short;
   // infeasibility overrides success and budgets.
-  const StartResult *best_start =
+  const StartResult* best_start =
       summary.best_start >= 0 ? &summary.starts[summary.best_start] : nullptr;
   if (evaluator.stop_reason() == StopReason::kCallbackError) {
     summary.termination = TerminationType::kCallbackError;
@@ -471,12 +426,10 @@ RunMultiStart(OptimizationProblem &problem, const OptimizerOptions &options,
     summary.termination = best_start->termination;
     summary.message = best_start->message;
     summary.backend_status = best_start->backend_status;
-    if ((cut_short || evaluator.StopRequested()) &&
-        IsBudgetOrSuccess(summary.termination)) {
+    if ((cut_short || evaluator.StopRequested()) && IsBudgetOrSuccess(summary.termination)) {
       summary.termination = FromStopReason(evaluator.stop_reason());
-      summary.message = evaluator.stop_message() + "; " +
-                        std::to_string(summary.starts.size()) + " of " +
-                        std::to_string(options.num_starts) + " starts run";
+      summary.message = evaluator.stop_message() + "; " + std::to_string(summary.starts.size()) +
+                        " of " + std::to_string(options.num_starts) + " starts run";
     }
     if (!summary.feasible && IsBudgetOrSuccess(summary.termination)) {
       summary.termination = TerminationType::kInfeasible;
@@ -486,4 +439,4 @@ RunMultiStart(OptimizationProblem &problem, const OptimizerOptions &options,
   return summary;
 }
 
-} // namespace frlq::internal
+}  // namespace frlq::internal

@@ -5,18 +5,17 @@
 // backend's per-start function over the multi-start points.
 #pragma once
 
-#include "tune/finite_difference.h"
-#include "tune/optimizer_options.h"
-#include "tune/optimizer_problem.h"
-#include "tune/optimizer_summary.h"
-
 #include <Eigen/Dense>
-
 #include <chrono>
 #include <cstdint>
 #include <functional>
 #include <limits>
 #include <string>
+
+#include "tune/finite_difference.h"
+#include "tune/optimizer_options.h"
+#include "tune/optimizer_problem.h"
+#include "tune/optimizer_summary.h"
 
 namespace frlq::internal {
 
@@ -24,8 +23,8 @@ namespace frlq::internal {
 enum class StopReason { kNone, kMaxEvaluations, kMaxTime, kCallbackError };
 
 struct GradientEvaluation {
-  Eigen::VectorXd objective_gradient;  ///< size n
-  Eigen::MatrixXd constraint_jacobian; ///< m×n
+  Eigen::VectorXd objective_gradient;   ///< size n
+  Eigen::MatrixXd constraint_jacobian;  ///< m×n
 };
 
 /// Best point of a set of evaluations: the best feasible one, else the least
@@ -39,25 +38,25 @@ struct BestPoint {
 };
 
 class ProblemEvaluator {
-public:
-  ProblemEvaluator(OptimizationProblem &problem,
-                   const OptimizerOptions &options, std::string backend);
+ public:
+  ProblemEvaluator(OptimizationProblem& problem, const OptimizerOptions& options,
+                   std::string backend);
 
   int num_variables() const { return n_; }
   int num_constraints() const { return m_; }
-  const Eigen::VectorXd &lower() const { return lower_; }
-  const Eigen::VectorXd &upper() const { return upper_; }
-  OptimizationProblem &problem() { return problem_; }
+  const Eigen::VectorXd& lower() const { return lower_; }
+  const Eigen::VectorXd& upper() const { return upper_; }
+  OptimizationProblem& problem() { return problem_; }
 
   /// Objective and constraints at x, from the cache when x equals the last
   /// evaluated point. Returns nullptr (and evaluates nothing) once a stop was
   /// requested or a budget is used up, and when the problem throws (the message
   /// is kept; stop_reason() = kCallbackError).
-  const ProblemEvaluation *Evaluate(const Eigen::VectorXd &x);
+  const ProblemEvaluation* Evaluate(const Eigen::VectorXd& x);
   /// Objective gradient and constraint Jacobian at x (analytic when the problem
   /// has them, else finite differences through Evaluate()). Cached by x.
   /// nullptr as for Evaluate().
-  const GradientEvaluation *Gradients(const Eigen::VectorXd &x);
+  const GradientEvaluation* Gradients(const Eigen::VectorXd& x);
 
   void CountObjectiveRequest() { ++num_objective_requests_; }
   void CountConstraintRequest() { ++num_constraint_requests_; }
@@ -66,36 +65,34 @@ public:
   void SetIterations(std::int64_t iterations_in_start);
 
   /// Marks a stop for `reason` (first reason wins) with `message`.
-  void RequestStop(StopReason reason, const std::string &message);
+  void RequestStop(StopReason reason, const std::string& message);
   bool StopRequested() const { return stop_reason_ != StopReason::kNone; }
   StopReason stop_reason() const { return stop_reason_; }
-  const std::string &stop_message() const { return stop_message_; }
+  const std::string& stop_message() const { return stop_message_; }
 
   /// Starts a new multi-start start: resets the per-start best point and
   /// counters.
   void BeginStart(int start_index);
-  const BestPoint &start_best() const { return start_best_; }
-  const BestPoint &overall_best() const { return overall_best_; }
-  std::int64_t start_evaluations() const {
-    return num_evaluations_ - start_first_evaluation_;
-  }
+  const BestPoint& start_best() const { return start_best_; }
+  const BestPoint& overall_best() const { return overall_best_; }
+  std::int64_t start_evaluations() const { return num_evaluations_ - start_first_evaluation_; }
   std::int64_t start_iterations() const { return start_iterations_; }
   std::int64_t remaining_evaluations() const;
-  double remaining_time_s() const; ///< +inf without a time limit
+  double remaining_time_s() const;  ///< +inf without a time limit
   double ElapsedSeconds() const;
 
   /// Fills the counts, wall time, best point and history of summary.
-  void FillSummary(OptimizationSummary *summary) const;
+  void FillSummary(OptimizationSummary* summary) const;
   /// Calls the progress callback now (ignoring the throttle).
   void ReportProgress();
 
-private:
-  void Record(const Eigen::VectorXd &x, const ProblemEvaluation &evaluation);
+ private:
+  void Record(const Eigen::VectorXd& x, const ProblemEvaluation& evaluation);
   void MaybeReportProgress();
   bool CheckBudgets();
 
-  OptimizationProblem &problem_;
-  const OptimizerOptions &options_;
+  OptimizationProblem& problem_;
+  const OptimizerOptions& options_;
   std::string backend_;
   int n_ = 0, m_ = 0;
   Eigen::VectorXd lower_, upper_;
@@ -132,17 +129,15 @@ struct StartOutcome {
   std::string message;
 };
 
-using StartFunction = std::function<StartOutcome(
-    const Eigen::VectorXd &start_point, std::uint64_t seed,
-    ProblemEvaluator &evaluator)>;
+using StartFunction = std::function<StartOutcome(const Eigen::VectorXd& start_point,
+                                                 std::uint64_t seed, ProblemEvaluator& evaluator)>;
 
 /// Validates the problem (and finite bounds when require_finite_bounds or
 /// num_starts > 1), runs `run_start` for every start (stopping early on a
 /// callback error or an exhausted budget), and assembles the summary. Never
 /// throws for problem or backend failures.
-OptimizationSummary
-RunMultiStart(OptimizationProblem &problem, const OptimizerOptions &options,
-              const std::string &backend, const std::string &algorithm,
-              bool require_finite_bounds, const StartFunction &run_start);
+OptimizationSummary RunMultiStart(OptimizationProblem& problem, const OptimizerOptions& options,
+                                  const std::string& backend, const std::string& algorithm,
+                                  bool require_finite_bounds, const StartFunction& run_start);
 
-} // namespace frlq::internal
+}  // namespace frlq::internal

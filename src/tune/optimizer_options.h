@@ -12,18 +12,16 @@ namespace frlq {
 /// Snapshot of a running optimization, delivered to
 /// OptimizerOptions::progress_callback.
 struct ProgressReport {
-  std::string backend; ///< "nlopt" or "ipopt"
-  int start_index = 0; ///< 0-based index of the current start
-  int num_starts = 1;  ///< OptimizerOptions::num_starts
-  std::int64_t evaluations =
-      0; ///< problem evaluations so far (all starts, incl. FD ones)
-  std::int64_t iterations =
-      0; ///< backend iterations so far (Ipopt); equals evaluations
-         ///< for NLopt, whose algorithms have no common iteration
-  double elapsed_s = 0.0;         ///< wall time since Minimize() began, seconds
-  double best_feasible_objective; ///< best feasible objective so far; +inf when
-                                  ///< none yet
-  double best_violation; ///< smallest max constraint violation seen so far
+  std::string backend;             ///< "nlopt" or "ipopt"
+  int start_index = 0;             ///< 0-based index of the current start
+  int num_starts = 1;              ///< OptimizerOptions::num_starts
+  std::int64_t evaluations = 0;    ///< problem evaluations so far (all starts, incl. FD ones)
+  std::int64_t iterations = 0;     ///< backend iterations so far (Ipopt); equals evaluations
+                                   ///< for NLopt, whose algorithms have no common iteration
+  double elapsed_s = 0.0;          ///< wall time since Minimize() began, seconds
+  double best_feasible_objective;  ///< best feasible objective so far; +inf when
+                                   ///< none yet
+  double best_violation;           ///< smallest max constraint violation seen so far
   double evaluations_per_second = 0.0;
   /// Estimated seconds left: the smaller of (max_time_s - elapsed) and the time
   /// the remaining evaluation budget takes at the current rate. NaN when
@@ -33,7 +31,7 @@ struct ProgressReport {
 
 /// One line such as "ipopt start 2/4  eval 1234 (410/s)  best 1.234e-02  viol 0
 /// ~12 s left".
-std::string FormatProgressLine(const ProgressReport &report);
+std::string FormatProgressLine(const ProgressReport& report);
 
 struct OptimizerOptions {
   /// Upper limit on problem evaluations (calls of
@@ -77,14 +75,14 @@ struct OptimizerOptions {
   /// Called at most once per progress_interval_s (and once at the end) from the
   /// optimizing thread. May be empty. Exceptions it throws are treated like
   /// callback errors.
-  std::function<void(const ProgressReport &)> progress_callback;
+  std::function<void(const ProgressReport&)> progress_callback;
   /// Minimum seconds between progress callbacks. Range >= 0. Default 0.2 (5
   /// lines per second).
   double progress_interval_s = 0.2;
 
   /// True when every field is in range; otherwise false and *error names the
   /// field, its value and the violated constraint (error may be nullptr).
-  bool IsValid(std::string *error) const;
+  bool IsValid(std::string* error) const;
 };
 
 /// Options of the NLopt backend (nlopt_optimizer.h).
@@ -120,7 +118,7 @@ struct NLoptOptions {
 
   /// True when every field is valid; otherwise false with *error naming field,
   /// value and constraint (error may be nullptr).
-  bool IsValid(std::string *error) const;
+  bool IsValid(std::string* error) const;
 };
 
 /// Options of the Ipopt backend (ipopt_optimizer.h). The Hessian is always
@@ -165,7 +163,7 @@ struct IpoptOptions {
 
   /// True when every field is valid; otherwise false with *error naming field,
   /// value and constraint (error may be nullptr).
-  bool IsValid(std::string *error) const;
+  bool IsValid(std::string* error) const;
 };
 
-} // namespace frlq
+}  // namespace frlq

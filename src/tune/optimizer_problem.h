@@ -25,7 +25,6 @@
 #pragma once
 
 #include <Eigen/Dense>
-
 #include <string>
 
 namespace frlq {
@@ -34,12 +33,11 @@ namespace frlq {
 /// OptimizationProblem::Evaluate().
 struct ProblemEvaluation {
   double objective = 0.0;
-  Eigen::VectorXd
-      constraints; ///< g(x), size num_constraints(); feasible when all <= 0
+  Eigen::VectorXd constraints;  ///< g(x), size num_constraints(); feasible when all <= 0
 };
 
 class OptimizationProblem {
-public:
+ public:
   virtual ~OptimizationProblem() = default;
 
   /// n >= 1.
@@ -58,36 +56,35 @@ public:
   virtual std::string name() const { return "problem"; }
 
   /// f(x). x has size n and lies within the bounds.
-  virtual double Objective(const Eigen::VectorXd &x) = 0;
+  virtual double Objective(const Eigen::VectorXd& x) = 0;
   /// g(x), size m. Default: empty vector (only valid when num_constraints() ==
   /// 0).
-  virtual Eigen::VectorXd Constraints(const Eigen::VectorXd &x);
+  virtual Eigen::VectorXd Constraints(const Eigen::VectorXd& x);
   /// Combined hook: objective and constraints at x together. Default calls
   /// Objective() then Constraints(). Override when one computation yields both.
-  virtual ProblemEvaluation Evaluate(const Eigen::VectorXd &x);
+  virtual ProblemEvaluation Evaluate(const Eigen::VectorXd& x);
 
   /// True when ObjectiveGradient() and ConstraintJacobian() are implemented.
   /// Default false.
   virtual bool HasGradients() const { return false; }
   /// df/dx, size n. Default throws ContractError (called only when
   /// HasGradients()).
-  virtual Eigen::VectorXd ObjectiveGradient(const Eigen::VectorXd &x);
+  virtual Eigen::VectorXd ObjectiveGradient(const Eigen::VectorXd& x);
   /// dg/dx, dense m×n (row i = gradient of g_i). Default throws ContractError.
-  virtual Eigen::MatrixXd ConstraintJacobian(const Eigen::VectorXd &x);
+  virtual Eigen::MatrixXd ConstraintJacobian(const Eigen::VectorXd& x);
 };
 
 /// Checks the problem's sizes and bounds: n >= 1, m >= 0, bound vectors of size
 /// n with lower <= upper and no NaN, initial point of size n, finite and within
 /// the bounds. Returns true when valid; otherwise false with a message naming
 /// the quantity, index and value.
-bool ValidateProblem(OptimizationProblem &problem, std::string *error);
+bool ValidateProblem(OptimizationProblem& problem, std::string* error);
 
 /// Largest violation max(0, max_i g_i, max_j (lower_j - x_j), max_j (x_j -
 /// upper_j)). Non-finite constraint values count as +infinity.
-double
-MaxConstraintViolation(const Eigen::Ref<const Eigen::VectorXd> &constraints,
-                       const Eigen::Ref<const Eigen::VectorXd> &x,
-                       const Eigen::Ref<const Eigen::VectorXd> &lower,
-                       const Eigen::Ref<const Eigen::VectorXd> &upper);
+double MaxConstraintViolation(const Eigen::Ref<const Eigen::VectorXd>& constraints,
+                              const Eigen::Ref<const Eigen::VectorXd>& x,
+                              const Eigen::Ref<const Eigen::VectorXd>& lower,
+                              const Eigen::Ref<const Eigen::VectorXd>& upper);
 
-} // namespace frlq
+}  // namespace frlq

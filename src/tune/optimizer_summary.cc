@@ -18,36 +18,35 @@ std::string FormatShort(double value) {
   return buffer;
 }
 
-std::string FormatVector(const Eigen::VectorXd &x) {
+std::string FormatVector(const Eigen::VectorXd& x) {
   std::string text = "[";
   for (Eigen::Index j = 0; j < x.size(); ++j) {
-    if (j > 0)
-      text += ", ";
+    if (j > 0) text += ", ";
     text += FormatShort(x[j]);
   }
   return text + "]";
 }
 
-} // namespace
+}  // namespace
 
-const char *ToString(TerminationType type) {
+const char* ToString(TerminationType type) {
   switch (type) {
-  case TerminationType::kConverged:
-    return "CONVERGED";
-  case TerminationType::kMaxEvaluations:
-    return "MAX_EVALUATIONS";
-  case TerminationType::kMaxTime:
-    return "MAX_TIME";
-  case TerminationType::kInfeasible:
-    return "INFEASIBLE";
-  case TerminationType::kCallbackError:
-    return "CALLBACK_ERROR";
-  case TerminationType::kNumericalFailure:
-    return "NUMERICAL_FAILURE";
-  case TerminationType::kInvalidProblem:
-    return "INVALID_PROBLEM";
-  case TerminationType::kFailure:
-    return "FAILURE";
+    case TerminationType::kConverged:
+      return "CONVERGED";
+    case TerminationType::kMaxEvaluations:
+      return "MAX_EVALUATIONS";
+    case TerminationType::kMaxTime:
+      return "MAX_TIME";
+    case TerminationType::kInfeasible:
+      return "INFEASIBLE";
+    case TerminationType::kCallbackError:
+      return "CALLBACK_ERROR";
+    case TerminationType::kNumericalFailure:
+      return "NUMERICAL_FAILURE";
+    case TerminationType::kInvalidProblem:
+      return "INVALID_PROBLEM";
+    case TerminationType::kFailure:
+      return "FAILURE";
   }
   return "UNKNOWN";
 }
@@ -60,13 +59,11 @@ bool OptimizationSummary::IsUsable() const {
 
 std::string OptimizationSummary::BriefReport() const {
   char buffer[512];
-  std::snprintf(buffer, sizeof(buffer),
-                "%s %s: %s f=%s viol=%s %s evals=%lld %.3g s", backend.c_str(),
-                algorithm.c_str(), ToString(termination),
-                FormatShort(objective).c_str(),
-                FormatShort(max_constraint_violation).c_str(),
-                feasible ? "feasible" : "infeasible",
-                static_cast<long long>(num_evaluations), wall_time_s);
+  std::snprintf(buffer, sizeof(buffer), "%s %s: %s f=%s viol=%s %s evals=%lld %.3g s",
+                backend.c_str(), algorithm.c_str(), ToString(termination),
+                FormatShort(objective).c_str(), FormatShort(max_constraint_violation).c_str(),
+                feasible ? "feasible" : "infeasible", static_cast<long long>(num_evaluations),
+                wall_time_s);
   return buffer;
 }
 
@@ -76,48 +73,41 @@ std::string OptimizationSummary::FullReport() const {
   out << "  problem:            " << problem_name << "\n";
   out << "  termination:        " << ToString(termination) << "\n";
   out << "  message:            " << message << "\n";
-  out << "  backend status:     " << backend_status.name << " ("
-      << backend_status.code << ")";
-  if (!backend_status.message.empty())
-    out << ": " << backend_status.message;
+  out << "  backend status:     " << backend_status.name << " (" << backend_status.code << ")";
+  if (!backend_status.message.empty()) out << ": " << backend_status.message;
   out << "\n";
   out << "  objective:          " << FormatNumber(objective) << "\n";
   out << "  max violation:      " << FormatShort(max_constraint_violation)
       << (feasible ? " (feasible)" : " (infeasible)") << "\n";
   out << "  x:                  " << FormatVector(x) << "\n";
   out << "  evaluations:        " << num_evaluations << " (objective requests "
-      << num_objective_requests << ", constraint requests "
-      << num_constraint_requests << ", gradient sets "
-      << num_gradient_evaluations << ")\n";
+      << num_objective_requests << ", constraint requests " << num_constraint_requests
+      << ", gradient sets " << num_gradient_evaluations << ")\n";
   out << "  iterations:         " << num_iterations << "\n";
   out << "  wall time:          " << FormatShort(wall_time_s) << " s\n";
-  out << "  starts:             " << starts.size() << " (best " << best_start
-      << ")\n";
-  for (const StartResult &start : starts) {
+  out << "  starts:             " << starts.size() << " (best " << best_start << ")\n";
+  for (const StartResult& start : starts) {
     out << "    start " << start.start_index << " seed " << start.seed << ": "
         << ToString(start.termination) << " f=" << FormatShort(start.objective)
-        << " viol=" << FormatShort(start.max_constraint_violation)
-        << " evals=" << start.evaluations << " "
-        << FormatShort(start.wall_time_s) << " s [" << start.backend_status.name
-        << "]";
-    if (!start.message.empty())
-      out << " " << start.message;
+        << " viol=" << FormatShort(start.max_constraint_violation) << " evals=" << start.evaluations
+        << " " << FormatShort(start.wall_time_s) << " s [" << start.backend_status.name << "]";
+    if (!start.message.empty()) out << " " << start.message;
     out << "\n";
   }
   return out.str();
 }
 
 std::string OptimizationSummary::HistoryCsv() const {
-  std::string csv = "evaluation,start,elapsed_s,objective,constraint_violation,"
-                    "best_feasible_objective\n";
-  for (const HistoryEntry &entry : history) {
-    csv += std::to_string(entry.evaluation) + "," +
-           std::to_string(entry.start_index) + "," +
-           FormatNumber(entry.elapsed_s) + "," + FormatNumber(entry.objective) +
-           "," + FormatNumber(entry.constraint_violation) + "," +
+  std::string csv =
+      "evaluation,start,elapsed_s,objective,constraint_violation,"
+      "best_feasible_objective\n";
+  for (const HistoryEntry& entry : history) {
+    csv += std::to_string(entry.evaluation) + "," + std::to_string(entry.start_index) + "," +
+           FormatNumber(entry.elapsed_s) + "," + FormatNumber(entry.objective) + "," +
+           FormatNumber(entry.constraint_violation) + "," +
            FormatNumber(entry.best_feasible_objective) + "\n";
   }
   return csv;
 }
 
-} // namespace frlq
+}  // namespace frlq

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <Eigen/Dense>
-
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -12,91 +11,84 @@
 namespace frlq {
 
 enum class TerminationType {
-  kConverged, ///< backend's convergence test met and the best point is feasible
-  kMaxEvaluations, ///< OptimizerOptions::max_evaluations or a backend budget
-                   ///< (NLopt stage budget, Ipopt max_iter) ran out; best point
-                   ///< feasible
-  kMaxTime,       ///< OptimizerOptions::max_time_s ran out; best point feasible
-  kInfeasible,    ///< no evaluated point had max violation <=
-                  ///< constraint_tolerance, or the backend proved local
-                  ///< infeasibility
-  kCallbackError, ///< a problem callback (or the progress callback) threw; see
-                  ///< message
-  kNumericalFailure, ///< backend failed numerically (round-off, restoration
-                     ///< failure, ...)
-  kInvalidProblem,   ///< ValidateProblem() failed or the problem does not suit
-                     ///< the algorithm
-  kFailure,          ///< any other backend failure
+  kConverged,         ///< backend's convergence test met and the best point is feasible
+  kMaxEvaluations,    ///< OptimizerOptions::max_evaluations or a backend budget
+                      ///< (NLopt stage budget, Ipopt max_iter) ran out; best point
+                      ///< feasible
+  kMaxTime,           ///< OptimizerOptions::max_time_s ran out; best point feasible
+  kInfeasible,        ///< no evaluated point had max violation <=
+                      ///< constraint_tolerance, or the backend proved local
+                      ///< infeasibility
+  kCallbackError,     ///< a problem callback (or the progress callback) threw; see
+                      ///< message
+  kNumericalFailure,  ///< backend failed numerically (round-off, restoration
+                      ///< failure, ...)
+  kInvalidProblem,    ///< ValidateProblem() failed or the problem does not suit
+                      ///< the algorithm
+  kFailure,           ///< any other backend failure
 };
-const char *ToString(TerminationType type);
+const char* ToString(TerminationType type);
 
 /// The backend's own status, kept verbatim for diagnosis.
 struct BackendStatus {
-  int code = 0;     ///< nlopt_result or Ipopt::ApplicationReturnStatus as int
-  std::string name; ///< "NLOPT_XTOL_REACHED", "Solve_Succeeded", ...
-  std::string message; ///< backend's error message when it gives one
+  int code = 0;         ///< nlopt_result or Ipopt::ApplicationReturnStatus as int
+  std::string name;     ///< "NLOPT_XTOL_REACHED", "Solve_Succeeded", ...
+  std::string message;  ///< backend's error message when it gives one
 };
 
 /// Result of one start of a multi-start run.
 struct StartResult {
   int start_index = 0;
-  std::uint64_t seed = 0; ///< seed given to the backend for this start
+  std::uint64_t seed = 0;  ///< seed given to the backend for this start
   Eigen::VectorXd start_point;
-  Eigen::VectorXd x; ///< best point of this start (best feasible, else least
-                     ///< violating)
+  Eigen::VectorXd x;  ///< best point of this start (best feasible, else least
+                      ///< violating)
   double objective = std::numeric_limits<double>::quiet_NaN();
   double max_constraint_violation = std::numeric_limits<double>::infinity();
   bool feasible = false;
   TerminationType termination = TerminationType::kFailure;
-  BackendStatus
-      backend_status; ///< status of the backend's last stage for this start
+  BackendStatus backend_status;  ///< status of the backend's last stage for this start
   std::string message;
-  std::int64_t evaluations = 0; ///< problem evaluations spent in this start
-  std::int64_t iterations = 0;  ///< backend iterations (Ipopt); 0 for NLopt
+  std::int64_t evaluations = 0;  ///< problem evaluations spent in this start
+  std::int64_t iterations = 0;   ///< backend iterations (Ipopt); 0 for NLopt
   double wall_time_s = 0.0;
 };
 
 /// One problem evaluation, in the order made.
 struct HistoryEntry {
-  std::int64_t evaluation = 0; ///< 1-based evaluation index over the whole run
+  std::int64_t evaluation = 0;  ///< 1-based evaluation index over the whole run
   int start_index = 0;
-  double elapsed_s = 0.0;            ///< since Minimize() began
-  double objective = 0.0;            ///< f at this point
-  double constraint_violation = 0.0; ///< max violation at this point
-  double best_feasible_objective =
-      std::numeric_limits<double>::infinity(); ///< so far
+  double elapsed_s = 0.0;             ///< since Minimize() began
+  double objective = 0.0;             ///< f at this point
+  double constraint_violation = 0.0;  ///< max violation at this point
+  double best_feasible_objective = std::numeric_limits<double>::infinity();  ///< so far
 };
 
 struct OptimizationSummary {
-  std::string backend;   ///< "nlopt" or "ipopt"
-  std::string algorithm; ///< e.g. "ISRES+COBYLA", "ipopt(limited-memory,mumps)"
+  std::string backend;    ///< "nlopt" or "ipopt"
+  std::string algorithm;  ///< e.g. "ISRES+COBYLA", "ipopt(limited-memory,mumps)"
   std::string problem_name;
   TerminationType termination = TerminationType::kFailure;
-  std::string message;          ///< human-readable reason for termination
-  BackendStatus backend_status; ///< of the best start's last stage (or of the
-                                ///< failing one)
+  std::string message;           ///< human-readable reason for termination
+  BackendStatus backend_status;  ///< of the best start's last stage (or of the
+                                 ///< failing one)
 
-  Eigen::VectorXd x; ///< best feasible point over all evaluations; when none is
-                     ///< feasible, the least violating one
+  Eigen::VectorXd x;  ///< best feasible point over all evaluations; when none is
+                      ///< feasible, the least violating one
   double objective = std::numeric_limits<double>::quiet_NaN();
   double max_constraint_violation = std::numeric_limits<double>::infinity();
-  bool feasible = false; ///< max_constraint_violation <= constraint_tolerance
+  bool feasible = false;  ///< max_constraint_violation <= constraint_tolerance
 
-  std::int64_t num_evaluations =
-      0; ///< problem Evaluate() calls (incl. FD ones)
-  std::int64_t num_objective_requests =
-      0; ///< objective values the backend asked for
-  std::int64_t num_constraint_requests =
-      0; ///< constraint vectors the backend asked for
-  std::int64_t num_gradient_evaluations =
-      0;                           ///< gradient/Jacobian sets (analytic or FD)
-  std::int64_t num_iterations = 0; ///< backend iterations (Ipopt); 0 for NLopt
+  std::int64_t num_evaluations = 0;           ///< problem Evaluate() calls (incl. FD ones)
+  std::int64_t num_objective_requests = 0;    ///< objective values the backend asked for
+  std::int64_t num_constraint_requests = 0;   ///< constraint vectors the backend asked for
+  std::int64_t num_gradient_evaluations = 0;  ///< gradient/Jacobian sets (analytic or FD)
+  std::int64_t num_iterations = 0;            ///< backend iterations (Ipopt); 0 for NLopt
   double wall_time_s = 0.0;
 
-  int best_start = -1; ///< index into starts of the start that found x
+  int best_start = -1;  ///< index into starts of the start that found x
   std::vector<StartResult> starts;
-  std::vector<HistoryEntry>
-      history; ///< empty unless OptimizerOptions::record_history
+  std::vector<HistoryEntry> history;  ///< empty unless OptimizerOptions::record_history
 
   /// Feasible and terminated by convergence or a budget
   /// (kConverged/kMaxEvaluations/kMaxTime).
@@ -114,4 +106,4 @@ struct OptimizationSummary {
   std::string HistoryCsv() const;
 };
 
-} // namespace frlq
+}  // namespace frlq

@@ -3,14 +3,13 @@
 // its optimum and where that value comes from.
 #pragma once
 
-#include "tune/optimizer_problem.h"
-
 #include <Eigen/Dense>
-
 #include <cmath>
 #include <stdexcept>
 #include <string>
 #include <utility>
+
+#include "tune/optimizer_problem.h"
 
 namespace frlq::testing {
 
@@ -18,34 +17,26 @@ namespace frlq::testing {
 /// classical one). Analytic: unique minimum f* = 0 at x* = (1, 1). Optional
 /// analytic gradient.
 class RosenbrockProblem : public OptimizationProblem {
-public:
-  explicit RosenbrockProblem(bool with_gradients = true)
-      : with_gradients_(with_gradients) {}
+ public:
+  explicit RosenbrockProblem(bool with_gradients = true) : with_gradients_(with_gradients) {}
   int num_variables() const override { return 2; }
-  Eigen::VectorXd lower_bounds() const override {
-    return Eigen::Vector2d(-2.0, -2.0);
-  }
-  Eigen::VectorXd upper_bounds() const override {
-    return Eigen::Vector2d(2.0, 2.0);
-  }
-  Eigen::VectorXd initial_point() const override {
-    return Eigen::Vector2d(-1.2, 1.0);
-  }
+  Eigen::VectorXd lower_bounds() const override { return Eigen::Vector2d(-2.0, -2.0); }
+  Eigen::VectorXd upper_bounds() const override { return Eigen::Vector2d(2.0, 2.0); }
+  Eigen::VectorXd initial_point() const override { return Eigen::Vector2d(-1.2, 1.0); }
   std::string name() const override { return "rosenbrock"; }
-  double Objective(const Eigen::VectorXd &x) override {
+  double Objective(const Eigen::VectorXd& x) override {
     return 100.0 * std::pow(x[1] - x[0] * x[0], 2) + std::pow(1.0 - x[0], 2);
   }
   bool HasGradients() const override { return with_gradients_; }
-  Eigen::VectorXd ObjectiveGradient(const Eigen::VectorXd &x) override {
-    return Eigen::Vector2d(-400.0 * x[0] * (x[1] - x[0] * x[0]) -
-                               2.0 * (1.0 - x[0]),
+  Eigen::VectorXd ObjectiveGradient(const Eigen::VectorXd& x) override {
+    return Eigen::Vector2d(-400.0 * x[0] * (x[1] - x[0] * x[0]) - 2.0 * (1.0 - x[0]),
                            200.0 * (x[1] - x[0] * x[0]));
   }
-  Eigen::MatrixXd ConstraintJacobian(const Eigen::VectorXd &) override {
+  Eigen::MatrixXd ConstraintJacobian(const Eigen::VectorXd&) override {
     return Eigen::MatrixXd(0, 2);
   }
 
-private:
+ private:
   bool with_gradients_;
 };
 
@@ -56,44 +47,33 @@ private:
 /// active constraint: x* = (4/3, 7/9, 4/9), f* = 1/9 (check by hand: the KKT
 /// conditions ∇f = -λ∇g with λ = 2/9 hold at x*).
 class Hs35Problem : public OptimizationProblem {
-public:
-  explicit Hs35Problem(bool with_gradients = true)
-      : with_gradients_(with_gradients) {}
+ public:
+  explicit Hs35Problem(bool with_gradients = true) : with_gradients_(with_gradients) {}
   int num_variables() const override { return 3; }
   int num_constraints() const override { return 1; }
-  Eigen::VectorXd lower_bounds() const override {
-    return Eigen::Vector3d::Zero();
-  }
-  Eigen::VectorXd upper_bounds() const override {
-    return Eigen::Vector3d::Constant(10.0);
-  }
-  Eigen::VectorXd initial_point() const override {
-    return Eigen::Vector3d::Constant(0.5);
-  }
+  Eigen::VectorXd lower_bounds() const override { return Eigen::Vector3d::Zero(); }
+  Eigen::VectorXd upper_bounds() const override { return Eigen::Vector3d::Constant(10.0); }
+  Eigen::VectorXd initial_point() const override { return Eigen::Vector3d::Constant(0.5); }
   std::string name() const override { return "hs35"; }
-  double Objective(const Eigen::VectorXd &x) override {
-    return 9.0 - 8.0 * x[0] - 6.0 * x[1] - 4.0 * x[2] + 2.0 * x[0] * x[0] +
-           2.0 * x[1] * x[1] + x[2] * x[2] + 2.0 * x[0] * x[1] +
-           2.0 * x[0] * x[2];
+  double Objective(const Eigen::VectorXd& x) override {
+    return 9.0 - 8.0 * x[0] - 6.0 * x[1] - 4.0 * x[2] + 2.0 * x[0] * x[0] + 2.0 * x[1] * x[1] +
+           x[2] * x[2] + 2.0 * x[0] * x[1] + 2.0 * x[0] * x[2];
   }
-  Eigen::VectorXd Constraints(const Eigen::VectorXd &x) override {
+  Eigen::VectorXd Constraints(const Eigen::VectorXd& x) override {
     return Eigen::VectorXd::Constant(1, x[0] + x[1] + 2.0 * x[2] - 3.0);
   }
   bool HasGradients() const override { return with_gradients_; }
-  Eigen::VectorXd ObjectiveGradient(const Eigen::VectorXd &x) override {
+  Eigen::VectorXd ObjectiveGradient(const Eigen::VectorXd& x) override {
     return Eigen::Vector3d(-8.0 + 4.0 * x[0] + 2.0 * x[1] + 2.0 * x[2],
-                           -6.0 + 4.0 * x[1] + 2.0 * x[0],
-                           -4.0 + 2.0 * x[2] + 2.0 * x[0]);
+                           -6.0 + 4.0 * x[1] + 2.0 * x[0], -4.0 + 2.0 * x[2] + 2.0 * x[0]);
   }
-  Eigen::MatrixXd ConstraintJacobian(const Eigen::VectorXd &) override {
+  Eigen::MatrixXd ConstraintJacobian(const Eigen::VectorXd&) override {
     return Eigen::RowVector3d(1.0, 1.0, 2.0);
   }
-  static Eigen::Vector3d Solution() {
-    return Eigen::Vector3d(4.0 / 3.0, 7.0 / 9.0, 4.0 / 9.0);
-  }
+  static Eigen::Vector3d Solution() { return Eigen::Vector3d(4.0 / 3.0, 7.0 / 9.0, 4.0 / 9.0); }
   static double OptimalObjective() { return 1.0 / 9.0; }
 
-private:
+ private:
   bool with_gradients_;
 };
 
@@ -105,27 +85,17 @@ private:
 /// tan(π/4000) ≈ 7.9e-4 of (1/√2, 1/√2). Evaluate() computes objective and
 /// constraints together and counts its calls.
 class SampledDiskProblem : public OptimizationProblem {
-public:
+ public:
   static constexpr int kSamples = 1001;
   int num_variables() const override { return 2; }
   int num_constraints() const override { return kSamples; }
-  Eigen::VectorXd lower_bounds() const override {
-    return Eigen::Vector2d(-2.0, -2.0);
-  }
-  Eigen::VectorXd upper_bounds() const override {
-    return Eigen::Vector2d(2.0, 2.0);
-  }
-  Eigen::VectorXd initial_point() const override {
-    return Eigen::Vector2d(0.0, 0.0);
-  }
+  Eigen::VectorXd lower_bounds() const override { return Eigen::Vector2d(-2.0, -2.0); }
+  Eigen::VectorXd upper_bounds() const override { return Eigen::Vector2d(2.0, 2.0); }
+  Eigen::VectorXd initial_point() const override { return Eigen::Vector2d(0.0, 0.0); }
   std::string name() const override { return "sampled_disk"; }
-  double Objective(const Eigen::VectorXd &x) override {
-    return Evaluate(x).objective;
-  }
-  Eigen::VectorXd Constraints(const Eigen::VectorXd &x) override {
-    return Evaluate(x).constraints;
-  }
-  ProblemEvaluation Evaluate(const Eigen::VectorXd &x) override {
+  double Objective(const Eigen::VectorXd& x) override { return Evaluate(x).objective; }
+  Eigen::VectorXd Constraints(const Eigen::VectorXd& x) override { return Evaluate(x).constraints; }
+  ProblemEvaluation Evaluate(const Eigen::VectorXd& x) override {
     ++evaluate_calls;
     ProblemEvaluation evaluation;
     evaluation.objective = -x[0] - x[1];
@@ -143,23 +113,15 @@ public:
 /// Infeasible: x1² + x2² - 1 <= 0 and 3 - x1 - x2 <= 0 cannot both hold (the
 /// disk reaches only x1 + x2 = √2 < 3). f = x1² + x2² on [-5, 5]².
 class InfeasibleProblem : public OptimizationProblem {
-public:
+ public:
   int num_variables() const override { return 2; }
   int num_constraints() const override { return 2; }
-  Eigen::VectorXd lower_bounds() const override {
-    return Eigen::Vector2d(-5.0, -5.0);
-  }
-  Eigen::VectorXd upper_bounds() const override {
-    return Eigen::Vector2d(5.0, 5.0);
-  }
-  Eigen::VectorXd initial_point() const override {
-    return Eigen::Vector2d(0.5, 0.5);
-  }
+  Eigen::VectorXd lower_bounds() const override { return Eigen::Vector2d(-5.0, -5.0); }
+  Eigen::VectorXd upper_bounds() const override { return Eigen::Vector2d(5.0, 5.0); }
+  Eigen::VectorXd initial_point() const override { return Eigen::Vector2d(0.5, 0.5); }
   std::string name() const override { return "infeasible"; }
-  double Objective(const Eigen::VectorXd &x) override {
-    return x.squaredNorm();
-  }
-  Eigen::VectorXd Constraints(const Eigen::VectorXd &x) override {
+  double Objective(const Eigen::VectorXd& x) override { return x.squaredNorm(); }
+  Eigen::VectorXd Constraints(const Eigen::VectorXd& x) override {
     return Eigen::Vector2d(x.squaredNorm() - 1.0, 3.0 - x[0] - x[1]);
   }
 };
@@ -168,54 +130,40 @@ public:
 /// number `throw_at` (1-based) on, counting Evaluate() calls; optionally from
 /// the gradient instead.
 class ThrowingProblem : public OptimizationProblem {
-public:
+ public:
   enum class Where { kEvaluate, kGradient };
-  ThrowingProblem(OptimizationProblem &inner, int throw_at, std::string message,
+  ThrowingProblem(OptimizationProblem& inner, int throw_at, std::string message,
                   Where where = Where::kEvaluate)
-      : inner_(inner), throw_at_(throw_at), message_(std::move(message)),
-        where_(where) {}
+      : inner_(inner), throw_at_(throw_at), message_(std::move(message)), where_(where) {}
   int num_variables() const override { return inner_.num_variables(); }
   int num_constraints() const override { return inner_.num_constraints(); }
-  Eigen::VectorXd lower_bounds() const override {
-    return inner_.lower_bounds();
-  }
-  Eigen::VectorXd upper_bounds() const override {
-    return inner_.upper_bounds();
-  }
-  Eigen::VectorXd initial_point() const override {
-    return inner_.initial_point();
-  }
+  Eigen::VectorXd lower_bounds() const override { return inner_.lower_bounds(); }
+  Eigen::VectorXd upper_bounds() const override { return inner_.upper_bounds(); }
+  Eigen::VectorXd initial_point() const override { return inner_.initial_point(); }
   std::string name() const override { return "throwing_" + inner_.name(); }
-  double Objective(const Eigen::VectorXd &x) override {
-    return Evaluate(x).objective;
-  }
-  Eigen::VectorXd Constraints(const Eigen::VectorXd &x) override {
-    return Evaluate(x).constraints;
-  }
-  ProblemEvaluation Evaluate(const Eigen::VectorXd &x) override {
+  double Objective(const Eigen::VectorXd& x) override { return Evaluate(x).objective; }
+  Eigen::VectorXd Constraints(const Eigen::VectorXd& x) override { return Evaluate(x).constraints; }
+  ProblemEvaluation Evaluate(const Eigen::VectorXd& x) override {
     ++calls;
-    if (where_ == Where::kEvaluate && calls >= throw_at_)
-      throw std::runtime_error(message_);
+    if (where_ == Where::kEvaluate && calls >= throw_at_) throw std::runtime_error(message_);
     return inner_.Evaluate(x);
   }
   bool HasGradients() const override { return inner_.HasGradients(); }
-  Eigen::VectorXd ObjectiveGradient(const Eigen::VectorXd &x) override {
-    if (where_ == Where::kGradient)
-      throw std::runtime_error(message_);
+  Eigen::VectorXd ObjectiveGradient(const Eigen::VectorXd& x) override {
+    if (where_ == Where::kGradient) throw std::runtime_error(message_);
     return inner_.ObjectiveGradient(x);
   }
-  Eigen::MatrixXd ConstraintJacobian(const Eigen::VectorXd &x) override {
-    if (where_ == Where::kGradient)
-      throw std::runtime_error(message_);
+  Eigen::MatrixXd ConstraintJacobian(const Eigen::VectorXd& x) override {
+    if (where_ == Where::kGradient) throw std::runtime_error(message_);
     return inner_.ConstraintJacobian(x);
   }
   int calls = 0;
 
-private:
-  OptimizationProblem &inner_;
+ private:
+  OptimizationProblem& inner_;
   int throw_at_;
   std::string message_;
   Where where_;
 };
 
-} // namespace frlq::testing
+}  // namespace frlq::testing

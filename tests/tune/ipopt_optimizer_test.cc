@@ -1,11 +1,11 @@
 #include "tune/ipopt_optimizer.h"
 
-#include "testing/optimization_problems.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <iostream>
+
+#include "testing/optimization_problems.h"
 
 namespace frlq {
 namespace {
@@ -23,19 +23,15 @@ using testing::ThrowingProblem;
 constexpr double kObjectiveTolerance = 1e-6;
 constexpr double kPointTolerance = 1e-4;
 
-void Print(const OptimizationSummary &summary) {
-  std::cout << summary.BriefReport() << "\n";
-}
+void Print(const OptimizationSummary& summary) { std::cout << summary.BriefReport() << "\n"; }
 
-TEST(IpoptOptimizerTest,
-     RosenbrockReachesTheAnalyticMinimumWithAndWithoutGradients) {
+TEST(IpoptOptimizerTest, RosenbrockReachesTheAnalyticMinimumWithAndWithoutGradients) {
   for (bool with_gradients : {true, false}) {
     RosenbrockProblem problem(with_gradients);
     IpoptOptimizer optimizer{OptimizerOptions(), IpoptOptions()};
     const OptimizationSummary summary = optimizer.Minimize(problem);
     Print(summary);
-    EXPECT_EQ(summary.termination, TerminationType::kConverged)
-        << summary.FullReport();
+    EXPECT_EQ(summary.termination, TerminationType::kConverged) << summary.FullReport();
     EXPECT_EQ(summary.backend_status.name, "Solve_Succeeded");
     EXPECT_LT(summary.objective, kObjectiveTolerance);
     EXPECT_NEAR(summary.x[0], 1.0, kPointTolerance);
@@ -51,13 +47,10 @@ TEST(IpoptOptimizerTest, Hs35ReachesTheKnownOptimumWithAndWithoutGradients) {
     IpoptOptimizer optimizer{OptimizerOptions(), IpoptOptions()};
     const OptimizationSummary summary = optimizer.Minimize(problem);
     Print(summary);
-    EXPECT_EQ(summary.termination, TerminationType::kConverged)
-        << summary.FullReport();
+    EXPECT_EQ(summary.termination, TerminationType::kConverged) << summary.FullReport();
     EXPECT_TRUE(summary.feasible);
-    EXPECT_NEAR(summary.objective, Hs35Problem::OptimalObjective(),
-                kObjectiveTolerance);
-    EXPECT_LT((summary.x - Hs35Problem::Solution()).cwiseAbs().maxCoeff(),
-              kPointTolerance);
+    EXPECT_NEAR(summary.objective, Hs35Problem::OptimalObjective(), kObjectiveTolerance);
+    EXPECT_LT((summary.x - Hs35Problem::Solution()).cwiseAbs().maxCoeff(), kPointTolerance);
   }
 }
 
@@ -66,33 +59,27 @@ TEST(IpoptOptimizerTest, ThousandSampledConstraintsWithFiniteDifferences) {
   IpoptOptimizer optimizer{OptimizerOptions(), IpoptOptions()};
   const OptimizationSummary summary = optimizer.Minimize(problem);
   Print(summary);
-  EXPECT_EQ(summary.termination, TerminationType::kConverged)
-      << summary.FullReport();
-  EXPECT_NEAR(summary.objective, SampledDiskProblem::OptimalObjective(),
-              kObjectiveTolerance);
+  EXPECT_EQ(summary.termination, TerminationType::kConverged) << summary.FullReport();
+  EXPECT_NEAR(summary.objective, SampledDiskProblem::OptimalObjective(), kObjectiveTolerance);
   // One Evaluate() per distinct point: objective, constraints and the
   // finite-difference Jacobian of both share evaluations (4 per gradient set
   // for n = 2 central differences).
   EXPECT_EQ(problem.evaluate_calls, summary.num_evaluations);
-  EXPECT_LE(summary.num_evaluations, summary.num_objective_requests +
-                                         4 * summary.num_gradient_evaluations +
-                                         1);
+  EXPECT_LE(summary.num_evaluations,
+            summary.num_objective_requests + 4 * summary.num_gradient_evaluations + 1);
 }
 
 TEST(IpoptOptimizerTest, ThrowingCallbackIsReportedAsCallbackError) {
   using Where = ThrowingProblem::Where;
   for (Where where : {Where::kEvaluate, Where::kGradient}) {
     Hs35Problem inner(/*with_gradients=*/true);
-    ThrowingProblem problem(inner, /*throw_at=*/5, "model matrix not finite",
-                            where);
+    ThrowingProblem problem(inner, /*throw_at=*/5, "model matrix not finite", where);
     OptimizerOptions options;
     options.num_starts = 3;
     IpoptOptimizer optimizer(options, IpoptOptions());
     const OptimizationSummary summary = optimizer.Minimize(problem);
-    EXPECT_EQ(summary.termination, TerminationType::kCallbackError)
-        << summary.FullReport();
-    EXPECT_NE(summary.message.find("model matrix not finite"),
-              std::string::npos)
+    EXPECT_EQ(summary.termination, TerminationType::kCallbackError) << summary.FullReport();
+    EXPECT_NE(summary.message.find("model matrix not finite"), std::string::npos)
         << summary.message;
     // Ipopt's own status depends on where it noticed the failure:
     // User_Requested_Stop from the intermediate callback, or
@@ -102,7 +89,7 @@ TEST(IpoptOptimizerTest, ThrowingCallbackIsReportedAsCallbackError) {
         << summary.FullReport();
     EXPECT_EQ(summary.starts.size(), 1u);
     if (where == Where::kEvaluate) {
-      EXPECT_EQ(problem.calls, 5); // nothing evaluated after the throw
+      EXPECT_EQ(problem.calls, 5);  // nothing evaluated after the throw
       EXPECT_EQ(summary.num_evaluations, 4);
     }
   }
@@ -113,8 +100,7 @@ TEST(IpoptOptimizerTest, InfeasibleProblemIsReportedAsInfeasible) {
   IpoptOptimizer optimizer{OptimizerOptions(), IpoptOptions()};
   const OptimizationSummary summary = optimizer.Minimize(problem);
   Print(summary);
-  EXPECT_EQ(summary.termination, TerminationType::kInfeasible)
-      << summary.FullReport();
+  EXPECT_EQ(summary.termination, TerminationType::kInfeasible) << summary.FullReport();
   EXPECT_FALSE(summary.feasible);
   EXPECT_FALSE(summary.IsUsable());
 }
@@ -132,10 +118,9 @@ TEST(IpoptOptimizerTest, MultiStartIsReproducible) {
   ASSERT_EQ(a.starts.size(), 4u);
   EXPECT_EQ(a.x, b.x);
   EXPECT_EQ(a.num_evaluations, b.num_evaluations);
-  for (int k = 0; k < 4; ++k)
-    EXPECT_EQ(a.starts[k].x, b.starts[k].x);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(a.starts[k].x, b.starts[k].x);
   EXPECT_NE(a.starts[2].start_point, c.starts[2].start_point);
-  for (const StartResult &start : a.starts) {
+  for (const StartResult& start : a.starts) {
     EXPECT_TRUE((start.start_point.array() >= -2.0).all() &&
                 (start.start_point.array() <= 2.0).all());
   }
@@ -146,20 +131,17 @@ TEST(IpoptOptimizerTest, EvaluationBudgetStopsIpopt) {
   RosenbrockProblem problem(/*with_gradients=*/false);
   OptimizerOptions options;
   options.max_evaluations = 40;
-  const OptimizationSummary summary =
-      IpoptOptimizer(options, IpoptOptions()).Minimize(problem);
-  EXPECT_EQ(summary.termination, TerminationType::kMaxEvaluations)
-      << summary.FullReport();
+  const OptimizationSummary summary = IpoptOptimizer(options, IpoptOptions()).Minimize(problem);
+  EXPECT_EQ(summary.termination, TerminationType::kMaxEvaluations) << summary.FullReport();
   EXPECT_LE(summary.num_evaluations, 40);
   IpoptOptions few_iterations;
   few_iterations.max_iter = 3;
   RosenbrockProblem again(/*with_gradients=*/true);
   const OptimizationSummary limited =
       IpoptOptimizer(OptimizerOptions(), few_iterations).Minimize(again);
-  EXPECT_EQ(limited.termination, TerminationType::kMaxEvaluations)
-      << limited.FullReport();
+  EXPECT_EQ(limited.termination, TerminationType::kMaxEvaluations) << limited.FullReport();
   EXPECT_EQ(limited.backend_status.name, "Maximum_Iterations_Exceeded");
 }
 
-} // namespace
-} // namespace frlq
+}  // namespace
+}  // namespace frlq

@@ -1,11 +1,11 @@
 #include "tune/nlopt_optimizer.h"
 
-#include "testing/optimization_problems.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <iostream>
+
+#include "testing/optimization_problems.h"
 
 namespace frlq {
 namespace {
@@ -30,7 +30,7 @@ OptimizerOptions TightOptions() {
   return options;
 }
 
-void Print(const OptimizationSummary &summary) {
+void Print(const OptimizationSummary& summary) {
   // Numbers for the report; gtest shows them with
   // --gtest_also_run_disabled_tests too.
   std::cout << summary.BriefReport() << "\n";
@@ -50,8 +50,7 @@ TEST(NLoptOptimizerTest, RosenbrockIsresThenBobyqaReachesTheAnalyticMinimum) {
   NLoptOptimizer optimizer(TightOptions(), UnconstrainedNLoptOptions());
   const OptimizationSummary summary = optimizer.Minimize(problem);
   Print(summary);
-  EXPECT_EQ(summary.termination, TerminationType::kConverged)
-      << summary.FullReport();
+  EXPECT_EQ(summary.termination, TerminationType::kConverged) << summary.FullReport();
   EXPECT_TRUE(summary.IsUsable());
   EXPECT_LT(summary.objective, kObjectiveTolerance);
   EXPECT_NEAR(summary.x[0], 1.0, kPointTolerance);
@@ -65,27 +64,22 @@ TEST(NLoptOptimizerTest, Hs35WithActiveConstraintReachesTheKnownOptimum) {
   NLoptOptimizer optimizer(TightOptions(), NLoptOptions());
   const OptimizationSummary summary = optimizer.Minimize(problem);
   Print(summary);
-  EXPECT_EQ(summary.termination, TerminationType::kConverged)
-      << summary.FullReport();
+  EXPECT_EQ(summary.termination, TerminationType::kConverged) << summary.FullReport();
   EXPECT_TRUE(summary.feasible);
-  EXPECT_NEAR(summary.objective, Hs35Problem::OptimalObjective(),
-              kObjectiveTolerance);
-  EXPECT_LT((summary.x - Hs35Problem::Solution()).cwiseAbs().maxCoeff(),
-            kPointTolerance);
-  EXPECT_LE(summary.max_constraint_violation,
-            OptimizerOptions().constraint_tolerance);
+  EXPECT_NEAR(summary.objective, Hs35Problem::OptimalObjective(), kObjectiveTolerance);
+  EXPECT_LT((summary.x - Hs35Problem::Solution()).cwiseAbs().maxCoeff(), kPointTolerance);
+  EXPECT_LE(summary.max_constraint_violation, OptimizerOptions().constraint_tolerance);
 }
 
 TEST(NLoptOptimizerTest, AuglagWrappedAlgorithmsSolveHs35) {
   struct Case {
-    const char *global;
-    const char *local;
-    const char *algorithm;
+    const char* global;
+    const char* local;
+    const char* algorithm;
   };
-  for (const Case &c :
-       {Case{"DIRECT_L", "COBYLA", "AUGLAG(DIRECT_L)+COBYLA"},
-        Case{"CRS2_LM", "BOBYQA", "AUGLAG(CRS2_LM)+AUGLAG(BOBYQA)"},
-        Case{"none", "SBPLX", "AUGLAG(SBPLX)"}}) {
+  for (const Case& c : {Case{"DIRECT_L", "COBYLA", "AUGLAG(DIRECT_L)+COBYLA"},
+                        Case{"CRS2_LM", "BOBYQA", "AUGLAG(CRS2_LM)+AUGLAG(BOBYQA)"},
+                        Case{"none", "SBPLX", "AUGLAG(SBPLX)"}}) {
     Hs35Problem problem(/*with_gradients=*/false);
     NLoptOptions nlopt;
     nlopt.global_algorithm = c.global;
@@ -97,8 +91,7 @@ TEST(NLoptOptimizerTest, AuglagWrappedAlgorithmsSolveHs35) {
     EXPECT_TRUE(summary.IsUsable()) << summary.FullReport();
     // AUGLAG's penalty iterations converge less tightly than COBYLA: 1e-4 in f.
     constexpr double kAuglagObjectiveTolerance = 1e-4;
-    EXPECT_NEAR(summary.objective, Hs35Problem::OptimalObjective(),
-                kAuglagObjectiveTolerance)
+    EXPECT_NEAR(summary.objective, Hs35Problem::OptimalObjective(), kAuglagObjectiveTolerance)
         << c.algorithm;
   }
 }
@@ -106,14 +99,12 @@ TEST(NLoptOptimizerTest, AuglagWrappedAlgorithmsSolveHs35) {
 TEST(NLoptOptimizerTest, ThousandSampledConstraintsReachTheAnalyticOptimum) {
   SampledDiskProblem problem;
   NLoptOptions nlopt;
-  nlopt.global_algorithm = "none"; // the problem is convex: local polish only
+  nlopt.global_algorithm = "none";  // the problem is convex: local polish only
   NLoptOptimizer optimizer(TightOptions(), nlopt);
   const OptimizationSummary summary = optimizer.Minimize(problem);
   Print(summary);
-  EXPECT_EQ(summary.termination, TerminationType::kConverged)
-      << summary.FullReport();
-  EXPECT_NEAR(summary.objective, SampledDiskProblem::OptimalObjective(),
-              kObjectiveTolerance);
+  EXPECT_EQ(summary.termination, TerminationType::kConverged) << summary.FullReport();
+  EXPECT_NEAR(summary.objective, SampledDiskProblem::OptimalObjective(), kObjectiveTolerance);
   // The objective and the constraints are requested separately by NLopt but
   // evaluated once.
   EXPECT_EQ(problem.evaluate_calls, summary.num_evaluations);
@@ -122,7 +113,7 @@ TEST(NLoptOptimizerTest, ThousandSampledConstraintsReachTheAnalyticOptimum) {
 }
 
 TEST(NLoptOptimizerTest, ThrowingCallbackIsReportedAsCallbackError) {
-  for (const char *global : {"ISRES", "DIRECT_L", "none"}) {
+  for (const char* global : {"ISRES", "DIRECT_L", "none"}) {
     Hs35Problem inner(/*with_gradients=*/false);
     ThrowingProblem problem(inner, /*throw_at=*/25, "simulation diverged");
     NLoptOptions nlopt;
@@ -132,19 +123,17 @@ TEST(NLoptOptimizerTest, ThrowingCallbackIsReportedAsCallbackError) {
     NLoptOptimizer optimizer(options, nlopt);
     const OptimizationSummary summary = optimizer.Minimize(problem);
     EXPECT_EQ(summary.termination, TerminationType::kCallbackError) << global;
-    EXPECT_NE(summary.message.find("simulation diverged"), std::string::npos)
-        << summary.message;
+    EXPECT_NE(summary.message.find("simulation diverged"), std::string::npos) << summary.message;
     EXPECT_EQ(summary.num_evaluations,
-              24); // the 25th threw; nothing after it was evaluated
+              24);  // the 25th threw; nothing after it was evaluated
     EXPECT_EQ(problem.calls, 25);
-    EXPECT_EQ(summary.starts.size(), 1u); // the remaining starts were not run
+    EXPECT_EQ(summary.starts.size(), 1u);  // the remaining starts were not run
     EXPECT_EQ(summary.backend_status.name, "NLOPT_FORCED_STOP") << global;
     EXPECT_FALSE(summary.IsUsable());
   }
 }
 
-TEST(NLoptOptimizerTest,
-     SameSeedGivesIdenticalResultsAndDifferentSeedsDifferentStarts) {
+TEST(NLoptOptimizerTest, SameSeedGivesIdenticalResultsAndDifferentSeedsDifferentStarts) {
   OptimizerOptions options = TightOptions();
   options.num_starts = 3;
   NLoptOptions nlopt;
@@ -156,7 +145,7 @@ TEST(NLoptOptimizerTest,
   };
   const OptimizationSummary a = run(7), b = run(7), c = run(8);
   ASSERT_EQ(a.starts.size(), 3u);
-  EXPECT_EQ(a.x, b.x); // bitwise identical
+  EXPECT_EQ(a.x, b.x);  // bitwise identical
   EXPECT_EQ(a.objective, b.objective);
   EXPECT_EQ(a.num_evaluations, b.num_evaluations);
   for (int k = 0; k < 3; ++k) {
@@ -165,12 +154,11 @@ TEST(NLoptOptimizerTest,
     EXPECT_EQ(a.starts[k].evaluations, b.starts[k].evaluations);
   }
   EXPECT_EQ(a.starts[0].start_point,
-            c.starts[0].start_point); // start 0 = initial point
+            c.starts[0].start_point);  // start 0 = initial point
   EXPECT_NE(a.starts[1].start_point, c.starts[1].start_point);
   EXPECT_NE(a.starts[0].seed, c.starts[0].seed);
   // ISRES is stochastic: another seed gives another evaluation sequence.
-  EXPECT_NE(a.starts[0].evaluations == c.starts[0].evaluations &&
-                a.starts[0].x == c.starts[0].x,
+  EXPECT_NE(a.starts[0].evaluations == c.starts[0].evaluations && a.starts[0].x == c.starts[0].x,
             true);
 }
 
@@ -179,8 +167,7 @@ TEST(NLoptOptimizerTest, InfeasibleProblemIsReportedAsInfeasible) {
   NLoptOptimizer optimizer(TightOptions(), NLoptOptions());
   const OptimizationSummary summary = optimizer.Minimize(problem);
   Print(summary);
-  EXPECT_EQ(summary.termination, TerminationType::kInfeasible)
-      << summary.FullReport();
+  EXPECT_EQ(summary.termination, TerminationType::kInfeasible) << summary.FullReport();
   EXPECT_FALSE(summary.feasible);
   EXPECT_FALSE(summary.IsUsable());
   // The least violating point is x = (1, 1), where both constraints are
@@ -195,8 +182,7 @@ TEST(NLoptOptimizerTest, EvaluationBudgetIsRespected) {
   options.num_starts = 4;
   NLoptOptimizer optimizer(options, NLoptOptions());
   const OptimizationSummary summary = optimizer.Minimize(problem);
-  EXPECT_EQ(summary.termination, TerminationType::kMaxEvaluations)
-      << summary.FullReport();
+  EXPECT_EQ(summary.termination, TerminationType::kMaxEvaluations) << summary.FullReport();
   EXPECT_LE(summary.num_evaluations, 300);
   EXPECT_TRUE(summary.feasible);
   EXPECT_EQ(summary.starts.size(), 1u);
@@ -204,7 +190,7 @@ TEST(NLoptOptimizerTest, EvaluationBudgetIsRespected) {
 
 TEST(NLoptOptimizerTest, GlobalAlgorithmsNeedFiniteBounds) {
   class Unbounded : public RosenbrockProblem {
-  public:
+   public:
     Eigen::VectorXd upper_bounds() const override {
       return Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
     }
@@ -212,15 +198,12 @@ TEST(NLoptOptimizerTest, GlobalAlgorithmsNeedFiniteBounds) {
   const OptimizationSummary summary =
       NLoptOptimizer(TightOptions(), NLoptOptions()).Minimize(problem);
   EXPECT_EQ(summary.termination, TerminationType::kInvalidProblem);
-  EXPECT_NE(summary.message.find("finite bounds"), std::string::npos)
-      << summary.message;
+  EXPECT_NE(summary.message.find("finite bounds"), std::string::npos) << summary.message;
   NLoptOptions local_only = UnconstrainedNLoptOptions();
   local_only.global_algorithm = "none";
-  const OptimizationSummary local =
-      NLoptOptimizer(TightOptions(), local_only).Minimize(problem);
-  EXPECT_EQ(local.termination, TerminationType::kConverged)
-      << local.FullReport();
+  const OptimizationSummary local = NLoptOptimizer(TightOptions(), local_only).Minimize(problem);
+  EXPECT_EQ(local.termination, TerminationType::kConverged) << local.FullReport();
 }
 
-} // namespace
-} // namespace frlq
+}  // namespace
+}  // namespace frlq

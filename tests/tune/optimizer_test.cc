@@ -3,14 +3,16 @@
 // on the same problems.
 #include "tune/optimizer.h"
 
-#include "core/input_error.h"
-#include "testing/optimization_problems.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <iostream>
+#include <chrono>
 #include <sstream>
+#include <thread>
+
+#include "core/input_error.h"
+#include "testing/optimization_problems.h"
 
 namespace frlq {
 namespace {
@@ -19,7 +21,7 @@ using testing::Hs35Problem;
 using testing::RosenbrockProblem;
 using testing::SampledDiskProblem;
 
-std::string ErrorOf(const OptimizerOptions &options) {
+std::string ErrorOf(const OptimizerOptions& options) {
   std::string error;
   EXPECT_FALSE(options.IsValid(&error));
   return error;
@@ -36,30 +38,27 @@ TEST(OptimizerOptionsTest, DefaultsAreValid) {
 TEST(OptimizerOptionsTest, MessagesNameFieldValueAndConstraint) {
   OptimizerOptions options;
   options.max_evaluations = 0;
-  EXPECT_EQ(ErrorOf(options),
-            "OptimizerOptions.max_evaluations = 0: must be >= 1");
+  EXPECT_EQ(ErrorOf(options), "OptimizerOptions.max_evaluations = 0: must be >= 1");
   options = OptimizerOptions();
   options.num_starts = 0;
-  EXPECT_EQ(ErrorOf(options),
-            "OptimizerOptions.num_starts = 0: must be in [1, 10000]");
+  EXPECT_EQ(ErrorOf(options), "OptimizerOptions.num_starts = 0: must be in [1, 10000]");
   options = OptimizerOptions();
   options.constraint_tolerance = 0.0;
-  EXPECT_EQ(ErrorOf(options),
-            "OptimizerOptions.constraint_tolerance = 0: must be in (0, 1)");
+  EXPECT_EQ(ErrorOf(options), "OptimizerOptions.constraint_tolerance = 0: must be in (0, 1)");
   options = OptimizerOptions();
   options.max_time_s = -1.0;
   EXPECT_NE(ErrorOf(options).find("max_time_s = -1"), std::string::npos);
   options = OptimizerOptions();
   options.f_relative_tolerance = std::nan("");
-  EXPECT_NE(ErrorOf(options).find("f_relative_tolerance = nan"),
-            std::string::npos);
+  EXPECT_NE(ErrorOf(options).find("f_relative_tolerance = nan"), std::string::npos);
 
   std::string error;
   NLoptOptions nlopt;
   nlopt.global_algorithm = "GA";
   EXPECT_FALSE(nlopt.IsValid(&error));
-  EXPECT_EQ(error, "NLoptOptions.global_algorithm = GA: must be one of: ISRES, "
-                   "DIRECT_L, CRS2_LM, none");
+  EXPECT_EQ(error,
+            "NLoptOptions.global_algorithm = GA: must be one of: ISRES, "
+            "DIRECT_L, CRS2_LM, none");
   nlopt = NLoptOptions();
   nlopt.global_algorithm = "none";
   nlopt.local_algorithm = "none";
@@ -68,11 +67,10 @@ TEST(OptimizerOptionsTest, MessagesNameFieldValueAndConstraint) {
   nlopt = NLoptOptions();
   nlopt.local_initial_step_fraction = 2.0;
   EXPECT_FALSE(nlopt.IsValid(&error));
-  EXPECT_EQ(error,
-            "NLoptOptions.local_initial_step_fraction = 2: must be in (0, 1]");
+  EXPECT_EQ(error, "NLoptOptions.local_initial_step_fraction = 2: must be in (0, 1]");
 
   IpoptOptions ipopt;
-  ipopt.acceptable_tol = 1e-10; // below tol = 1e-8
+  ipopt.acceptable_tol = 1e-10;  // below tol = 1e-8
   EXPECT_FALSE(ipopt.IsValid(&error));
   EXPECT_EQ(error, "IpoptOptions.acceptable_tol = 1e-10: must be in [tol, 1)");
   ipopt = IpoptOptions();
@@ -82,9 +80,7 @@ TEST(OptimizerOptionsTest, MessagesNameFieldValueAndConstraint) {
   ipopt = IpoptOptions();
   ipopt.mu_strategy = "probing";
   EXPECT_FALSE(ipopt.IsValid(&error));
-  EXPECT_EQ(
-      error,
-      "IpoptOptions.mu_strategy = probing: must be one of: monotone, adaptive");
+  EXPECT_EQ(error, "IpoptOptions.mu_strategy = probing: must be one of: monotone, adaptive");
 }
 
 TEST(MakeOptimizerTest, BuildsBothBackendsAndRejectsOthers) {
@@ -93,7 +89,7 @@ TEST(MakeOptimizerTest, BuildsBothBackendsAndRejectsOthers) {
   try {
     MakeOptimizer("snopt", OptimizerOptions());
     ADD_FAILURE() << "no InputError";
-  } catch (const InputError &e) {
+  } catch (const InputError& e) {
     EXPECT_EQ(e.location(), "optimizer.backend");
     EXPECT_EQ(e.value(), "snopt");
   }
@@ -104,29 +100,22 @@ TEST(MakeOptimizerTest, BuildsBothBackendsAndRejectsOthers) {
 
 TEST(OptimizerTest, InvalidProblemsAreReportedNotThrown) {
   class OutsideStart : public RosenbrockProblem {
-  public:
-    Eigen::VectorXd initial_point() const override {
-      return Eigen::Vector2d(3.0, 0.0);
-    }
+   public:
+    Eigen::VectorXd initial_point() const override { return Eigen::Vector2d(3.0, 0.0); }
   } outside;
   class WrongConstraintCount : public Hs35Problem {
-  public:
-    Eigen::VectorXd Constraints(const Eigen::VectorXd &) override {
+   public:
+    Eigen::VectorXd Constraints(const Eigen::VectorXd&) override {
       return Eigen::VectorXd::Zero(2);
     }
   } wrong_count;
-  for (const char *backend : {"nlopt", "ipopt"}) {
-    const OptimizationSummary a =
-        MakeOptimizer(backend, OptimizerOptions())->Minimize(outside);
+  for (const char* backend : {"nlopt", "ipopt"}) {
+    const OptimizationSummary a = MakeOptimizer(backend, OptimizerOptions())->Minimize(outside);
     EXPECT_EQ(a.termination, TerminationType::kInvalidProblem) << backend;
-    EXPECT_NE(a.message.find("initial_point()[0] = 3"), std::string::npos)
-        << a.message;
-    const OptimizationSummary b =
-        MakeOptimizer(backend, OptimizerOptions())->Minimize(wrong_count);
+    EXPECT_NE(a.message.find("initial_point()[0] = 3"), std::string::npos) << a.message;
+    const OptimizationSummary b = MakeOptimizer(backend, OptimizerOptions())->Minimize(wrong_count);
     EXPECT_EQ(b.termination, TerminationType::kCallbackError) << backend;
-    EXPECT_NE(b.message.find("expected num_constraints() = 1"),
-              std::string::npos)
-        << b.message;
+    EXPECT_NE(b.message.find("expected num_constraints() = 1"), std::string::npos) << b.message;
   }
 }
 
@@ -143,15 +132,11 @@ TEST(OptimizerTest, BothBackendsAgreeOnHs35AndTheSampledProblem) {
   options.x_relative_tolerance = 1e-8;
   options.f_relative_tolerance = 1e-12;
   {
-    Hs35Problem for_nlopt(/*with_gradients=*/false),
-        for_ipopt(/*with_gradients=*/false);
-    const OptimizationSummary n =
-        MakeOptimizer("nlopt", options)->Minimize(for_nlopt);
-    const OptimizationSummary i =
-        MakeOptimizer("ipopt", options)->Minimize(for_ipopt);
+    Hs35Problem for_nlopt(/*with_gradients=*/false), for_ipopt(/*with_gradients=*/false);
+    const OptimizationSummary n = MakeOptimizer("nlopt", options)->Minimize(for_nlopt);
+    const OptimizationSummary i = MakeOptimizer("ipopt", options)->Minimize(for_ipopt);
     std::cout << n.BriefReport() << "\n" << i.BriefReport() << "\n";
-    ASSERT_TRUE(n.IsUsable() && i.IsUsable())
-        << n.FullReport() << i.FullReport();
+    ASSERT_TRUE(n.IsUsable() && i.IsUsable()) << n.FullReport() << i.FullReport();
     EXPECT_NEAR(n.objective, i.objective, kBackendObjectiveAgreement);
     EXPECT_LT((n.x - i.x).cwiseAbs().maxCoeff(), kBackendPointAgreement);
   }
@@ -159,13 +144,10 @@ TEST(OptimizerTest, BothBackendsAgreeOnHs35AndTheSampledProblem) {
     SampledDiskProblem for_nlopt, for_ipopt;
     NLoptOptions local_only;
     local_only.global_algorithm = "none";
-    const OptimizationSummary n =
-        MakeOptimizer("nlopt", options, local_only)->Minimize(for_nlopt);
-    const OptimizationSummary i =
-        MakeOptimizer("ipopt", options)->Minimize(for_ipopt);
+    const OptimizationSummary n = MakeOptimizer("nlopt", options, local_only)->Minimize(for_nlopt);
+    const OptimizationSummary i = MakeOptimizer("ipopt", options)->Minimize(for_ipopt);
     std::cout << n.BriefReport() << "\n" << i.BriefReport() << "\n";
-    ASSERT_TRUE(n.IsUsable() && i.IsUsable())
-        << n.FullReport() << i.FullReport();
+    ASSERT_TRUE(n.IsUsable() && i.IsUsable()) << n.FullReport() << i.FullReport();
     EXPECT_NEAR(n.objective, i.objective, kBackendObjectiveAgreement);
     // The optimal set is a face of length 2 tan(π/4000) ≈ 1.6e-3; both points
     // must lie on it.
@@ -177,18 +159,15 @@ TEST(OptimizerTest, HistoryCsvAndReportsDescribeTheRun) {
   Hs35Problem problem;
   OptimizerOptions options;
   options.num_starts = 2;
-  const OptimizationSummary summary =
-      MakeOptimizer("ipopt", options)->Minimize(problem);
+  const OptimizationSummary summary = MakeOptimizer("ipopt", options)->Minimize(problem);
   ASSERT_TRUE(summary.IsUsable()) << summary.FullReport();
-  ASSERT_EQ(static_cast<std::int64_t>(summary.history.size()),
-            summary.num_evaluations);
+  ASSERT_EQ(static_cast<std::int64_t>(summary.history.size()), summary.num_evaluations);
   // Property: best_feasible_objective is non-increasing and ends at the
   // summary's objective.
   for (std::size_t k = 1; k < summary.history.size(); ++k) {
     EXPECT_LE(summary.history[k].best_feasible_objective,
               summary.history[k - 1].best_feasible_objective);
-    EXPECT_EQ(summary.history[k].evaluation,
-              summary.history[k - 1].evaluation + 1);
+    EXPECT_EQ(summary.history[k].evaluation, summary.history[k - 1].evaluation + 1);
   }
   EXPECT_EQ(summary.history.back().best_feasible_objective, summary.objective);
   EXPECT_EQ(summary.history.back().start_index, 1);
@@ -197,11 +176,11 @@ TEST(OptimizerTest, HistoryCsvAndReportsDescribeTheRun) {
   std::istringstream lines(csv);
   std::string header;
   std::getline(lines, header);
-  EXPECT_EQ(header, "evaluation,start,elapsed_s,objective,constraint_violation,"
-                    "best_feasible_objective");
+  EXPECT_EQ(header,
+            "evaluation,start,elapsed_s,objective,constraint_violation,"
+            "best_feasible_objective");
   std::int64_t rows = 0;
-  for (std::string line; std::getline(lines, line);)
-    ++rows;
+  for (std::string line; std::getline(lines, line);) ++rows;
   EXPECT_EQ(rows, summary.num_evaluations);
 
   const std::string brief = summary.BriefReport();
@@ -217,42 +196,57 @@ TEST(OptimizerTest, ProgressCallbackIsThrottledAndEndsWithTheFinalCount) {
   RosenbrockProblem problem(/*with_gradients=*/false);
   std::vector<ProgressReport> reports;
   OptimizerOptions options;
-  options.progress_interval_s =
-      3600.0; // only the first and the final report can pass
+  options.progress_interval_s = 3600.0;  // only the first and the final report can pass
   options.max_evaluations = 5000;
-  options.progress_callback = [&](const ProgressReport &report) {
-    reports.push_back(report);
-  };
+  options.progress_callback = [&](const ProgressReport& report) { reports.push_back(report); };
   NLoptOptions nlopt;
   nlopt.local_algorithm = "BOBYQA";
-  const OptimizationSummary summary =
-      MakeOptimizer("nlopt", options, nlopt)->Minimize(problem);
+  const OptimizationSummary summary = MakeOptimizer("nlopt", options, nlopt)->Minimize(problem);
   ASSERT_EQ(reports.size(), 2u);
   EXPECT_EQ(reports.front().evaluations, 1);
   EXPECT_EQ(reports.back().evaluations, summary.num_evaluations);
   EXPECT_EQ(reports.back().best_feasible_objective, summary.objective);
   EXPECT_GE(reports.back().estimated_remaining_s,
-            0.0); // from the evaluation budget
+            0.0);  // from the evaluation budget
   const std::string line = FormatProgressLine(reports.back());
   EXPECT_NE(line.find("nlopt start 1/1"), std::string::npos) << line;
-  EXPECT_NE(line.find("eval " + std::to_string(summary.num_evaluations)),
-            std::string::npos);
+  EXPECT_NE(line.find("eval " + std::to_string(summary.num_evaluations)), std::string::npos);
 }
 
 TEST(OptimizerTest, ThrowingProgressCallbackStopsTheRun) {
   RosenbrockProblem problem;
   OptimizerOptions options;
-  options.progress_callback = [](const ProgressReport &) {
+  options.progress_callback = [](const ProgressReport&) {
     throw std::runtime_error("stderr closed");
   };
-  for (const char *backend : {"nlopt", "ipopt"}) {
-    const OptimizationSummary summary =
-        MakeOptimizer(backend, options)->Minimize(problem);
+  for (const char* backend : {"nlopt", "ipopt"}) {
+    const OptimizationSummary summary = MakeOptimizer(backend, options)->Minimize(problem);
     EXPECT_EQ(summary.termination, TerminationType::kCallbackError) << backend;
-    EXPECT_NE(summary.message.find("stderr closed"), std::string::npos)
-        << summary.message;
+    EXPECT_NE(summary.message.find("stderr closed"), std::string::npos) << summary.message;
   }
 }
 
-} // namespace
-} // namespace frlq
+TEST(OptimizerTest, WallClockLimitStopsBothBackends) {
+  // Each evaluation sleeps 2 ms, so a 20 ms limit is reached after at most ~10 evaluations,
+  // far below the evaluation budget; the assertion is on the termination type, not on speed.
+  class SlowRosenbrock : public RosenbrockProblem {
+   public:
+    double Objective(const Eigen::VectorXd& x) override {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      return RosenbrockProblem::Objective(x);
+    }
+  };
+  OptimizerOptions options;
+  options.max_time_s = 0.02;
+  options.max_evaluations = 1000000;
+  for (const char* backend : {"nlopt", "ipopt"}) {
+    SlowRosenbrock problem;
+    const OptimizationSummary summary = MakeOptimizer(backend, options)->Minimize(problem);
+    EXPECT_EQ(summary.termination, TerminationType::kMaxTime) << summary.FullReport();
+    EXPECT_TRUE(summary.feasible);
+    EXPECT_LT(summary.num_evaluations, 1000);
+  }
+}
+
+}  // namespace
+}  // namespace frlq
