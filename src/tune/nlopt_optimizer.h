@@ -4,6 +4,10 @@
 // Each start seeds NLopt's random generator (nlopt_srand) with its own seed, so
 // runs are reproducible. Uses NLopt's C API; exceptions from the problem are
 // caught in the C callbacks, which force NLopt to stop.
+//
+// Thread safety: NLopt's random generator is process-global, so two NLopt
+// optimizations running at once in one process are not reproducible (ISRES,
+// CRS2). Run them serially or in separate processes (MPI ranks).
 #pragma once
 
 #include "tune/optimizer.h"

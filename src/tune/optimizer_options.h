@@ -107,9 +107,9 @@ struct NLoptOptions {
   /// >= n+1 (CRS2 needs a simplex). Default 0.
   int population = 0;
   /// Initial step of the local algorithm as a fraction of each variable's bound
-  /// range (used only where both bounds are finite; NLopt's heuristic
-  /// otherwise). Range (0, 1]. Default 0.05: the local stage polishes a point
-  /// the global stage already placed in the right basin.
+  /// range (of max(1, |x_j|) where a bound is infinite). Range (0, 1].
+  /// Default 0.05: the local stage polishes a point the global stage already
+  /// placed in the right basin.
   double local_initial_step_fraction = 0.05;
   /// Evaluation budget of each AUGLAG subproblem as a fraction of its stage
   /// budget. Range (0, 1]. Default 0.2: AUGLAG needs several penalty updates,

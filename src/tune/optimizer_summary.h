@@ -68,6 +68,10 @@ struct OptimizationSummary {
   std::string backend;    ///< "nlopt" or "ipopt"
   std::string algorithm;  ///< e.g. "ISRES+COBYLA", "ipopt(limited-memory,mumps)"
   std::string problem_name;
+  /// Over all starts: kCallbackError when any start hit one (later starts are
+  /// not run); otherwise the best start's termination, replaced by
+  /// kMaxEvaluations/kMaxTime when that budget cut the run short, and by
+  /// kInfeasible when no evaluated point was feasible.
   TerminationType termination = TerminationType::kFailure;
   std::string message;           ///< human-readable reason for termination
   BackendStatus backend_status;  ///< of the best start's last stage (or of the
