@@ -19,7 +19,7 @@ endfunction()
 
 function(frlq_set_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
-                         -Wno-deprecated-declarations)
+                         -Wno-deprecated-declarations -Wno-missing-field-initializers)
 endfunction()
 
 # frlq_add_test(<name> SOURCES ... [LINKS ...] [LABELS ...] [TIMEOUT seconds])

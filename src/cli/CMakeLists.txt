@@ -1,7 +1,7 @@
 add_executable(frlq main.cc model_command.cc evaluate_command.cc tune_command.cc
                identify_command.cc run_command.cc batch_command.cc)
 target_link_libraries(frlq PRIVATE frlq::core CLI11::CLI11)
-foreach(area linear model control tune identify report batch)
+foreach(area linear model control tune identify report pipeline batch)
   if(TARGET frlq::${area})
     target_link_libraries(frlq PRIVATE frlq::${area})
   endif()

@@ -1,0 +1,279 @@
+#include "pipeline/spec_report.h"
+
+#include <cmath>
+#include <complex>
+#include <cstdio>
+
+#include "control/closed_loop.h"
+#include "control/controller.h"
+#include "control/margins.h"
+#include "core/input_error.h"
+#include "linear/frequency_response.h"
+#include "linear/simulation.h"
+#include "report/html_text.h"
+
+namespace frlq {
+namespace {
+
+using report::AxisScale;
+using report::Band;
+using report::HorizontalLine;
+using report::Plot;
+using report::Series;
+using report::SeriesStyle;
+using report::Table;
+using report::TableCell;
+using report::VerticalLine;
+
+std::string Number(double value, int digits = 4) { return report::FormatSignificant(value, digits); }
+
+std::vector<double> ToStd(const Eigen::VectorXd& v, double scale = 1.0) {
+  std::vector<double> out(static_cast<std::size_t>(v.size()));
+  for (Eigen::Index i = 0; i < v.size(); ++i) out[static_cast<std::size_t>(i)] = scale * v[i];
+  return out;
+}
+
+// One spec row: value against an upper limit ("<=") or a lower limit (">=").
+void AddRow(Table& table, const std::string& design, const std::string& item,
+            const std::string& unit, double limit, double value, bool upper_limit,
+            bool available = true) {
+  if (!available || !std::isfinite(value)) {
+    table.rows.push_back({design, item, (upper_limit ? "<= " : ">= ") + Number(limit) + " " + unit,
+                          available ? "not reached" : "n/a", "-", TableCell::Fail()});
+    return;
+  }
+  const double margin = upper_limit ? limit - value : value - limit;
+  const bool pass = margin >= 0.0;
+  table.rows.push_back({design, item, (upper_limit ? "<= " : ">= ") + Number(limit) + " " + unit,
+                        Number(value) + " " + unit, Number(margin) + " " + unit,
+                        pass ? TableCell::Pass() : TableCell::Fail()});
+}
+
+Table SpecTable(const SpecReportInputs& in) {
+  Table table;
+  table.title = "Spec compliance on the truth model (margin = distance to the limit; positive "
+                "is inside)";
+  table.headers = {"design", "item", "limit", "value", "margin", "status"};
+  for (const ReportDesign& d : in.designs) {
+    const DesignEvaluation& e = d.evaluation;
+    if (!e.evaluated()) {
+      table.rows.push_back({d.label, "evaluation", "-", ToString(e.status), e.message,
+                            TableCell::Fail()});
+      continue;
+    }
+    const StepMetrics& m = e.step;
+    AddRow(table, d.label, "settling time (3.175 mm band)", "s", in.spec.settling_time_s,
+           m.settling_time_absolute_s.value_or(NAN), true);
+    AddRow(table, d.label, "overshoot", "%", 100.0 * in.spec.overshoot_fraction_max,
+           100.0 * m.overshoot_fraction, true);
+    AddRow(table, d.label, "steady-state error", "mm", 1e3 * in.spec.steady_state_error_max_m,
+           1e3 * m.steady_state_error, true);
+    if (in.spec.command_limit_v) {
+      AddRow(table, d.label, "peak command", "V", *in.spec.command_limit_v, m.peak_input, true);
+    } else {
+      table.rows.push_back({d.label, "peak command", "no limit", Number(m.peak_input) + " V", "-",
+                            TableCell::Info("info")});
+    }
+    if (e.margins) {
+      if (in.phase_margin_deg_min) {
+        AddRow(table, d.label, "phase margin", "deg", *in.phase_margin_deg_min,
+               e.margins->phase_margin_deg, false);
+      }
+      if (in.gain_margin_db_min) {
+        AddRow(table, d.label, "gain margin", "dB", *in.gain_margin_db_min,
+               e.margins->gain_margin_db, false);
+      }
+      table.rows.push_back({d.label, "disk margin (symmetric)", "-",
+                            Number(e.margins->disk_margin, 3) + " (gain " +
+                                Number(e.margins->disk_gain_low, 3) + "-" +
+                                Number(e.margins->disk_gain_high, 3) + ", phase ±" +
+                                Number(e.margins->disk_phase_deg, 3) + " deg)",
+                            "-", TableCell::Info("info")});
+    }
+    table.rows.push_back({d.label, "36 rad/s feedback-disturbance response", "-",
+                          Number(e.position_disturbance_response_counts) + " counts (" +
+                              Number(1e3 * e.position_disturbance_response_m) + " mm)",
+                          "-", TableCell::Info("info")});
+  }
+  return table;
+}
+
+Plot StepPlot(const SpecReportInputs& in) {
+  Plot plot;
+  plot.title = "Step response of " + Number(in.spec.travel_m) + " m on the truth model";
+  plot.x_label = "time [s]";
+  plot.y_label = "carriage position [m]";
+  double horizon = 0.0;
+  for (const ReportDesign& d : in.designs) {
+    const DesignEvaluation& e = d.evaluation;
+    if (e.time_s.size() == 0) continue;
+    horizon = std::max(horizon, e.time_s[e.time_s.size() - 1]);
+    plot.series.push_back(Series{d.label, ToStd(e.time_s), ToStd(e.position_m)});
+  }
+  const double travel = in.spec.travel_m;
+  plot.bands.push_back(Band::Constant("settling band ±" + Number(1e3 * in.spec.settling_band_m) +
+                                          " mm after " + Number(in.spec.settling_time_s) + " s",
+                                      in.spec.settling_time_s, std::max(horizon, 1.0),
+                                      travel - in.spec.settling_band_m,
+                                      travel + in.spec.settling_band_m));
+  plot.horizontal_lines.push_back(HorizontalLine{
+      "overshoot limit " + Number(100 * in.spec.overshoot_fraction_max) + " %",
+      travel * (1.0 + in.spec.overshoot_fraction_max)});
+  plot.vertical_lines.push_back(VerticalLine{"settling-time limit", in.spec.settling_time_s});
+  plot.caption = "Sampled-data loop (controller at the servo rate, exact ZOH plant). The shaded "
+                 "envelope is the spec: inside the band from the settling-time limit on, below "
+                 "the overshoot line throughout.";
+  return plot;
+}
+
+Plot CommandPlot(const SpecReportInputs& in) {
+  Plot plot;
+  plot.title = "Command during the step";
+  plot.x_label = "time [s]";
+  plot.y_label = "command u [V]";
+  for (const ReportDesign& d : in.designs) {
+    const DesignEvaluation& e = d.evaluation;
+    if (e.time_s.size() == 0) continue;
+    plot.series.push_back(Series{d.label, ToStd(e.time_s), ToStd(e.command)});
+  }
+  if (in.spec.command_limit_v) {
+    plot.horizontal_lines.push_back(HorizontalLine{"+limit", *in.spec.command_limit_v});
+    plot.horizontal_lines.push_back(HorizontalLine{"-limit", -*in.spec.command_limit_v});
+  }
+  return plot;
+}
+
+// Step plus the paper's 10,000-count sinusoid at 36 rad/s on the position measurement (Fig. 10).
+Plot DisturbancePlot(const SpecReportInputs& in) {
+  Plot plot;
+  plot.title = "Step with a " + Number(in.evaluation_options.position_disturbance_amplitude_m *
+                                       in.spec.counts_per_metre) +
+               "-count sinusoid at " + Number(in.evaluation_options.disturbance_frequency_rad_s) +
+               " rad/s added to the position feedback (paper Fig. 10)";
+  plot.x_label = "time [s]";
+  plot.y_label = "carriage position [counts]";
+  const double T = 1.0 / in.evaluation_options.servo_rate_hz;
+  const Eigen::Index n = static_cast<Eigen::Index>(std::floor(3.0 / T)) + 1;
+  for (const ReportDesign& d : in.designs) {
+    const DesignEvaluation& e = d.evaluation;
+    if (!e.evaluated()) continue;
+    const StateSpace controller = DiscretizeController(
+        e.controller, in.evaluation_options.servo_rate_hz, in.evaluation_options.discretization);
+    const ClosedLoop loop = CloseLoop(in.truth_plant, controller, in.evaluation_options.signals);
+    Eigen::MatrixXd inputs = Eigen::MatrixXd::Zero(loop.system.num_inputs(), n);
+    inputs.row(ClosedLoopPorts::kReference).setConstant(in.spec.travel_m);
+    inputs.row(ClosedLoopPorts::kPositionDisturbance) = SinusoidSamples(
+        in.evaluation_options.position_disturbance_amplitude_m,
+        in.evaluation_options.disturbance_frequency_rad_s, 0.0, T, n).transpose();
+    const SimulationResult sim = SimulateInputSequence(loop.system, inputs, T);
+    plot.series.push_back(Series{d.label, ToStd(sim.time_s),
+                                 ToStd(sim.outputs.row(ClosedLoopPorts::kPosition).transpose(),
+                                       in.spec.counts_per_metre)});
+  }
+  plot.caption = "Steady-state amplitudes are in the spec table. 20,000 counts = 0.5588 m.";
+  return plot;
+}
+
+std::pair<Plot, Plot> BodePlots(const SpecReportInputs& in) {
+  Plot magnitude, phase;
+  magnitude.title = "Open-loop frequency response, command to " + in.measured_output;
+  magnitude.x_label = phase.x_label = "frequency [Hz]";
+  magnitude.y_label = "magnitude [dB re 1 m/V]";
+  phase.title = "Phase";
+  phase.y_label = "phase [deg]";
+  magnitude.x_scale = phase.x_scale = AxisScale::kLogarithmic;
+  const Eigen::VectorXd omega = LogSpace(2.0 * M_PI * 0.05, 2.0 * M_PI * 2000.0, 600);
+  const auto add = [&](const std::string& label, const StateSpace& system, Eigen::Index output,
+                       SeriesStyle style) {
+    const BodeData bode = Bode(system, omega, output, 0);
+    magnitude.series.push_back(
+        Series{label, ToStd(bode.omega_rad_s, 0.5 / M_PI), ToStd(bode.magnitude_db), style});
+    phase.series.push_back(
+        Series{label, ToStd(bode.omega_rad_s, 0.5 / M_PI), ToStd(bode.phase_deg), style});
+  };
+  add("design model (eq. 1, rounded)", in.design_model, 0, SeriesStyle::kDashed);
+  if (in.raw_truth_plant.num_states() > 0) {
+    add("13th-order model, Table 1", in.raw_truth_plant,
+        in.raw_truth_plant.OutputIndex(in.measured_output), SeriesStyle::kLine);
+  }
+  add("13th-order model, calibrated (fit)", in.truth_plant,
+      in.truth_plant.OutputIndex(in.measured_output), SeriesStyle::kLine);
+  if (in.measured) {
+    Series mag{"measured data (" + in.measured->source_file + ")", {}, {}, SeriesStyle::kPoints};
+    Series ph = mag;
+    for (std::size_t i = 0; i < in.measured->size(); ++i) {
+      const double f = in.measured->omega_rad_s[i] / (2.0 * M_PI);
+      mag.x.push_back(f);
+      ph.x.push_back(f);
+      mag.y.push_back(20.0 * std::log10(std::abs(in.measured->response[i])));
+      ph.y.push_back(in.measured->phase_unwrapped_rad[i] * 180.0 / M_PI);
+    }
+    magnitude.series.push_back(mag);
+    phase.series.push_back(ph);
+  }
+  return {magnitude, phase};
+}
+
+std::pair<Plot, Plot> LoopPlots(const SpecReportInputs& in) {
+  Plot loop, sensitivity;
+  loop.title = "Loop gain |L| at the plant input (truth model)";
+  loop.x_label = sensitivity.x_label = "frequency [rad/s]";
+  loop.y_label = "|L| [dB]";
+  sensitivity.title = "Input sensitivity |S| = |1/(1 + L)|";
+  sensitivity.y_label = "|S| [dB]";
+  loop.x_scale = sensitivity.x_scale = AxisScale::kLogarithmic;
+  MarginOptions grid_options;
+  grid_options.num_points = 800;
+  const double T = 1.0 / in.evaluation_options.servo_rate_hz;
+  const Eigen::VectorXd omega = MarginFrequencyGrid(grid_options, T);
+  for (const ReportDesign& d : in.designs) {
+    const DesignEvaluation& e = d.evaluation;
+    if (!e.evaluated()) continue;
+    const StateSpace controller = DiscretizeController(
+        e.controller, in.evaluation_options.servo_rate_hz, in.evaluation_options.discretization);
+    const Eigen::VectorXcd L =
+        LoopGainAtPlantInput(in.truth_plant, controller, in.evaluation_options.signals, omega);
+    Series l{d.label, ToStd(omega), {}}, s{d.label, ToStd(omega), {}};
+    for (Eigen::Index i = 0; i < L.size(); ++i) {
+      l.y.push_back(20.0 * std::log10(std::abs(L[i])));
+      s.y.push_back(-20.0 * std::log10(std::abs(1.0 + L[i])));
+    }
+    loop.series.push_back(l);
+    sensitivity.series.push_back(s);
+    if (e.margins && std::isfinite(e.margins->gain_crossover_rad_s)) {
+      loop.vertical_lines.push_back(VerticalLine{
+          d.label + ": crossover, PM " + Number(e.margins->phase_margin_deg, 3) + " deg, GM " +
+              Number(e.margins->gain_margin_db, 3) + " dB",
+          e.margins->gain_crossover_rad_s});
+    }
+  }
+  loop.horizontal_lines.push_back(HorizontalLine{"0 dB", 0.0});
+  sensitivity.horizontal_lines.push_back(HorizontalLine{"6 dB (|S| = 2)", 20.0 * std::log10(2.0)});
+  return {loop, sensitivity};
+}
+
+}  // namespace
+
+report::HtmlReport BuildSpecReport(const SpecReportInputs& in) {
+  report::HtmlReport page(in.title);
+  page.AddHeading(1, in.title);
+  if (!in.summary.empty()) page.AddParagraph(in.summary);
+  page.AddTable(SpecTable(in));
+  page.AddHeading(2, "Step response and command");
+  page.AddPlot(StepPlot(in));
+  page.AddPlot(CommandPlot(in));
+  page.AddHeading(2, "Disturbance rejection");
+  page.AddPlot(DisturbancePlot(in));
+  page.AddHeading(2, "Models and measured data");
+  auto [magnitude, phase] = BodePlots(in);
+  page.AddPlotRow({magnitude, phase});
+  page.AddHeading(2, "Loop gain, margins and sensitivity");
+  auto [loop, sensitivity] = LoopPlots(in);
+  page.AddPlotRow({loop, sensitivity});
+  page.AddHeading(2, "Provenance");
+  if (!in.provenance.empty()) page.AddKeyValueList("run", in.provenance);
+  for (const auto& [path, text] : in.configs) page.AddPreformatted(path, text);
+  return page;
+}
+
+}  // namespace frlq

@@ -1,0 +1,49 @@
+// The spec-compliance report of a run: what a control engineer reads in a browser.
+//
+// Contents, in order: a pass/fail table per design and spec item with the margin to each limit;
+// the step responses of every design against the spec envelope; the commands with their limit;
+// the responses to the paper's 36 rad/s position-feedback disturbance; Bode plots of the design
+// model, the raw Table 1 model, the calibrated (fitted) model and the measured data; the loop
+// gain of every design with its crossover marked; the input sensitivity; provenance.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "control/design_evaluator.h"
+#include "identify/frequency_data.h"
+#include "linear/state_space.h"
+#include "model/spec.h"
+#include "report/html_report.h"
+
+namespace frlq {
+
+struct ReportDesign {
+  std::string label;             ///< "paper design (Table 2)", "tuned FRLQ", "tuned PD", ...
+  DesignEvaluation evaluation;   ///< on the truth plant, with time series and margins
+};
+
+struct SpecReportInputs {
+  std::string title;
+  std::string summary;                       ///< paragraph under the title
+  Spec spec;                                 ///< limits (settling, overshoot, error, command)
+  std::optional<double> phase_margin_deg_min;
+  std::optional<double> gain_margin_db_min;
+  StateSpace truth_plant;                    ///< calibrated 13th-order model (centre of stroke)
+  StateSpace raw_truth_plant;                ///< Table 1 model (no calibration); may be empty
+  StateSpace design_model;                   ///< the 2-state design model
+  EvaluationOptions evaluation_options;      ///< signals, servo rate, disturbance settings
+  std::vector<ReportDesign> designs;
+  std::optional<FrequencyData> measured;     ///< the identification data
+  std::string measured_output;               ///< truth output the data were compared with
+  std::vector<std::pair<std::string, std::string>> provenance;  ///< key/value list
+  std::vector<std::pair<std::string, std::string>> configs;     ///< (path, text) pairs
+};
+
+/// Builds the report. Throws ContractError when a design lacks time series or a named output is
+/// missing from the plants.
+report::HtmlReport BuildSpecReport(const SpecReportInputs& inputs);
+
+}  // namespace frlq

@@ -1,0 +1,360 @@
+#include "tune/tuning_problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "core/input_error.h"
+#include "model/parameter_overrides.h"
+#include "model/problem.h"
+
+namespace frlq {
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// Upper bound of the epigraph variable t (objective relative to the initial design): the
+// optimum is expected well below the initial design's value (t = 1); 4 leaves room for initial
+// points that the optimizer must first make feasible.
+constexpr double kEpigraphUpper = 4.0;
+
+std::string OffsetLabel(double offset) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "offset=%+.4g m", offset);
+  return buffer;
+}
+
+}  // namespace
+
+std::vector<TruthModel> BuildTruthModels(const TuningConfig& config) {
+  Problem problem = LoadProblem(config.problem_directory, config.parameters_file);
+  const MechanicalNetwork& network = problem.truth;
+  Eigen::VectorXd nominal = network.nominal_parameters();
+  if (!config.parameter_overrides.empty()) {
+    nominal = ApplyParameterOverrides(network, config.parameter_overrides, nominal,
+                                      config.path + ": parameter_overrides");
+  }
+  for (const auto& [name, sd] : config.models.parameter_relative_sd) {
+    if (!network.HasParameter(name)) {
+      throw InputError(config.path, "models.parameter_samples.relative_sd." + name, name,
+                       "a parameter of " + network.file());
+    }
+    (void)sd;
+  }
+  if (!network.HasParameter("carriage_offset_m")) {
+    throw InputError(config.path, "models.carriage_offsets_m", "",
+                     "a model with a carriage_offset_m parameter (" + network.file() + ")");
+  }
+  const Eigen::Index offset_index = network.ParameterIndex("carriage_offset_m");
+  std::vector<TruthModel> models;
+  // Parameter samples: log-normal, p = p0 * exp(sd * N(0,1)), drawn once in a fixed order from
+  // the configured seed so that the same config gives the same set.
+  std::mt19937_64 rng(config.models.parameter_sample_seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<Eigen::VectorXd> samples = {nominal};
+  for (int s = 0; s < config.models.parameter_sample_count; ++s) {
+    Eigen::VectorXd p = nominal;
+    for (const auto& [name, sd] : config.models.parameter_relative_sd) {
+      const Eigen::Index i = network.ParameterIndex(name);
+      p[i] *= std::exp(sd * normal(rng));
+    }
+    samples.push_back(p);
+  }
+  for (double offset : config.models.carriage_offsets_m) {
+    for (std::size_t s = 0; s < samples.size(); ++s) {
+      Eigen::VectorXd p = samples[s];
+      p[offset_index] = offset;
+      const std::string invalid = network.ValidateParameters(p);
+      if (!invalid.empty()) {
+        throw InputError(config.path, "models", OffsetLabel(offset),
+                         "physical parameters (" + invalid + ")");
+      }
+      TruthModel m;
+      m.carriage_offset_m = offset;
+      m.parameter_sample = s == 0 ? -1 : static_cast<int>(s) - 1;
+      m.label = OffsetLabel(offset) + (s == 0 ? "" : ", sample " + std::to_string(s - 1));
+      m.plant = network.AssembleStateSpace(p);
+      models.push_back(std::move(m));
+    }
+  }
+  return models;
+}
+
+EvaluationOptions MakeEvaluationOptions(const TuningConfig& config, const Spec& spec) {
+  const EvaluationSettings& s = config.evaluation;
+  EvaluationOptions o;
+  o.signals.position_output = s.position_output;
+  o.signals.velocity_output = s.velocity_output;
+  o.signals.performance_output = s.performance_output;
+  if (s.servo_rate_hz > 0.0) {
+    o.implementation = ControllerImplementation::kSampledData;
+    o.servo_rate_hz = s.servo_rate_hz;
+  } else {
+    // Continuous controller; the simulation samples at sample_time_s.
+    o.implementation = ControllerImplementation::kContinuous;
+    o.servo_rate_hz = 1.0 / s.sample_time_s;
+  }
+  o.discretization = s.discretization == "tustin" ? ControllerDiscretization::kTustin
+                                                  : ControllerDiscretization::kZeroOrderHold;
+  o.horizon_s = s.horizon_s;
+  o.disturbance_frequency_rad_s = s.disturbance_frequency_rad_s;
+  o.position_disturbance_amplitude_m = s.disturbance_amplitude_counts / spec.counts_per_metre;
+  o.forward_disturbance_amplitude = 0.0;
+  return o;
+}
+
+TuningProblem::TuningProblem(const TuningConfig& config, const std::vector<TruthModel>& models,
+                             const StateSpace& design_model, const Spec& spec_in)
+    : config_(config), travel_m_(spec_in.travel_m) {
+  Require(!models.empty(), "TuningProblem: no truth models");
+  Spec spec = spec_in;
+  // The constraints of the config may be stricter or looser than the problem's spec; the
+  // evaluator's SpecCheck uses the config's values so that "spec met" means what the run asked.
+  spec.settling_time_s = config.constraints.settling_time_s;
+  spec.settling_band_m = config.constraints.settling_band_m;
+  spec.overshoot_fraction_max = config.constraints.overshoot_fraction_max;
+  spec.steady_state_error_max_m = config.constraints.steady_state_error_max_m;
+  spec.command_limit_v = config.constraints.command_limit;
+
+  EvaluationOptions fast = MakeEvaluationOptions(config, spec);
+  const bool needs_margins = config.constraints.phase_margin_deg_min.has_value() ||
+                             config.constraints.gain_margin_db_min.has_value();
+  needs_series_ = config.formulation == ConstraintFormulation::kSampled ||
+                  config.objective == TuningObjective::kTrackingError;
+  fast.compute_margins = needs_margins;
+  fast.record_time_series = needs_series_;
+  fast.record_poles = false;
+  if (config.objective == TuningObjective::kForwardDisturbance) {
+    // One volt of command disturbance: the amplitude scales the response linearly, so the
+    // optimum does not depend on it; the reports state the paper-scale conversion.
+    fast.forward_disturbance_amplitude = 1.0;
+  }
+  EvaluationOptions detailed = fast;
+  detailed.compute_margins = true;
+  detailed.record_time_series = true;
+  detailed.record_poles = true;
+  detailed.forward_disturbance_amplitude = 1.0;
+  for (const TruthModel& m : models) {
+    labels_.push_back(m.label);
+    evaluators_.push_back(std::make_unique<DesignEvaluator>(m.plant, design_model, spec, fast));
+    detailed_.push_back(std::make_unique<DesignEvaluator>(m.plant, design_model, spec, detailed));
+  }
+
+  if (config.formulation == ConstraintFormulation::kSampled) {
+    const double dt = evaluators_.front()->sample_time_s();
+    sample_stride_ = std::max(1, static_cast<int>(std::lround(config.constraints.constraint_sample_time_s / dt)));
+    const int num_samples = static_cast<int>(std::floor(config.evaluation.horizon_s / dt + 1e-9)) + 1;
+    num_sampled_ = (num_samples + sample_stride_ - 1) / sample_stride_;
+    first_settled_sample_ = num_sampled_;
+    for (int k = 0; k < num_sampled_; ++k) {
+      if (k * sample_stride_ * dt >= config.constraints.settling_time_s - 1e-12) {
+        first_settled_sample_ = k;
+        break;
+      }
+    }
+  }
+  epigraph_ = config.formulation == ConstraintFormulation::kSampled && models.size() > 1;
+  num_constraints_ = ConstraintsPerModel() * static_cast<int>(models.size()) +
+                     (epigraph_ ? static_cast<int>(models.size()) : 0);
+
+  // Objective reference: the worst-case metric at the initial design (1 when that is not finite).
+  double worst = 0.0;
+  const Eigen::VectorXd x0 = config_.design.initial_point();
+  for (const auto& evaluator : evaluators_) {
+    worst = std::max(worst, ObjectiveMetric(EvaluateOn(*evaluator, x0)));
+  }
+  objective_reference_ = std::isfinite(worst) && worst > 0.0 ? worst : 1.0;
+}
+
+int TuningProblem::num_variables() const { return config_.design.num_free() + (epigraph_ ? 1 : 0); }
+
+Eigen::VectorXd TuningProblem::lower_bounds() const {
+  return Eigen::VectorXd::Zero(num_variables());
+}
+
+Eigen::VectorXd TuningProblem::upper_bounds() const {
+  Eigen::VectorXd upper = Eigen::VectorXd::Ones(num_variables());
+  if (epigraph_) upper[upper.size() - 1] = kEpigraphUpper;
+  return upper;
+}
+
+Eigen::VectorXd TuningProblem::initial_point() const {
+  Eigen::VectorXd x(num_variables());
+  x.head(config_.design.num_free()) = config_.design.initial_point();
+  if (epigraph_) x[x.size() - 1] = std::min(kEpigraphUpper, 1.5);
+  return x;
+}
+
+std::string TuningProblem::name() const {
+  return std::string("tune_") + ToString(config_.design.controller()) + "_" +
+         ToString(config_.objective);
+}
+
+Eigen::VectorXd TuningProblem::DesignPart(const Eigen::VectorXd& x) const {
+  return x.head(config_.design.num_free());
+}
+
+DesignEvaluation TuningProblem::EvaluateOn(const DesignEvaluator& evaluator,
+                                           const Eigen::Ref<const Eigen::VectorXd>& design_x) const {
+  if (config_.design.controller() == ControllerKind::kPd) {
+    const PdGains gains = config_.design.ToPdGains(design_x);
+    return evaluator.EvaluatePd(gains.kp_per_m, gains.kd_per_m_s);
+  }
+  return evaluator.Evaluate(config_.design.ToWeights(design_x));
+}
+
+double TuningProblem::ObjectiveMetric(const DesignEvaluation& e) const {
+  if (!e.evaluated()) return kInfinity;
+  switch (config_.objective) {
+    case TuningObjective::kSettlingTime:
+      if (e.step.settling_time_absolute_s) return *e.step.settling_time_absolute_s;
+      // Not settled within the horizon: beyond the horizon by how far outside the band it ends,
+      // so that the optimizer still sees a direction.
+      return e.step.horizon_s * (1.0 + e.step.steady_state_error / config_.constraints.settling_band_m);
+    case TuningObjective::kFeedbackDisturbance:
+      return e.position_disturbance_response_m;
+    case TuningObjective::kForwardDisturbance:
+      return e.forward_disturbance_response_m;
+    case TuningObjective::kPeakCommand:
+      return e.step.peak_input;
+    case TuningObjective::kTrackingError: {
+      if (e.time_s.size() < 2) return kInfinity;
+      double ise = 0.0;
+      for (Eigen::Index k = 1; k < e.time_s.size(); ++k) {
+        const double a = e.position_m[k - 1] - travel_m_;
+        const double b = e.position_m[k] - travel_m_;
+        ise += 0.5 * (a * a + b * b) * (e.time_s[k] - e.time_s[k - 1]);
+      }
+      return ise;
+    }
+  }
+  return kInfinity;
+}
+
+int TuningProblem::ConstraintsPerModel() const {
+  const TuningConstraints& c = config_.constraints;
+  int rows = 0;
+  if (config_.formulation == ConstraintFormulation::kMetrics) {
+    rows = 3 + (c.command_limit ? 1 : 0);
+  } else {
+    rows = num_sampled_ + 2 * (num_sampled_ - first_settled_sample_) + 1 +
+           (c.command_limit ? 2 * num_sampled_ : 0);
+  }
+  rows += (c.phase_margin_deg_min ? 1 : 0) + (c.gain_margin_db_min ? 1 : 0);
+  return rows;
+}
+
+void TuningProblem::AppendConstraints(const DesignEvaluation& e, Eigen::VectorXd& g,
+                                      int& row) const {
+  const TuningConstraints& c = config_.constraints;
+  const int rows = ConstraintsPerModel();
+  if (!e.evaluated()) {
+    g.segment(row, rows).setConstant(kInfinity);
+    row += rows;
+    return;
+  }
+  const StepMetrics& m = e.step;
+  if (config_.formulation == ConstraintFormulation::kMetrics) {
+    const double settling = m.settling_time_absolute_s
+                                ? *m.settling_time_absolute_s
+                                : m.horizon_s * (1.0 + m.steady_state_error / c.settling_band_m);
+    g[row++] = settling / c.settling_time_s - 1.0;
+    g[row++] = m.overshoot_fraction / c.overshoot_fraction_max - 1.0;
+    g[row++] = m.steady_state_error / c.steady_state_error_max_m - 1.0;
+    if (c.command_limit) g[row++] = m.peak_input / *c.command_limit - 1.0;
+  } else {
+    const double x_ref = travel_m_;
+    const Eigen::Index n = e.position_m.size();
+    const auto sample = [&](int k) {
+      return std::min<Eigen::Index>(static_cast<Eigen::Index>(k) * sample_stride_, n - 1);
+    };
+    for (int k = 0; k < num_sampled_; ++k) {
+      g[row++] = e.position_m[sample(k)] / ((1.0 + c.overshoot_fraction_max) * x_ref) - 1.0;
+    }
+    for (int k = first_settled_sample_; k < num_sampled_; ++k) {
+      const double error = e.position_m[sample(k)] - x_ref;
+      g[row++] = error / c.settling_band_m - 1.0;
+      g[row++] = -error / c.settling_band_m - 1.0;
+    }
+    g[row++] = std::abs(e.position_m[n - 1] - x_ref) / c.steady_state_error_max_m - 1.0;
+    if (c.command_limit) {
+      for (int k = 0; k < num_sampled_; ++k) {
+        const double u = e.command[sample(k)];
+        g[row++] = u / *c.command_limit - 1.0;
+        g[row++] = -u / *c.command_limit - 1.0;
+      }
+    }
+  }
+  if (c.phase_margin_deg_min) {
+    const double pm = e.margins ? e.margins->phase_margin_deg : -kInfinity;
+    g[row++] = 1.0 - std::min(pm, 1e3) / *c.phase_margin_deg_min;
+  }
+  if (c.gain_margin_db_min) {
+    const double gm = e.margins ? e.margins->gain_margin_db : -kInfinity;
+    g[row++] = 1.0 - std::min(gm, 1e3) / *c.gain_margin_db_min;
+  }
+}
+
+ProblemEvaluation TuningProblem::Evaluate(const Eigen::VectorXd& x) {
+  ProblemEvaluation out;
+  out.constraints.resize(num_constraints_);
+  const Eigen::VectorXd design_x = DesignPart(x);
+  int row = 0;
+  double worst = 0.0;
+  std::vector<double> relative(evaluators_.size());
+  for (std::size_t i = 0; i < evaluators_.size(); ++i) {
+    const DesignEvaluation e = EvaluateOn(*evaluators_[i], design_x);
+    relative[i] = ObjectiveMetric(e) / objective_reference_;
+    worst = std::max(worst, relative[i]);
+    AppendConstraints(e, out.constraints, row);
+  }
+  if (epigraph_) {
+    const double t = x[x.size() - 1];
+    for (double f : relative) out.constraints[row++] = f - t;
+    out.objective = t;
+  } else {
+    out.objective = worst;
+  }
+  return out;
+}
+
+std::vector<DesignEvaluation> TuningProblem::EvaluateInDetail(const Eigen::VectorXd& x) const {
+  std::vector<DesignEvaluation> out;
+  const Eigen::VectorXd design_x = x.head(config_.design.num_free());
+  for (const auto& evaluator : detailed_) out.push_back(EvaluateOn(*evaluator, design_x));
+  return out;
+}
+
+std::vector<std::string> TuningProblem::ConstraintNames() const {
+  std::vector<std::string> names;
+  const TuningConstraints& c = config_.constraints;
+  for (const std::string& label : labels_) {
+    if (config_.formulation == ConstraintFormulation::kMetrics) {
+      names.push_back(label + ": settling time");
+      names.push_back(label + ": overshoot");
+      names.push_back(label + ": steady-state error");
+      if (c.command_limit) names.push_back(label + ": peak command");
+    } else {
+      for (int k = 0; k < num_sampled_; ++k) names.push_back(label + ": overshoot sample " + std::to_string(k));
+      for (int k = first_settled_sample_; k < num_sampled_; ++k) {
+        names.push_back(label + ": band upper sample " + std::to_string(k));
+        names.push_back(label + ": band lower sample " + std::to_string(k));
+      }
+      names.push_back(label + ": steady-state error");
+      if (c.command_limit) {
+        for (int k = 0; k < num_sampled_; ++k) {
+          names.push_back(label + ": command upper sample " + std::to_string(k));
+          names.push_back(label + ": command lower sample " + std::to_string(k));
+        }
+      }
+    }
+    if (c.phase_margin_deg_min) names.push_back(label + ": phase margin");
+    if (c.gain_margin_db_min) names.push_back(label + ": gain margin");
+  }
+  if (epigraph_) {
+    for (const std::string& label : labels_) names.push_back(label + ": epigraph");
+  }
+  return names;
+}
+
+}  // namespace frlq

@@ -1,0 +1,98 @@
+// The tuning problem: the optimizer's view of "find weights (or PD gains) that meet the spec on
+// the truth model(s) and minimize the configured objective".
+//
+// Variables: the free design variables of the DesignSpace in [0, 1] coordinates (design_space.h),
+// plus, in the sampled formulation with more than one truth model, an epigraph variable t in
+// [0, 4] (minimize t subject to f_m(x)/f_ref <= t for every model m, which keeps the worst case
+// smooth for Ipopt).
+// Objective: the configured metric, worst case over the truth models, divided by its value at the
+// initial point (f_ref) so that the optimizers see O(1) numbers.
+// Constraints g(x) <= 0, concatenated over the truth models (see ConstraintFormulation):
+//   metrics: settling time / limit - 1, overshoot / limit - 1, steady-state error / limit - 1,
+//            [peak |u| / limit - 1], [1 - phase margin / minimum], [1 - gain margin / minimum]
+//   sampled: per constraint sample t_k: y_k / ((1 + overshoot) x_ref) - 1; for t_k >= settling
+//            time: (y_k - x_ref)/band - 1 and (x_ref - y_k)/band - 1; [±u_k / limit - 1];
+//            the steady-state error and margin rows as in metrics.
+// A design that cannot be synthesized or whose loop is unstable gets +infinity everywhere (the
+// optimizers never accept a non-finite point as best; Ipopt cuts its step back).
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "control/design_evaluator.h"
+#include "tune/optimizer_problem.h"
+#include "tune/tuning_config.h"
+
+namespace frlq {
+
+/// One truth model of the worst-case set.
+struct TruthModel {
+  std::string label;           ///< "offset=-0.2794 m", "offset=0 m, sample 3"
+  double carriage_offset_m = 0.0;
+  int parameter_sample = -1;   ///< -1 = nominal parameters
+  StateSpace plant;
+};
+
+/// Builds the truth-model set of a config (problem, parameter file and overrides, carriage
+/// offsets, log-normal parameter samples drawn with the configured seed). Throws InputError for
+/// unknown parameter names.
+std::vector<TruthModel> BuildTruthModels(const TuningConfig& config);
+
+/// The EvaluationOptions a config asks for.
+EvaluationOptions MakeEvaluationOptions(const TuningConfig& config, const Spec& spec);
+
+class TuningProblem final : public OptimizationProblem {
+ public:
+  TuningProblem(const TuningConfig& config, const std::vector<TruthModel>& models,
+                const StateSpace& design_model, const Spec& spec);
+
+  int num_variables() const override;
+  int num_constraints() const override { return num_constraints_; }
+  Eigen::VectorXd lower_bounds() const override;
+  Eigen::VectorXd upper_bounds() const override;
+  Eigen::VectorXd initial_point() const override;
+  std::string name() const override;
+  double Objective(const Eigen::VectorXd& x) override { return Evaluate(x).objective; }
+  Eigen::VectorXd Constraints(const Eigen::VectorXd& x) override { return Evaluate(x).constraints; }
+  ProblemEvaluation Evaluate(const Eigen::VectorXd& x) override;
+
+  /// Full evaluations of the design at optimizer point x on every truth model (with time
+  /// series, poles and margins, for the results and reports).
+  std::vector<DesignEvaluation> EvaluateInDetail(const Eigen::VectorXd& x) const;
+  /// The design part of x (drops the epigraph variable).
+  Eigen::VectorXd DesignPart(const Eigen::VectorXd& x) const;
+  /// Objective metric of one evaluation in its physical unit (s, m, command units, m² s);
+  /// +infinity when not evaluated.
+  double ObjectiveMetric(const DesignEvaluation& e) const;
+  double objective_reference() const { return objective_reference_; }
+  bool uses_epigraph() const { return epigraph_; }
+  const DesignSpace& design() const { return config_.design; }
+  const TuningConfig& config() const { return config_; }
+  /// Names of the constraint rows (for reports), size num_constraints().
+  std::vector<std::string> ConstraintNames() const;
+
+ private:
+  DesignEvaluation EvaluateOn(const DesignEvaluator& evaluator,
+                              const Eigen::Ref<const Eigen::VectorXd>& design_x) const;
+  int ConstraintsPerModel() const;
+  void AppendConstraints(const DesignEvaluation& e, Eigen::VectorXd& g, int& row) const;
+
+  TuningConfig config_;
+  std::vector<std::string> labels_;
+  std::vector<std::unique_ptr<DesignEvaluator>> evaluators_;      // fast: no margins/series
+  std::vector<std::unique_ptr<DesignEvaluator>> detailed_;        // margins, poles, series
+  bool epigraph_ = false;
+  bool needs_series_ = false;
+  int num_constraints_ = 0;
+  int num_sampled_ = 0;           // constraint samples over the horizon
+  int first_settled_sample_ = 0;  // first constraint sample at or after the settling time
+  int sample_stride_ = 1;         // simulation samples per constraint sample
+  double objective_reference_ = 1.0;
+  double travel_m_ = 0.5588;
+};
+
+}  // namespace frlq
