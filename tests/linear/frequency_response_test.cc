@@ -105,6 +105,18 @@ TEST(FrequencyResponseTest, MimoAgreesWithDenseSolveForWellScaledSystem) {
   EXPECT_THROW(evaluator.Evaluate(omega, 0, 2), ContractError);
 }
 
+// At an exact pole on the contour the response is reported as non-finite, not as an error and not
+// as a large finite number.
+TEST(FrequencyResponseTest, ResponseAtAPoleIsNonFinite) {
+  const StateSpace double_integrator = MakeStateSpace(
+      (Eigen::MatrixXd(2, 2) << 0, 1, 0, 0).finished(), (Eigen::MatrixXd(2, 1) << 0, 1).finished(),
+      (Eigen::MatrixXd(1, 2) << 1, 0).finished());
+  const Eigen::VectorXcd h = FrequencyResponse(double_integrator, Eigen::Vector2d(0.0, 2.0));
+  EXPECT_FALSE(std::isfinite(std::abs(h(0))));
+  EXPECT_NEAR(h(1).real(), -0.25, 1e-15);  // 1/(j2)^2
+  EXPECT_NEAR(h(1).imag(), 0.0, 1e-15);
+}
+
 TEST(FrequencyResponseTest, StaticGainOnlySystem) {
   StateSpace s;
   s.A.resize(0, 0);

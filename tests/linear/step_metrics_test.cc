@@ -169,6 +169,32 @@ TEST(StepMetricsTest, LightlyDampedSecondOrderMatchesClosedForm) {
   EXPECT_EQ(short_horizon.absolute_status, SettlingStatus::kNotSettledWithinHorizon);
 }
 
+// First-order lag 1/(tau s + 1) stepped to x_ref = 0.5588 m (the IIBM travel): y = x_ref (1 -
+// e^{-t/tau}), so the 10-90 % rise time is tau ln 9, the 2 % settling time tau ln 50 and the
+// absolute-band settling time tau ln(x_ref / band). No overshoot, no undershoot.
+TEST(StepMetricsTest, FirstOrderLagClosedFormTimes) {
+  const double tau = 0.08, x_ref = 0.5588, T = 1e-4;
+  const StateSpace lag = MakeStateSpace(Eigen::MatrixXd::Constant(1, 1, -1.0 / tau),
+                                        Eigen::MatrixXd::Constant(1, 1, 1.0 / tau),
+                                        Eigen::MatrixXd::Constant(1, 1, 1.0));
+  const SimulationResult r = SimulateStep(lag, x_ref, 1.0, T);
+  const StepMetrics m = ComputeStepMetrics(r.time_s, r.outputs.row(0).transpose(), x_ref,
+                                           r.inputs.row(0).transpose());
+  // Interpolation error of an exponential over T = 1e-4 s: (T^2/8) / tau ~ 2e-8 s.
+  constexpr double kInterpolatedTimeTol = 1e-7;
+  ASSERT_TRUE(m.rise_time_s.has_value());
+  EXPECT_NEAR(*m.rise_time_s, tau * std::log(9.0), kInterpolatedTimeTol);
+  ASSERT_EQ(m.relative_status, SettlingStatus::kSettled);
+  EXPECT_NEAR(*m.settling_time_relative_s, tau * std::log(50.0), kInterpolatedTimeTol);
+  ASSERT_EQ(m.absolute_status, SettlingStatus::kSettled);
+  EXPECT_NEAR(*m.settling_time_absolute_s, tau * std::log(x_ref / 3.175e-3), kInterpolatedTimeTol);
+  EXPECT_EQ(m.overshoot_fraction, 0.0);
+  EXPECT_EQ(m.undershoot_fraction, 0.0);
+  EXPECT_NEAR(m.steady_state_error, x_ref * std::exp(-1.0 / tau), 1e-12);
+  EXPECT_EQ(m.peak_input, x_ref);
+  EXPECT_NEAR(m.horizon_s, 1.0, 1e-12);
+}
+
 TEST(StepMetricsTest, OptionsValidationAndContract) {
   StepMetricsOptions options;
   std::string error;
