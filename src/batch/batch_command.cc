@@ -1,0 +1,122 @@
+#include "batch/batch_command.h"
+
+#include <unistd.h>
+
+#include <thread>
+
+#include "batch/batch_outputs.h"
+#include "batch/mpi_batch.h"
+#include "core/input_error.h"
+
+namespace frlq::batch {
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitSomeJobNotOk = 1;
+constexpr int kExitBadInput = 2;
+
+int ExitStatus(const BatchSummary& summary) {
+  return summary.AllOk() ? kExitOk : kExitSomeJobNotOk;
+}
+
+void PrintDryRun(const BatchPlan& plan, const ResumeState& state, std::ostream& out) {
+  out << "batch " << plan.spec.batch_name << ": " << plan.jobs.size() << " "
+      << JobKindName(plan.spec.kind) << " jobs, " << state.pending.size() << " to run, "
+      << plan.jobs.size() - state.pending.size() << " finished earlier\n";
+  for (const PlannedJob& job : plan.jobs) {
+    const auto& reused = state.reused[static_cast<std::size_t>(job.index)];
+    out << (reused ? "  done " : "  run  ") << job.id << "  base_config=" << job.base_config;
+    for (std::size_t c = 1; c < plan.parameter_columns.size(); ++c) {
+      if (!job.parameter_values[c].empty()) {
+        out << "  " << plan.parameter_columns[c] << "=" << job.parameter_values[c];
+      }
+    }
+    out << "\n";
+  }
+}
+
+ProgressOptions DefaultProgress() {
+  ProgressOptions progress;
+  progress.style = ::isatty(STDERR_FILENO) ? ProgressStyle::kTerminal : ProgressStyle::kLog;
+  return progress;
+}
+
+}  // namespace
+
+bool BatchCommandOptions::IsValid(std::string* error) const {
+  if (batch_file.empty()) {
+    if (error) *error = "batch_file: empty; expected a batch YAML file";
+    return false;
+  }
+  if (parallel_jobs < 0) {
+    if (error) *error = "--jobs " + std::to_string(parallel_jobs) + ": expected >= 1";
+    return false;
+  }
+  return true;
+}
+
+int RunBatchCommand(const BatchCommandOptions& options, std::ostream& out, std::ostream& err) {
+  std::string error;
+  if (!options.IsValid(&error)) {
+    err << "frlq batch: " << error << "\n";
+    return kExitBadInput;
+  }
+  const MpiLaunch launch = DetectMpiLaunch();
+  if (launch.under_mpirun && launch.world_size > 1 && !MpiSupportBuilt()) {
+    if (launch.world_rank == 0) {
+      err << "frlq batch: started by mpirun with " << launch.world_size
+          << " processes, but this frlq was built without MPI support (configure with "
+             "-DFRLQ_WITH_MPI=ON and libopenmpi-dev installed), so every process would run the "
+             "whole batch. Run `frlq batch` without mpirun, or rebuild with MPI.\n";
+    }
+    return kExitBadInput;
+  }
+
+  // Every rank plans: the plan is deterministic in the batch file and the base configs.
+  const BatchPlan plan = PlanBatch(LoadBatchSpec(options.batch_file));
+  SubprocessJobRunnerOptions runner_options;
+  runner_options.executable =
+      options.job_executable.empty() ? CurrentExecutablePath() : options.job_executable;
+  SubprocessJobRunner runner(runner_options);
+
+  if (options.dry_run) {
+    if (launch.world_rank == 0) PrintDryRun(plan, ScanFinishedJobs(plan, options.failed_jobs), out);
+    return kExitOk;
+  }
+
+  if (launch.under_mpirun && MpiSupportBuilt()) {
+    MpiSession session;
+    MpiRunOptions mpi_options;
+    mpi_options.parallel_jobs_per_rank = options.parallel_jobs > 0 ? options.parallel_jobs : 1;
+    mpi_options.failed_jobs = options.failed_jobs;
+    mpi_options.progress = DefaultProgress();
+    const std::optional<BatchSummary> summary = RunBatchWithMpi(session, plan, mpi_options, runner);
+    int status = kExitOk;
+    if (summary) {
+      WriteBatchOutputs(plan, *summary, options.command_line);
+      err << summary->FullReport();
+      out << "batch " << plan.spec.batch_name << ": " << summary->BriefReport() << "; "
+          << (plan.OutputDirectory() / "summary.csv").string() << "\n";
+      status = ExitStatus(*summary);
+    }
+    // Every rank exits with the coordinator's status, so mpirun's status is the batch's.
+    return session.BroadcastFromCoordinator(status);
+  }
+
+  LocalRunOptions local;
+  local.parallel_jobs = options.parallel_jobs > 0
+                            ? options.parallel_jobs
+                            : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const ResumeState state = ScanFinishedJobs(plan, options.failed_jobs);
+  ProgressReporter progress(static_cast<int>(plan.jobs.size()),
+                            static_cast<int>(plan.jobs.size() - state.pending.size()), err,
+                            DefaultProgress());
+  const BatchSummary summary = RunBatchLocally(plan, state, local, runner, &progress);
+  WriteBatchOutputs(plan, summary, options.command_line);
+  err << summary.FullReport();
+  out << "batch " << plan.spec.batch_name << ": " << summary.BriefReport() << "; "
+      << (plan.OutputDirectory() / "summary.csv").string() << "\n";
+  return ExitStatus(summary);
+}
+
+}  // namespace frlq::batch

@@ -1,0 +1,171 @@
+#include "batch/batch_engine.h"
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+
+#include "core/input_error.h"
+#include "core/result_directory.h"
+
+namespace frlq::batch {
+namespace fs = std::filesystem;
+
+ResumeState ScanFinishedJobs(const BatchPlan& plan, FailedJobPolicy policy) {
+  ResumeState state;
+  state.reused.resize(plan.jobs.size());
+  for (const PlannedJob& job : plan.jobs) {
+    std::optional<JobRecord> record = ReadJobRecord(plan.RecordPath(job));
+    bool finished = false;
+    if (record && record->id == job.id && record->config_hash == job.config_hash) {
+      switch (record->status) {
+        case JobStatus::kOk:
+        case JobStatus::kSpecNotMet:
+          finished = fs::is_directory(plan.ResultDirectoryOf(job));
+          break;
+        case JobStatus::kFailed:
+          finished = policy == FailedJobPolicy::kKeep;
+          break;
+      }
+    }
+    if (finished) {
+      record->reused = true;
+      record->index = job.index;
+      record->summary_values =
+          ExtractSummaryValues(plan.ResultDirectoryOf(job), plan.spec.summary_columns);
+      state.reused[static_cast<std::size_t>(job.index)] = std::move(record);
+    } else {
+      state.pending.push_back(job.index);
+    }
+  }
+  return state;
+}
+
+JobRecord RunPlannedJob(const BatchPlan& plan, const PlannedJob& job, JobRunner& runner) {
+  const fs::path job_directory = plan.JobDirectory(job);
+  JobOutcome outcome;
+  try {
+    fs::create_directories(job_directory);
+    // A stale record must not outlive a rerun that is killed half-way.
+    std::error_code ignored;
+    fs::remove(plan.RecordPath(job), ignored);
+    WriteFileAtomically(plan.ConfigPath(job), job.config_text);
+    JobRequest request{job.id, plan.spec.kind, plan.ConfigPath(job), job_directory,
+                       plan.ResultDirectoryOf(job)};
+    outcome = runner.Run(request);
+  } catch (const std::exception& e) {
+    outcome.launched = false;
+    outcome.stderr_tail = std::string("batch could not run the job: ") + e.what();
+  }
+  JobRecord record =
+      MakeJobRecord(plan, job, outcome, fs::is_directory(plan.ResultDirectoryOf(job)));
+  record.summary_values =
+      ExtractSummaryValues(plan.ResultDirectoryOf(job), plan.spec.summary_columns);
+  try {
+    WriteJobRecord(plan.RecordPath(job), record);
+  } catch (const std::exception& e) {
+    record.status = JobStatus::kFailed;
+    record.message = std::string("cannot write job.json: ") + e.what() + "\n" + record.message;
+  }
+  return record;
+}
+
+void CountRecords(BatchSummary& summary) {
+  summary.ran = summary.reused = summary.ok = summary.spec_not_met = summary.failed = 0;
+  for (const auto& r : summary.records) {
+    (r.reused ? summary.reused : summary.ran) += 1;
+    switch (r.status) {
+      case JobStatus::kOk:
+        ++summary.ok;
+        break;
+      case JobStatus::kSpecNotMet:
+        ++summary.spec_not_met;
+        break;
+      case JobStatus::kFailed:
+        ++summary.failed;
+        break;
+    }
+  }
+}
+
+std::string BatchSummary::BriefReport() const {
+  char buffer[256];
+  std::snprintf(buffer, sizeof buffer,
+                "%zu jobs: %d ok, %d spec not met, %d failed (%d run, %d reused) in %.1f s, %s, "
+                "%d process%s x %d parallel",
+                records.size(), ok, spec_not_met, failed, ran, reused, wall_time_s, mode.c_str(),
+                processes, processes == 1 ? "" : "es", parallel_jobs_per_process);
+  return buffer;
+}
+
+std::string BatchSummary::FullReport() const {
+  std::string out = BriefReport() + "\n";
+  for (const auto& r : records) {
+    if (r.status == JobStatus::kOk) continue;
+    std::string first_line = r.message;
+    // The last non-empty line of stderr is usually the error message.
+    while (!first_line.empty() && first_line.back() == '\n') first_line.pop_back();
+    const auto newline = first_line.rfind('\n');
+    if (newline != std::string::npos) first_line = first_line.substr(newline + 1);
+    out += "  " + r.id + ": " + JobStatusName(r.status) + " (exit " + std::to_string(r.exit_code) +
+           (r.signal ? ", signal " + std::to_string(r.signal) : "") + ")" +
+           (first_line.empty() ? "" : ": " + first_line) + "\n";
+  }
+  return out;
+}
+
+bool LocalRunOptions::IsValid(std::string* error) const {
+  if (parallel_jobs < 1) {
+    if (error) *error = "parallel_jobs = " + std::to_string(parallel_jobs) + ": expected >= 1";
+    return false;
+  }
+  return true;
+}
+
+BatchSummary RunBatchLocally(const BatchPlan& plan, const ResumeState& state,
+                             const LocalRunOptions& options, JobRunner& runner,
+                             ProgressReporter* progress) {
+  std::string error;
+  Require(options.IsValid(&error), "LocalRunOptions: " + error);
+  Require(state.reused.size() == plan.jobs.size(), "RunBatchLocally: state of another plan");
+  const auto start = std::chrono::steady_clock::now();
+
+  BatchSummary summary;
+  summary.records.resize(plan.jobs.size());
+  for (std::size_t i = 0; i < plan.jobs.size(); ++i) {
+    if (state.reused[i]) summary.records[i] = *state.reused[i];
+  }
+  std::atomic<std::size_t> next{0};
+  std::mutex records_mutex;
+  auto worker = [&] {
+    for (;;) {
+      const std::size_t position = next.fetch_add(1);
+      if (position >= state.pending.size()) return;
+      const PlannedJob& job = plan.jobs[static_cast<std::size_t>(state.pending[position])];
+      JobRecord record = RunPlannedJob(plan, job, runner);
+      const bool failed = record.status == JobStatus::kFailed;
+      {
+        std::lock_guard<std::mutex> lock(records_mutex);
+        summary.records[static_cast<std::size_t>(job.index)] = std::move(record);
+      }
+      if (progress) progress->JobFinished(failed);
+    }
+  };
+  const int threads = std::min<int>(options.parallel_jobs,
+                                    std::max<int>(1, static_cast<int>(state.pending.size())));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+  for (auto& thread : pool) thread.join();
+  if (progress) progress->Finish();
+
+  summary.mode = "local";
+  summary.processes = 1;
+  summary.parallel_jobs_per_process = options.parallel_jobs;
+  summary.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  CountRecords(summary);
+  return summary;
+}
+
+}  // namespace frlq::batch

@@ -1,0 +1,232 @@
+#include "batch/mpi_batch.h"
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdlib>
+#include <deque>
+#include <iostream>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "core/input_error.h"
+
+#ifdef FRLQ_HAVE_MPI
+#include <mpi.h>
+#endif
+
+namespace frlq::batch {
+
+MpiLaunch DetectMpiLaunch() {
+  MpiLaunch launch;
+  const char* size = std::getenv("OMPI_COMM_WORLD_SIZE");
+  const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");
+  if (size) {
+    launch.under_mpirun = true;
+    launch.world_size = std::max(1, std::atoi(size));
+    launch.world_rank = rank ? std::atoi(rank) : 0;
+  }
+  return launch;
+}
+
+bool MpiRunOptions::IsValid(std::string* error) const {
+  if (parallel_jobs_per_rank < 1) {
+    if (error) {
+      *error =
+          "parallel_jobs_per_rank = " + std::to_string(parallel_jobs_per_rank) + ": expected >= 1";
+    }
+    return false;
+  }
+  if (!(poll_interval_s > 0.0)) {
+    if (error) *error = "poll_interval_s = " + std::to_string(poll_interval_s) + ": expected > 0";
+    return false;
+  }
+  return true;
+}
+
+#ifndef FRLQ_HAVE_MPI
+
+bool MpiSupportBuilt() { return false; }
+MpiSession::MpiSession() { throw std::runtime_error("this frlq was built without MPI support"); }
+MpiSession::~MpiSession() = default;
+int MpiSession::BroadcastFromCoordinator(int value) const { return value; }
+std::optional<BatchSummary> RunBatchWithMpi(const MpiSession&, const BatchPlan&,
+                                            const MpiRunOptions&, JobRunner&) {
+  throw std::runtime_error("this frlq was built without MPI support");
+}
+
+#else
+
+namespace {
+
+constexpr int kTagRequest = 1;  // worker -> coordinator: give me a job (one int, ignored)
+constexpr int kTagAssign = 2;   // coordinator -> worker: job index, or -1 for "no more jobs"
+constexpr int kTagResult = 3;   // worker -> coordinator: JobRecord as JSON text
+constexpr int kTagDone = 4;     // worker -> coordinator: all my jobs reported, I stop
+
+// Hands out pending job positions, shared by the coordinator's job threads and remote requests.
+class Dispenser {
+ public:
+  explicit Dispenser(std::vector<int> pending) : pending_(std::move(pending)) {}
+  int Next() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return next_ < pending_.size() ? pending_[next_++] : -1;
+  }
+
+ private:
+  std::vector<int> pending_;
+  std::size_t next_ = 0;
+  std::mutex mutex_;
+};
+
+BatchSummary Coordinate(const MpiSession& session, const BatchPlan& plan,
+                        const MpiRunOptions& options, JobRunner& runner) {
+  const auto start = std::chrono::steady_clock::now();
+  const ResumeState state = ScanFinishedJobs(plan, options.failed_jobs);
+  BatchSummary summary;
+  summary.records.resize(plan.jobs.size());
+  for (std::size_t i = 0; i < plan.jobs.size(); ++i) {
+    if (state.reused[i]) summary.records[i] = *state.reused[i];
+  }
+  ProgressReporter progress(static_cast<int>(plan.jobs.size()),
+                            static_cast<int>(plan.jobs.size() - state.pending.size()), std::cerr,
+                            options.progress);
+  Dispenser dispenser(state.pending);
+  std::mutex records_mutex;
+  auto store = [&](JobRecord record) {
+    const bool failed = record.status == JobStatus::kFailed;
+    {
+      std::lock_guard<std::mutex> lock(records_mutex);
+      const auto index = static_cast<std::size_t>(record.index);
+      Require(index < summary.records.size(), "MPI batch: job index out of range");
+      summary.records[index] = std::move(record);
+    }
+    progress.JobFinished(failed);
+  };
+
+  std::vector<std::thread> local;
+  for (int t = 0; t < options.parallel_jobs_per_rank; ++t) {
+    local.emplace_back([&] {
+      for (int index = dispenser.Next(); index >= 0; index = dispenser.Next()) {
+        store(RunPlannedJob(plan, plan.jobs[static_cast<std::size_t>(index)], runner));
+      }
+    });
+  }
+
+  int active_workers = session.size() - 1;
+  const auto poll = std::chrono::duration<double>(options.poll_interval_s);
+  while (active_workers > 0) {
+    int flag = 0;
+    MPI_Status status;
+    MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status);
+    if (!flag) {
+      std::this_thread::sleep_for(poll);
+      continue;
+    }
+    const int source = status.MPI_SOURCE;
+    if (status.MPI_TAG == kTagRequest || status.MPI_TAG == kTagDone) {
+      int ignored = 0;
+      MPI_Recv(&ignored, 1, MPI_INT, source, status.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      if (status.MPI_TAG == kTagDone) {
+        --active_workers;
+      } else {
+        int index = dispenser.Next();
+        MPI_Send(&index, 1, MPI_INT, source, kTagAssign, MPI_COMM_WORLD);
+      }
+    } else if (status.MPI_TAG == kTagResult) {
+      int length = 0;
+      MPI_Get_count(&status, MPI_CHAR, &length);
+      std::string text(static_cast<std::size_t>(length), '\0');
+      MPI_Recv(text.data(), length, MPI_CHAR, source, kTagResult, MPI_COMM_WORLD,
+               MPI_STATUS_IGNORE);
+      store(JobRecord::FromJson(nlohmann::json::parse(text)));
+    } else {
+      throw std::runtime_error("MPI batch: unexpected message tag " +
+                               std::to_string(status.MPI_TAG) + " from rank " +
+                               std::to_string(source));
+    }
+  }
+  for (auto& thread : local) thread.join();
+  progress.Finish();
+
+  summary.mode = "mpi";
+  summary.processes = session.size();
+  summary.parallel_jobs_per_process = options.parallel_jobs_per_rank;
+  summary.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  CountRecords(summary);
+  return summary;
+}
+
+void Work(const BatchPlan& plan, const MpiRunOptions& options, JobRunner& runner) {
+  std::mutex mutex;
+  std::condition_variable finished_changed;
+  std::deque<JobRecord> finished;
+  std::vector<std::thread> threads;
+  int in_flight = 0;
+  bool no_more_jobs = false;
+  for (;;) {
+    while (!no_more_jobs && in_flight < options.parallel_jobs_per_rank) {
+      int request = 0;
+      MPI_Send(&request, 1, MPI_INT, 0, kTagRequest, MPI_COMM_WORLD);
+      int index = -1;
+      MPI_Recv(&index, 1, MPI_INT, 0, kTagAssign, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      if (index < 0 || index >= static_cast<int>(plan.jobs.size())) {
+        no_more_jobs = true;
+        break;
+      }
+      ++in_flight;
+      threads.emplace_back([&, index] {
+        JobRecord record = RunPlannedJob(plan, plan.jobs[static_cast<std::size_t>(index)], runner);
+        std::lock_guard<std::mutex> lock(mutex);
+        finished.push_back(std::move(record));
+        finished_changed.notify_one();
+      });
+    }
+    if (no_more_jobs && in_flight == 0) break;
+    std::unique_lock<std::mutex> lock(mutex);
+    finished_changed.wait(lock, [&] { return !finished.empty(); });
+    JobRecord record = std::move(finished.front());
+    finished.pop_front();
+    lock.unlock();
+    const std::string text = record.ToJson().dump();
+    MPI_Send(text.data(), static_cast<int>(text.size()), MPI_CHAR, 0, kTagResult, MPI_COMM_WORLD);
+    --in_flight;
+  }
+  for (auto& thread : threads) thread.join();
+  int done = 0;
+  MPI_Send(&done, 1, MPI_INT, 0, kTagDone, MPI_COMM_WORLD);
+}
+
+}  // namespace
+
+bool MpiSupportBuilt() { return true; }
+
+MpiSession::MpiSession() {
+  int provided = 0;
+  if (MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) {
+    throw std::runtime_error("MPI_Init_thread failed");
+  }
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &size_);
+}
+
+MpiSession::~MpiSession() { MPI_Finalize(); }
+
+int MpiSession::BroadcastFromCoordinator(int value) const {
+  MPI_Bcast(&value, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  return value;
+}
+
+std::optional<BatchSummary> RunBatchWithMpi(const MpiSession& session, const BatchPlan& plan,
+                                            const MpiRunOptions& options, JobRunner& runner) {
+  std::string error;
+  Require(options.IsValid(&error), "MpiRunOptions: " + error);
+  if (session.rank() == 0) return Coordinate(session, plan, options, runner);
+  Work(plan, options, runner);
+  return std::nullopt;
+}
+
+#endif
+
+}  // namespace frlq::batch
