@@ -286,6 +286,22 @@ TEST(RiccatiRefusal, UndetectableUnstableMode) {
                 MatrixXd::Identity(1, 1));
 }
 
+// The converse of the refusal: Q = 0 on a STABLE mode is fine (detectable); X is singular there.
+TEST(RiccatiAnalytic, UnobservableStableModeGivesSingularX) {
+  MatrixXd A(2, 2), B(2, 1), Q = MatrixXd::Zero(2, 2);
+  A << 1, 0, 0, -1;
+  B << 1, 1;
+  Q(0, 0) = 3;  // the stable mode x2 is not weighted
+  const MatrixXd R = MatrixXd::Identity(1, 1);
+  const RiccatiSolution s = SolveOrFail(A, B, Q, R);
+  ExpectValidSolution(s, A, B, Q, R, MatrixXd());
+  // Scalar CARE on x1 (a = 1, b = 1, q = 3, r = 1): x = 1 + 2 = 3; the x2 row/column vanish
+  // because leaving x2 alone is free and stable.
+  EXPECT_NEAR(s.X(0, 0), 3.0, kAnalyticTolerance * 3);
+  EXPECT_NEAR(s.X(1, 1), 0.0, kAnalyticTolerance * 3);
+  EXPECT_NEAR(s.X(0, 1), 0.0, kAnalyticTolerance * 3);
+}
+
 TEST(RiccatiRefusal, UncontrollableImaginaryAxisMode) {
   MatrixXd A = MatrixXd::Zero(3, 3), B = MatrixXd::Zero(3, 1);
   A(0, 1) = 1;
@@ -384,24 +400,38 @@ TEST(RiccatiOptions, IsValidNamesTheField) {
 
 // ---------------------------------------------------------------- refinement
 
-// Newton-Kleinman refinement must not be needed for accuracy on easy problems and must bring an
-// ill-conditioned one down to tolerance: on the nearly unstabilizable CAREX example without
-// scaling and refinement the Schur solution alone misses the tolerance.
-TEST(RiccatiRefinement, NewtonKleinmanReachesTolerance) {
-  const double eps = 1e-5;
-  MatrixXd A(2, 2), B(2, 1), C(1, 2);
-  A << 1, 0, 0, -2;
-  B << eps, 0;
-  C << 1, 1;
-  const MatrixXd Q = C.transpose() * C, R = MatrixXd::Identity(1, 1);
-  RiccatiOptions options;
-  options.max_refinement_steps = 10;
-  const RiccatiSolution refined = SolveOrFail(A, B, Q, R, MatrixXd(), options);
-  EXPECT_LE(refined.relative_residual, options.relative_residual_tolerance);
-  options.scale_hamiltonian = false;
-  const RiccatiSolution unscaled = SolveOrFail(A, B, Q, R, MatrixXd(), options);
-  EXPECT_LE(unscaled.relative_residual, options.relative_residual_tolerance);
-  ExpectValidSolution(unscaled, A, B, Q, R, MatrixXd());
+// CAREX stiff example with eps = 1e-6 (entries of order 1e6): the Schur solution alone misses the
+// 1e-10 relative residual (measured 1.7e-9 with scaling, 5e-4 without), so the solver must report
+// kNotConverged when refinement is disabled, and reach the tolerance with Newton-Kleinman steps
+// (measured: 1 step to 8e-17 with scaling, 2 steps to 6e-14 without).
+TEST(RiccatiRefinement, NewtonKleinmanReachesToleranceOnStiffExample) {
+  const double eps = 1e-6;
+  MatrixXd A(4, 4), B(4, 1);
+  A << 0, 0.4, 0, 0, 0, 0, 0.345, 0, 0, -0.524 / eps, -0.465 / eps, 0.262 / eps, 0, 0, 0, -1 / eps;
+  B << 0, 0, 0, 1 / eps;
+  MatrixXd Q = MatrixXd::Zero(4, 4);
+  Q(0, 0) = 1;
+  Q(2, 2) = 1;
+  const MatrixXd R = MatrixXd::Identity(1, 1);
+
+  RiccatiOptions no_refinement;
+  no_refinement.max_refinement_steps = 0;
+  ContinuousRiccatiSolver schur_only(no_refinement);
+  schur_only.compute(A, B, Q, R);
+  EXPECT_EQ(schur_only.info(), RiccatiStatus::kNotConverged) << schur_only.message();
+  EXPECT_NE(schur_only.message().find("relative residual"), std::string::npos);
+  EXPECT_THROW(schur_only.solution(), ContractError);
+
+  const RiccatiSolution refined = SolveOrFail(A, B, Q, R);
+  EXPECT_GE(refined.refinement_steps, 1);
+  ExpectValidSolution(refined, A, B, Q, R, MatrixXd());
+
+  RiccatiOptions unscaled;
+  unscaled.scale_hamiltonian = false;
+  const RiccatiSolution refined_unscaled = SolveOrFail(A, B, Q, R, MatrixXd(), unscaled);
+  EXPECT_GE(refined_unscaled.refinement_steps, 1);
+  ExpectValidSolution(refined_unscaled, A, B, Q, R, MatrixXd());
+  EXPECT_LE(RelativeError(refined_unscaled.X, refined.X), 1e-10);
 }
 
 // ---------------------------------------------------------------- properties
