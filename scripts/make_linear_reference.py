@@ -7,6 +7,8 @@ Run from the repository root with the system Python (which has numpy and scipy):
 Writes
   tests/data/linear/expm_reference.json       scipy.linalg.expm of a few matrices
   tests/data/linear/stiff_chain_response.json exact frequency response of a stiff mass chain
+and, with --iibm-dump FILE (a text dump "n m p A B C" of a state-space model),
+  tests/data/linear/iibm_axis1_response.json  exact frequency response of that model (u0 -> y0)
 
 The frequency response reference is computed EXACTLY for the floating-point matrices stored in
 the file: every double is converted to a Fraction (exact), frequencies are exact rationals, and
@@ -125,6 +127,19 @@ def exact_response(A, B, C, omega):
     return float(y[0]), float(y[1])
 
 
+def read_state_space_dump(path):
+    """Reads 'n m p' then A (n x n), B (n x m), C (p x n) as whitespace-separated numbers."""
+    tok = open(path).read().split()
+    n, m, p = int(tok[0]), int(tok[1]), int(tok[2])
+    v = [float(t) for t in tok[3:]]
+    A = np.array(v[:n * n]).reshape(n, n)
+    v = v[n * n:]
+    B = np.array(v[:n * m]).reshape(n, m)
+    v = v[n * m:]
+    C = np.array(v[:p * n]).reshape(p, n)
+    return A, B, C
+
+
 def main():
     provenance = {
         "tool": "scripts/make_linear_reference.py",
@@ -146,6 +161,21 @@ def main():
                    "omega_rad_s": omega.tolist(),
                    "response_real": [r[0] for r in resp],
                    "response_imag": [r[1] for r in resp]}, f, indent=1)
+    if len(sys.argv) > 2 and sys.argv[1] == "--iibm-dump":
+        # Optional: exact response of a frozen IIBM 13-state model (input 0 -> output 0); see
+        # tests/data/linear/README.md for how the dump is produced.
+        A, B, C = read_state_space_dump(sys.argv[2])
+        B, C = B[:, :1], C[:1, :]
+        omega = np.logspace(-1, 5, 31)
+        resp = [exact_response(A, B, C, w) for w in omega]
+        with open(f"{OUT}/iibm_axis1_response.json", "w") as f:
+            json.dump({"provenance": dict(provenance, command=provenance["command"] +
+                                          " --iibm-dump " + sys.argv[2]),
+                       "reference": "exact rational Gaussian elimination of (j w I - A) x = B",
+                       "A": A.tolist(), "B": B.tolist(), "C": C.tolist(),
+                       "omega_rad_s": omega.tolist(),
+                       "response_real": [r[0] for r in resp],
+                       "response_imag": [r[1] for r in resp]}, f, indent=1)
     print("wrote", OUT, file=sys.stderr)
 
 

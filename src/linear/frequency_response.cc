@@ -64,7 +64,7 @@ struct HessenbergLu {
 // eps ||A_b|| in EVERY entry, including entries that are exactly zero or one in the physical
 // model; for a stiff chain (||A_b|| ~ 1e8, slow modes ~ 1 rad/s) that costs up to 1e-7 relative
 // accuracy at low frequency and all accuracy in a deep roll-off (measured: relative error > 1 at
-// 1e8 rad/s for a response 1e-24 below its DC value). Computing the residual
+// 1e8 rad/s, where the response is 27 decades below its DC value). Computing the residual
 // r = b - (s I - A_b) x with the balanced matrix itself, whose rounding is componentwise
 // (exact zeros contribute nothing), and correcting with the Hessenberg factorization brings the
 // solution to the accuracy set by the componentwise conditioning (Skeel 1980; Higham, Accuracy and

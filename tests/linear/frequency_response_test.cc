@@ -141,9 +141,9 @@ Eigen::MatrixXd MatrixFromJson(const nlohmann::json& j) {
   return M;
 }
 
-ChainReference LoadChainReference() {
-  std::ifstream in(std::string(FRLQ_SOURCE_DIR) + "/tests/data/linear/stiff_chain_response.json");
-  EXPECT_TRUE(in.good()) << "missing tests/data/linear/stiff_chain_response.json";
+ChainReference LoadChainReference(const std::string& file = "stiff_chain_response.json") {
+  std::ifstream in(std::string(FRLQ_SOURCE_DIR) + "/tests/data/linear/" + file);
+  EXPECT_TRUE(in.good()) << "missing tests/data/linear/" << file;
   const nlohmann::json j = nlohmann::json::parse(in);
   ChainReference ref;
   ref.A = MatrixFromJson(j["A"]);
@@ -163,7 +163,9 @@ ChainReference LoadChainReference() {
 // The stiff, badly scaled chain (masses 1e-4..1e2 kg, springs 1e3..1e10 N/m, output in um; A
 // entries span 1e-2..1e14, the response spans 1e5..1e-23) against the exact rational-arithmetic
 // response of scripts/make_linear_reference.py, over 0.1..1e8 rad/s (37 points through all
-// resonances). The naive dense LU of (j w I - A) is evaluated alongside for comparison.
+// resonances). The naive dense LU of (j w I - A) is evaluated alongside for comparison. Without
+// the iterative refinement the Hessenberg path measured relative errors up to 2.8 at 1e8 rad/s
+// and 3e-5 near the first resonance, so this test guards the refinement.
 TEST(FrequencyResponseTest, StiffBadlyScaledChainMatchesExactReference) {
   const ChainReference ref = LoadChainReference();
   ASSERT_EQ(ref.A.rows(), 8);
@@ -199,6 +201,34 @@ TEST(FrequencyResponseTest, StiffBadlyScaledChainMatchesExactReference) {
         std::max(worst_naive, std::abs(naive - ref.response(k)) / std::abs(ref.response(k)));
   }
   std::cout << "stiff chain worst relative error: balanced Hessenberg + refinement " << worst_ours
+            << ", naive dense LU " << worst_naive << "\n";
+  RecordProperty("worst_relative_error_hessenberg", std::to_string(worst_ours));
+  RecordProperty("worst_relative_error_naive_dense", std::to_string(worst_naive));
+}
+
+// The IIBM axis-1 13-state model (frozen from frlq::model, entries 5e-6..5e9, a rigid-body
+// integrator), command -> carriage position, 0.1..1e5 rad/s, against its exact response.
+TEST(FrequencyResponseTest, Iibm13StateModelMatchesExactReference) {
+  const ChainReference ref = LoadChainReference("iibm_axis1_response.json");
+  ASSERT_EQ(ref.A.rows(), 13);
+  const Eigen::VectorXcd h = FrequencyResponse(MakeStateSpace(ref.A, ref.B, ref.C), ref.omega);
+  // Measured worst 4.3e-11 (low frequency, where the slow friction pole and the 5e9 stiffness
+  // entries meet); 1e-9 leaves an order of magnitude of margin.
+  constexpr double kIibmRelTol = 1e-9;
+  const Eigen::Index n = ref.A.rows();
+  double worst_ours = 0.0, worst_naive = 0.0;
+  for (Eigen::Index k = 0; k < ref.omega.size(); ++k) {
+    const double rel = std::abs(h(k) - ref.response(k)) / std::abs(ref.response(k));
+    EXPECT_LT(rel, kIibmRelTol) << "omega = " << ref.omega(k);
+    worst_ours = std::max(worst_ours, rel);
+    const Eigen::MatrixXcd M =
+        Complex(0.0, ref.omega(k)) * Eigen::MatrixXcd::Identity(n, n) - ref.A.cast<Complex>();
+    const Complex naive =
+        (ref.C.cast<Complex>() * M.partialPivLu().solve(ref.B.cast<Complex>()))(0, 0);
+    worst_naive =
+        std::max(worst_naive, std::abs(naive - ref.response(k)) / std::abs(ref.response(k)));
+  }
+  std::cout << "IIBM 13-state worst relative error: balanced Hessenberg + refinement " << worst_ours
             << ", naive dense LU " << worst_naive << "\n";
   RecordProperty("worst_relative_error_hessenberg", std::to_string(worst_ours));
   RecordProperty("worst_relative_error_naive_dense", std::to_string(worst_naive));
