@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 #include <ceres/covariance.h>
 #include <ceres/dynamic_autodiff_cost_function.h>
+#include <ceres/normal_prior.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -228,6 +229,12 @@ bool FrequencyFitOptions::IsValid(std::string* error) const {
   if (!(maximum_determined_sd > 0.0)) {
     return fail("maximum_determined_sd", maximum_determined_sd, "> 0");
   }
+  if (!(minimum_rms_sensitivity >= 0.0)) {
+    return fail("minimum_rms_sensitivity", minimum_rms_sensitivity, ">= 0");
+  }
+  if (!(prior_weight >= 0.0) || !std::isfinite(prior_weight)) {
+    return fail("prior_weight", prior_weight, "finite and >= 0");
+  }
   if (!(identifiability_component_threshold > 0.0 && identifiability_component_threshold < 1.0)) {
     return fail("identifiability_component_threshold", identifiability_component_threshold,
                 "in (0, 1)");
@@ -310,6 +317,9 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
+  // The data residuals only, sharing theta: for the Jacobian and covariance (without prior).
+  ceres::Problem data_problem(problem_options);
+  std::vector<ceres::ResidualBlockId> data_blocks;
   const auto add_group = [&](std::size_t first, std::size_t count) {
     std::vector<double> omega(data.omega_rad_s.begin() + first,
                               data.omega_rad_s.begin() + first + count);
@@ -318,18 +328,29 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
     std::vector<double> weights(data.weights.begin() + first, data.weights.begin() + first + count);
     auto* functor = new PointGroupCost(&model, scales, std::move(omega), std::move(inverse),
                                        std::move(weights), options);
-    auto* cost = new ceres::DynamicAutoDiffCostFunction<PointGroupCost, kFitJetStride>(functor);
-    cost->AddParameterBlock(p);
-    cost->SetNumResiduals(functor->num_residuals());
-    ceres::LossFunction* loss = nullptr;
-    if (options.loss == RobustLoss::kHuber) loss = new ceres::HuberLoss(options.loss_scale);
-    if (options.loss == RobustLoss::kCauchy) loss = new ceres::CauchyLoss(options.loss_scale);
-    problem.AddResidualBlock(cost, loss, theta.data());
+    auto* copy = new PointGroupCost(*functor);
+    for (auto [target, f] : {std::pair{&problem, functor}, std::pair{&data_problem, copy}}) {
+      auto* cost = new ceres::DynamicAutoDiffCostFunction<PointGroupCost, kFitJetStride>(f);
+      cost->AddParameterBlock(p);
+      cost->SetNumResiduals(f->num_residuals());
+      ceres::LossFunction* loss = nullptr;
+      if (options.loss == RobustLoss::kHuber) loss = new ceres::HuberLoss(options.loss_scale);
+      if (options.loss == RobustLoss::kCauchy) loss = new ceres::CauchyLoss(options.loss_scale);
+      target->AddResidualBlock(cost, loss, theta.data());
+    }
   };
   if (options.loss == RobustLoss::kNone) {
     add_group(0, data.size());
   } else {
     for (std::size_t k = 0; k < data.size(); ++k) add_group(k, 1);
+  }
+  if (options.prior_weight > 0.0) {
+    // theta_i - theta_i,initial, scaled: a zero-mean Gaussian prior of sd 1/prior_weight.
+    Eigen::VectorXd prior_mean(p);
+    for (int i = 0; i < p; ++i) prior_mean[i] = ToTheta(specs[i].initial, specs[i].scale);
+    const Eigen::MatrixXd prior_scale = options.prior_weight * Eigen::MatrixXd::Identity(p, p);
+    problem.AddResidualBlock(new ceres::NormalPrior(prior_scale, prior_mean), nullptr,
+                             theta.data());
   }
   std::vector<double> lower(p), upper(p);
   for (int i = 0; i < p; ++i) {
@@ -367,10 +388,11 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
         continue;
       }
       const double center = ToTheta(specs[i].initial, specs[i].scale);
-      const double spread = specs[i].scale == ParameterScale::kLog ? std::log(options.start_spread)
-                                                                   : options.start_spread;
-      const double lo = std::isfinite(lower[i]) ? lower[i] : center - spread;
-      const double hi = std::isfinite(upper[i]) ? upper[i] : center + spread;
+      const double spread = specs[i].scale == ParameterScale::kLog
+                                ? std::abs(std::log(options.start_spread))
+                                : options.start_spread;
+      const double lo = std::max(lower[i], center - spread);
+      const double hi = std::min(upper[i], center + spread);
       theta[i] = std::uniform_real_distribution<double>(lo, hi)(generator);
     }
     ceres::Solver::Summary ceres_summary;
@@ -429,7 +451,7 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
   double cost = 0.0;
   std::vector<double> residuals;
   ceres::CRSMatrix crs;
-  problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, &residuals, nullptr, &crs);
+  data_problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, &residuals, nullptr, &crs);
   Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
   for (int r = 0; r < crs.num_rows; ++r) {
     for (int idx = crs.rows[r]; idx < crs.rows[r + 1]; ++idx) {
@@ -445,6 +467,9 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
   const Eigen::VectorXd sigma = svd.singularValues();
   const Eigen::MatrixXd V = svd.matrixV();
   const double sigma_max = sigma.size() > 0 ? sigma(0) : 0.0;
+  double weight_norm = 0.0;  // sqrt(sum of w_k^2): turns ||J v|| into an RMS per point
+  for (double w : data.weights) weight_norm += w * w;
+  weight_norm = std::sqrt(weight_norm);
   std::vector<bool> identifiable(p, true);
   for (int i = 0; i < p; ++i) {
     IdentifiabilityDirection d;
@@ -458,8 +483,10 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
     d.singular_value = sigma(i);
     d.relative_singular_value = sigma_max > 0.0 ? sigma(i) / sigma_max : 0.0;
     d.sd = sigma(i) > 0.0 ? s / sigma(i) : std::numeric_limits<double>::infinity();
+    d.rms_sensitivity = sigma(i) / weight_norm;
     d.determined = d.relative_singular_value >= options.relative_singular_value_threshold &&
-                   d.sd <= options.maximum_determined_sd;
+                   d.sd <= options.maximum_determined_sd &&
+                   d.rms_sensitivity >= options.minimum_rms_sensitivity;
     d.combination = CombinationName(d.direction, specs);
     const double normalised_sd = d.sd / std::abs(V(largest, i));
     if (d.determined) {
@@ -471,7 +498,7 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
     } else {
       d.description = d.combination + " not determined by the data (" + result.band_description +
                       "; relative singular value " + FormatNumber(d.relative_singular_value, 3) +
-                      ")";
+                      ", RMS sensitivity " + FormatNumber(d.rms_sensitivity, 3) + ")";
       for (int j = 0; j < p; ++j) {
         if (std::abs(d.direction[j]) > options.identifiability_component_threshold) {
           identifiable[j] = false;
@@ -491,7 +518,7 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
   ceres::Covariance covariance(covariance_options);
   std::vector<std::pair<const double*, const double*>> blocks = {{theta.data(), theta.data()}};
   Eigen::MatrixXd theta_covariance = Eigen::MatrixXd::Zero(p, p);
-  if (covariance.Compute(blocks, &problem)) {
+  if (covariance.Compute(blocks, &data_problem)) {
     std::vector<double> c(static_cast<std::size_t>(p) * p);
     covariance.GetCovarianceBlock(theta.data(), theta.data(), c.data());
     for (int i = 0; i < p; ++i) {

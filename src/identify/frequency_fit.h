@@ -62,13 +62,14 @@ struct FrequencyFitOptions {
   /// exceeds ~a are down-weighted. For 2 % noise with unit weights, 0.05 (2.5 sigma). Range > 0.
   double loss_scale = 0.05;
   /// Number of Levenberg-Marquardt starts: the first from FitParameter::initial, the others
-  /// drawn log-uniformly (kLog) or uniformly (kLinear) within the bounds, or within a factor
-  /// `start_spread` of the initial value where a bound is infinite. Range >= 1.
+  /// drawn log-uniformly (kLog) within a factor `start_spread` of the initial value, or
+  /// uniformly (kLinear) within +- start_spread of it, clipped to the bounds. Range >= 1.
   int num_starts = 1;
   std::uint64_t seed = 1;  ///< seed of the multi-start draws (std::mt19937_64)
-  /// Spread of random starts about the initial value when a bound is infinite (factor for kLog,
-  /// +- absolute for kLinear). Range > 0.
-  double start_spread = 10.0;
+  /// Spread of random starts about the initial value (factor for kLog, > 1; +- absolute for
+  /// kLinear). 3 explores a decade around a prior value without wandering into regions where
+  /// a lightly damped model's cost has spurious minima. Range > 0 (and > 1 for kLog).
+  double start_spread = 3.0;
   int max_iterations = 200;            ///< per start; range >= 1
   double function_tolerance = 1e-12;   ///< Ceres relative cost decrease for convergence
   double parameter_tolerance = 1e-10;  ///< Ceres relative step size for convergence
@@ -85,6 +86,18 @@ struct FrequencyFitOptions {
   /// A parameter with |v_i| above this in an undetermined unit direction v is not identifiable.
   /// 0.1 ignores the small leakage of well-determined parameters into a null direction.
   double identifiability_component_threshold = 0.1;
+  /// A direction is also undetermined when an e-fold change of its combination moves the
+  /// response by less than this RMS (weighted residual units per point; for unit weights a
+  /// relative response change: 1e-3 = 0.0087 dB / 0.057 deg, below any analyzer's
+  /// repeatability). This criterion does not depend on the residual level, so it also works
+  /// for noise-free or model-mismatch data where s^2 ~ 0 makes every sd look tight. Range >= 0.
+  double minimum_rms_sensitivity = 1e-3;
+  /// Weight of a weak prior residual prior_weight * (theta_i - theta_i,initial) per parameter
+  /// (0: none). It keeps directions the data do not determine at their initial (prior) values
+  /// instead of letting them drift to arbitrary values or bounds; keep it small (1e-3) so that
+  /// it does not bias determined parameters. The identifiability analysis and the covariance use
+  /// the data residuals only. Range >= 0.
+  double prior_weight = 0.0;
 
   bool IsValid(std::string* error) const;
 };
@@ -113,6 +126,8 @@ struct IdentifiabilityDirection {
   double relative_singular_value = 0.0;  ///< singular_value / largest singular value
   /// Standard deviation of direction'theta, s / singular_value (+infinity if singular_value 0).
   double sd = 0.0;
+  /// RMS change of the weighted residuals per point for a unit change of direction'theta.
+  double rms_sensitivity = 0.0;
   bool determined = false;
   /// Readable combination, e.g. "k_a^1 * k_b^-1" (exponents of the parameters along the
   /// direction, normalised so the largest is 1, entries below 0.05 dropped).

@@ -14,6 +14,7 @@
 
 #include "identify/frequency_model.h"
 #include "model/mechanical_network.h"
+#include "model/second_order_model.h"
 
 namespace frlq {
 
@@ -44,6 +45,21 @@ class NetworkFrequencyModel final : public FrequencyResponseModel {
   template <typename T>
   std::vector<Complex<T>> EvaluateTemplate(const std::vector<T>& parameters,
                                            const std::vector<double>& omega_rad_s) const;
+
+  // Last assembled second-order model per scalar type. With a robust loss every frequency point
+  // is its own residual block, and Ceres evaluates all blocks at the same parameters (and, for
+  // Jets, the same derivative seeds): re-assembling for each point would cost more than the
+  // solve. Not thread-safe: fits run with one thread (FitFrequencyResponse sets num_threads 1).
+  template <typename T>
+  struct AssemblyCache {
+    std::vector<T> parameters;
+    SecondOrderModel<T> model;
+    bool valid = false;
+  };
+  template <typename T>
+  const SecondOrderModel<T>& Assemble(const std::vector<T>& parameters) const;
+  mutable AssemblyCache<double> double_cache_;
+  mutable AssemblyCache<FitJet> jet_cache_;
 
   MechanicalNetwork network_;
   std::vector<std::string> free_parameters_;

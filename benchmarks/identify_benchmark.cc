@@ -1,0 +1,87 @@
+// Speed of identification: one fit of the 13th-order IIBM model to a 300-point sweep (budget in
+// the issue: 100 ms on one core) and the evaluation of the model with Jets.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <complex>
+#include <cstdlib>
+#include <numbers>
+#include <random>
+#include <string>
+
+#include "identify/frequency_fit.h"
+#include "identify/network_frequency_model.h"
+#include "model/mechanical_network.h"
+
+namespace frlq {
+namespace {
+
+const std::vector<std::string> kFree = {"amplifier_gain", "b_m", "b_f", "L_a", "K_belt"};
+
+// Run from the repository root, or set FRLQ_SOURCE_DIR to it.
+NetworkFrequencyModel MakeModel() {
+  const char* root = std::getenv("FRLQ_SOURCE_DIR");
+  const std::string prefix = root ? std::string(root) + "/" : std::string();
+  return NetworkFrequencyModel(
+      MechanicalNetwork::LoadFile(prefix + "problems/iibm_axis1/model.yaml"), kFree,
+      "motor_position_m");
+}
+
+// 300 log-spaced points over 0.1-500 Hz of the model at perturbed parameters, 2 % noise.
+FrequencyData MakeSweep(const NetworkFrequencyModel& model) {
+  std::vector<double> omega;
+  for (int k = 0; k < 300; ++k) {
+    omega.push_back(2.0 * std::numbers::pi * 0.1 * std::pow(5000.0, k / 299.0));
+  }
+  const std::vector<double> truth = {16.0, 0.05, 60.0, 0.0125, 1.3e7};
+  const auto h = model.Evaluate(truth, omega);
+  std::mt19937_64 generator(1);
+  std::normal_distribution<double> normal(0.0, 0.02);
+  std::vector<std::complex<double>> response;
+  for (const auto& value : h) {
+    response.push_back(std::complex<double>(value.re, value.im) *
+                       std::complex<double>(1.0 + normal(generator), normal(generator)));
+  }
+  return MakeFrequencyData(omega, response);
+}
+
+std::vector<FitParameter> Specs() {
+  // Starts near the truth (as after a multi-start or from a calibrated prior): the benchmark
+  // measures one Levenberg-Marquardt fit, not the search.
+  return {{"amplifier_gain", 14.0, 0.1, 1000.0, ParameterScale::kLog},
+          {"b_m", 0.04, 7.12e-4, 0.3, ParameterScale::kLog},
+          {"b_f", 76.099, 0.1, 1000.0, ParameterScale::kLog},
+          {"L_a", 0.0146, 1e-4, 0.1, ParameterScale::kLog},
+          {"K_belt", 1.4e7, 1e6, 1e9, ParameterScale::kLog}};
+}
+
+void BM_FitIibm300Points(benchmark::State& state) {
+  const NetworkFrequencyModel model = MakeModel();
+  const FrequencyData data = MakeSweep(model);
+  FrequencyFitOptions options;
+  options.loss = state.range(0) ? RobustLoss::kHuber : RobustLoss::kNone;
+  for (auto _ : state) {
+    const FrequencyFitResult result = FitFrequencyResponse(model, data, Specs(), options);
+    if (!result.converged()) state.SkipWithError("fit did not converge");
+    benchmark::DoNotOptimize(result.parameters.data());
+  }
+  state.SetLabel(state.range(0) ? "huber (one block per point)" : "least squares (one block)");
+}
+BENCHMARK(BM_FitIibm300Points)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+void BM_EvaluateIibmJets300Points(benchmark::State& state) {
+  const NetworkFrequencyModel model = MakeModel();
+  std::vector<double> omega;
+  for (int k = 0; k < 300; ++k) omega.push_back(0.6 * std::pow(5000.0, k / 299.0));
+  std::vector<FitJet> p;
+  const auto base = model.BaseFreeValues();
+  for (std::size_t i = 0; i < base.size(); ++i) p.push_back(FitJet(base[i], static_cast<int>(i)));
+  for (auto _ : state) {
+    p[0].a += 1e-12;  // defeat the assembly cache: measure assembly + solve
+    benchmark::DoNotOptimize(model.Evaluate(p, omega));
+  }
+}
+BENCHMARK(BM_EvaluateIibmJets300Points)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace frlq

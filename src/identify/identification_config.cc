@@ -1,0 +1,410 @@
+#include "identify/identification_config.h"
+
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <sstream>
+
+#include "core/input_error.h"
+#include "core/provenance.h"
+#include "core/result_directory.h"
+#include "core/yaml_view.h"
+#include "identify/network_frequency_model.h"
+#include "model/mechanical_network.h"
+#include "model/parameter_overrides.h"
+
+namespace frlq {
+namespace {
+
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+
+std::string Number(double value, int precision = 6) {
+  std::ostringstream out;
+  out << std::setprecision(precision) << value;
+  return out.str();
+}
+
+nlohmann::json JsonNumber(double value) {
+  // JSON has no infinity/NaN: null stands for "not identifiable / not available".
+  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+}
+
+void ParseDataFormat(const YamlView& data, FrequencyDataFormat* format) {
+  format->frequency_column = data.GetString("frequency_column", "");
+  if (const auto unit = data.Optional("frequency_unit")) {
+    format->frequency_unit = unit->AsChoice({"hz", "rad_s"}) == "hz"
+                                 ? FrequencyUnit::kHertz
+                                 : FrequencyUnit::kRadiansPerSecond;
+  }
+  if (const auto form = data.Optional("response_form")) {
+    const std::string choice = form->AsChoice({"auto", "complex", "magnitude_phase"});
+    format->response_form = choice == "auto"      ? ResponseForm::kAuto
+                            : choice == "complex" ? ResponseForm::kComplex
+                                                  : ResponseForm::kMagnitudePhase;
+  }
+  format->magnitude_column = data.GetString("magnitude_column", "");
+  if (const auto unit = data.Optional("magnitude_unit")) {
+    format->magnitude_unit = unit->AsChoice({"db", "absolute"}) == "db" ? MagnitudeUnit::kDecibel
+                                                                        : MagnitudeUnit::kAbsolute;
+  }
+  format->phase_column = data.GetString("phase_column", "");
+  if (const auto unit = data.Optional("phase_unit")) {
+    format->phase_unit =
+        unit->AsChoice({"deg", "rad"}) == "deg" ? PhaseUnit::kDegree : PhaseUnit::kRadian;
+  }
+  format->real_column = data.GetString("real_column", "");
+  format->imag_column = data.GetString("imag_column", "");
+  format->weight_column = data.GetString("weight_column", "");
+  format->coherence_column = data.GetString("coherence_column", "");
+}
+
+void ParseFitOptions(const YamlView& fit, FrequencyFitOptions* options) {
+  fit.CheckKeys({"residual", "phase_weight", "loss", "loss_scale", "starts", "start_spread", "seed",
+                 "max_iterations", "prior_weight", "relative_singular_value_threshold",
+                 "maximum_determined_sd", "minimum_rms_sensitivity"});
+  if (const auto residual = fit.Optional("residual")) {
+    options->residual_type =
+        residual->AsChoice({"log_magnitude_phase", "relative_complex"}) == "log_magnitude_phase"
+            ? ResidualType::kLogMagnitudePhase
+            : ResidualType::kRelativeComplex;
+  }
+  options->phase_weight = fit.GetPositiveDouble("phase_weight", options->phase_weight);
+  if (const auto loss = fit.Optional("loss")) {
+    const std::string choice = loss->AsChoice({"none", "huber", "cauchy"});
+    options->loss = choice == "none"    ? RobustLoss::kNone
+                    : choice == "huber" ? RobustLoss::kHuber
+                                        : RobustLoss::kCauchy;
+  }
+  options->loss_scale = fit.GetPositiveDouble("loss_scale", options->loss_scale);
+  options->num_starts = fit.GetInt("starts", options->num_starts);
+  if (options->num_starts < 1) fit.Required("starts").Fail("an integer >= 1");
+  if (const auto seed = fit.Optional("seed")) {
+    const int value = seed->AsInt();
+    if (value < 0) seed->Fail("a non-negative integer");
+    options->seed = static_cast<std::uint64_t>(value);
+  }
+  options->start_spread = fit.GetPositiveDouble("start_spread", options->start_spread);
+  options->max_iterations = fit.GetInt("max_iterations", options->max_iterations);
+  if (options->max_iterations < 1) fit.Required("max_iterations").Fail("an integer >= 1");
+  if (const auto v = fit.Optional("prior_weight")) options->prior_weight = v->AsNonNegativeDouble();
+  if (const auto v = fit.Optional("relative_singular_value_threshold")) {
+    options->relative_singular_value_threshold = v->AsPositiveDouble();
+    if (options->relative_singular_value_threshold >= 1.0) v->Fail("a number in (0, 1)");
+  }
+  options->maximum_determined_sd =
+      fit.GetPositiveDouble("maximum_determined_sd", options->maximum_determined_sd);
+  if (const auto v = fit.Optional("minimum_rms_sensitivity")) {
+    options->minimum_rms_sensitivity = v->AsNonNegativeDouble();
+  }
+}
+
+std::string ScaleName(ParameterScale scale) {
+  return scale == ParameterScale::kLog ? "log" : "linear";
+}
+
+std::string FormatSummary(const IdentificationConfig& config, const IdentificationOutcome& out,
+                          const FrequencyData& data) {
+  const FrequencyFitResult& fit = out.fit;
+  std::ostringstream s;
+  s << "frlq identify: " << config.run_name << "\n";
+  s << "model:   " << config.ModelPath() << " (output " << config.output_name << ")\n";
+  s << "data:    " << config.data_file << " (" << data.size() << " points, " << fit.band_description
+    << ")\n";
+  s << "status:  " << ToString(fit.summary.termination) << "\n";
+  s << fit.summary.BriefReport() << "\n\n";
+  s << "Fitted parameters (sd: 1 standard deviation, linearised; rel: sd of ln p)\n";
+  s << std::left << std::setw(18) << "name" << std::setw(14) << "value" << std::setw(14) << "sd"
+    << std::setw(10) << "rel sd" << std::setw(14) << "initial"
+    << "notes\n";
+  for (const auto& p : fit.parameters) {
+    s << std::left << std::setw(18) << p.name << std::setw(14) << Number(p.value, 6)
+      << std::setw(14) << (p.identifiable ? Number(p.sd, 3) : "inf") << std::setw(10)
+      << (p.identifiable && p.scale == ParameterScale::kLog ? Number(100 * p.theta_sd, 3) + "%"
+                                                            : "-")
+      << std::setw(14) << Number(p.initial, 6)
+      << (p.identifiable ? "" : "NOT IDENTIFIABLE from these data; ")
+      << (p.at_bound ? "at a bound (sd unreliable)" : "") << "\n";
+  }
+  s << "\nIdentifiability (singular directions of the weighted Jacobian in theta = ln p):\n";
+  for (const auto& d : fit.directions) s << "  - " << d.description << "\n";
+  s << "\nFit quality (fitted parameters):\n";
+  s << "  RMS error " << Number(fit.rms_magnitude_error_db, 4) << " dB, "
+    << Number(fit.rms_phase_error_deg, 4) << " deg; max |error| "
+    << Number(fit.max_abs_magnitude_error_db, 4) << " dB, "
+    << Number(fit.max_abs_phase_error_deg, 4) << " deg\n";
+  s << "  residual variance s^2 = " << Number(fit.residual_variance, 4) << " (" << fit.num_residuals
+    << " residuals, " << fit.parameters.size() << " parameters)\n";
+  s << "\nCalibrated model written to calibrated_parameters.yaml (non-identifiable parameters: "
+    << (config.unidentifiable == UnidentifiablePolicy::kInitial ? "initial values"
+                                                                : "fitted values")
+    << "):\n";
+  for (const auto& [name, value] : out.calibrated)
+    s << "  " << name << ": " << Number(value, 8) << "\n";
+  s << "  against the data: RMS " << Number(out.calibrated_rms_magnitude_error_db, 4) << " dB, "
+    << Number(out.calibrated_rms_phase_error_deg, 4) << " deg; max |error| "
+    << Number(out.calibrated_max_abs_magnitude_error_db, 4) << " dB, "
+    << Number(out.calibrated_max_abs_phase_error_deg, 4) << " deg\n";
+  return s.str();
+}
+
+std::string ResidualsCsv(const std::vector<PointResidual>& points) {
+  std::ostringstream s;
+  s << std::setprecision(10);
+  s << "frequency_hz,omega_rad_s,data_magnitude_db,data_phase_deg,model_magnitude_db,"
+       "model_phase_deg,magnitude_error_db,phase_error_deg,weight\n";
+  for (const auto& p : points) {
+    s << p.omega_rad_s / kTwoPi << "," << p.omega_rad_s << "," << p.data_magnitude_db << ","
+      << p.data_phase_deg << "," << p.model_magnitude_db << "," << p.model_phase_deg << ","
+      << p.magnitude_error_db << "," << p.phase_error_deg << "," << p.weight << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace
+
+std::string IdentificationConfig::ModelPath() const {
+  return (std::filesystem::path(problem_directory) / model_file).string();
+}
+
+IdentificationConfig ParseIdentificationConfig(const std::string& text, const std::string& label) {
+  const YamlView root = YamlView::LoadString(text, label);
+  root.CheckKeys({"run_name", "output_directory", "problem", "model_file", "base_parameters",
+                  "output", "data", "parameters", "fit", "calibration"});
+  IdentificationConfig config;
+  config.config_path = label;
+  config.config_text = text;
+  const YamlView run_name = root.Required("run_name");
+  config.run_name = run_name.AsString();
+  if (config.run_name.empty() || config.run_name.find('/') != std::string::npos ||
+      config.run_name == "." || config.run_name == "..") {
+    run_name.Fail("a plain directory name (no '/')");
+  }
+  config.output_directory = root.GetString("output_directory", config.output_directory);
+  config.problem_directory = root.Required("problem").AsString();
+  config.model_file = root.GetString("model_file", config.model_file);
+  config.base_parameters_file = root.GetString("base_parameters", "");
+  config.output_name = root.Required("output").AsString();
+
+  const YamlView data = root.Required("data");
+  data.CheckKeys({"file", "band_hz", "frequency_column", "frequency_unit", "response_form",
+                  "magnitude_column", "magnitude_unit", "phase_column", "phase_unit", "real_column",
+                  "imag_column", "weight_column", "coherence_column"});
+  config.data_file = data.Required("file").AsString();
+  ParseDataFormat(data, &config.data_format);
+  if (const auto band = data.Optional("band_hz")) {
+    const std::vector<double> values = band->AsDoubleVector();
+    if (values.size() != 2 || !(values[0] >= 0.0) || !(values[0] < values[1])) {
+      band->Fail("[low, high] in Hz with 0 <= low < high");
+    }
+    config.band_min_hz = values[0];
+    config.band_max_hz = values[1];
+  }
+
+  const YamlView parameters = root.Required("parameters");
+  for (const auto& [name, spec] : parameters.Entries()) {
+    spec.CheckKeys({"initial", "lower", "upper", "scale"});
+    FitParameter p;
+    p.name = name;
+    p.initial = spec.Has("initial") ? spec.Required("initial").AsDouble()
+                                    : std::numeric_limits<double>::quiet_NaN();
+    p.lower = spec.Required("lower").AsDouble();
+    p.upper = spec.Required("upper").AsDouble();
+    if (const auto scale = spec.Optional("scale")) {
+      p.scale = scale->AsChoice({"log", "linear"}) == "log" ? ParameterScale::kLog
+                                                            : ParameterScale::kLinear;
+    }
+    if (!(p.lower < p.upper))
+      spec.Required("upper").Fail("a number > lower (" + Number(p.lower) + ")");
+    if (p.scale == ParameterScale::kLog && !(p.lower > 0.0)) {
+      spec.Required("lower").Fail("a positive number (log scale)");
+    }
+    if (std::isfinite(p.initial) && (p.initial < p.lower || p.initial > p.upper)) {
+      spec.Required("initial").Fail("a value within [lower, upper]");
+    }
+    config.parameters.push_back(p);
+  }
+  if (config.parameters.empty()) parameters.Fail("at least one parameter to fit");
+
+  if (const auto fit = root.Optional("fit")) ParseFitOptions(*fit, &config.fit);
+  std::string error;
+  if (!config.fit.IsValid(&error)) root.Required("fit").Fail(error);
+  if (const auto calibration = root.Optional("calibration")) {
+    calibration->CheckKeys({"unidentifiable"});
+    if (const auto policy = calibration->Optional("unidentifiable")) {
+      config.unidentifiable = policy->AsChoice({"initial", "fitted"}) == "initial"
+                                  ? UnidentifiablePolicy::kInitial
+                                  : UnidentifiablePolicy::kFitted;
+    }
+  }
+  return config;
+}
+
+IdentificationConfig LoadIdentificationConfig(const std::string& path) {
+  return ParseIdentificationConfig(ReadWholeFile(path), path);
+}
+
+IdentificationOutcome RunIdentification(const IdentificationConfig& config,
+                                        const std::string& command_line) {
+  MechanicalNetwork network = MechanicalNetwork::LoadFile(config.ModelPath());
+  Eigen::VectorXd base = network.nominal_parameters();
+  if (!config.base_parameters_file.empty()) {
+    base = ApplyParameterOverrides(network, config.base_parameters_file);
+  }
+  std::vector<std::string> names;
+  for (const auto& p : config.parameters) names.push_back(p.name);
+  const NetworkFrequencyModel model(network, names, config.output_name, base);
+  std::vector<FitParameter> specs = config.parameters;
+  const std::vector<double> base_values = model.BaseFreeValues();
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    if (std::isnan(specs[i].initial)) specs[i].initial = base_values[i];
+    if (specs[i].initial < specs[i].lower || specs[i].initial > specs[i].upper) {
+      throw InputError(config.config_path, "parameters." + specs[i].name + ".initial",
+                       Number(specs[i].initial),
+                       "the model's value within [lower, upper] (or give an initial value)");
+    }
+  }
+  FrequencyData data = ReadFrequencyData(config.data_file, config.data_format);
+  data = RestrictToBand(data, kTwoPi * config.band_min_hz, kTwoPi * config.band_max_hz);
+  if (data.size() < 2) {
+    throw InputError(config.config_path, "data.band_hz", "",
+                     "a band containing at least 2 data points of " + config.data_file);
+  }
+
+  IdentificationOutcome out;
+  out.fit = FitFrequencyResponse(model, data, specs, config.fit);
+  std::vector<double> written(specs.size());
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    const FittedParameter& p = out.fit.parameters[i];
+    written[i] = (!p.identifiable && config.unidentifiable == UnidentifiablePolicy::kInitial)
+                     ? specs[i].initial
+                     : p.value;
+    out.calibrated.emplace_back(p.name, written[i]);
+  }
+  out.calibrated_points = CompareFrequencyResponse(model, data, written);
+  double sum_db = 0.0, sum_deg = 0.0;
+  for (const auto& point : out.calibrated_points) {
+    sum_db += point.magnitude_error_db * point.magnitude_error_db;
+    sum_deg += point.phase_error_deg * point.phase_error_deg;
+    out.calibrated_max_abs_magnitude_error_db =
+        std::max(out.calibrated_max_abs_magnitude_error_db, std::abs(point.magnitude_error_db));
+    out.calibrated_max_abs_phase_error_deg =
+        std::max(out.calibrated_max_abs_phase_error_deg, std::abs(point.phase_error_deg));
+  }
+  const double n = static_cast<double>(out.calibrated_points.size());
+  out.calibrated_rms_magnitude_error_db = std::sqrt(sum_db / n);
+  out.calibrated_rms_phase_error_deg = std::sqrt(sum_deg / n);
+
+  // ---- Result directory ----
+  Provenance provenance = Provenance::Now(command_line, config.config_path, config.config_text);
+  provenance.seeds = {config.fit.seed};
+  const std::filesystem::path final_path =
+      std::filesystem::path(config.output_directory) / config.run_name;
+  ResultDirectory directory(final_path);
+  out.summary_text = FormatSummary(config, out, data);
+
+  nlohmann::json json;
+  json["run_name"] = config.run_name;
+  json["status"] = ToString(out.fit.summary.termination);
+  json["converged"] = out.fit.converged();
+  json["model_file"] = config.ModelPath();
+  json["base_parameters"] = config.base_parameters_file;
+  json["output"] = config.output_name;
+  json["data_file"] = config.data_file;
+  json["num_points"] = data.size();
+  json["band"] = out.fit.band_description;
+  nlohmann::json parameters = nlohmann::json::array();
+  for (const auto& p : out.fit.parameters) {
+    parameters.push_back(
+        {{"name", p.name},
+         {"value", p.value},
+         {"sd", JsonNumber(p.sd)},
+         {"relative_sd", JsonNumber(p.scale == ParameterScale::kLog ? p.theta_sd : std::nan(""))},
+         {"theta_sd", JsonNumber(p.theta_sd)},
+         {"identifiable", p.identifiable},
+         {"at_bound", p.at_bound},
+         {"initial", p.initial},
+         {"lower", p.lower},
+         {"upper", JsonNumber(p.upper)},
+         {"scale", ScaleName(p.scale)}});
+  }
+  json["parameters"] = parameters;
+  nlohmann::json correlation = nlohmann::json::array();
+  for (const auto& row : out.fit.correlation) {
+    nlohmann::json r = nlohmann::json::array();
+    for (double v : row) r.push_back(JsonNumber(v));
+    correlation.push_back(r);
+  }
+  json["correlation"] = correlation;
+  nlohmann::json directions = nlohmann::json::array();
+  for (const auto& d : out.fit.directions) {
+    directions.push_back({{"direction", d.direction},
+                          {"singular_value", d.singular_value},
+                          {"relative_singular_value", d.relative_singular_value},
+                          {"sd", JsonNumber(d.sd)},
+                          {"rms_sensitivity", d.rms_sensitivity},
+                          {"determined", d.determined},
+                          {"combination", d.combination},
+                          {"description", d.description}});
+  }
+  json["identifiability"] = directions;
+  json["quality"] = {{"rms_magnitude_error_db", out.fit.rms_magnitude_error_db},
+                     {"rms_phase_error_deg", out.fit.rms_phase_error_deg},
+                     {"max_abs_magnitude_error_db", out.fit.max_abs_magnitude_error_db},
+                     {"max_abs_phase_error_deg", out.fit.max_abs_phase_error_deg},
+                     {"residual_variance", out.fit.residual_variance},
+                     {"num_residuals", out.fit.num_residuals}};
+  nlohmann::json calibrated = nlohmann::json::object();
+  for (const auto& [name, value] : out.calibrated) calibrated[name] = value;
+  json["calibrated_parameters"] = calibrated;
+  json["calibrated_quality"] = {
+      {"rms_magnitude_error_db", out.calibrated_rms_magnitude_error_db},
+      {"rms_phase_error_deg", out.calibrated_rms_phase_error_deg},
+      {"max_abs_magnitude_error_db", out.calibrated_max_abs_magnitude_error_db},
+      {"max_abs_phase_error_deg", out.calibrated_max_abs_phase_error_deg}};
+  const FrequencyFitSummary& summary = out.fit.summary;
+  json["summary"] = {{"termination", ToString(summary.termination)},
+                     {"message", summary.message},
+                     {"num_starts", summary.num_starts},
+                     {"best_start", summary.best_start},
+                     {"num_converged_starts", summary.num_converged_starts},
+                     {"num_iterations", summary.num_iterations},
+                     {"initial_cost", summary.initial_cost},
+                     {"final_cost", summary.final_cost},
+                     {"total_time_s", summary.total_time_s},
+                     {"covariance_computed", summary.covariance_computed},
+                     {"covariance_message", summary.covariance_message},
+                     {"ceres_brief_report", summary.ceres_brief_report},
+                     {"ceres_full_report", summary.ceres_full_report}};
+  json["provenance"] = provenance.ToJson();
+
+  std::map<std::string, double> overrides(out.calibrated.begin(), out.calibrated.end());
+  std::string header = "Calibrated by frlq identify (" + config.config_path + ", run " +
+                       config.run_name + ", status " + ToString(summary.termination) + ") from " +
+                       config.data_file + ".";
+  for (const auto& p : out.fit.parameters) {
+    if (!p.identifiable) {
+      header += "\n" + p.name + " is not identifiable from these data; written at its " +
+                (config.unidentifiable == UnidentifiablePolicy::kInitial ? "initial" : "fitted") +
+                " value.";
+    }
+  }
+  if (!config.base_parameters_file.empty()) {
+    header += "\nApplies on top of " + config.base_parameters_file + " (not repeated here).";
+  }
+  directory.Write("fit.json", json.dump(2) + "\n");
+  directory.Write("summary.txt", out.summary_text);
+  directory.Write("calibrated_parameters.yaml", FormatParameterOverrides(overrides, header));
+  directory.Write("residuals.csv", ResidualsCsv(out.fit.points));
+  directory.Write("calibrated_residuals.csv", ResidualsCsv(out.calibrated_points));
+  directory.Write("ceres_report.txt", summary.FullReport());
+  directory.Write("provenance.json", provenance.ToJson().dump(2) + "\n");
+  directory.Commit();
+  out.result_directory = final_path.string();
+  return out;
+}
+
+}  // namespace frlq
