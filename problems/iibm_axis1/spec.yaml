@@ -8,4 +8,4 @@ settling_band_m: 3.175e-3           # 1/8 in
 overshoot_fraction_max: 0.05
 steady_state_error_max_m: 3.175e-3  # 1/8 in
 command_limit_v: null               # the paper states no voltage limit
-counts_per_metre: 35790.98783       # 20000 encoder counts ~ 22 in = 0.5588 m (Section 5)
+counts_per_metre: 35790.98067287044      # 20000 encoder counts ~ 22 in = 0.5588 m (Section 5)

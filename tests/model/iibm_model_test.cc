@@ -243,9 +243,9 @@ TEST_F(IibmModelTest, ModesStructureNear6HzAndBeltAbove1000RadS) {
 }
 
 // Reference values: numpy.linalg.eigvals (numpy 1.24, LAPACK dgeev with balancing) of the same
-// 13x13 A built independently in Python from Table 1 by /tmp/iibm_check.py (copied in
-// tests/data/model/README.md). 1e-3 relative: the script's A is the same formula, so any
-// difference beyond eigensolver round-off means a modelling change.
+// 13x13 A built independently in Python from Table 1 (script and output in
+// tests/data/model/README.md). The values were printed to 5 significant digits; see the
+// tolerance below. Any larger difference means a modelling change.
 TEST_F(IibmModelTest, PolesMatchIndependentPythonReference) {
   struct Reference {
     double real, imag;
