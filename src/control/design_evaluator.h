@@ -1,0 +1,195 @@
+// Fast, reusable evaluation of one controller design against a fixed plant: the inner loop of
+// every tuning run.
+//
+//   DesignEvaluator evaluator(truth, design_model, spec, options);   // precomputes once
+//   DesignEvaluation e = evaluator.Evaluate(MakePaperWeights());     // const, thread-safe
+//   DesignEvaluation pd = evaluator.EvaluatePd(25.0, 1.0);
+//
+// One evaluation = FRLQ synthesis on the design model, the controller sampled at the servo rate,
+// a step of spec.travel_m on the evaluation plant over the horizon (sampled-data loop, exact ZOH
+// of the plant), step metrics against the spec, the steady-state amplitudes of the paper's
+// sinusoidal disturbance tests (from the closed-loop frequency response at the disturbance
+// frequency: exact for the linear loop in steady state), the closed-loop poles (stability) and,
+// optionally, the margins at the plant input and the time series.
+//
+// Precomputed in the constructor (design-independent): the plant discretized by exact ZOH at the
+// servo period and transformed to real block-diagonal (modal) coordinates, so that one plant
+// step costs O(n) instead of O(n²); the plant's frequency responses on the margin grid and at
+// the disturbance frequency.
+//
+// Evaluate() and EvaluatePd() are const and touch no shared mutable state: they may be called
+// concurrently from several threads on one evaluator.
+#pragma once
+
+#include <Eigen/Dense>
+#include <complex>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "control/closed_loop.h"
+#include "control/controller.h"
+#include "control/frequency_weight.h"
+#include "control/frlq_synthesis.h"
+#include "control/margins.h"
+#include "linear/state_space.h"
+#include "linear/step_metrics.h"
+#include "model/spec.h"
+
+namespace frlq {
+
+enum class ControllerImplementation {
+  /// Discrete controller at servo_rate_hz (ControllerDiscretization) against the ZOH plant: the
+  /// PMAC implementation. Fast path.
+  kSampledData,
+  /// Continuous controller (the paper's SIMULINK simulation); the continuous closed loop is
+  /// discretized per design (slower: one matrix exponential per evaluation).
+  kContinuous,
+};
+const char* ToString(ControllerImplementation implementation);
+
+struct EvaluationOptions {
+  /// Plant signals that close the loop and the performance output.
+  FeedbackSignals signals;
+  ControllerImplementation implementation = ControllerImplementation::kSampledData;
+  /// Servo (controller) rate, Hz; also the simulation sample rate. > 0. Default 1 kHz.
+  double servo_rate_hz = 1000.0;
+  /// How a continuous design is sampled for kSampledData.
+  ControllerDiscretization discretization = ControllerDiscretization::kZeroOrderHold;
+  /// Step simulation horizon, s. > 0 and >= 2 samples. Default 1.5 s (3 × the 0.5 s spec).
+  double horizon_s = 1.5;
+  /// Sinusoidal disturbance frequency, rad/s. > 0. Default 36 (the structure resonance).
+  double disturbance_frequency_rad_s = 36.0;
+  /// Amplitude of the sinusoid added to the position measurement, m. >= 0 (0 = not evaluated).
+  /// Default 10,000 counts at 20,000 counts per 0.5588 m.
+  double position_disturbance_amplitude_m = 10000.0 * 0.5588 / 20000.0;
+  /// Amplitude of the sinusoid added to the command u, in command units. >= 0 (0 = not
+  /// evaluated). The paper gives it in encoder counts; see the CLI note for the conversion.
+  double forward_disturbance_amplitude = 0.0;
+  /// Compute the margins at the plant input (costs one controller evaluation per grid point).
+  bool compute_margins = true;
+  MarginOptions margins;
+  /// Copy the closed-loop poles into the result. (Stability is always checked from the
+  /// eigenvalues of the closed loop; this only decides whether they are returned.)
+  bool record_poles = false;
+  /// Record time, position and command series in the result.
+  bool record_time_series = false;
+  FrlqSynthesisOptions synthesis;
+  ClosedLoopOptions closed_loop;
+
+  bool IsValid(std::string* error) const;
+};
+
+enum class EvaluationStatus {
+  kSpecMet,          ///< stable loop meeting settling, overshoot, steady-state error (and limit)
+  kSpecNotMet,       ///< stable loop violating at least one spec item (see SpecCheck)
+  kSynthesisFailed,  ///< FRLQ synthesis failed (message has the reason; no metrics)
+  kUnstable,         ///< closed loop not stable on the evaluation plant (metrics not meaningful)
+};
+const char* ToString(EvaluationStatus status);
+
+struct SpecCheck {
+  bool settled_in_time = false;  ///< settled into the band by spec.settling_time_s
+  bool overshoot_ok = false;     ///< overshoot <= spec.overshoot_fraction_max
+  bool steady_state_ok = false;  ///< steady-state error <= spec.steady_state_error_max_m
+  bool command_limit_ok = true;  ///< peak |u| <= spec.command_limit_v (true when no limit)
+  bool met() const {
+    return settled_in_time && overshoot_ok && steady_state_ok && command_limit_ok;
+  }
+};
+
+struct DesignEvaluation {
+  EvaluationStatus status = EvaluationStatus::kSynthesisFailed;
+  std::string message;
+  /// "frlq" or "pd".
+  std::string controller_kind;
+  /// FRLQ: the weights; PD: unused (default).
+  FrlqWeights weights;
+  /// FRLQ: u = -K xa (augmented coordinates); PD: [Kp, Kd].
+  Eigen::RowVectorXd K;
+  /// The paper's (eq. 9, Table 2) gains when the structure is the paper's (one first-order
+  /// section, 2-state design model, no integral action).
+  std::optional<PaperGains> paper_gains;
+  PdGains pd;
+  /// Continuous controller [reference, position, velocity] -> u (before sampling).
+  StateSpace controller;
+
+  LoopStability stability = LoopStability::kUnstable;
+  double spectral_abscissa = 0.0;
+  /// Closed-loop poles (when EvaluationOptions::record_poles); discrete (z) for kSampledData.
+  Eigen::VectorXcd closed_loop_poles;
+
+  StepMetrics step;
+  SpecCheck spec;
+  /// Steady-state amplitude of the performance output for the position-feedback / forward-path
+  /// sinusoids, m (NaN when the test is not evaluated), and in encoder counts.
+  double position_disturbance_response_m = std::numeric_limits<double>::quiet_NaN();
+  double position_disturbance_response_counts = std::numeric_limits<double>::quiet_NaN();
+  double forward_disturbance_response_m = std::numeric_limits<double>::quiet_NaN();
+  double forward_disturbance_response_counts = std::numeric_limits<double>::quiet_NaN();
+  std::optional<LoopMargins> margins;
+
+  /// Time series (when EvaluationOptions::record_time_series).
+  Eigen::VectorXd time_s, position_m, command;
+
+  bool ok() const { return status == EvaluationStatus::kSpecMet; }
+  bool evaluated() const {
+    return status == EvaluationStatus::kSpecMet || status == EvaluationStatus::kSpecNotMet;
+  }
+  std::string BriefReport() const;
+};
+
+class DesignEvaluator {
+ public:
+  /// `plant`: continuous evaluation plant (the 13-state truth, or a design model with position
+  /// and velocity outputs, see MakeMeasuredDesignPlant) with the outputs named in
+  /// options.signals; `design_model`: continuous SISO model the FRLQ synthesis uses.
+  /// Throws ContractError on invalid options or models.
+  DesignEvaluator(const StateSpace& plant, const StateSpace& design_model, const Spec& spec,
+                  const EvaluationOptions& options = {});
+
+  DesignEvaluation Evaluate(const FrlqWeights& weights) const;
+  DesignEvaluation EvaluatePd(double kp_per_m, double kd_per_m_s) const;
+  /// Any continuous controller [reference, position, velocity] -> u.
+  DesignEvaluation EvaluateController(const StateSpace& continuous_controller,
+                                      const std::string& kind) const;
+
+  const EvaluationOptions& options() const { return options_; }
+  const Spec& spec() const { return spec_; }
+  const StateSpace& plant() const { return plant_; }
+  const StateSpace& design_model() const { return design_model_; }
+  double sample_time_s() const { return sample_time_s_; }
+  /// Whether the modal (block-diagonal) plant form is used (false: dense fallback because the
+  /// eigenvector matrix was too ill-conditioned).
+  bool uses_modal_form() const { return modal_; }
+
+ private:
+  void Fill(DesignEvaluation& result, const StateSpace& continuous_controller) const;
+
+  StateSpace plant_;
+  StateSpace design_model_;
+  Spec spec_;
+  EvaluationOptions options_;
+  PlantPorts ports_;
+  double sample_time_s_ = 0.0;
+  Eigen::Index num_samples_ = 0;
+  // Sampled plant in simulation coordinates: x+ = Ad x + b u, y_p = cp x, y_v = cv x, y_z = cz x.
+  bool modal_ = false;
+  Eigen::MatrixXd Ad_;           // dense (fallback) or block diagonal (modal)
+  std::vector<int> block_size_;  // modal: sizes (1 or 2) of the diagonal blocks
+  Eigen::VectorXd b_;
+  Eigen::RowVectorXd cp_, cv_, cz_;
+  StateSpace sampled_plant_;  // ZOH plant in original coordinates
+  // Frequency responses of the (sampled, for kSampledData) plant.
+  Eigen::VectorXd margin_grid_;
+  Eigen::VectorXcd margin_Pp_, margin_Pv_;
+  std::complex<double> disturbance_Pp_, disturbance_Pv_, disturbance_Pz_;
+  StepMetricsOptions metrics_options_;
+};
+
+/// A design model (states [position, velocity]) as an evaluation plant: outputs = all states,
+/// named after the states (e.g. carriage_position_m, carriage_velocity_m_s), input "command".
+StateSpace MakeMeasuredDesignPlant(const StateSpace& design_model);
+
+}  // namespace frlq
