@@ -85,3 +85,4 @@ BENCHMARK(BM_EvaluateIibmJets300Points)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace frlq
+BENCHMARK_MAIN();

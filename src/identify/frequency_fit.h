@@ -17,11 +17,12 @@
 //   - the covariance s^2 (J'J)^+ (ceres::Covariance, DENSE_SVD pseudo-inverse), with
 //     s^2 = SSR / (N - p) the residual variance (N residuals, p free parameters);
 //   - the identifiability directions: right singular vectors v_i of J with singular value
-//     sigma_i; a direction with sigma_i / sigma_max below a threshold, or whose combination
-//     theta'v_i would have a standard deviation above a threshold, is "not determined by the
-//     data". A parameter with a significant component in such a direction is reported as not
-//     identifiable, with standard deviation +infinity: the pseudo-inverse alone would give it a
-//     spuriously small one.
+//     sigma_i; a direction with sigma_i / sigma_max below a threshold, whose combination
+//     theta'v_i would have a standard deviation above a threshold, or whose RMS effect on the
+//     response per e-fold change is below a threshold (needed for noise-free data, where
+//     s^2 ~ 0 makes every sd look tight), is "not determined by the data". A parameter with a
+//     significant component in such a direction is reported as not identifiable, with standard
+//     deviation +infinity: the pseudo-inverse alone would give it a spuriously small one.
 #pragma once
 
 #include <cstdint>
