@@ -1,0 +1,175 @@
+// Tests of the fast design evaluator (control/design_evaluator.h).
+#include "control/design_evaluator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+#include "control/closed_loop.h"
+#include "linear/simulation.h"
+#include "linear/step_metrics.h"
+#include "testing/iibm.h"
+
+namespace frlq {
+namespace {
+
+// The evaluator's hand-written modal recursion and the generic CloseLoop + SimulateStep path
+// compute the same discrete loop in different coordinates; they agree to rounding, amplified by
+// the modal transformation's condition number (< 1e8 by construction, ~1e3 here in practice).
+constexpr double kPathAgreement = 1e-8;
+
+class DesignEvaluatorTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { problem_ = new Problem(testing::LoadIibmProblem()); }
+  static void TearDownTestSuite() {
+    delete problem_;
+    problem_ = nullptr;
+  }
+  static Problem* problem_;
+};
+Problem* DesignEvaluatorTest::problem_ = nullptr;
+
+TEST_F(DesignEvaluatorTest, StepMatchesGenericClosedLoopOnTruthModel) {
+  const StateSpace truth = problem_->truth.AssembleStateSpace();
+  EvaluationOptions options;
+  options.record_time_series = true;
+  const DesignEvaluator evaluator(truth, problem_->DefaultDesignModel(), problem_->spec, options);
+  EXPECT_TRUE(evaluator.uses_modal_form());
+  const DesignEvaluation e = evaluator.Evaluate(MakePaperWeights());
+  ASSERT_TRUE(e.evaluated()) << e.message;
+
+  const StateSpace sampled_controller =
+      DiscretizeController(e.controller, options.servo_rate_hz, options.discretization);
+  const ClosedLoop loop = CloseLoop(truth, sampled_controller, options.signals);
+  ASSERT_TRUE(loop.is_stable()) << loop.message;
+  const SimulationResult sim = SimulateStep(loop.system, problem_->spec.travel_m, options.horizon_s,
+                                            1.0 / options.servo_rate_hz);
+  ASSERT_EQ(sim.time_s.size(), e.time_s.size());
+  for (Eigen::Index k = 0; k < sim.time_s.size(); ++k) {
+    ASSERT_NEAR(e.position_m[k], sim.outputs(ClosedLoopPorts::kPosition, k),
+                kPathAgreement * problem_->spec.travel_m)
+        << "k = " << k;
+    ASSERT_NEAR(e.command[k], sim.outputs(ClosedLoopPorts::kCommand, k),
+                kPathAgreement * (1.0 + std::abs(sim.outputs(ClosedLoopPorts::kCommand, k))));
+  }
+}
+
+TEST_F(DesignEvaluatorTest, DisturbanceAmplitudeEqualsSimulatedSteadyState) {
+  const StateSpace truth = problem_->truth.AssembleStateSpace();
+  EvaluationOptions options;
+  options.forward_disturbance_amplitude = 2.0;
+  const DesignEvaluator evaluator(truth, problem_->DefaultDesignModel(), problem_->spec, options);
+  const DesignEvaluation e = evaluator.EvaluatePd(40.0, 1.5);
+  ASSERT_TRUE(e.evaluated()) << e.message;
+  const ClosedLoop loop = CloseLoop(
+      truth, DiscretizeController(e.controller, options.servo_rate_hz, options.discretization));
+  const double T = 1.0 / options.servo_rate_hz;
+  const Eigen::Index N = 8001;  // 8 s; the slowest mode of this loop decays well before 6 s
+  for (const Eigen::Index port :
+       {ClosedLoopPorts::kPositionDisturbance, ClosedLoopPorts::kForwardDisturbance}) {
+    const double amplitude = port == ClosedLoopPorts::kPositionDisturbance
+                                 ? options.position_disturbance_amplitude_m
+                                 : options.forward_disturbance_amplitude;
+    Eigen::MatrixXd inputs = Eigen::MatrixXd::Zero(4, N);
+    inputs.row(port) = SinusoidSamples(amplitude, 36.0, 0.0, T, N).transpose();
+    const SimulationResult sim = SimulateInputSequence(loop.system, inputs, T);
+    const double simulated =
+        SteadyStateAmplitude(sim.time_s, sim.outputs.row(ClosedLoopPorts::kPosition), 6.0);
+    const double predicted = port == ClosedLoopPorts::kPositionDisturbance
+                                 ? e.position_disturbance_response_m
+                                 : e.forward_disturbance_response_m;
+    // The sampled loop's response at the samples is exactly |T(e^{jωT})|·A; reading the peak
+    // from samples 1 ms apart underestimates it by at most 1 - cos(ωT/2) ≈ 1.6e-4.
+    EXPECT_NEAR(simulated, predicted, 1e-3 * predicted) << "port " << port;
+  }
+  EXPECT_NEAR(e.position_disturbance_response_counts,
+              e.position_disturbance_response_m * problem_->spec.counts_per_metre, 1e-9);
+}
+
+TEST_F(DesignEvaluatorTest, PdBaselineGoesThroughTheSameCode) {
+  const StateSpace truth = problem_->truth.AssembleStateSpace();
+  const DesignEvaluator evaluator(truth, problem_->DefaultDesignModel(), problem_->spec);
+  const DesignEvaluation pd = evaluator.EvaluatePd(40.0, 1.5);
+  const DesignEvaluation generic =
+      evaluator.EvaluateController(MakePdController({40.0, 1.5}), "pd");
+  ASSERT_TRUE(pd.evaluated()) << pd.message;
+  EXPECT_EQ(pd.status, generic.status);
+  EXPECT_DOUBLE_EQ(pd.step.peak_value, generic.step.peak_value);
+  EXPECT_DOUBLE_EQ(pd.position_disturbance_response_m, generic.position_disturbance_response_m);
+  ASSERT_TRUE(pd.margins.has_value());
+  EXPECT_DOUBLE_EQ(pd.margins->phase_margin_deg, generic.margins->phase_margin_deg);
+}
+
+TEST_F(DesignEvaluatorTest, SampledDesignModelLoopApproachesContinuous) {
+  const StateSpace design = problem_->DefaultDesignModel();
+  const StateSpace plant = MakeMeasuredDesignPlant(design);
+  EvaluationOptions sampled_options;
+  sampled_options.servo_rate_hz = 5000.0;
+  EvaluationOptions continuous_options = sampled_options;
+  continuous_options.implementation = ControllerImplementation::kContinuous;
+  const DesignEvaluation sampled =
+      DesignEvaluator(plant, design, problem_->spec, sampled_options).Evaluate(MakePaperWeights());
+  const DesignEvaluation continuous =
+      DesignEvaluator(plant, design, problem_->spec, continuous_options)
+          .Evaluate(MakePaperWeights());
+  ASSERT_TRUE(sampled.evaluated() && continuous.evaluated());
+  ASSERT_TRUE(sampled.step.settling_time_absolute_s && continuous.step.settling_time_absolute_s);
+  // At 5 kHz the hold acts as a 0.1 ms delay: settling times within 2 ms, disturbance
+  // responses within 1 %.
+  EXPECT_NEAR(*sampled.step.settling_time_absolute_s, *continuous.step.settling_time_absolute_s,
+              2e-3);
+  EXPECT_NEAR(sampled.position_disturbance_response_m, continuous.position_disturbance_response_m,
+              1e-2 * continuous.position_disturbance_response_m);
+}
+
+TEST_F(DesignEvaluatorTest, UnstableLoopAndFailedSynthesisHaveExplicitStatus) {
+  const StateSpace design = problem_->DefaultDesignModel();
+  const DesignEvaluator evaluator(MakeMeasuredDesignPlant(design), design, problem_->spec);
+  // Kd·b·T far above 2: the sampled velocity loop is unstable at 1 kHz.
+  const DesignEvaluation unstable = evaluator.EvaluatePd(100.0, 500.0);
+  EXPECT_EQ(unstable.status, EvaluationStatus::kUnstable);
+  EXPECT_EQ(unstable.stability, LoopStability::kUnstable);
+  EXPECT_NE(unstable.message.find("unstable"), std::string::npos) << unstable.message;
+  EXPECT_GT(unstable.spectral_abscissa, 1.0);
+
+  FrlqWeights bad = MakePaperWeights();
+  std::get<FirstOrderWeightSection>(bad.input.sections[0]).alpha_s = 0.5;  // alpha > beta
+  const DesignEvaluation failed = evaluator.Evaluate(bad);
+  EXPECT_EQ(failed.status, EvaluationStatus::kSynthesisFailed);
+  EXPECT_FALSE(failed.message.empty());
+}
+
+TEST_F(DesignEvaluatorTest, ConcurrentEvaluationsGiveIdenticalResults) {
+  const StateSpace truth = problem_->truth.AssembleStateSpace();
+  const DesignEvaluator evaluator(truth, problem_->DefaultDesignModel(), problem_->spec);
+  const DesignEvaluation reference = evaluator.Evaluate(MakePaperWeights(0.02, 0.2, 1.0, 500.0));
+  std::vector<double> peaks(4, 0.0);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < 4; ++i) {
+    threads.emplace_back([&, i] {
+      for (int repeat = 0; repeat < 20; ++repeat) {
+        peaks[i] = evaluator.Evaluate(MakePaperWeights(0.02, 0.2, 1.0, 500.0)).step.peak_value;
+      }
+    });
+  }
+  for (auto& thread : threads) thread.join();
+  for (double peak : peaks) EXPECT_EQ(peak, reference.step.peak_value);
+}
+
+TEST_F(DesignEvaluatorTest, PaperDesignOnDesignModelHasPaperGainsAndIsStable) {
+  const StateSpace design = problem_->DefaultDesignModel();
+  const DesignEvaluator evaluator(MakeMeasuredDesignPlant(design), design, problem_->spec);
+  const DesignEvaluation e = evaluator.Evaluate(MakePaperWeights());
+  ASSERT_TRUE(e.evaluated()) << e.message;
+  ASSERT_TRUE(e.paper_gains.has_value());
+  ASSERT_TRUE(e.margins.has_value());
+  EXPECT_EQ(e.margins->closed_loop_stability, LoopStability::kStable);
+  // LQ loops broken at the plant input have at least 60° phase margin in continuous time (the
+  // weighting and the 1 kHz hold erode it a little; 45° is a safe floor).
+  EXPECT_GT(e.margins->phase_margin_deg, 45.0);
+  EXPECT_EQ(e.step.overshoot_fraction, 0.0);
+}
+
+}  // namespace
+}  // namespace frlq
