@@ -33,7 +33,7 @@ ResumeState ScanFinishedJobs(const BatchPlan& plan, FailedJobPolicy policy) {
       record->reused = true;
       record->index = job.index;
       record->summary_values =
-          ExtractSummaryValues(plan.ResultDirectoryOf(job), plan.spec.summary_columns);
+          ExtractSummaryValues(plan.ResultJsonPath(job), plan.spec.summary_columns);
       state.reused[static_cast<std::size_t>(job.index)] = std::move(record);
     } else {
       state.pending.push_back(job.index);
@@ -60,8 +60,7 @@ JobRecord RunPlannedJob(const BatchPlan& plan, const PlannedJob& job, JobRunner&
   }
   JobRecord record =
       MakeJobRecord(plan, job, outcome, fs::is_directory(plan.ResultDirectoryOf(job)));
-  record.summary_values =
-      ExtractSummaryValues(plan.ResultDirectoryOf(job), plan.spec.summary_columns);
+  record.summary_values = ExtractSummaryValues(plan.ResultJsonPath(job), plan.spec.summary_columns);
   try {
     WriteJobRecord(plan.RecordPath(job), record);
   } catch (const std::exception& e) {

@@ -68,14 +68,17 @@ class BaseConfigs {
 
 void Finish(BatchPlan& plan, PlannedJob& job, BaseConfigs& configs, const std::string& base_key,
             const std::vector<std::string>& override_keys) {
-  YAML::Node config = configs.Get(job.base_config, base_key);
+  // yaml-cpp nodes are handles with reference semantics: assigning to a handle that refers to
+  // the cached base config would overwrite the cache, so rebind with reset() instead.
+  YAML::Node config;
+  config.reset(configs.Get(job.base_config, base_key));
   for (std::size_t i = 0; i < job.overrides.size(); ++i) {
     const OverrideSource source{plan.spec.file, override_keys[i], job.base_config};
-    config = WithOverride(config, job.overrides[i].path, job.overrides[i].value, source);
+    config.reset(WithOverride(config, job.overrides[i].path, job.overrides[i].value, source));
   }
-  const OverrideSource forced{plan.spec.file, "output_directory", job.base_config};
-  config = WithOverride(config, "output_directory",
-                        YAML::Node(plan.ResultDirectoryOf(job).string()), forced);
+  const OverrideSource forced{plan.spec.file, "output_key", job.base_config};
+  config.reset(WithOverride(config, plan.spec.output_key,
+                            YAML::Node(plan.ResultDirectoryOf(job).string()), forced));
   YAML::Emitter out;
   out << config;
   job.config_text = std::string(out.c_str()) + "\n";
@@ -104,6 +107,9 @@ fs::path BatchPlan::ResultDirectoryOf(const PlannedJob& job) const {
 }
 fs::path BatchPlan::ConfigPath(const PlannedJob& job) const {
   return JobDirectory(job) / "config.yaml";
+}
+fs::path BatchPlan::ResultJsonPath(const PlannedJob& job) const {
+  return ResultDirectoryOf(job) / spec.result_file;
 }
 fs::path BatchPlan::RecordPath(const PlannedJob& job) const {
   return JobDirectory(job) / "job.json";

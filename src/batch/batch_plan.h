@@ -20,8 +20,8 @@ struct PlannedJob {
   /// Text of each BatchPlan::parameter_columns entry for this job ("" when the job does not set
   /// it); same order and length as parameter_columns.
   std::vector<std::string> parameter_values;
-  /// The generated config: base config + overrides, output_directory forced to
-  /// result_directory.
+  /// The generated config: base config + overrides, spec.output_key (output_directory) forced
+  /// to BatchPlan::ResultDirectoryOf(job).
   std::string config_text;
   /// FNV-1a 64-bit hash of config_text in hex; a finished job is only reused when it matches.
   std::string config_hash;
@@ -42,6 +42,8 @@ struct BatchPlan {
   /// own files.
   std::filesystem::path ResultDirectoryOf(const PlannedJob& job) const;
   std::filesystem::path ConfigPath(const PlannedJob& job) const;
+  /// ResultDirectoryOf(job) / spec.result_file: what summary_columns read.
+  std::filesystem::path ResultJsonPath(const PlannedJob& job) const;
   std::filesystem::path RecordPath(const PlannedJob& job) const;
 };
 

@@ -30,25 +30,25 @@ bool IsValidDottedPath(const std::string& path) {
   });
 }
 
-void CheckOverridePath(const YamlView& at, const std::string& path) {
+void CheckOverridePath(const YamlView& at, const std::string& path, const std::string& output_key) {
   if (path == kBaseConfigKey) return;
   if (!IsValidDottedPath(path)) {
     throw InputError(at.file(), at.path(), path,
                      "a dotted path of config keys such as optimizer.seed (letters, digits, _ -)",
                      at.line());
   }
-  if (path == "output_directory") {
+  if (path == output_key || path.rfind(output_key + ".", 0) == 0) {
     throw InputError(at.file(), at.path(), path,
-                     "another key: the batch sets each job's output_directory to "
-                     "<output_directory>/jobs/<job id>/result",
+                     "another key: the batch sets each job's " + output_key +
+                         " to <output_directory>/jobs/<job id>/result",
                      at.line());
   }
 }
 
-std::vector<Override> ParseOverrides(const YamlView& map) {
+std::vector<Override> ParseOverrides(const YamlView& map, const std::string& output_key) {
   std::vector<Override> overrides;
   for (const auto& [key, value] : map.Entries()) {
-    CheckOverridePath(value, key);
+    CheckOverridePath(value, key, output_key);
     if (key == kBaseConfigKey) value.Fail("a config key (put base_config beside overrides)");
     overrides.push_back({key, YAML::Clone(value.node())});
   }
@@ -72,8 +72,8 @@ std::string JobKindName(JobKind kind) {
 BatchSpec ParseBatchSpec(const std::string& text, const std::string& file_label) {
   const YamlView root = YamlView::LoadString(text, file_label);
   if (!root.IsMap()) root.Fail("a mapping with batch_name, kind, output_directory, ...");
-  root.CheckKeys({"batch_name", "kind", "base_config", "output_directory", "jobs", "sweep",
-                  "summary_columns", "report"});
+  root.CheckKeys({"batch_name", "kind", "base_config", "output_directory", "output_key", "jobs",
+                  "sweep", "result_file", "summary_columns", "report"});
   BatchSpec spec;
   spec.file = file_label;
   spec.text = text;
@@ -94,6 +94,20 @@ BatchSpec ParseBatchSpec(const std::string& text, const std::string& file_label)
   const YamlView output = root.Required("output_directory");
   spec.output_directory = output.AsString();
   if (spec.output_directory.empty()) output.Fail("a directory path");
+  if (const auto key = root.Optional("output_key")) {
+    spec.output_key = key->AsString();
+    if (!IsValidDottedPath(spec.output_key)) {
+      key->Fail("a dotted path of config keys such as output_directory");
+    }
+  }
+
+  if (const auto result_file = root.Optional("result_file")) {
+    spec.result_file = result_file->AsString();
+    if (spec.result_file.empty() || spec.result_file.front() == '/' ||
+        spec.result_file.find("..") != std::string::npos) {
+      result_file->Fail("a file name inside the job's result directory, such as result.json");
+    }
+  }
 
   std::set<std::string> job_names;
   if (const auto jobs = root.Optional("jobs")) {
@@ -106,7 +120,7 @@ BatchSpec ParseBatchSpec(const std::string& text, const std::string& file_label)
       if (!job_names.insert(job.name).second) job_name.Fail("a job name not used before");
       if (const auto base = job_view.Optional("base_config")) job.base_config = base->AsString();
       if (const auto overrides = job_view.Optional("overrides")) {
-        job.overrides = ParseOverrides(*overrides);
+        job.overrides = ParseOverrides(*overrides, spec.output_key);
       }
       if (job.base_config.empty() && spec.base_config.empty()) {
         job_view.Fail("a base_config (neither the job nor the batch names one)");
@@ -118,7 +132,7 @@ BatchSpec ParseBatchSpec(const std::string& text, const std::string& file_label)
   bool base_config_swept = false;
   if (const auto sweep = root.Optional("sweep")) {
     for (const auto& [path, values] : sweep->Entries()) {
-      CheckOverridePath(values, path);
+      CheckOverridePath(values, path, spec.output_key);
       if (!values.IsSequence() || values.node().size() == 0) {
         values.Fail("a non-empty list of values for this sweep axis");
       }

@@ -6,13 +6,17 @@
 //   kind: tune                          # tune | evaluate | identify: the frlq subcommand
 //   base_config: configs/tune_iibm_frlq.yaml   # required unless swept (sweep.base_config)
 //   output_directory: results/batch_stroke_sweep
+//   output_key: output_directory        # optional: the config key the batch sets to each job's
+//                                       # result directory (default output_directory)
 //   jobs:                               # optional explicit jobs
 //     - {name: centre, overrides: {models.carriage_offsets_m: [0.0]}, base_config: other.yaml}
 //   sweep:                              # optional Cartesian product; axes in file order, the
 //     models.carriage_offsets_m: [[-0.25], [0.0]]  # last axis varies fastest
 //     optimizer.seed: [1, 2]
 //     base_config: [a.yaml, b.yaml]     # the base config itself as an axis
-//   summary_columns:                    # CSV column -> JSON pointer into the job's result.json
+//   result_file: result.json            # optional: the JSON file of the job's result directory
+//                                       # that summary_columns read (evaluate: metrics.json)
+//   summary_columns:                    # CSV column -> JSON pointer into that file
 //     settling_time_s: /evaluations/0/step/settling_time_absolute_s
 //   report:                             # plots of the batch report
 //     - {x: models.carriage_offsets_m, y: settling_time_s, group_by: base_config,
@@ -82,6 +86,11 @@ struct BatchSpec {
   JobKind kind = JobKind::kEvaluate;
   std::string base_config;  ///< may be empty when the sweep has a base_config axis
   std::string output_directory;
+  /// Dotted path of the config key that names the run's output directory; the batch sets it to
+  /// <output_directory>/jobs/<id>/result and no override may touch it.
+  std::string output_key = "output_directory";
+  /// File in each job's result directory that summary_columns read (a relative path).
+  std::string result_file = "result.json";
   std::vector<ExplicitJob> jobs;
   std::vector<SweepAxis> sweep;
   std::vector<SummaryColumn> summary_columns;
@@ -90,7 +99,8 @@ struct BatchSpec {
 
 /// Parses a batch file. Throws InputError naming file, line, key and value for any error:
 /// missing or unknown keys, an empty sweep axis, an override of output_directory (the batch sets
-/// it), an invalid JSON pointer, a plot naming an unknown column, no base config for some job.
+/// it, see output_key), an invalid JSON pointer, a plot naming an unknown column, no base config
+/// for some job.
 BatchSpec ParseBatchSpec(const std::string& text, const std::string& file_label);
 /// ReadWholeFile + ParseBatchSpec.
 BatchSpec LoadBatchSpec(const std::string& path);

@@ -128,9 +128,9 @@ std::vector<std::string> ExtractSummaryValues(const json& result,
   return values;
 }
 
-std::vector<std::string> ExtractSummaryValues(const fs::path& result_directory,
+std::vector<std::string> ExtractSummaryValues(const fs::path& result_json,
                                               const std::vector<SummaryColumn>& columns) {
-  std::ifstream in(result_directory / "result.json");
+  std::ifstream in(result_json);
   json result;
   if (in) {
     try {

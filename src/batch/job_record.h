@@ -50,11 +50,11 @@ struct JobRecord {
 JobRecord MakeJobRecord(const BatchPlan& plan, const PlannedJob& job, const JobOutcome& outcome,
                         bool result_exists);
 
-/// Reads <result directory>/result.json and extracts each column's JSON pointer. A missing file,
+/// Reads the JSON file `result_json` and extracts each column's JSON pointer. A missing file,
 /// invalid JSON or a pointer that does not resolve gives "" for that column. Strings are given
 /// as is, numbers in nlohmann's shortest round-trip form, booleans as true/false, null as "",
 /// arrays and objects as compact JSON.
-std::vector<std::string> ExtractSummaryValues(const std::filesystem::path& result_directory,
+std::vector<std::string> ExtractSummaryValues(const std::filesystem::path& result_json,
                                               const std::vector<SummaryColumn>& columns);
 /// The same on an already parsed document.
 std::vector<std::string> ExtractSummaryValues(const nlohmann::json& result,
