@@ -89,10 +89,12 @@ struct LowFrequencyGain {
   std::string message;
 };
 
-/// Low-frequency gain from input `input` to output `output` of a continuous system. Zero poles
-/// are found from the null spaces N (right) and W (left) of A by SVD (relative tolerance
-/// `rank_tolerance`); K_v = C N (W'N)^{-1} W' B. The equivalent pole a comes from the exact
-/// derivative of 1/(s G(s)) at 0 (so that s G(s) ~ b/(s + a)).
+/// Low-frequency gain from input `input` to output `output` of a continuous system. A is
+/// balanced first; zero poles are the eigenvalues with |s| < rank_tolerance * max|A_balanced|;
+/// their right/left null spaces N, W come from the SVD of the balanced A, and
+/// K_v = C N (W'N)^{-1} W' B. The equivalent pole a comes from the exact derivative of s G(s)
+/// at 0 through the Drazin inverse (so that s G(s) ~ b/(s + a)). Never throws for a valid
+/// system; the status says whether K_v is defined.
 LowFrequencyGain ComputeLowFrequencyGain(const StateSpace& system, Eigen::Index output,
                                          Eigen::Index input = 0, double rank_tolerance = 1e-10);
 
