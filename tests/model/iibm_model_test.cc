@@ -71,7 +71,9 @@ TEST_F(IibmModelTest, ElectricalAndKinematicRowsMatchPrintedRows) {
   ExpectEntry(kI, kI, -kRa / kLa);
   ExpectEntry(kI, kWm, -kKe / kLa);
   for (int c = 0; c < 13; ++c) {
-    if (c != kI && c != kWm) EXPECT_EQ(system_.A(kI, c), 0.0) << "A(1," << c + 1 << ")";
+    if (c != kI && c != kWm) {
+      EXPECT_EQ(system_.A(kI, c), 0.0) << "A(1," << c + 1 << ")";
+    }
   }
   EXPECT_NEAR(system_.B(kI, 0), 1.0 / kLa, kFormulaRelTol / kLa);
   for (int r = 1; r < 13; ++r) EXPECT_EQ(system_.B(r, 0), 0.0) << "B(" << r + 1 << ")";

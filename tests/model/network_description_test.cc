@@ -81,10 +81,11 @@ TEST(ParameterExpressionTest, ArithmeticPrecedenceAndPowers) {
 std::string Edit(const std::string& from, const std::string& to) {
   std::string text = kTwoMass;
   const auto at = text.find(from);
-  if (at == std::string::npos)
+  if (at == std::string::npos) {
     ADD_FAILURE() << "fixture text not found: " << from;
-  else
+  } else {
     text.replace(at, from.size(), to);
+  }
   return text;
 }
 
@@ -149,8 +150,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"spring with both forms",
                 Edit("stiffness: k}", "stiffness: k, axial_rigidity: k, length: m1}"), "springs[0]",
                 ""}),
-    [](const ::testing::TestParamInfo<BadCase>& info) {
-      std::string name = info.param.label;
+    [](const ::testing::TestParamInfo<BadCase>& case_info) {
+      std::string name = case_info.param.label;
       for (char& c : name) {
         if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
       }
