@@ -5,4 +5,24 @@ if(TARGET frlq::batch)
     get_filename_component(name ${source} NAME_WE)
     frlq_add_test(batch_${name} SOURCES ${source} LINKS frlq::batch)
   endforeach()
+
+  # Test double of the frlq program (see fake_frlq_job.cc) for end-to-end batch runs.
+  add_executable(batch_fake_frlq_job fake_frlq_job.cc)
+  target_link_libraries(batch_fake_frlq_job PRIVATE frlq::core yaml-cpp::yaml-cpp
+                        nlohmann_json::nlohmann_json)
+  frlq_set_warnings(batch_fake_frlq_job)
+
+  # End-to-end `frlq batch` runs (shell driver). The frlq program must build for these.
+  if(TARGET frlq)
+    set(driver ${CMAKE_CURRENT_SOURCE_DIR}/batch_cli_test.sh)
+    foreach(scenario bad_file local resume mpi real_evaluate)
+      add_test(NAME batch_cli_${scenario}
+               COMMAND bash ${driver} ${scenario} $<TARGET_FILE:frlq>
+                       $<TARGET_FILE:batch_fake_frlq_job>
+               WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+      set_tests_properties(batch_cli_${scenario} PROPERTIES TIMEOUT 300)
+    endforeach()
+    set_tests_properties(batch_cli_mpi PROPERTIES LABELS "mpi")
+    set_tests_properties(batch_cli_real_evaluate PROPERTIES LABELS "mpi")
+  endif()
 endif()

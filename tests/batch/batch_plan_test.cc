@@ -1,0 +1,235 @@
+// Job expansion (count, order, ids) and dotted-path overrides on YAML.
+#include "batch/batch_plan.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "batch/yaml_override.h"
+#include "core/input_error.h"
+
+namespace frlq::batch {
+namespace {
+
+const std::string kBase = std::string(FRLQ_SOURCE_DIR) + "/tests/data/batch/base_config.yaml";
+
+BatchPlan Plan(const std::string& body) {
+  const std::string text = "batch_name: t\nkind: evaluate\nbase_config: " + kBase +
+                           "\noutput_directory: /tmp/frlq_batch_plan_test\n" + body;
+  return PlanBatch(ParseBatchSpec(text, "plan.yaml"));
+}
+
+const OverrideSource kSource{"batch.yaml", "sweep.x", "base.yaml"};
+
+TEST(WithOverride, SetsAnExistingScalarAndLeavesTheInputAlone) {
+  const YAML::Node root = YAML::Load("optimizer: {seed: 1, backend: nlopt}");
+  const YAML::Node out = WithOverride(root, "optimizer.seed", YAML::Node(7), kSource);
+  EXPECT_EQ(out["optimizer"]["seed"].as<int>(), 7);
+  EXPECT_EQ(out["optimizer"]["backend"].as<std::string>(), "nlopt");
+  EXPECT_EQ(root["optimizer"]["seed"].as<int>(), 1);  // not aliased
+}
+
+TEST(WithOverride, CreatesMissingMaps) {
+  const YAML::Node root = YAML::Load("a: 1");
+  const YAML::Node out = WithOverride(root, "b.c.d", YAML::Load("[1, 2]"), kSource);
+  ASSERT_TRUE(out["b"]["c"]["d"].IsSequence());
+  EXPECT_EQ(out["b"]["c"]["d"][1].as<int>(), 2);
+  EXPECT_EQ(out["a"].as<int>(), 1);
+}
+
+TEST(WithOverride, NullNodeBecomesAMap) {
+  const YAML::Node out = WithOverride(YAML::Load("a: ~"), "a.b", YAML::Node(3), kSource);
+  EXPECT_EQ(out["a"]["b"].as<int>(), 3);
+}
+
+TEST(WithOverride, ReplacesAWholeSubtree) {
+  const YAML::Node out =
+      WithOverride(YAML::Load("m: {x: 1, y: 2}"), "m", YAML::Load("{z: 3}"), kSource);
+  EXPECT_FALSE(out["m"]["x"]);
+  EXPECT_EQ(out["m"]["z"].as<int>(), 3);
+}
+
+TEST(WithOverride, IndexesIntoSequences) {
+  const YAML::Node root = YAML::Load("stages: [{gain: 1}, {gain: 2}]");
+  const YAML::Node out = WithOverride(root, "stages.1.gain", YAML::Node(5.5), kSource);
+  EXPECT_DOUBLE_EQ(out["stages"][1]["gain"].as<double>(), 5.5);
+  EXPECT_DOUBLE_EQ(out["stages"][0]["gain"].as<double>(), 1.0);
+}
+
+std::string OverrideError(const std::string& yaml, const std::string& path) {
+  try {
+    WithOverride(YAML::Load(yaml), path, YAML::Node(1), kSource);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no error for " << path;
+  return "";
+}
+
+TEST(WithOverride, MissingSequenceIndexIsAnError) {
+  const std::string message = OverrideError("stages: [{gain: 1}, {gain: 2}]", "stages.2.gain");
+  EXPECT_NE(message.find("batch.yaml"), std::string::npos) << message;
+  EXPECT_NE(message.find("sweep.x"), std::string::npos) << message;
+  EXPECT_NE(message.find("0..1"), std::string::npos) << message;
+  EXPECT_NE(message.find("base.yaml"), std::string::npos) << message;
+  EXPECT_NE(OverrideError("stages: [1]", "stages.gain").find("gain"), std::string::npos);
+}
+
+TEST(WithOverride, PathThroughAScalarIsAnError) {
+  const std::string message = OverrideError("a: 3", "a.b");
+  EXPECT_NE(message.find("scalar"), std::string::npos) << message;
+}
+
+TEST(WithOverride, EmptyComponentIsAnError) {
+  EXPECT_THROW(WithOverride(YAML::Load("a: 1"), "a..b", YAML::Node(1), kSource), InputError);
+  EXPECT_THROW(WithOverride(YAML::Load("a: 1"), "", YAML::Node(1), kSource), InputError);
+}
+
+TEST(FlowText, CompactOneLine) {
+  EXPECT_EQ(FlowText(YAML::Load("[-0.25]")), "[-0.25]");
+  EXPECT_EQ(FlowText(YAML::Load("nlopt")), "nlopt");
+  EXPECT_EQ(FlowText(YAML::Load("{a: 1}")), "{a: 1}");
+}
+
+TEST(PlanBatch, ProductCountAndOrderLastAxisFastest) {
+  const BatchPlan plan = Plan(
+      "sweep:\n  models.carriage_offsets_m: [[-0.25], [0.0], [0.25]]\n"
+      "  optimizer.seed: [1, 2]\n");
+  ASSERT_EQ(plan.jobs.size(), 6u);
+  const std::vector<std::string> expected = {
+      "0000-carriage_offsets_m_-0.25-seed_1", "0001-carriage_offsets_m_-0.25-seed_2",
+      "0002-carriage_offsets_m_0.0-seed_1",   "0003-carriage_offsets_m_0.0-seed_2",
+      "0004-carriage_offsets_m_0.25-seed_1",  "0005-carriage_offsets_m_0.25-seed_2"};
+  for (std::size_t i = 0; i < plan.jobs.size(); ++i) {
+    EXPECT_EQ(plan.jobs[i].index, static_cast<int>(i));
+    EXPECT_EQ(plan.jobs[i].id, expected[i]);
+  }
+  const std::vector<std::string> columns = {"base_config", "models.carriage_offsets_m",
+                                            "optimizer.seed"};
+  EXPECT_EQ(plan.parameter_columns, columns);
+  EXPECT_EQ(plan.jobs[3].parameter_values[1], "[0.0]");
+  EXPECT_EQ(plan.jobs[3].parameter_values[2], "2");
+  EXPECT_EQ(plan.jobs[3].parameter_values[0], kBase);
+}
+
+TEST(PlanBatch, SameFileGivesSameIdsAndConfigs) {
+  const std::string body =
+      "sweep:\n  optimizer.seed: [1, 2, 3]\n  optimizer.backend: [nlopt, ipopt]\n";
+  const BatchPlan first = Plan(body);
+  const BatchPlan second = Plan(body);
+  ASSERT_EQ(first.jobs.size(), 6u);
+  std::set<std::string> ids;
+  for (std::size_t i = 0; i < first.jobs.size(); ++i) {
+    EXPECT_EQ(first.jobs[i].id, second.jobs[i].id);
+    EXPECT_EQ(first.jobs[i].config_text, second.jobs[i].config_text);
+    EXPECT_EQ(first.jobs[i].config_hash, second.jobs[i].config_hash);
+    ids.insert(first.jobs[i].id);
+  }
+  EXPECT_EQ(ids.size(), first.jobs.size());  // unique
+}
+
+TEST(PlanBatch, GeneratedConfigHasOverridesAndForcedOutputDirectory) {
+  const BatchPlan plan = Plan("sweep:\n  optimizer.seed: [4]\n  stages.0.gain: [9.5]\n");
+  ASSERT_EQ(plan.jobs.size(), 1u);
+  const PlannedJob& job = plan.jobs[0];
+  // Single-valued axes do not distinguish jobs: the id is just the index.
+  EXPECT_EQ(job.id, "0000");
+  const YAML::Node config = YAML::Load(job.config_text);
+  EXPECT_EQ(config["optimizer"]["seed"].as<int>(), 4);
+  EXPECT_EQ(config["optimizer"]["backend"].as<std::string>(), "nlopt");
+  EXPECT_DOUBLE_EQ(config["stages"][0]["gain"].as<double>(), 9.5);
+  EXPECT_EQ(config["output_directory"].as<std::string>(),
+            "/tmp/frlq_batch_plan_test/jobs/0000/result");
+  EXPECT_EQ(plan.ResultDirectoryOf(job).string(), "/tmp/frlq_batch_plan_test/jobs/0000/result");
+  EXPECT_EQ(plan.ConfigPath(job).string(), "/tmp/frlq_batch_plan_test/jobs/0000/config.yaml");
+  EXPECT_EQ(job.config_hash, StableHash(job.config_text));
+}
+
+TEST(PlanBatch, OutputKeyNamesTheForcedKeyAndResultFileTheSummarySource) {
+  const BatchPlan plan = Plan("output_key: run.out\nresult_file: metrics.json\n");
+  const YAML::Node config = YAML::Load(plan.jobs[0].config_text);
+  EXPECT_EQ(config["run"]["out"].as<std::string>(),
+            "/tmp/frlq_batch_plan_test/jobs/0000-base_config/result");
+  // output_directory is then an ordinary key of the config, left as it was.
+  EXPECT_EQ(config["output_directory"].as<std::string>(), "results/should_be_replaced");
+  EXPECT_EQ(plan.ResultJsonPath(plan.jobs[0]).string(),
+            "/tmp/frlq_batch_plan_test/jobs/0000-base_config/result/metrics.json");
+}
+
+TEST(PlanBatch, ExplicitJobsComeFirstThenTheSweep) {
+  const BatchPlan plan = Plan(
+      "jobs:\n  - {name: centre, overrides: {models.carriage_offsets_m: [0.0], fake.value: 3}}\n"
+      "sweep:\n  optimizer.seed: [1, 2]\n");
+  ASSERT_EQ(plan.jobs.size(), 3u);
+  EXPECT_EQ(plan.jobs[0].id, "0000-centre");
+  EXPECT_EQ(plan.jobs[0].name, "centre");
+  EXPECT_EQ(plan.jobs[1].id, "0001-seed_1");
+  EXPECT_EQ(plan.jobs[2].id, "0002-seed_2");
+  const std::vector<std::string> columns = {"base_config", "optimizer.seed",
+                                            "models.carriage_offsets_m", "fake.value"};
+  EXPECT_EQ(plan.parameter_columns, columns);
+  EXPECT_EQ(plan.jobs[0].parameter_values[1], "");  // the explicit job does not set the seed
+  EXPECT_EQ(plan.jobs[0].parameter_values[3], "3");
+  EXPECT_EQ(YAML::Load(plan.jobs[0].config_text)["fake"]["value"].as<int>(), 3);
+  // One job's overrides do not leak into the next job's config (the base config is shared).
+  EXPECT_DOUBLE_EQ(YAML::Load(plan.jobs[1].config_text)["fake"]["value"].as<double>(), 1.0);
+  EXPECT_FALSE(YAML::Load(plan.jobs[1].config_text)["models"]["carriage_offsets_m"].IsNull());
+  EXPECT_EQ(YAML::Load(plan.jobs[2].config_text)["optimizer"]["seed"].as<int>(), 2);
+  EXPECT_EQ(YAML::Load(plan.jobs[1].config_text)["optimizer"]["seed"].as<int>(), 1);
+}
+
+TEST(PlanBatch, BaseConfigAxisUsesTheFileStemInIds) {
+  const std::string text =
+      "batch_name: t\nkind: evaluate\noutput_directory: /tmp/o\nsweep:\n"
+      "  base_config: [" +
+      kBase + ", " + kBase + "]\n";
+  const BatchPlan plan = PlanBatch(ParseBatchSpec(text, "plan.yaml"));
+  ASSERT_EQ(plan.jobs.size(), 2u);
+  EXPECT_EQ(plan.jobs[0].id, "0000-base_config");
+  EXPECT_EQ(plan.jobs[1].id, "0001-base_config");
+}
+
+TEST(PlanBatch, NoJobsNoSweepRunsTheBaseConfigOnce) {
+  const BatchPlan plan = Plan("");
+  ASSERT_EQ(plan.jobs.size(), 1u);
+  EXPECT_EQ(plan.jobs[0].id, "0000-base_config");
+}
+
+TEST(PlanBatch, LongIdsAreCutWithAHash) {
+  const BatchPlan plan = Plan(
+      "sweep:\n  a_very_long_parameter_name_number_one: [aaaaaaaaaaaaaaaaaaaa, b]\n"
+      "  a_very_long_parameter_name_number_two: [cccccccccccccccccccc, d]\n");
+  ASSERT_EQ(plan.jobs.size(), 4u);
+  EXPECT_LE(plan.jobs[0].id.size(), 5u + 60u);
+  EXPECT_NE(plan.jobs[0].id, plan.jobs[1].id);
+}
+
+TEST(PlanBatch, MissingBaseConfigNamesTheBatchKey) {
+  try {
+    PlanBatch(ParseBatchSpec(
+        "batch_name: t\nkind: tune\nbase_config: /nonexistent.yaml\noutput_directory: o\n",
+        "plan.yaml"));
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("plan.yaml"), std::string::npos) << e.what();
+  }
+}
+
+TEST(PlanBatch, OverrideIntoMissingSequenceIndexFailsAtPlanTime) {
+  try {
+    Plan("sweep:\n  stages.5.gain: [1, 2]\n");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sweep.stages.5.gain[0]"), std::string::npos) << e.what();
+  }
+}
+
+TEST(StableHash, KnownFnv1aValues) {
+  // FNV-1a 64 reference values (the FNV specification's test vectors).
+  EXPECT_EQ(StableHash(""), "cbf29ce484222325");
+  EXPECT_EQ(StableHash("a"), "af63dc4c8601ec8c");
+}
+
+}  // namespace
+}  // namespace frlq::batch
