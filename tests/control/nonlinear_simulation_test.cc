@@ -100,9 +100,10 @@ TEST_F(NonlinearSimulationTest, BearingFrictionOpposesMotionAndIsBounded) {
   NonlinearSimulationOptions options;
   options.friction =
       MakeBearingFriction(problem_->truth, Eigen::VectorXd(), "carriage", "beam3", 20.0);
-  // κ = 1/M + 1/M3 > 0: friction decelerates the relative motion.
-  EXPECT_GT(options.friction.relative_velocity.dot(options.friction.force_input), 0.0);
-  EXPECT_LT(options.friction.relative_velocity.dot(options.friction.force_input), 0.0 + 1.0);
+  // dv_rel/dt per newton of (opposing) friction = -(1/M + 1/M3): friction decelerates the
+  // relative motion of carriage (M = 14.97 kg) and beam M3 (62.79 kg).
+  EXPECT_NEAR(options.friction.relative_velocity.dot(options.friction.force_input),
+              -(1.0 / 14.97 + 1.0 / 62.79), 1e-12);
   std::string error;
   ASSERT_TRUE(options.IsValid(truth.num_states(), 1e-3, &error)) << error;
   const NonlinearSimulationResult with =
