@@ -25,9 +25,12 @@ while (($#)); do
   esac
   shift
 done
-cmake --build "$build" --target frlq batch_fake_frlq_job -j2 > /dev/null
-frlq="$build/src/cli/frlq"
-fake="$build/tests/batch/batch_fake_frlq_job"
+# FRLQ / FAKE_JOB override the programs (then nothing is built).
+if [[ -z "${FRLQ:-}" ]]; then
+  cmake --build "$build" --target frlq batch_fake_frlq_job -j2 > /dev/null
+fi
+frlq="${FRLQ:-$build/src/cli/frlq}"
+fake="${FAKE_JOB:-$build/tests/batch/batch_fake_frlq_job}"
 work="$(mktemp -d /tmp/frlq_batch_scaling_XXXX)"
 trap 'rm -rf "$work"' EXIT
 mpirun=(mpirun --oversubscribe)
