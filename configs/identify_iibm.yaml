@@ -13,7 +13,7 @@
 #    (14, 27, 34 rad/s in model.yaml); eq. (1) shows none, so the coupling must be weaker;
 #  - K_belt: free to show that the data (below the ~265 Hz belt resonance) cannot determine it.
 # Output: the PMAC's motor encoder (motor_position_m, carriage-equivalent metres).
-run_name: identify_iibm_eq1
+run_name: identify_iibm
 problem: problems/iibm_axis1
 output: motor_position_m
 data:

@@ -82,7 +82,7 @@ void YamlView::CheckKeys(const std::vector<std::string>& allowed) const {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
       const YAML::Mark mark = it->first.Mark();
-      throw InputError(*file_, path_.empty() ? key : path_ + "." + key, "",
+      throw InputError(*file_, path_.empty() ? key : path_ + "." + key, key,
                        "a known key (unknown key; allowed: " + list + ")",
                        mark.line >= 0 ? mark.line + 1 : -1);
     }

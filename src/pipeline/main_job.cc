@@ -72,7 +72,11 @@ MainJobOutcome RunMainJob(const MainJobConfig& config, const std::string& comman
     provenance.seeds = {tc.optimizer.seed};
     WriteTuningResults(tc, tunes.back(), provenance);
     outcome.tune_status.push_back(ToString(tunes.back().status));
-    outcome.all_specs_met = outcome.all_specs_met && tunes.back().spec_met();
+    // The PD is the baseline for comparison: whether it meets the spec is reported, but the job
+    // succeeds when the identification converged and every FRLQ design meets the spec.
+    if (tc.design.controller() == ControllerKind::kFrlq) {
+      outcome.all_specs_met = outcome.all_specs_met && tunes.back().spec_met();
+    }
     summary << "tune " << config.labels[i] << ": " << ToString(tunes.back().status) << " ("
             << tunes.back().summary.num_evaluations << " evaluations, "
             << tunes.back().summary.wall_time_s << " s) -> " << tc.output_directory << "/\n";
@@ -140,7 +144,10 @@ MainJobOutcome RunMainJob(const MainJobConfig& config, const std::string& comman
       ") -> tune (" + std::to_string(tunes.size()) +
       " designs, worst case over the carriage positions) -> evaluate on the calibrated "
       "13th-order model at the centre of stroke. Overall: " +
-      (spec_ok ? "every tuned design meets the spec." : "at least one tuned design misses the spec.");
+      (spec_ok ? "every tuned FRLQ design meets the spec on every truth model."
+               : "at least one tuned FRLQ design misses the spec.") +
+      " The PD baseline is tuned with the same objective and constraints; the table says "
+      "whether it meets them.";
 
   // 4. Report.
   log("[4/4] report");

@@ -37,7 +37,7 @@ MainJobConfig LoadMainJobConfig(const std::string& path, const std::string& prob
 struct MainJobOutcome {
   bool fit_converged = false;
   std::vector<std::string> tune_status;   ///< per tune config: spec_met / spec_not_met / ...
-  bool all_specs_met = false;
+  bool all_specs_met = false;             ///< every FRLQ design (the PD is a baseline)
   std::string report_path;
   std::string summary;                    ///< readable lines for the terminal
 };

@@ -65,8 +65,12 @@ struct TuningConstraints {
   std::optional<double> command_limit;     ///< |u| limit, command units
   std::optional<double> phase_margin_deg_min;
   std::optional<double> gain_margin_db_min;
-  /// Sample spacing of the sampled formulation's constraints, s (>= the simulation sample).
-  double constraint_sample_time_s = 0.005;
+  /// Sample spacing of the sampled formulation's constraints, s (rounded to a whole number of
+  /// simulation samples, at least one). Default 1 ms = every sample at the 1 kHz servo rate: with
+  /// every sample constrained, the linearly interpolated response between samples stays inside
+  /// the band too, so Ipopt's constraints and the metric (interpolated settling time) agree; a
+  /// coarser grid lets the optimum leave the band between constraint samples.
+  double constraint_sample_time_s = 0.001;
 };
 
 struct TruthModelSet {
