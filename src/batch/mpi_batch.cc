@@ -209,6 +209,17 @@ MpiSession::MpiSession() {
   }
   MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
   MPI_Comm_size(MPI_COMM_WORLD, &size_);
+  // Guard against a stub MPI library resolving the MPI symbols (seen with the full frlq program:
+  // every rank then believes it is the coordinator and waits for workers forever).
+  const MpiLaunch launch = DetectMpiLaunch();
+  if (launch.under_mpirun && (launch.world_size != size_ || launch.world_rank != rank_)) {
+    throw std::runtime_error(
+        "MPI reports rank " + std::to_string(rank_) + " of " + std::to_string(size_) +
+        " but mpirun started rank " + std::to_string(launch.world_rank) + " of " +
+        std::to_string(launch.world_size) +
+        ": the MPI calls do not reach Open MPI (a stub MPI library such as MUMPS's libmpiseq "
+        "linked into the program?)");
+  }
 }
 
 MpiSession::~MpiSession() { MPI_Finalize(); }
