@@ -29,7 +29,10 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(Threads REQUIRED)
 if(FRLQ_WITH_MPI)
-  find_package(MPI COMPONENTS C)
+  # The project enables only CXX; the CXX component provides the C API (the deprecated C++
+  # bindings are skipped).
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX)
 endif()
 if(FRLQ_BUILD_TESTS)
   find_package(GTest REQUIRED)
@@ -46,7 +49,7 @@ endif()
 message(STATUS "frlq ${PROJECT_VERSION}: Eigen ${Eigen3_VERSION}, NLopt ${NLopt_VERSION}, "
                "Ceres ${Ceres_VERSION}, Ipopt ${IPOPT_VERSION}, yaml-cpp ${yaml-cpp_VERSION}")
 message(STATUS "frlq optional parts: tests=${FRLQ_BUILD_TESTS} benchmarks=${FRLQ_BUILD_BENCHMARKS} "
-               "MPI=${MPI_C_FOUND}")
+               "MPI=${MPI_CXX_FOUND}")
 
 add_subdirectory(src)
 if(FRLQ_BUILD_TESTS)

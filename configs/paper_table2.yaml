@@ -1,6 +1,6 @@
 # Reproduction of Lee & Rutherford (1999), Table 2 / Figs. 8, 10, 11: `frlq evaluate configs/paper_table2.yaml`
 problem: problems/iibm_axis1
-parameter_overrides: null          # e.g. results/identify/overrides.yaml (calibrated truth model)
+parameter_overrides: results/identify_iibm/calibrated_parameters.yaml   # calibrated truth (frlq identify); the raw Table 1 model is evaluated too
 design_model: rounded              # A = [0 1; 0 -25], B = [0; 9] (Section 4)
 output: results/paper_reproduction
 feedback:

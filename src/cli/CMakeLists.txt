@@ -1,5 +1,11 @@
 add_executable(frlq main.cc model_command.cc evaluate_command.cc tune_command.cc
                identify_command.cc run_command.cc batch_command.cc)
+if(TARGET MPI::MPI_CXX)
+  # libmpi must precede Ipopt's sequential MUMPS on the link line: libmumps_common_seq exports a
+  # stub MPI_Init that would otherwise interpose the real one (every rank would then believe it is
+  # rank 0 of 1 and an `mpirun frlq batch` would hang).
+  target_link_libraries(frlq PRIVATE MPI::MPI_CXX)
+endif()
 target_link_libraries(frlq PRIVATE frlq::core CLI11::CLI11)
 foreach(area linear model control tune identify report pipeline batch)
   if(TARGET frlq::${area})

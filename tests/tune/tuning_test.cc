@@ -133,9 +133,17 @@ TEST_F(TuningBackendsTest, NloptAndIpoptAgreeAndMeetTheSpec) {
   const double b = ipopt.worst_objective_metric;
   EXPECT_LT(std::abs(a - b) / std::min(a, b), kBackendAgreement)
       << "nlopt " << a << " m, ipopt " << b << " m";
-  // Both improve on the paper's weights (the initial point) by construction of the objective.
-  EXPECT_LT(a, nlopt.objective_reference);
-  EXPECT_LT(b, ipopt.objective_reference);
+  // The paper's weights (the initial point, objective_reference) answer the disturbance less but
+  // settle too slowly (~0.96 s): meeting the 0.5 s spec costs disturbance rejection, so both
+  // optima lie above the initial value, on the settling constraint.
+  EXPECT_GT(a, nlopt.objective_reference);
+  EXPECT_GT(b, ipopt.objective_reference);
+  for (const TuningOutcome* outcome : {&nlopt, &ipopt}) {
+    for (const DesignEvaluation& e : outcome->evaluations) {
+      ASSERT_TRUE(e.step.settling_time_absolute_s.has_value());
+      EXPECT_GT(*e.step.settling_time_absolute_s, 0.45) << "settling constraint not active";
+    }
+  }
 }
 
 // The Ipopt formulation is smooth: finite-difference gradients with steps h and h/4 agree,

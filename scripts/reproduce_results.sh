@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Regenerates every canonical result under results/ from the shipped problem and configs:
+#   identify_iibm/             calibrated 13th-order model (Ceres fit to the eq. (1) data)
+#   identify_iibm_synthetic/   fit to the synthetic wide-band sweep (known parameters)
+#   tune_iibm_frlq/            tuned first-order FRLQ (NLopt)
+#   tune_iibm_frlq_ipopt/      the same problem with Ipopt (sampled-response constraints)
+#   tune_iibm_frlq_peak/       tuned FRLQ with a first-order + peak weight
+#   tune_iibm_pd/              tuned PD baseline
+#   paper_reproduction/        the paper's Table 2 design and a PD on every model
+#   run_iibm_axis1/            the main job's spec-compliance report
+# Exit status 0 even when a design misses the spec (the results say so); 2 on bad input.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+BUILD_DIR="${FRLQ_BUILD_DIR:-build}"
+FRLQ="$BUILD_DIR/src/cli/frlq"
+[[ -x "$FRLQ" ]] || { FRLQ_BUILD_DIR="$BUILD_DIR" scripts/build.sh || exit 1; }
+run() {
+  echo "== frlq $*"
+  "$FRLQ" "$@"
+  local status=$?
+  [[ $status -eq 2 || $status -eq 3 ]] && { echo "frlq $* failed with status $status"; exit $status; }
+  return 0
+}
+run identify configs/identify_iibm.yaml
+run identify configs/identify_iibm_synthetic.yaml
+for c in tune_iibm_frlq tune_iibm_frlq_ipopt tune_iibm_frlq_peak tune_iibm_pd; do
+  run tune "configs/$c.yaml" --quiet
+done
+run evaluate configs/paper_table2.yaml --designs configs/paper_designs.csv
+run run problems/iibm_axis1
