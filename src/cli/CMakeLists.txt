@@ -4,7 +4,13 @@ if(TARGET MPI::MPI_CXX)
   # libmpi must precede Ipopt's sequential MUMPS on the link line: libmumps_common_seq exports a
   # stub MPI_Init that would otherwise interpose the real one (every rank would then believe it is
   # rank 0 of 1 and an `mpirun frlq batch` would hang).
+  # CMake places a shared library after every static library that needs it, so the order of
+  # target_link_libraries alone cannot move libmpi forward: name it among the link options,
+  # which precede the objects, so that it is the first DT_NEEDED entry.
   target_link_libraries(frlq PRIVATE MPI::MPI_CXX)
+  if(MPI_mpi_LIBRARY)
+    target_link_options(frlq PRIVATE "LINKER:--no-as-needed" "${MPI_mpi_LIBRARY}")
+  endif()
 endif()
 target_link_libraries(frlq PRIVATE frlq::core CLI11::CLI11)
 foreach(area linear model control tune identify report pipeline batch)
