@@ -256,7 +256,6 @@ std::pair<Plot, Plot> LoopPlots(const SpecReportInputs& in) {
 
 report::HtmlReport BuildSpecReport(const SpecReportInputs& in) {
   report::HtmlReport page(in.title);
-  page.AddHeading(1, in.title);
   if (!in.summary.empty()) page.AddParagraph(in.summary);
   page.AddTable(SpecTable(in));
   page.AddHeading(2, "Step response and command");

@@ -1,0 +1,44 @@
+# Higher-order FRLQ weight (the paper's future work): the paper's first-order section cascaded
+# with a second-order peak section that makes command at the structure resonance (~36 rad/s)
+# expensive, so the controller does not answer a 36 rad/s position-feedback disturbance.
+description: tuned FRLQ with first-order + peak weight (NLopt ISRES + COBYLA)
+output_directory: results/tune_iibm_frlq_peak
+problem: problems/iibm_axis1
+parameters: results/identify_iibm/calibrated_parameters.yaml
+design_model: rounded
+design:
+  controller: frlq
+  variables:
+    alpha_s: {initial: 0.02, lower: 0.001, upper: 0.5, scale: log}
+    beta_over_alpha: {initial: 10.0, lower: 1.5, upper: 300.0, scale: log}
+    q: {initial: 1000.0, lower: 1.0, upper: 1.0e7, scale: log}
+    r: {value: 1.0}
+  sections:
+    - type: peak
+      frequency_rad_s: {initial: 36.0, lower: 20.0, upper: 80.0, scale: log}
+      gain: {initial: 3.0, lower: 1.1, upper: 100.0, scale: log}
+      denominator_damping: {initial: 0.2, lower: 0.02, upper: 1.0, scale: log}
+models:
+  carriage_offsets_m: [-0.2794, 0.0, 0.2794]
+evaluation:
+  horizon_s: 1.5
+  servo_rate_hz: 1000
+  discretization: zoh
+objective: feedback_disturbance
+constraints:
+  settling_time_s: spec
+  overshoot_fraction_max: spec
+  steady_state_error_max_m: spec
+  command_limit_v: 10.0
+  phase_margin_deg_min: 30.0
+  gain_margin_db_min: 6.0
+optimizer:
+  backend: nlopt
+  seed: 1
+  num_starts: 2
+  max_evaluations: 8000
+  nlopt:
+    global_algorithm: ISRES
+    local_algorithm: COBYLA
+    global_max_evaluations: 2500
+    local_max_evaluations: 1500
