@@ -1,0 +1,36 @@
+# Speed benchmark of a whole tuning run (scripts/benchmark_tuning.sh, issue 4 item 9): the
+# first-order FRLQ problem on the calibrated model at the centre of stroke, step spec and the
+# 10 V command limit, no margin constraints (margins cost a 3000-point loop-gain sweep per
+# evaluation), a small ISRES + COBYLA budget.
+description: tuning-speed benchmark (first-order FRLQ, one truth model)
+output_directory: results/bench_tune_iibm_frlq
+problem: problems/iibm_axis1
+parameters: results/identify_iibm/calibrated_parameters.yaml
+design_model: rounded
+design:
+  controller: frlq
+  variables:
+    alpha_s: {initial: 0.02, lower: 0.001, upper: 0.5, scale: log}
+    beta_over_alpha: {initial: 10.0, lower: 1.5, upper: 300.0, scale: log}
+    q: {initial: 1000.0, lower: 1.0, upper: 1.0e7, scale: log}
+models:
+  carriage_offsets_m: [0.0]
+evaluation:
+  horizon_s: 1.5
+  servo_rate_hz: 1000
+objective: feedback_disturbance
+constraints:
+  settling_time_s: spec
+  overshoot_fraction_max: spec
+  steady_state_error_max_m: spec
+  command_limit_v: 10.0
+optimizer:
+  backend: nlopt
+  seed: 1
+  num_starts: 1
+  max_evaluations: 1500
+  nlopt:
+    global_algorithm: ISRES
+    local_algorithm: COBYLA
+    global_max_evaluations: 900
+    local_max_evaluations: 600
