@@ -28,9 +28,9 @@ optimizer:
   backend: nlopt
   seed: 1
   num_starts: 1
-  max_evaluations: 1500
+  max_evaluations: 5000
   nlopt:
     global_algorithm: ISRES
     local_algorithm: COBYLA
-    global_max_evaluations: 900
-    local_max_evaluations: 600
+    global_max_evaluations: 3000
+    local_max_evaluations: 2000

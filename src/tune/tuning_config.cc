@@ -178,7 +178,7 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
   const YamlView constraints = root.Required("constraints");
   constraints.CheckKeys({"settling_time_s", "settling_band_m", "overshoot_fraction_max",
                          "steady_state_error_max_m", "command_limit_v", "phase_margin_deg_min",
-                         "gain_margin_db_min", "constraint_sample_time_s"});
+                         "gain_margin_db_min", "constraint_sample_time_s", "constraint_margin"});
   TuningConstraints& c = config.constraints;
   c.settling_time_s = SpecOr(constraints, "settling_time_s", spec.settling_time_s);
   c.settling_band_m = constraints.Has("settling_band_m")
@@ -193,6 +193,10 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
   c.gain_margin_db_min = OptionalLimit(constraints, "gain_margin_db_min", std::nullopt);
   c.constraint_sample_time_s =
       constraints.GetPositiveDouble("constraint_sample_time_s", c.constraint_sample_time_s);
+  if (constraints.Has("constraint_margin")) {
+    c.constraint_margin = constraints.Required("constraint_margin").AsNonNegativeDouble();
+    if (c.constraint_margin >= 0.1) constraints.Required("constraint_margin").Fail("a margin < 0.1");
+  }
   if (c.settling_time_s >= config.evaluation.horizon_s) {
     constraints.Required("settling_time_s")
         .Fail("a settling time shorter than the horizon (evaluation.horizon_s = " +

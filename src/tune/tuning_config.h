@@ -71,6 +71,10 @@ struct TuningConstraints {
   /// the band too, so Ipopt's constraints and the metric (interpolated settling time) agree; a
   /// coarser grid lets the optimum leave the band between constraint samples.
   double constraint_sample_time_s = 0.001;
+  /// Relative safety margin on every limit (g = value/limit - (1 - margin)). Range [0, 0.1).
+  /// Default 1e-4: 100 times the optimizer's default constraint tolerance (1e-6), so that a design
+  /// the optimizer accepts as feasible meets the spec strictly, not only to within the tolerance.
+  double constraint_margin = 1e-4;
 };
 
 struct TruthModelSet {

@@ -254,14 +254,18 @@ void TuningProblem::AppendConstraints(const DesignEvaluation& e, Eigen::VectorXd
     return;
   }
   const StepMetrics& m = e.step;
+  // Each limit is tightened by the relative safety margin so that a point the optimizer accepts
+  // as feasible (violation up to its constraint tolerance) strictly meets the spec.
+  const double upper = 1.0 - c.constraint_margin;  // value/limit <= upper
+  const double lower = 1.0 + c.constraint_margin;  // value/minimum >= lower
   if (config_.formulation == ConstraintFormulation::kMetrics) {
     const double settling = m.settling_time_absolute_s
                                 ? *m.settling_time_absolute_s
                                 : m.horizon_s * (1.0 + m.steady_state_error / c.settling_band_m);
-    g[row++] = settling / c.settling_time_s - 1.0;
-    g[row++] = m.overshoot_fraction / c.overshoot_fraction_max - 1.0;
-    g[row++] = m.steady_state_error / c.steady_state_error_max_m - 1.0;
-    if (c.command_limit) g[row++] = m.peak_input / *c.command_limit - 1.0;
+    g[row++] = settling / c.settling_time_s - upper;
+    g[row++] = m.overshoot_fraction / c.overshoot_fraction_max - upper;
+    g[row++] = m.steady_state_error / c.steady_state_error_max_m - upper;
+    if (c.command_limit) g[row++] = m.peak_input / *c.command_limit - upper;
   } else {
     const double x_ref = travel_m_;
     const Eigen::Index n = e.position_m.size();
@@ -269,29 +273,29 @@ void TuningProblem::AppendConstraints(const DesignEvaluation& e, Eigen::VectorXd
       return std::min<Eigen::Index>(static_cast<Eigen::Index>(k) * sample_stride_, n - 1);
     };
     for (int k = 0; k < num_sampled_; ++k) {
-      g[row++] = e.position_m[sample(k)] / ((1.0 + c.overshoot_fraction_max) * x_ref) - 1.0;
+      g[row++] = e.position_m[sample(k)] / ((1.0 + c.overshoot_fraction_max) * x_ref) - upper;
     }
     for (int k = first_settled_sample_; k < num_sampled_; ++k) {
       const double error = e.position_m[sample(k)] - x_ref;
-      g[row++] = error / c.settling_band_m - 1.0;
-      g[row++] = -error / c.settling_band_m - 1.0;
+      g[row++] = error / c.settling_band_m - upper;
+      g[row++] = -error / c.settling_band_m - upper;
     }
-    g[row++] = std::abs(e.position_m[n - 1] - x_ref) / c.steady_state_error_max_m - 1.0;
+    g[row++] = std::abs(e.position_m[n - 1] - x_ref) / c.steady_state_error_max_m - upper;
     if (c.command_limit) {
       for (int k = 0; k < num_sampled_; ++k) {
         const double u = e.command[sample(k)];
-        g[row++] = u / *c.command_limit - 1.0;
-        g[row++] = -u / *c.command_limit - 1.0;
+        g[row++] = u / *c.command_limit - upper;
+        g[row++] = -u / *c.command_limit - upper;
       }
     }
   }
   if (c.phase_margin_deg_min) {
     const double pm = e.margins ? e.margins->phase_margin_deg : -kInfinity;
-    g[row++] = 1.0 - std::min(pm, 1e3) / *c.phase_margin_deg_min;
+    g[row++] = lower - std::min(pm, 1e3) / *c.phase_margin_deg_min;
   }
   if (c.gain_margin_db_min) {
     const double gm = e.margins ? e.margins->gain_margin_db : -kInfinity;
-    g[row++] = 1.0 - std::min(gm, 1e3) / *c.gain_margin_db_min;
+    g[row++] = lower - std::min(gm, 1e3) / *c.gain_margin_db_min;
   }
 }
 
