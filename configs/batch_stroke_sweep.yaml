@@ -23,8 +23,8 @@ summary_columns:
   q: /design/q
 report:
   - {x: models.carriage_offsets_m, y: settling_time_s, group_by: base_config,
-     title: Settling time along the stroke, x_label: carriage offset [m],
-     y_label: settling time [s]}
+     title: Settling time along the stroke, x_label: "carriage offset [m]",
+     y_label: "settling time [s]"}
   - {x: models.carriage_offsets_m, y: feedback_disturbance_counts, group_by: base_config,
-     title: Response to the 36 rad/s feedback disturbance, x_label: carriage offset [m],
-     y_label: steady-state amplitude [counts]}
+     title: Response to the 36 rad/s feedback disturbance, x_label: "carriage offset [m]",
+     y_label: "steady-state amplitude [counts]"}

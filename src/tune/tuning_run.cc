@@ -84,7 +84,14 @@ TuningOutcome RunTuning(const TuningConfig& config, const TuningRunOptions& run_
     }
     if (c.gain_margin_db_min && e.margins->gain_margin_db < *c.gain_margin_db_min) all_met = false;
   }
-  if (!outcome.summary.IsUsable()) {
+  if (outcome.summary.termination == TerminationType::kInfeasible) {
+    // The search ran to completion but no design met every constraint: a verdict on the design
+    // space (e.g. a PD within the command limit), not an optimizer failure.
+    outcome.status = TuningStatus::kSpecNotMet;
+    outcome.message = "no design in the search space meets every constraint; least violation " +
+                      std::to_string(outcome.summary.max_constraint_violation) + " (" +
+                      outcome.summary.BriefReport() + ")";
+  } else if (!outcome.summary.IsUsable()) {
     outcome.status = TuningStatus::kOptimizerFailed;
     outcome.message = "optimizer: " + outcome.summary.BriefReport();
   } else if (all_met) {
