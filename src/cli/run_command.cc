@@ -11,31 +11,33 @@ namespace frlq::cli {
 
 void AddRunCommand(CLI::App& root, std::vector<Command>& commands) {
   CLI::App* app = root.add_subcommand(
-      "run", "Main job: identify the calibrated model from the shipped data, tune FRLQ and PD on "
-             "it, evaluate the paper's design, write the spec-compliance report");
+      "run",
+      "Main job: identify the calibrated model from the shipped data, tune FRLQ and PD on "
+      "it, evaluate the paper's design, write the spec-compliance report");
   auto problem = std::make_shared<std::string>();
   auto config = std::make_shared<std::string>();
   app->add_option("problem", *problem, "problem directory (problems/<name>)")->required();
-  app->add_option("--config", *config,
-                  "run config (default: configs/run_<problem name>.yaml)");
-  commands.push_back({app, [problem, config] {
-    std::string path = *config;
-    if (path.empty()) {
-      path = "configs/run_" + std::filesystem::path(*problem).lexically_normal().filename().string() +
-             ".yaml";
-    }
-    if (!std::filesystem::exists(path)) {
-      throw InputError(path, "", "", "a run config for problem " + *problem +
-                                         " (pass --config or create this file)");
-    }
-    const MainJobConfig job = LoadMainJobConfig(path, *problem);
-    const MainJobOutcome outcome = RunMainJob(job, InvocationCommandLine(), [](const std::string& line) {
-      std::cerr << "frlq run: " << line << "\n";
-    });
-    std::cout << outcome.summary;
-    std::cout << "frlq run: report written to " << outcome.report_path << "\n";
-    return outcome.fit_converged && outcome.all_specs_met ? kExitOk : kExitResultFailed;
-  }});
+  app->add_option("--config", *config, "run config (default: configs/run_<problem name>.yaml)");
+  commands.push_back(
+      {app, [problem, config] {
+         std::string path = *config;
+         if (path.empty()) {
+           path = "configs/run_" +
+                  std::filesystem::path(*problem).lexically_normal().filename().string() + ".yaml";
+         }
+         if (!std::filesystem::exists(path)) {
+           throw InputError(
+               path, "", "",
+               "a run config for problem " + *problem + " (pass --config or create this file)");
+         }
+         const MainJobConfig job = LoadMainJobConfig(path, *problem);
+         const MainJobOutcome outcome =
+             RunMainJob(job, InvocationCommandLine(),
+                        [](const std::string& line) { std::cerr << "frlq run: " << line << "\n"; });
+         std::cout << outcome.summary;
+         std::cout << "frlq run: report written to " << outcome.report_path << "\n";
+         return outcome.fit_converged && outcome.all_specs_met ? kExitOk : kExitResultFailed;
+       }});
 }
 
 }  // namespace frlq::cli

@@ -13,43 +13,44 @@ namespace frlq::cli {
 
 void AddTuneCommand(CLI::App& root, std::vector<Command>& commands) {
   CLI::App* app = root.add_subcommand(
-      "tune", "Search FRLQ weights (or PD gains) until the design meets the spec on the truth "
-              "model(s); writes results/<run>/");
+      "tune",
+      "Search FRLQ weights (or PD gains) until the design meets the spec on the truth "
+      "model(s); writes results/<run>/");
   auto config_path = std::make_shared<std::string>();
   auto quiet = std::make_shared<bool>(false);
   app->add_option("config", *config_path, "tuning config (configs/tune_*.yaml)")
       ->required()
       ->check(CLI::ExistingFile);
   app->add_flag("--quiet", *quiet, "no progress line on stderr");
-  commands.push_back({app, [config_path, quiet] {
-    const TuningConfig config = LoadTuningConfig(*config_path);
-    TuningRunOptions options;
-    const bool tty = ::isatty(STDERR_FILENO) != 0;
-    if (!*quiet) {
-      options.progress = [tty](const ProgressReport& report) {
-        // One progress line: iteration, best value so far, evaluations per second, time left.
-        if (tty) {
-          std::fprintf(stderr, "\r%-100s", FormatProgressLine(report).c_str());
-        } else {
-          std::fprintf(stderr, "%s\n", FormatProgressLine(report).c_str());
-        }
-      };
-    }
-    const TuningOutcome outcome = RunTuning(config, options);
-    if (!*quiet && tty) std::fprintf(stderr, "\n");
-    Provenance provenance =
-        Provenance::Now(InvocationCommandLine(), config.path, config.text);
-    provenance.seeds = {config.optimizer.seed};
-    if (config.models.parameter_sample_count > 0) {
-      provenance.seeds.push_back(config.models.parameter_sample_seed);
-    }
-    WriteTuningResults(config, outcome, provenance);
-    std::cout << "frlq tune: " << ToString(outcome.status) << " — " << outcome.message << "\n"
-              << FormatTuningTable(outcome) << outcome.summary.BriefReport() << "\n";
-    for (const std::string& w : outcome.warnings) std::cout << "warning: " << w << "\n";
-    std::cout << "results: " << config.output_directory << "/\n";
-    return outcome.spec_met() ? kExitOk : kExitResultFailed;
-  }});
+  commands.push_back(
+      {app, [config_path, quiet] {
+         const TuningConfig config = LoadTuningConfig(*config_path);
+         TuningRunOptions options;
+         const bool tty = ::isatty(STDERR_FILENO) != 0;
+         if (!*quiet) {
+           options.progress = [tty](const ProgressReport& report) {
+             // One progress line: iteration, best value so far, evaluations per second, time left.
+             if (tty) {
+               std::fprintf(stderr, "\r%-100s", FormatProgressLine(report).c_str());
+             } else {
+               std::fprintf(stderr, "%s\n", FormatProgressLine(report).c_str());
+             }
+           };
+         }
+         const TuningOutcome outcome = RunTuning(config, options);
+         if (!*quiet && tty) std::fprintf(stderr, "\n");
+         Provenance provenance = Provenance::Now(InvocationCommandLine(), config.path, config.text);
+         provenance.seeds = {config.optimizer.seed};
+         if (config.models.parameter_sample_count > 0) {
+           provenance.seeds.push_back(config.models.parameter_sample_seed);
+         }
+         WriteTuningResults(config, outcome, provenance);
+         std::cout << "frlq tune: " << ToString(outcome.status) << " — " << outcome.message << "\n"
+                   << FormatTuningTable(outcome) << outcome.summary.BriefReport() << "\n";
+         for (const std::string& w : outcome.warnings) std::cout << "warning: " << w << "\n";
+         std::cout << "results: " << config.output_directory << "/\n";
+         return outcome.spec_met() ? kExitOk : kExitResultFailed;
+       }});
 }
 
 }  // namespace frlq::cli

@@ -4,8 +4,8 @@
 
 namespace frlq {
 namespace {
-std::string Compose(const std::string& file, const std::string& location,
-                    const std::string& value, const std::string& expected, int line) {
+std::string Compose(const std::string& file, const std::string& location, const std::string& value,
+                    const std::string& expected, int line) {
   std::ostringstream out;
   out << (file.empty() ? std::string("<input>") : file);
   if (line > 0) out << ":" << line;

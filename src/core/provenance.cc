@@ -30,10 +30,14 @@ Provenance Provenance::Now(const std::string& command_line, const std::string& c
 }
 
 nlohmann::json Provenance::ToJson() const {
-  return nlohmann::json{{"tool", tool},           {"version", version},
-                        {"git_commit", git_commit}, {"build_type", build_type},
-                        {"date_utc", date_utc},   {"command_line", command_line},
-                        {"config_path", config_path}, {"config_text", config_text},
+  return nlohmann::json{{"tool", tool},
+                        {"version", version},
+                        {"git_commit", git_commit},
+                        {"build_type", build_type},
+                        {"date_utc", date_utc},
+                        {"command_line", command_line},
+                        {"config_path", config_path},
+                        {"config_text", config_text},
                         {"seeds", seeds}};
 }
 

@@ -4,9 +4,8 @@
 // reader check that they were the same config and build.
 #pragma once
 
-#include <nlohmann/json.hpp>
-
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -28,7 +27,7 @@ struct Provenance {
   std::string date_utc;      ///< ISO 8601, set by Provenance::Now()
   std::string command_line;  ///< argv joined by spaces
   std::string config_path;
-  std::string config_text;   ///< the config file's full text, verbatim
+  std::string config_text;  ///< the config file's full text, verbatim
   std::vector<std::uint64_t> seeds;
 
   /// Fills date_utc with the current UTC time; the other fields from the arguments.

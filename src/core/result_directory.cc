@@ -27,8 +27,8 @@ void WriteFileAtomically(const fs::path& path, const std::string& contents) {
   fs::rename(temporary, path, error);
   if (error) {
     fs::remove(temporary);
-    throw std::runtime_error("cannot rename " + temporary.string() + " to " + path.string() +
-                             ": " + error.message());
+    throw std::runtime_error("cannot rename " + temporary.string() + " to " + path.string() + ": " +
+                             error.message());
   }
 }
 
@@ -75,12 +75,14 @@ void ResultDirectory::Write(const std::string& name, const std::string& contents
 
 void ResultDirectory::Commit() {
   if (committed_) return;
-  const fs::path previous = final_.string() + ".old-" + std::to_string(static_cast<long>(::getpid()));
+  const fs::path previous =
+      final_.string() + ".old-" + std::to_string(static_cast<long>(::getpid()));
   std::error_code error;
   const bool had_previous = fs::exists(final_);
   if (had_previous) {
     fs::rename(final_, previous, error);
-    if (error) throw std::runtime_error("cannot move aside " + final_.string() + ": " + error.message());
+    if (error)
+      throw std::runtime_error("cannot move aside " + final_.string() + ": " + error.message());
   }
   fs::rename(staging_, final_, error);
   if (error) {

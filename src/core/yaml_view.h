@@ -48,9 +48,9 @@ class YamlView {
   void CheckKeys(const std::vector<std::string>& allowed) const;
 
   std::string AsString() const;
-  double AsDouble() const;           ///< finite number
-  double AsPositiveDouble() const;   ///< finite, > 0
-  double AsNonNegativeDouble() const;///< finite, >= 0
+  double AsDouble() const;             ///< finite number
+  double AsPositiveDouble() const;     ///< finite, > 0
+  double AsNonNegativeDouble() const;  ///< finite, >= 0
   int AsInt() const;
   bool AsBool() const;
   std::vector<double> AsDoubleVector() const;

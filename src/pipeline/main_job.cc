@@ -1,9 +1,8 @@
 #include "pipeline/main_job.h"
 
 #include <filesystem>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "control/design_evaluator.h"
 #include "core/input_error.h"
@@ -27,8 +26,10 @@ MainJobConfig LoadMainJobConfig(const std::string& path, const std::string& prob
   config.problem_directory = problem_directory;
   config.output_directory = root.Required("output_directory").AsString();
   config.identify_config = root.Required("identify").AsString();
-  for (const YamlView& t : root.Required("tune").Elements()) config.tune_configs.push_back(t.AsString());
-  for (const YamlView& l : root.Required("labels").Elements()) config.labels.push_back(l.AsString());
+  for (const YamlView& t : root.Required("tune").Elements())
+    config.tune_configs.push_back(t.AsString());
+  for (const YamlView& l : root.Required("labels").Elements())
+    config.labels.push_back(l.AsString());
   if (config.labels.size() != config.tune_configs.size()) {
     root.Required("labels").Fail("one label per tune config (" +
                                  std::to_string(config.tune_configs.size()) + ")");
@@ -54,9 +55,8 @@ MainJobOutcome RunMainJob(const MainJobConfig& config, const std::string& comman
   const IdentificationOutcome fit = RunIdentification(identify, command_line);
   outcome.fit_converged = fit.fit.converged();
   summary << "identify: " << (outcome.fit_converged ? "converged" : "NOT converged")
-          << ", calibrated model vs data: RMS " << fit.calibrated_rms_magnitude_error_db
-          << " dB / " << fit.calibrated_rms_phase_error_deg << " deg -> "
-          << fit.result_directory << "/\n";
+          << ", calibrated model vs data: RMS " << fit.calibrated_rms_magnitude_error_db << " dB / "
+          << fit.calibrated_rms_phase_error_deg << " deg -> " << fit.result_directory << "/\n";
 
   // 2. Tune every design on the calibrated truth.
   std::vector<TuningConfig> tune_configs;
@@ -132,8 +132,8 @@ MainJobOutcome RunMainJob(const MainJobConfig& config, const std::string& comman
                        {"command", command_line},
                        {"calibrated parameters", reference.parameters_file}};
   for (std::size_t i = 0; i < tune_configs.size(); ++i) {
-    inputs.provenance.push_back({"seed of " + tune_configs[i].path,
-                                 std::to_string(tune_configs[i].optimizer.seed)});
+    inputs.provenance.push_back(
+        {"seed of " + tune_configs[i].path, std::to_string(tune_configs[i].optimizer.seed)});
   }
   inputs.configs.push_back({config.path, config.text});
   inputs.configs.push_back({identify.config_path, identify.config_text});
@@ -160,15 +160,15 @@ MainJobOutcome RunMainJob(const MainJobConfig& config, const std::string& comman
                      {"provenance", provenance.ToJson()}};
   nlohmann::json designs = nlohmann::json::array();
   for (const ReportDesign& d : inputs.designs) {
-    designs.push_back({{"label", d.label},
-                       {"status", ToString(d.evaluation.status)},
-                       {"settling_time_s", d.evaluation.step.settling_time_absolute_s
-                                               ? nlohmann::json(*d.evaluation.step.settling_time_absolute_s)
-                                               : nlohmann::json(nullptr)},
-                       {"overshoot_fraction", d.evaluation.step.overshoot_fraction},
-                       {"peak_command", d.evaluation.step.peak_input},
-                       {"feedback_disturbance_counts",
-                        d.evaluation.position_disturbance_response_counts}});
+    designs.push_back(
+        {{"label", d.label},
+         {"status", ToString(d.evaluation.status)},
+         {"settling_time_s", d.evaluation.step.settling_time_absolute_s
+                                 ? nlohmann::json(*d.evaluation.step.settling_time_absolute_s)
+                                 : nlohmann::json(nullptr)},
+         {"overshoot_fraction", d.evaluation.step.overshoot_fraction},
+         {"peak_command", d.evaluation.step.peak_input},
+         {"feedback_disturbance_counts", d.evaluation.position_disturbance_response_counts}});
     summary << "  " << d.label << ": " << d.evaluation.BriefReport() << "\n";
   }
   run["designs"] = designs;

@@ -5,9 +5,9 @@
 // configs/run_<problem name>.yaml (the default for `frlq run problems/<name>`):
 //   output_directory: results/run_iibm_axis1
 //   identify: configs/identify_iibm.yaml
-//   tune: [configs/tune_iibm_frlq.yaml, configs/tune_iibm_frlq_peak.yaml, configs/tune_iibm_pd.yaml]
-//   labels: ["tuned FRLQ (first order)", "tuned FRLQ (first order + peak)", "tuned PD"]
-//   paper_design: {alpha_s: 0.02, beta_s: 0.2, r: 1.0, q: 1000.0}
+//   tune: [configs/tune_iibm_frlq.yaml, configs/tune_iibm_frlq_peak.yaml,
+//   configs/tune_iibm_pd.yaml] labels: ["tuned FRLQ (first order)", "tuned FRLQ (first order +
+//   peak)", "tuned PD"] paper_design: {alpha_s: 0.02, beta_s: 0.2, r: 1.0, q: 1000.0}
 // The tune configs must read the identify run's calibrated_parameters.yaml (their `parameters`
 // key); the first tune config's evaluation settings and constraints are used for the report.
 #pragma once
@@ -36,10 +36,10 @@ MainJobConfig LoadMainJobConfig(const std::string& path, const std::string& prob
 
 struct MainJobOutcome {
   bool fit_converged = false;
-  std::vector<std::string> tune_status;   ///< per tune config: spec_met / spec_not_met / ...
-  bool all_specs_met = false;             ///< every FRLQ design (the PD is a baseline)
+  std::vector<std::string> tune_status;  ///< per tune config: spec_met / spec_not_met / ...
+  bool all_specs_met = false;            ///< every FRLQ design (the PD is a baseline)
   std::string report_path;
-  std::string summary;                    ///< readable lines for the terminal
+  std::string summary;  ///< readable lines for the terminal
 };
 
 /// Runs the steps in order, writing each step's results directory and finally

@@ -25,7 +25,9 @@ using report::Table;
 using report::TableCell;
 using report::VerticalLine;
 
-std::string Number(double value, int digits = 4) { return report::FormatSignificant(value, digits); }
+std::string Number(double value, int digits = 4) {
+  return report::FormatSignificant(value, digits);
+}
 
 std::vector<double> ToStd(const Eigen::VectorXd& v, double scale = 1.0) {
   std::vector<double> out(static_cast<std::size_t>(v.size()));
@@ -51,14 +53,15 @@ void AddRow(Table& table, const std::string& design, const std::string& item,
 
 Table SpecTable(const SpecReportInputs& in) {
   Table table;
-  table.title = "Spec compliance on the truth model (margin = distance to the limit; positive "
-                "is inside)";
+  table.title =
+      "Spec compliance on the truth model (margin = distance to the limit; positive "
+      "is inside)";
   table.headers = {"design", "item", "limit", "value", "margin", "status"};
   for (const ReportDesign& d : in.designs) {
     const DesignEvaluation& e = d.evaluation;
     if (!e.evaluated()) {
-      table.rows.push_back({d.label, "evaluation", "-", ToString(e.status), e.message,
-                            TableCell::Fail()});
+      table.rows.push_back(
+          {d.label, "evaluation", "-", ToString(e.status), e.message, TableCell::Fail()});
       continue;
     }
     const StepMetrics& m = e.step;
@@ -116,13 +119,14 @@ Plot StepPlot(const SpecReportInputs& in) {
                                       in.spec.settling_time_s, std::max(horizon, 1.0),
                                       travel - in.spec.settling_band_m,
                                       travel + in.spec.settling_band_m));
-  plot.horizontal_lines.push_back(HorizontalLine{
-      "overshoot limit " + Number(100 * in.spec.overshoot_fraction_max) + " %",
-      travel * (1.0 + in.spec.overshoot_fraction_max)});
+  plot.horizontal_lines.push_back(
+      HorizontalLine{"overshoot limit " + Number(100 * in.spec.overshoot_fraction_max) + " %",
+                     travel * (1.0 + in.spec.overshoot_fraction_max)});
   plot.vertical_lines.push_back(VerticalLine{"settling-time limit", in.spec.settling_time_s});
-  plot.caption = "Sampled-data loop (controller at the servo rate, exact ZOH plant). The shaded "
-                 "envelope is the spec: inside the band from the settling-time limit on, below "
-                 "the overshoot line throughout.";
+  plot.caption =
+      "Sampled-data loop (controller at the servo rate, exact ZOH plant). The shaded "
+      "envelope is the spec: inside the band from the settling-time limit on, below "
+      "the overshoot line throughout.";
   return plot;
 }
 
@@ -146,10 +150,11 @@ Plot CommandPlot(const SpecReportInputs& in) {
 // Step plus the paper's 10,000-count sinusoid at 36 rad/s on the position measurement (Fig. 10).
 Plot DisturbancePlot(const SpecReportInputs& in) {
   Plot plot;
-  plot.title = "Step with a " + Number(in.evaluation_options.position_disturbance_amplitude_m *
-                                       in.spec.counts_per_metre) +
-               "-count sinusoid at " + Number(in.evaluation_options.disturbance_frequency_rad_s) +
-               " rad/s added to the position feedback (paper Fig. 10)";
+  plot.title =
+      "Step with a " +
+      Number(in.evaluation_options.position_disturbance_amplitude_m * in.spec.counts_per_metre) +
+      "-count sinusoid at " + Number(in.evaluation_options.disturbance_frequency_rad_s) +
+      " rad/s added to the position feedback (paper Fig. 10)";
   plot.x_label = "time [s]";
   plot.y_label = "carriage position [counts]";
   const double T = 1.0 / in.evaluation_options.servo_rate_hz;
@@ -162,13 +167,14 @@ Plot DisturbancePlot(const SpecReportInputs& in) {
     const ClosedLoop loop = CloseLoop(in.truth_plant, controller, in.evaluation_options.signals);
     Eigen::MatrixXd inputs = Eigen::MatrixXd::Zero(loop.system.num_inputs(), n);
     inputs.row(ClosedLoopPorts::kReference).setConstant(in.spec.travel_m);
-    inputs.row(ClosedLoopPorts::kPositionDisturbance) = SinusoidSamples(
-        in.evaluation_options.position_disturbance_amplitude_m,
-        in.evaluation_options.disturbance_frequency_rad_s, 0.0, T, n).transpose();
+    inputs.row(ClosedLoopPorts::kPositionDisturbance) =
+        SinusoidSamples(in.evaluation_options.position_disturbance_amplitude_m,
+                        in.evaluation_options.disturbance_frequency_rad_s, 0.0, T, n)
+            .transpose();
     const SimulationResult sim = SimulateInputSequence(loop.system, inputs, T);
-    plot.series.push_back(Series{d.label, ToStd(sim.time_s),
-                                 ToStd(sim.outputs.row(ClosedLoopPorts::kPosition).transpose(),
-                                       in.spec.counts_per_metre)});
+    plot.series.push_back(Series{
+        d.label, ToStd(sim.time_s),
+        ToStd(sim.outputs.row(ClosedLoopPorts::kPosition).transpose(), in.spec.counts_per_metre)});
   }
   plot.caption = "Steady-state amplitudes are in the spec table. 20,000 counts = 0.5588 m.";
   return plot;
@@ -241,10 +247,10 @@ std::pair<Plot, Plot> LoopPlots(const SpecReportInputs& in) {
     loop.series.push_back(l);
     sensitivity.series.push_back(s);
     if (e.margins && std::isfinite(e.margins->gain_crossover_rad_s)) {
-      loop.vertical_lines.push_back(VerticalLine{
-          d.label + ": crossover, PM " + Number(e.margins->phase_margin_deg, 3) + " deg, GM " +
-              Number(e.margins->gain_margin_db, 3) + " dB",
-          e.margins->gain_crossover_rad_s});
+      loop.vertical_lines.push_back(
+          VerticalLine{d.label + ": crossover, PM " + Number(e.margins->phase_margin_deg, 3) +
+                           " deg, GM " + Number(e.margins->gain_margin_db, 3) + " dB",
+                       e.margins->gain_crossover_rad_s});
     }
   }
   loop.horizontal_lines.push_back(HorizontalLine{"0 dB", 0.0});

@@ -21,23 +21,23 @@
 namespace frlq {
 
 struct ReportDesign {
-  std::string label;             ///< "paper design (Table 2)", "tuned FRLQ", "tuned PD", ...
-  DesignEvaluation evaluation;   ///< on the truth plant, with time series and margins
+  std::string label;            ///< "paper design (Table 2)", "tuned FRLQ", "tuned PD", ...
+  DesignEvaluation evaluation;  ///< on the truth plant, with time series and margins
 };
 
 struct SpecReportInputs {
   std::string title;
-  std::string summary;                       ///< paragraph under the title
-  Spec spec;                                 ///< limits (settling, overshoot, error, command)
+  std::string summary;  ///< paragraph under the title
+  Spec spec;            ///< limits (settling, overshoot, error, command)
   std::optional<double> phase_margin_deg_min;
   std::optional<double> gain_margin_db_min;
-  StateSpace truth_plant;                    ///< calibrated 13th-order model (centre of stroke)
-  StateSpace raw_truth_plant;                ///< Table 1 model (no calibration); may be empty
-  StateSpace design_model;                   ///< the 2-state design model
-  EvaluationOptions evaluation_options;      ///< signals, servo rate, disturbance settings
+  StateSpace truth_plant;                ///< calibrated 13th-order model (centre of stroke)
+  StateSpace raw_truth_plant;            ///< Table 1 model (no calibration); may be empty
+  StateSpace design_model;               ///< the 2-state design model
+  EvaluationOptions evaluation_options;  ///< signals, servo rate, disturbance settings
   std::vector<ReportDesign> designs;
-  std::optional<FrequencyData> measured;     ///< the identification data
-  std::string measured_output;               ///< truth output the data were compared with
+  std::optional<FrequencyData> measured;  ///< the identification data
+  std::string measured_output;            ///< truth output the data were compared with
   std::vector<std::pair<std::string, std::string>> provenance;  ///< key/value list
   std::vector<std::pair<std::string, std::string>> configs;     ///< (path, text) pairs
 };

@@ -27,8 +27,9 @@ DesignVariable ReadVariable(const std::string& name, const YamlView& node) {
   v.lower = node.Required("lower").AsDouble();
   v.upper = node.Required("upper").AsDouble();
   v.value = node.Required("initial").AsDouble();
-  const std::string scale = node.Optional("scale") ? node.Required("scale").AsChoice({"log", "linear"})
-                                                   : std::string("log");
+  const std::string scale = node.Optional("scale")
+                                ? node.Required("scale").AsChoice({"log", "linear"})
+                                : std::string("log");
   v.scale = scale == "log" ? VariableScale::kLog : VariableScale::kLinear;
   if (!(v.lower < v.upper)) {
     node.Required("upper").Fail("a value greater than lower = " + std::to_string(v.lower));
@@ -67,8 +68,10 @@ double FromUnit(const DesignVariable& v, double unit) {
 
 const char* ToString(ControllerKind kind) {
   switch (kind) {
-    case ControllerKind::kFrlq: return "frlq";
-    case ControllerKind::kPd: return "pd";
+    case ControllerKind::kFrlq:
+      return "frlq";
+    case ControllerKind::kPd:
+      return "pd";
   }
   return "?";
 }

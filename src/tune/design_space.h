@@ -22,7 +22,6 @@
 #pragma once
 
 #include <Eigen/Dense>
-
 #include <map>
 #include <string>
 #include <vector>
@@ -36,10 +35,10 @@ namespace frlq {
 enum class VariableScale { kLinear, kLog };
 
 struct DesignVariable {
-  std::string name;       ///< "alpha_s", "sections[0].frequency_rad_s", "kp_per_m"
+  std::string name;  ///< "alpha_s", "sections[0].frequency_rad_s", "kp_per_m"
   bool fixed = false;
-  double value = 0.0;     ///< the fixed value, or the initial value of a free variable
-  double lower = 0.0;     ///< bounds of a free variable (physical units)
+  double value = 0.0;  ///< the fixed value, or the initial value of a free variable
+  double lower = 0.0;  ///< bounds of a free variable (physical units)
   double upper = 0.0;
   VariableScale scale = VariableScale::kLog;
 };

@@ -92,8 +92,8 @@ json ToJson(const DesignEvaluation& e) {
   if (e.closed_loop_poles.size() > 0) {
     json poles = json::array();
     for (Eigen::Index i = 0; i < e.closed_loop_poles.size(); ++i) {
-      poles.push_back({JsonNumber(e.closed_loop_poles[i].real()),
-                       JsonNumber(e.closed_loop_poles[i].imag())});
+      poles.push_back(
+          {JsonNumber(e.closed_loop_poles[i].real()), JsonNumber(e.closed_loop_poles[i].imag())});
     }
     out["closed_loop_poles"] = poles;
   }
@@ -128,9 +128,10 @@ json ToJson(const OptimizationSummary& s) {
               {"algorithm", s.algorithm},
               {"termination", ToString(s.termination)},
               {"message", s.message},
-              {"backend_status", {{"code", s.backend_status.code},
-                                  {"name", s.backend_status.name},
-                                  {"message", s.backend_status.message}}},
+              {"backend_status",
+               {{"code", s.backend_status.code},
+                {"name", s.backend_status.name},
+                {"message", s.backend_status.message}}},
               {"best_objective", JsonNumber(s.objective)},
               {"max_constraint_violation", JsonNumber(s.max_constraint_violation)},
               {"feasible", s.feasible},

@@ -8,11 +8,16 @@ namespace frlq {
 
 const char* ToString(TuningObjective objective) {
   switch (objective) {
-    case TuningObjective::kSettlingTime: return "settling_time";
-    case TuningObjective::kFeedbackDisturbance: return "feedback_disturbance";
-    case TuningObjective::kForwardDisturbance: return "forward_disturbance";
-    case TuningObjective::kPeakCommand: return "peak_command";
-    case TuningObjective::kTrackingError: return "tracking_error";
+    case TuningObjective::kSettlingTime:
+      return "settling_time";
+    case TuningObjective::kFeedbackDisturbance:
+      return "feedback_disturbance";
+    case TuningObjective::kForwardDisturbance:
+      return "forward_disturbance";
+    case TuningObjective::kPeakCommand:
+      return "peak_command";
+    case TuningObjective::kTrackingError:
+      return "tracking_error";
   }
   return "?";
 }
@@ -51,8 +56,8 @@ std::optional<double> OptionalLimit(const YamlView& constraints, const char* key
 
 void ReadOptimizer(const YamlView& node, TuningConfig& config) {
   node.CheckKeys({"backend", "seed", "num_starts", "max_evaluations", "max_time_s",
-                  "x_relative_tolerance", "f_relative_tolerance", "constraint_tolerance",
-                  "nlopt", "ipopt"});
+                  "x_relative_tolerance", "f_relative_tolerance", "constraint_tolerance", "nlopt",
+                  "ipopt"});
   config.backend = node.Required("backend").AsChoice({"nlopt", "ipopt"});
   OptimizerOptions& o = config.optimizer;
   if (node.Has("seed")) {
@@ -149,7 +154,8 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
     EvaluationSettings& s = config.evaluation;
     s.horizon_s = e->GetPositiveDouble("horizon_s", s.horizon_s);
     s.sample_time_s = e->GetPositiveDouble("sample_time_s", s.sample_time_s);
-    if (e->Has("servo_rate_hz")) s.servo_rate_hz = e->Required("servo_rate_hz").AsNonNegativeDouble();
+    if (e->Has("servo_rate_hz"))
+      s.servo_rate_hz = e->Required("servo_rate_hz").AsNonNegativeDouble();
     if (e->Has("discretization")) {
       s.discretization = e->Required("discretization").AsChoice({"zoh", "tustin"});
     }
@@ -165,9 +171,10 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
     }
   }
 
-  const std::string objective = root.Required("objective").AsChoice(
-      {"settling_time", "feedback_disturbance", "forward_disturbance", "peak_command",
-       "tracking_error"});
+  const std::string objective =
+      root.Required("objective")
+          .AsChoice({"settling_time", "feedback_disturbance", "forward_disturbance", "peak_command",
+                     "tracking_error"});
   for (TuningObjective o : {TuningObjective::kSettlingTime, TuningObjective::kFeedbackDisturbance,
                             TuningObjective::kForwardDisturbance, TuningObjective::kPeakCommand,
                             TuningObjective::kTrackingError}) {
@@ -195,7 +202,8 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
       constraints.GetPositiveDouble("constraint_sample_time_s", c.constraint_sample_time_s);
   if (constraints.Has("constraint_margin")) {
     c.constraint_margin = constraints.Required("constraint_margin").AsNonNegativeDouble();
-    if (c.constraint_margin >= 0.1) constraints.Required("constraint_margin").Fail("a margin < 0.1");
+    if (c.constraint_margin >= 0.1)
+      constraints.Required("constraint_margin").Fail("a margin < 0.1");
   }
   if (c.settling_time_s >= config.evaluation.horizon_s) {
     constraints.Required("settling_time_s")
@@ -206,8 +214,8 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
   const YamlView optimizer = root.Required("optimizer");
   ReadOptimizer(optimizer, config);
 
-  config.formulation = config.backend == "ipopt" ? ConstraintFormulation::kSampled
-                                                 : ConstraintFormulation::kMetrics;
+  config.formulation =
+      config.backend == "ipopt" ? ConstraintFormulation::kSampled : ConstraintFormulation::kMetrics;
   if (root.Has("formulation")) {
     config.formulation = root.Required("formulation").AsChoice({"metrics", "sampled"}) == "metrics"
                              ? ConstraintFormulation::kMetrics
@@ -218,9 +226,10 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
     // metric-based constraints (settling time jumps between samples) break its line search.
     if (!IsSmooth(config.objective)) {
       root.Required("objective")
-          .Fail("a smooth objective for the Ipopt backend (feedback_disturbance, "
-                "forward_disturbance or tracking_error); use NLopt for " +
-                std::string(ToString(config.objective)));
+          .Fail(
+              "a smooth objective for the Ipopt backend (feedback_disturbance, "
+              "forward_disturbance or tracking_error); use NLopt for " +
+              std::string(ToString(config.objective)));
     }
     if (config.formulation != ConstraintFormulation::kSampled) {
       root.Required("formulation").Fail("formulation: sampled with the Ipopt backend");

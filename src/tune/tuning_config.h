@@ -35,12 +35,12 @@
 namespace frlq {
 
 enum class TuningObjective {
-  kSettlingTime,          ///< worst-case settling time into the spec band, s (non-smooth)
-  kFeedbackDisturbance,   ///< steady-state amplitude of the response to the 36 rad/s sinusoid
-                          ///< added to the position feedback (paper Fig. 10), m
-  kForwardDisturbance,    ///< same for the sinusoid added to the command (paper Fig. 11), m
-  kPeakCommand,           ///< max |u| during the step
-  kTrackingError,         ///< integral of squared tracking error over the horizon, m² s (smooth)
+  kSettlingTime,         ///< worst-case settling time into the spec band, s (non-smooth)
+  kFeedbackDisturbance,  ///< steady-state amplitude of the response to the 36 rad/s sinusoid
+                         ///< added to the position feedback (paper Fig. 10), m
+  kForwardDisturbance,   ///< same for the sinusoid added to the command (paper Fig. 11), m
+  kPeakCommand,          ///< max |u| during the step
+  kTrackingError,        ///< integral of squared tracking error over the horizon, m² s (smooth)
 };
 const char* ToString(TuningObjective objective);
 bool IsSmooth(TuningObjective objective);
@@ -62,7 +62,7 @@ struct TuningConstraints {
   double settling_band_m = 3.175e-3;
   double overshoot_fraction_max = 0.05;
   double steady_state_error_max_m = 3.175e-3;
-  std::optional<double> command_limit;     ///< |u| limit, command units
+  std::optional<double> command_limit;  ///< |u| limit, command units
   std::optional<double> phase_margin_deg_min;
   std::optional<double> gain_margin_db_min;
   /// Sample spacing of the sampled formulation's constraints, s (rounded to a whole number of
@@ -88,7 +88,7 @@ struct TruthModelSet {
 struct EvaluationSettings {
   double horizon_s = 1.5;
   double sample_time_s = 1e-3;
-  double servo_rate_hz = 0.0;   ///< 0 = continuous controller
+  double servo_rate_hz = 0.0;  ///< 0 = continuous controller
   std::string discretization = "zoh";
   std::string position_output = "carriage_position_m";
   std::string velocity_output = "carriage_velocity_m_s";
@@ -98,13 +98,13 @@ struct EvaluationSettings {
 };
 
 struct TuningConfig {
-  std::string path;          ///< file the config came from
-  std::string text;          ///< its full text (recorded in results)
+  std::string path;  ///< file the config came from
+  std::string text;  ///< its full text (recorded in results)
   std::string output_directory;
   std::string problem_directory;
-  std::string parameters_file;   ///< may be empty
+  std::string parameters_file;  ///< may be empty
   std::map<std::string, double> parameter_overrides;
-  std::string design_model;      ///< empty = the problem's default
+  std::string design_model;  ///< empty = the problem's default
   DesignSpace design;
   TruthModelSet models;
   EvaluationSettings evaluation;

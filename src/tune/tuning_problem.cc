@@ -142,8 +142,10 @@ TuningProblem::TuningProblem(const TuningConfig& config, const std::vector<Truth
 
   if (config.formulation == ConstraintFormulation::kSampled) {
     const double dt = evaluators_.front()->sample_time_s();
-    sample_stride_ = std::max(1, static_cast<int>(std::lround(config.constraints.constraint_sample_time_s / dt)));
-    const int num_samples = static_cast<int>(std::floor(config.evaluation.horizon_s / dt + 1e-9)) + 1;
+    sample_stride_ = std::max(
+        1, static_cast<int>(std::lround(config.constraints.constraint_sample_time_s / dt)));
+    const int num_samples =
+        static_cast<int>(std::floor(config.evaluation.horizon_s / dt + 1e-9)) + 1;
     num_sampled_ = (num_samples + sample_stride_ - 1) / sample_stride_;
     first_settled_sample_ = num_sampled_;
     for (int k = 0; k < num_sampled_; ++k) {
@@ -194,8 +196,8 @@ Eigen::VectorXd TuningProblem::DesignPart(const Eigen::VectorXd& x) const {
   return x.head(config_.design.num_free());
 }
 
-DesignEvaluation TuningProblem::EvaluateOn(const DesignEvaluator& evaluator,
-                                           const Eigen::Ref<const Eigen::VectorXd>& design_x) const {
+DesignEvaluation TuningProblem::EvaluateOn(
+    const DesignEvaluator& evaluator, const Eigen::Ref<const Eigen::VectorXd>& design_x) const {
   if (config_.design.controller() == ControllerKind::kPd) {
     const PdGains gains = config_.design.ToPdGains(design_x);
     return evaluator.EvaluatePd(gains.kp_per_m, gains.kd_per_m_s);
@@ -210,7 +212,8 @@ double TuningProblem::ObjectiveMetric(const DesignEvaluation& e) const {
       if (e.step.settling_time_absolute_s) return *e.step.settling_time_absolute_s;
       // Not settled within the horizon: beyond the horizon by how far outside the band it ends,
       // so that the optimizer still sees a direction.
-      return e.step.horizon_s * (1.0 + e.step.steady_state_error / config_.constraints.settling_band_m);
+      return e.step.horizon_s *
+             (1.0 + e.step.steady_state_error / config_.constraints.settling_band_m);
     case TuningObjective::kFeedbackDisturbance:
       return e.position_disturbance_response_m;
     case TuningObjective::kForwardDisturbance:
@@ -339,7 +342,8 @@ std::vector<std::string> TuningProblem::ConstraintNames() const {
       names.push_back(label + ": steady-state error");
       if (c.command_limit) names.push_back(label + ": peak command");
     } else {
-      for (int k = 0; k < num_sampled_; ++k) names.push_back(label + ": overshoot sample " + std::to_string(k));
+      for (int k = 0; k < num_sampled_; ++k)
+        names.push_back(label + ": overshoot sample " + std::to_string(k));
       for (int k = first_settled_sample_; k < num_sampled_; ++k) {
         names.push_back(label + ": band upper sample " + std::to_string(k));
         names.push_back(label + ": band lower sample " + std::to_string(k));

@@ -18,7 +18,6 @@
 #pragma once
 
 #include <Eigen/Dense>
-
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,9 +30,9 @@ namespace frlq {
 
 /// One truth model of the worst-case set.
 struct TruthModel {
-  std::string label;           ///< "offset=-0.2794 m", "offset=0 m, sample 3"
+  std::string label;  ///< "offset=-0.2794 m", "offset=0 m, sample 3"
   double carriage_offset_m = 0.0;
-  int parameter_sample = -1;   ///< -1 = nominal parameters
+  int parameter_sample = -1;  ///< -1 = nominal parameters
   StateSpace plant;
 };
 
@@ -83,8 +82,8 @@ class TuningProblem final : public OptimizationProblem {
 
   TuningConfig config_;
   std::vector<std::string> labels_;
-  std::vector<std::unique_ptr<DesignEvaluator>> evaluators_;      // fast: no margins/series
-  std::vector<std::unique_ptr<DesignEvaluator>> detailed_;        // margins, poles, series
+  std::vector<std::unique_ptr<DesignEvaluator>> evaluators_;  // fast: no margins/series
+  std::vector<std::unique_ptr<DesignEvaluator>> detailed_;    // margins, poles, series
   bool epigraph_ = false;
   bool needs_series_ = false;
   int num_constraints_ = 0;

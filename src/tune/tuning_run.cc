@@ -15,9 +15,12 @@ namespace frlq {
 
 const char* ToString(TuningStatus status) {
   switch (status) {
-    case TuningStatus::kSpecMet: return "spec_met";
-    case TuningStatus::kSpecNotMet: return "spec_not_met";
-    case TuningStatus::kOptimizerFailed: return "optimizer_failed";
+    case TuningStatus::kSpecMet:
+      return "spec_met";
+    case TuningStatus::kSpecNotMet:
+      return "spec_not_met";
+    case TuningStatus::kOptimizerFailed:
+      return "optimizer_failed";
   }
   return "?";
 }
@@ -34,9 +37,9 @@ TuningOutcome RunTuning(const TuningConfig& config, const TuningRunOptions& run_
   }
   outcome.models = BuildTruthModels(config);
   for (const TruthModel& m : outcome.models) {
-    for (const std::string& output : {config.evaluation.position_output,
-                                      config.evaluation.velocity_output,
-                                      config.evaluation.performance_output}) {
+    for (const std::string& output :
+         {config.evaluation.position_output, config.evaluation.velocity_output,
+          config.evaluation.performance_output}) {
       bool found = false;
       for (const auto& name : m.plant.output_names) found = found || name == output;
       if (!found) {
@@ -109,7 +112,8 @@ nlohmann::json TuningOutcome::ToJson(const TuningConfig& config) const {
   json design = json::object();
   for (const auto& [name, value] : design_values) design[name] = JsonNumber(value);
   if (config.design.controller() == ControllerKind::kFrlq && design_values.count("alpha_s")) {
-    design["beta_s"] = JsonNumber(design_values.at("alpha_s") * design_values.at("beta_over_alpha"));
+    design["beta_s"] =
+        JsonNumber(design_values.at("alpha_s") * design_values.at("beta_over_alpha"));
   }
   json evaluations_json = json::array();
   for (std::size_t i = 0; i < evaluations.size(); ++i) {
@@ -138,25 +142,24 @@ nlohmann::json TuningOutcome::ToJson(const TuningConfig& config) const {
     feedback = std::max(feedback, e.position_disturbance_response_counts);
   }
   json warnings_json = warnings;
-  return json{
-      {"status", ToString(status)},
-      {"spec_met", spec_met()},
-      {"message", message},
-      {"controller", ToString(config.design.controller())},
-      {"objective", ToString(config.objective)},
-      {"formulation", ToString(config.formulation)},
-      {"objective_value", JsonNumber(worst_objective_metric)},
-      {"objective_reference", JsonNumber(objective_reference)},
-      {"design", design},
-      {"worst_case",
-       {{"settling_time_s", settled ? JsonNumber(settling) : json(nullptr)},
-        {"overshoot_fraction", JsonNumber(overshoot)},
-        {"steady_state_error_m", JsonNumber(sse)},
-        {"peak_command", JsonNumber(peak)},
-        {"feedback_disturbance_counts", JsonNumber(feedback)}}},
-      {"evaluations", evaluations_json},
-      {"optimizer", frlq::ToJson(summary)},
-      {"warnings", warnings_json}};
+  return json{{"status", ToString(status)},
+              {"spec_met", spec_met()},
+              {"message", message},
+              {"controller", ToString(config.design.controller())},
+              {"objective", ToString(config.objective)},
+              {"formulation", ToString(config.formulation)},
+              {"objective_value", JsonNumber(worst_objective_metric)},
+              {"objective_reference", JsonNumber(objective_reference)},
+              {"design", design},
+              {"worst_case",
+               {{"settling_time_s", settled ? JsonNumber(settling) : json(nullptr)},
+                {"overshoot_fraction", JsonNumber(overshoot)},
+                {"steady_state_error_m", JsonNumber(sse)},
+                {"peak_command", JsonNumber(peak)},
+                {"feedback_disturbance_counts", JsonNumber(feedback)}}},
+              {"evaluations", evaluations_json},
+              {"optimizer", frlq::ToJson(summary)},
+              {"warnings", warnings_json}};
 }
 
 std::string FormatTuningTable(const TuningOutcome& outcome) {

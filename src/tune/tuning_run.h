@@ -13,10 +13,9 @@
 
 #include <functional>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "control/design_evaluator.h"
 #include "core/provenance.h"
@@ -42,10 +41,10 @@ struct TuningOutcome {
   TuningStatus status = TuningStatus::kOptimizerFailed;
   std::string message;
   OptimizationSummary summary;
-  std::map<std::string, double> design_values;    ///< physical values of every design variable
-  std::vector<TruthModel> models;                 ///< labels and plants
-  std::vector<DesignEvaluation> evaluations;      ///< best design on each model, in detail
-  double worst_objective_metric = 0.0;            ///< physical units (s, m, ...)
+  std::map<std::string, double> design_values;  ///< physical values of every design variable
+  std::vector<TruthModel> models;               ///< labels and plants
+  std::vector<DesignEvaluation> evaluations;    ///< best design on each model, in detail
+  double worst_objective_metric = 0.0;          ///< physical units (s, m, ...)
   double objective_reference = 1.0;
   std::vector<std::string> warnings;
   bool spec_met() const { return status == TuningStatus::kSpecMet; }

@@ -21,7 +21,8 @@ class SpecReportTest : public ::testing::Test {
     in.design_model = problem.DefaultDesignModel();
     in.evaluation_options.record_time_series = true;
     in.measured_output = "motor_position_m";
-    const DesignEvaluator evaluator(in.truth_plant, in.design_model, in.spec, in.evaluation_options);
+    const DesignEvaluator evaluator(in.truth_plant, in.design_model, in.spec,
+                                    in.evaluation_options);
     in.designs.push_back({"paper", evaluator.Evaluate(MakePaperWeights())});
     // A PD with a tiny gain cannot settle in 0.5 s: the table must say fail.
     in.designs.push_back({"slow PD", evaluator.EvaluatePd(2.0, 0.5)});

@@ -29,7 +29,8 @@ design:
     alpha_s: {initial: 0.02, lower: 0.002, upper: 0.2, scale: log}
     beta_over_alpha: {initial: 10.0, lower: 1.5, upper: 100.0, scale: log}
     q: {initial: 1000.0, lower: 10.0, upper: 1.0e6, scale: log}
-)" + extra_design + R"(
+)" + extra_design +
+         R"(
 models: {carriage_offsets_m: [0.0]}
 evaluation: {horizon_s: 1.5, servo_rate_hz: 1000}
 objective: feedback_disturbance
@@ -38,9 +39,11 @@ constraints:
   overshoot_fraction_max: spec
   steady_state_error_max_m: spec
   command_limit_v: 10.0
-formulation: )" + formulation + R"(
+formulation: )" +
+         formulation + R"(
 optimizer:
-  backend: )" + backend + R"(
+  backend: )" +
+         backend + R"(
   seed: 3
   num_starts: 2
   max_evaluations: 6000
@@ -82,14 +85,24 @@ TEST(DesignSpaceTest, BadVariablesAreInputErrorsNamingTheKey) {
   const std::string ok_q = "  q: {value: 1000}\n";
   expect_error("  alpha_s: {value: 0.02}\n  beta_over_alpha: {value: 0.5}\n" + ok_q,
                "beta_over_alpha");
-  expect_error("  alpha_s: {initial: 0.02, lower: 0.1, upper: 0.01}\n  beta_over_alpha: "
-               "{value: 10}\n" + ok_q, "alpha_s.upper");
-  expect_error("  alpha_s: {initial: 0.5, lower: 0.01, upper: 0.1}\n  beta_over_alpha: "
-               "{value: 10}\n" + ok_q, "alpha_s.initial");
-  expect_error("  alpha_s: {initial: 0.02, lower: 0.0, upper: 0.1}\n  beta_over_alpha: "
-               "{value: 10}\n" + ok_q, "alpha_s.lower");
-  expect_error("  alpha_s: {value: 0.02}\n  beta_over_alpha: {value: 10}\n" + ok_q +
-               "  gamma: {value: 1}\n", "variables.gamma");
+  expect_error(
+      "  alpha_s: {initial: 0.02, lower: 0.1, upper: 0.01}\n  beta_over_alpha: "
+      "{value: 10}\n" +
+          ok_q,
+      "alpha_s.upper");
+  expect_error(
+      "  alpha_s: {initial: 0.5, lower: 0.01, upper: 0.1}\n  beta_over_alpha: "
+      "{value: 10}\n" +
+          ok_q,
+      "alpha_s.initial");
+  expect_error(
+      "  alpha_s: {initial: 0.02, lower: 0.0, upper: 0.1}\n  beta_over_alpha: "
+      "{value: 10}\n" +
+          ok_q,
+      "alpha_s.lower");
+  expect_error(
+      "  alpha_s: {value: 0.02}\n  beta_over_alpha: {value: 10}\n" + ok_q + "  gamma: {value: 1}\n",
+      "variables.gamma");
   expect_error("  alpha_s: {value: 0.02}\n  beta_over_alpha: {value: 10}\n", "variables.q");
 }
 
@@ -164,10 +177,14 @@ TEST(TuningProblemTest, SampledFormulationGradientsAreConsistentAcrossSteps) {
   FiniteDifferenceOptions coarse, fine;
   coarse.relative_step = 1e-4;
   fine.relative_step = 2.5e-5;
-  const Eigen::MatrixXd g1 = ComputeFiniteDifferenceJacobian(objective, x, f0, tuning.lower_bounds(),
-                                                             tuning.upper_bounds(), coarse).jacobian;
-  const Eigen::MatrixXd g2 = ComputeFiniteDifferenceJacobian(objective, x, f0, tuning.lower_bounds(),
-                                                             tuning.upper_bounds(), fine).jacobian;
+  const Eigen::MatrixXd g1 =
+      ComputeFiniteDifferenceJacobian(objective, x, f0, tuning.lower_bounds(),
+                                      tuning.upper_bounds(), coarse)
+          .jacobian;
+  const Eigen::MatrixXd g2 =
+      ComputeFiniteDifferenceJacobian(objective, x, f0, tuning.lower_bounds(),
+                                      tuning.upper_bounds(), fine)
+          .jacobian;
   // Central differences: error O(h²); a 4× smaller step changes the estimate by < 1e-4 relative
   // when the function is smooth at this scale.
   constexpr double kStepConsistency = 1e-4;
@@ -185,7 +202,8 @@ TEST(TuningProblemTest, UnstableOrUnsynthesizableDesignsAreInfiniteNotSilentNumb
   // either finite or +inf, never NaN.
   const ProblemEvaluation e = tuning.Evaluate(Eigen::Vector3d(0.0, 1.0, 1.0));
   EXPECT_FALSE(std::isnan(e.objective));
-  for (Eigen::Index i = 0; i < e.constraints.size(); ++i) EXPECT_FALSE(std::isnan(e.constraints[i]));
+  for (Eigen::Index i = 0; i < e.constraints.size(); ++i)
+    EXPECT_FALSE(std::isnan(e.constraints[i]));
 }
 
 }  // namespace
