@@ -39,3 +39,13 @@ function(frlq_add_test name)
                        PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}"
                        DISCOVERY_TIMEOUT 60)
 endfunction()
+
+# frlq_add_area_tests(<area>): one GoogleTest executable per tests/<area>/<file>_test.cc, named
+# <area>_<file>_test and linked to frlq::<area> (tests mirror sources).
+function(frlq_add_area_tests area)
+  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+  foreach(source ${test_sources})
+    get_filename_component(name ${source} NAME_WE)
+    frlq_add_test(${area}_${name} SOURCES ${source} LINKS frlq::${area})
+  endforeach()
+endfunction()

@@ -1,10 +1,6 @@
 # One test executable per <file>_test.cc, linked to frlq::batch.
 if(TARGET frlq::batch)
-  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
-  foreach(source ${test_sources})
-    get_filename_component(name ${source} NAME_WE)
-    frlq_add_test(batch_${name} SOURCES ${source} LINKS frlq::batch)
-  endforeach()
+  frlq_add_area_tests(batch)
 
   # Test double of the frlq program (see fake_frlq_job.cc) for end-to-end batch runs.
   add_executable(batch_fake_frlq_job fake_frlq_job.cc)

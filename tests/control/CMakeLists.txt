@@ -1,8 +1,4 @@
 # One test executable per <file>_test.cc, linked to frlq::control.
 if(TARGET frlq::control)
-  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
-  foreach(source ${test_sources})
-    get_filename_component(name ${source} NAME_WE)
-    frlq_add_test(control_${name} SOURCES ${source} LINKS frlq::control)
-  endforeach()
+  frlq_add_area_tests(control)
 endif()

@@ -1,11 +1,7 @@
 # One test executable per <file>_test.cc, linked to frlq::pipeline, plus the browser check of a
 # real spec-compliance report (label "browser").
 if(TARGET frlq::pipeline)
-  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
-  foreach(source ${test_sources})
-    get_filename_component(name ${source} NAME_WE)
-    frlq_add_test(pipeline_${name} SOURCES ${source} LINKS frlq::pipeline)
-  endforeach()
+  frlq_add_area_tests(pipeline)
 
   add_executable(frlq_spec_report_sample spec_report_sample.cc)
   target_link_libraries(frlq_spec_report_sample PRIVATE frlq::pipeline)
