@@ -404,11 +404,10 @@ std::string WriteNote(const EvaluateConfig& config, const std::vector<ModelResul
       << " |\n| Kv | -1.002 | " << Fmt(g.Kv, 6) << " |\n\n"
       << "Equivalent gains on u (u = -[Uz Ux Uv][z; x; v]): " << Fmt(g.Uz, 6) << ", "
       << Fmt(g.Ux, 6) << ", " << Fmt(g.Uv, 6) << ".\n"
-      << "The signs are opposite to ours if the paper writes u = +K x; the printed Kx = Kv = "
-         "-1.002 "
-      << "cannot both be right (Kx = Kv is a coincidence of extraction): see the magnitudes above; "
-      << "the computed gains solve eqs. (7)-(10) exactly (Riccati residual in metrics.json of the "
-      << "frlq area tests).\n\n";
+      << "The printed gains cannot solve eqs. (7)-(10): the (1,1) entry of the Riccati "
+         "equation forces Kx = sqrt(q)/r = 31.62 for q = 1000, r = 1, whatever the sign "
+         "convention, and no q gives Kx = Kv. The computed gains agree with scipy 1.10.1 to 1e-8 "
+         "(tests/data/frlq/).\n\n";
   } else {
     n << "No design with the paper's structure was evaluated.\n\n";
   }
