@@ -549,20 +549,32 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
 
   // ---- Fit quality ----
   result.points = CompareFrequencyResponse(model, data, values);
-  double sum_db = 0.0, sum_deg = 0.0;
-  for (const auto& point : result.points) {
-    sum_db += point.magnitude_error_db * point.magnitude_error_db;
-    sum_deg += point.phase_error_deg * point.phase_error_deg;
-    result.max_abs_magnitude_error_db =
-        std::max(result.max_abs_magnitude_error_db, std::abs(point.magnitude_error_db));
-    result.max_abs_phase_error_deg =
-        std::max(result.max_abs_phase_error_deg, std::abs(point.phase_error_deg));
-  }
-  result.rms_magnitude_error_db = std::sqrt(sum_db / static_cast<double>(data.size()));
-  result.rms_phase_error_deg = std::sqrt(sum_deg / static_cast<double>(data.size()));
+  const ResidualStatistics quality = SummarizeResiduals(result.points);
+  result.rms_magnitude_error_db = quality.rms_magnitude_error_db;
+  result.rms_phase_error_deg = quality.rms_phase_error_deg;
+  result.max_abs_magnitude_error_db = quality.max_abs_magnitude_error_db;
+  result.max_abs_phase_error_deg = quality.max_abs_phase_error_deg;
   summary.total_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
   return result;
+}
+
+ResidualStatistics SummarizeResiduals(const std::vector<PointResidual>& points) {
+  ResidualStatistics out;
+  if (points.empty()) return out;
+  double sum_db = 0.0, sum_deg = 0.0;
+  for (const auto& point : points) {
+    sum_db += point.magnitude_error_db * point.magnitude_error_db;
+    sum_deg += point.phase_error_deg * point.phase_error_deg;
+    out.max_abs_magnitude_error_db =
+        std::max(out.max_abs_magnitude_error_db, std::abs(point.magnitude_error_db));
+    out.max_abs_phase_error_deg =
+        std::max(out.max_abs_phase_error_deg, std::abs(point.phase_error_deg));
+  }
+  const double n = static_cast<double>(points.size());
+  out.rms_magnitude_error_db = std::sqrt(sum_db / n);
+  out.rms_phase_error_deg = std::sqrt(sum_deg / n);
+  return out;
 }
 
 }  // namespace frlq

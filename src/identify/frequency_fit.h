@@ -205,6 +205,16 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
                                         const FrequencyFitOptions& options = {});
 
 /// Model/data comparison at fixed parameter values (no fit), e.g. for a nominal model.
+/// RMS and largest absolute magnitude (dB) and phase (deg) errors of per-point residuals.
+struct ResidualStatistics {
+  double rms_magnitude_error_db = 0.0;
+  double rms_phase_error_deg = 0.0;
+  double max_abs_magnitude_error_db = 0.0;
+  double max_abs_phase_error_deg = 0.0;
+};
+/// Statistics of `points` (all zero when empty).
+ResidualStatistics SummarizeResiduals(const std::vector<PointResidual>& points);
+
 std::vector<PointResidual> CompareFrequencyResponse(const FrequencyResponseModel& model,
                                                     const FrequencyData& data,
                                                     const std::vector<double>& parameters);

@@ -285,18 +285,11 @@ IdentificationOutcome RunIdentification(const IdentificationConfig& config,
     out.calibrated.emplace_back(p.name, written[i]);
   }
   out.calibrated_points = CompareFrequencyResponse(model, data, written);
-  double sum_db = 0.0, sum_deg = 0.0;
-  for (const auto& point : out.calibrated_points) {
-    sum_db += point.magnitude_error_db * point.magnitude_error_db;
-    sum_deg += point.phase_error_deg * point.phase_error_deg;
-    out.calibrated_max_abs_magnitude_error_db =
-        std::max(out.calibrated_max_abs_magnitude_error_db, std::abs(point.magnitude_error_db));
-    out.calibrated_max_abs_phase_error_deg =
-        std::max(out.calibrated_max_abs_phase_error_deg, std::abs(point.phase_error_deg));
-  }
-  const double n = static_cast<double>(out.calibrated_points.size());
-  out.calibrated_rms_magnitude_error_db = std::sqrt(sum_db / n);
-  out.calibrated_rms_phase_error_deg = std::sqrt(sum_deg / n);
+  const ResidualStatistics quality = SummarizeResiduals(out.calibrated_points);
+  out.calibrated_rms_magnitude_error_db = quality.rms_magnitude_error_db;
+  out.calibrated_rms_phase_error_deg = quality.rms_phase_error_deg;
+  out.calibrated_max_abs_magnitude_error_db = quality.max_abs_magnitude_error_db;
+  out.calibrated_max_abs_phase_error_deg = quality.max_abs_phase_error_deg;
 
   // ---- Result directory ----
   Provenance provenance = Provenance::Now(command_line, config.config_path, config.config_text);

@@ -129,15 +129,17 @@ TuningProblem::TuningProblem(const TuningConfig& config, const std::vector<Truth
     // optimum does not depend on it; the reports state the paper-scale conversion.
     fast.forward_disturbance_amplitude = 1.0;
   }
-  EvaluationOptions detailed = fast;
-  detailed.compute_margins = true;
-  detailed.record_time_series = true;
-  detailed.record_poles = true;
-  detailed.forward_disturbance_amplitude = 1.0;
+  detailed_options_ = fast;
+  detailed_options_.compute_margins = true;
+  detailed_options_.record_time_series = true;
+  detailed_options_.record_poles = true;
+  detailed_options_.forward_disturbance_amplitude = 1.0;
+  design_model_ = design_model;
+  spec_ = spec;
   for (const TruthModel& m : models) {
     labels_.push_back(m.label);
+    plants_.push_back(m.plant);
     evaluators_.push_back(std::make_unique<DesignEvaluator>(m.plant, design_model, spec, fast));
-    detailed_.push_back(std::make_unique<DesignEvaluator>(m.plant, design_model, spec, detailed));
   }
 
   if (config.formulation == ConstraintFormulation::kSampled) {
@@ -328,7 +330,10 @@ ProblemEvaluation TuningProblem::Evaluate(const Eigen::VectorXd& x) {
 std::vector<DesignEvaluation> TuningProblem::EvaluateInDetail(const Eigen::VectorXd& x) const {
   std::vector<DesignEvaluation> out;
   const Eigen::VectorXd design_x = x.head(config_.design.num_free());
-  for (const auto& evaluator : detailed_) out.push_back(EvaluateOn(*evaluator, design_x));
+  for (const StateSpace& plant : plants_) {
+    const DesignEvaluator evaluator(plant, design_model_, spec_, detailed_options_);
+    out.push_back(EvaluateOn(evaluator, design_x));
+  }
   return out;
 }
 

@@ -83,7 +83,12 @@ class TuningProblem final : public OptimizationProblem {
   TuningConfig config_;
   std::vector<std::string> labels_;
   std::vector<std::unique_ptr<DesignEvaluator>> evaluators_;  // fast: no margins/series
-  std::vector<std::unique_ptr<DesignEvaluator>> detailed_;    // margins, poles, series
+  // For EvaluateInDetail, called once per run: the evaluators with margins, poles and series are
+  // built there rather than alongside the fast ones.
+  std::vector<StateSpace> plants_;
+  StateSpace design_model_;
+  Spec spec_;
+  EvaluationOptions detailed_options_;
   bool epigraph_ = false;
   bool needs_series_ = false;
   int num_constraints_ = 0;
