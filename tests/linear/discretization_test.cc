@@ -177,13 +177,19 @@ TEST(DiscretizeZeroOrderHoldTest, StiffChainPolesMapInsideUnitCircle) {
     EXPECT_LT(best, 1e-9) << zc(i);
   }
   for (Eigen::Index j = 0; j < zd.size(); ++j) EXPECT_LT(std::abs(zd(j)), 1.0);
-  for (const auto& cs : LoadJson("expm_reference.json")["cases"]) {
+  // The reference document is bound to a local: a range-for over `LoadJson(...)["cases"]` would
+  // iterate a reference into a destroyed temporary (found by AddressSanitizer).
+  const nlohmann::json reference = LoadJson("expm_reference.json");
+  int matched = 0;
+  for (const auto& cs : reference.at("cases")) {
     if (cs["name"] != "stiff_chain_zoh_augmented") continue;
+    ++matched;
     const Eigen::MatrixXd E = MatrixFromJson(cs["expm"]);
     const Eigen::Index n = c.num_states();
     EXPECT_LT(RelativeOneNormError(d.A, E.topLeftCorner(n, n)), 1e-11);
     EXPECT_LT(RelativeOneNormError(d.B, E.topRightCorner(n, 1)), 1e-11);
   }
+  EXPECT_EQ(matched, 1) << "expm_reference.json must hold the stiff_chain_zoh_augmented case";
 }
 
 StateSpace LightlyDampedSecondOrder(double wn, double zeta) {
