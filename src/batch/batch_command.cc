@@ -2,11 +2,14 @@
 
 #include <unistd.h>
 
+#include <filesystem>
 #include <thread>
 
 #include "batch/batch_outputs.h"
 #include "batch/mpi_batch.h"
+#include "batch/yaml_override.h"
 #include "core/input_error.h"
+#include "core/result_directory.h"
 
 namespace frlq::batch {
 namespace {
@@ -33,6 +36,58 @@ void PrintDryRun(const BatchPlan& plan, const ResumeState& state, std::ostream& 
     }
     out << "\n";
   }
+}
+
+// Text of a job's overrides for messages: "sweep optimizer.sed = 2, models.x = [0]".
+std::string DescribeOverrides(const PlannedJob& job) {
+  std::string text;
+  for (const Override& o : job.overrides) {
+    text += (text.empty() ? "" : ", ") + o.path + " = " + FlowText(o.value);
+  }
+  return text.empty() ? "no overrides" : "overrides " + text;
+}
+
+// Every job that will run, checked before anything is written (see RunBatchCommand).
+void ValidateJobs(const BatchPlan& plan, const ResumeState& state,
+                  const BatchCommandOptions& options) {
+  std::error_code error;
+  for (const PlannedJob& job : plan.jobs) {
+    if (std::filesystem::equivalent(job.base_config, plan.spec.file, error)) {
+      throw InputError(plan.spec.file, "base_config", job.base_config,
+                       "a " + JobKindName(plan.spec.kind) +
+                           " config, not the batch file itself (job " + job.id + ")");
+    }
+  }
+  if (!options.validate_job_config || !options.job_executable.empty()) return;
+  for (int index : state.pending) {
+    const PlannedJob& job = plan.jobs[static_cast<std::size_t>(index)];
+    try {
+      options.validate_job_config(plan.spec.kind, job.config_text, job.base_config);
+    } catch (const InputError& e) {
+      throw InputError(plan.spec.file, "", "",
+                       "a valid " + JobKindName(plan.spec.kind) + " config for every job, but job " +
+                           job.id + " (base_config " + job.base_config + ", " +
+                           DescribeOverrides(job) + ") gives: " + e.what());
+    }
+  }
+}
+
+// The batch folder's lock, after checking the jobs; then the folder is marked as frlq's and
+// temporary files of killed runs are removed.
+OutputLock ReserveBatchFolder(const BatchPlan& plan, const ResumeState& state,
+                              const BatchCommandOptions& options) {
+  const OutputSource source{plan.spec.file, "output_directory"};
+  CheckResultFolderPath(plan.OutputDirectory(), source);
+  ValidateJobs(plan, state, options);
+  OutputLock lock = ReserveResultFolder(plan.OutputDirectory(), source);
+  EnsureResultMarker(plan.OutputDirectory());
+  RemoveStaleTemporaryFiles(plan.OutputDirectory());
+  std::error_code error;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(plan.OutputDirectory() / "jobs", error)) {
+    if (entry.is_directory(error)) RemoveStaleTemporaryFiles(entry.path());
+  }
+  return lock;
 }
 
 ProgressOptions DefaultProgress() {
@@ -80,11 +135,23 @@ int RunBatchCommand(const BatchCommandOptions& options, std::ostream& out, std::
   SubprocessJobRunner runner(runner_options);
 
   if (options.dry_run) {
-    if (launch.world_rank == 0) PrintDryRun(plan, ScanFinishedJobs(plan, options.failed_jobs), out);
+    const ResumeState state = ScanFinishedJobs(plan, options.failed_jobs);
+    CheckResultFolderPath(plan.OutputDirectory(), {plan.spec.file, "output_directory"});
+    ValidateJobs(plan, state, options);
+    if (launch.world_rank == 0) PrintDryRun(plan, state, out);
     return kExitOk;
   }
+  StopJobsOnTerminationSignals();
 
   if (launch.under_mpirun && MpiSupportBuilt()) {
+    // Only the coordinator writes the batch folder and holds its lock; every rank checks the
+    // jobs (deterministically the same), so bad input stops every rank alike.
+    OutputLock batch_lock;
+    if (launch.world_rank == 0) {
+      batch_lock = ReserveBatchFolder(plan, ScanFinishedJobs(plan, options.failed_jobs), options);
+    } else {
+      ValidateJobs(plan, ScanFinishedJobs(plan, options.failed_jobs), options);
+    }
     MpiSession session;
     MpiRunOptions mpi_options;
     mpi_options.parallel_jobs_per_rank = options.parallel_jobs > 0 ? options.parallel_jobs : 1;
@@ -108,6 +175,7 @@ int RunBatchCommand(const BatchCommandOptions& options, std::ostream& out, std::
                             ? options.parallel_jobs
                             : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const ResumeState state = ScanFinishedJobs(plan, options.failed_jobs);
+  const OutputLock batch_lock = ReserveBatchFolder(plan, state, options);
   ProgressReporter progress(static_cast<int>(plan.jobs.size()),
                             static_cast<int>(plan.jobs.size() - state.pending.size()), err,
                             DefaultProgress());

@@ -49,9 +49,12 @@ struct SubprocessJobRunnerOptions {
   bool IsValid(std::string* error) const;
 };
 
-/// Starts each job with posix_spawn (stdin /dev/null, stdout and stderr to files in the job
+/// Starts each job with fork + exec (stdin /dev/null, stdout and stderr to files in the job
 /// directory, MPI launcher variables OMPI_* / PMIX_* removed from the environment so a job never
-/// mistakes itself for an MPI rank) and waits for it. Throws ContractError for invalid options.
+/// mistakes itself for an MPI rank) and waits for it. Each job runs in its own process group
+/// and gets PR_SET_PDEATHSIG = SIGKILL, so it dies with the batch even when the batch is killed
+/// with SIGKILL; when it exits, whatever it left in its process group is killed too. Throws
+/// ContractError for invalid options.
 class SubprocessJobRunner : public JobRunner {
  public:
   explicit SubprocessJobRunner(SubprocessJobRunnerOptions options);
@@ -60,6 +63,14 @@ class SubprocessJobRunner : public JobRunner {
  private:
   SubprocessJobRunnerOptions options_;
 };
+
+/// Sends `signal` to the process group of every job this process is running (async-signal-safe).
+void SignalRunningJobs(int signal);
+
+/// Installs handlers for SIGINT, SIGTERM and SIGHUP that send SIGTERM to every running job's
+/// process group and then end this process with the same signal (jobs run in their own process
+/// groups, so a terminal's Ctrl-C reaches only the batch, which passes it on).
+void StopJobsOnTerminationSignals();
 
 /// Absolute path of the running program (/proc/self/exe); throws std::runtime_error if unknown.
 std::string CurrentExecutablePath();
