@@ -10,7 +10,7 @@ packages=(build-essential cmake pkg-config git
           libgtest-dev libgmock-dev libbenchmark-dev
           libopenmpi-dev openmpi-bin libjs-chart.js)
 if [[ "${1:-}" == "--test" ]]; then
-  packages+=(python3-numpy python3-scipy chromium
+  packages+=(python3-numpy python3-scipy python3-mpmath chromium
             clang libclang-rt-14-dev)  # sanitizer build and libFuzzer (scripts/build_asan.sh)
 fi
 
