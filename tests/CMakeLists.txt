@@ -4,8 +4,14 @@ add_library(frlq::testing ALIAS frlq_testing)
 target_include_directories(frlq_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(frlq_testing INTERFACE frlq::core)
 
-foreach(area core linear model control tune identify report pipeline batch cli)
+foreach(area core linear model control tune identify report pipeline batch cli package fuzz docs)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
 endforeach()
+
+# The library names no particular problem (issue 11): src/ is grepped for the shipped problem's
+# name, its signal names and the paper's figures and numbers.
+add_test(NAME source_problem_neutral
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/source/problem_neutral_sources_test.sh
+                 ${PROJECT_SOURCE_DIR})
