@@ -5,6 +5,7 @@
 #include <set>
 
 #include "core/input_error.h"
+#include "core/input_file.h"
 #include "core/result_directory.h"
 #include "core/yaml_view.h"
 
@@ -213,7 +214,7 @@ BatchSpec ParseBatchSpec(const std::string& text, const std::string& file_label)
 }
 
 BatchSpec LoadBatchSpec(const std::string& path) {
-  return ParseBatchSpec(ReadWholeFile(path), path);
+  return ParseBatchSpec(ReadInputFile(path, InputFileKind::kConfig), path);
 }
 
 }  // namespace frlq::batch

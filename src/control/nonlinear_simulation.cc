@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/checked_conversion.h"
+#include "core/count_limits.h"
 #include "core/input_error.h"
 #include "linear/discretization.h"
 
@@ -107,7 +109,8 @@ NonlinearSimulationResult SimulateNonlinearLoop(
   Require(options.IsValid(plant.num_states(), T, &error), "SimulateNonlinearLoop: " + error);
   const PlantPorts ports = ResolvePlantPorts(plant, signals);
   const Eigen::Index n = plant.num_states();
-  const Eigen::Index N = static_cast<Eigen::Index>(std::floor(options.horizon_s / T + 1e-9)) + 1;
+  const Eigen::Index N = CheckedInteger(std::floor(options.horizon_s / T + 1e-9) + 1, 1,
+                                        kMaxTimeSamples, "SimulateNonlinearLoop: samples");
   Require(forward_disturbance.size() == 0 || forward_disturbance.size() == N,
           "SimulateNonlinearLoop: forward_disturbance must be empty or have N samples");
   Require(position_disturbance_m.size() == 0 || position_disturbance_m.size() == N,

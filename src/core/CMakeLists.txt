@@ -7,6 +7,6 @@ add_custom_target(frlq_build_info
   COMMENT "Recording git commit in build_info.cc")
 
 frlq_add_library(core
-  SOURCES input_error.cc yaml_view.cc result_directory.cc output_lock.cc io_error.cc provenance.cc ${build_info_cc}
+  SOURCES input_error.cc input_file.cc yaml_view.cc result_directory.cc output_lock.cc io_error.cc provenance.cc ${build_info_cc}
   PUBLIC_LINKS Eigen3::Eigen yaml-cpp::yaml-cpp nlohmann_json::nlohmann_json)
 add_dependencies(frlq_core frlq_build_info)

@@ -5,6 +5,7 @@
 // InputError to exit status 2 (see src/cli/main.cc).
 #pragma once
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 
@@ -14,7 +15,8 @@ class InputError : public std::runtime_error {
  public:
   /// @param file     path of the offending file ("" when the input is not from a file).
   /// @param location key path ("model.masses[2].mass_kg") or "line 17"; may be empty.
-  /// @param value    the offending value as text; may be empty when a key is missing.
+  /// @param value    the offending value as text; may be empty when a key is missing. The message
+  ///                 quotes QuoteExcerpt(value) (value() keeps the whole text).
   /// @param expected what was expected ("a positive number", "one of: hz, rad_s").
   /// @param line     1-based line number in the file, or -1 when unknown.
   InputError(std::string file, std::string location, std::string value, std::string expected,
@@ -30,6 +32,15 @@ class InputError : public std::runtime_error {
   std::string file_, location_, value_, expected_;
   int line_;
 };
+
+/// Characters of a value quoted in an InputError message; longer values are cut there and end in
+/// "…" (a 200 MB value echoed back helps nobody).
+inline constexpr std::size_t kMaxQuotedCharacters = 60;
+
+/// `text` for quoting in a message: at most `max_characters` UTF-8 characters followed by "…"
+/// when cut; control bytes as escapes (\n, \r, \t, \xNN) and a UTF-8 byte-order mark as
+/// "<BOM>", so that no invisible character hides in a message.
+std::string QuoteExcerpt(const std::string& text, std::size_t max_characters = kMaxQuotedCharacters);
 
 /// Thrown for internal contract violations (programming errors), never for bad user input.
 /// Unlike assert(), it does not vanish in release builds.

@@ -1,28 +1,92 @@
 #include "core/yaml_view.h"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
+#include <map>
+#include <vector>
+
+#include "core/input_file.h"
 
 namespace frlq {
 
 YamlView::YamlView(YAML::Node node, std::shared_ptr<const std::string> file, std::string path)
     : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
 
+namespace {
+
+int LineOf(const YAML::Node& node) {
+  const YAML::Mark mark = node.Mark();
+  return mark.line >= 0 ? mark.line + 1 : -1;
+}
+
+// Nodes visited by CheckMappingKeys at most: a 1 MiB file holds far fewer; more means anchors
+// and aliases that expand exponentially ("billion laughs").
+constexpr std::size_t kMaxVisitedNodes = 2'000'000;
+
+// yaml-cpp accepts duplicate keys silently (the first wins) and keys that are sequences or
+// mappings (which no config has; as<std::string>() on them throws a non-input exception). Both
+// are refused here, once per document, naming the line of the offending key. Iterative walk:
+// a deeply nested document must not overflow the stack.
+void CheckMappingKeys(const YAML::Node& root, const std::string& file) {
+  std::vector<YAML::Node> pending{root};
+  std::size_t visited = 0;
+  while (!pending.empty()) {
+    const YAML::Node node = pending.back();
+    pending.pop_back();
+    if (++visited > kMaxVisitedNodes) {
+      throw InputError(file, "", "",
+                       "a document of at most " + std::to_string(kMaxVisitedNodes) +
+                           " nodes (anchors and aliases expand it further)");
+    }
+    if (node.IsSequence()) {
+      for (std::size_t i = 0; i < node.size(); ++i) pending.push_back(node[i]);
+    } else if (node.IsMap()) {
+      std::map<std::string, int> first_line;
+      for (auto it = node.begin(); it != node.end(); ++it) {
+        // A copy, not a reference: yaml-cpp's iterator returns a temporary proxy whose `first`
+        // dies with the full expression (a reference here was a stack-use-after-scope, found by
+        // the model fuzzer, tests/data/fuzz_regressions/model/).
+        const YAML::Node key = it->first;
+        if (!key.IsScalar()) {
+          throw InputError(file, "key", key.IsSequence() ? "<sequence>"
+                                        : key.IsMap()    ? "<mapping>"
+                                                         : "<null>",
+                           "a key that is a plain name (a sequence, mapping or empty value "
+                           "cannot be a key)",
+                           LineOf(key));
+        }
+        const auto [where, inserted] = first_line.emplace(key.Scalar(), LineOf(key));
+        if (!inserted) {
+          throw InputError(file, key.Scalar(), "",
+                           "each key once per mapping (duplicate key; first given on line " +
+                               std::to_string(where->second) + ")",
+                           LineOf(key));
+        }
+        pending.push_back(it->second);
+      }
+    }
+  }
+}
+
+}  // namespace
+
 YamlView YamlView::LoadFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "", "a readable YAML file (cannot open it)");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return LoadString(buffer.str(), path);
+  return LoadString(ReadInputFile(path, InputFileKind::kConfig), path);
 }
 
 YamlView YamlView::LoadString(const std::string& text, const std::string& file_label) {
+  if (text.size() > kMaxConfigFileBytes) {
+    throw InputError(file_label, "", "",
+                     "a YAML file of at most " + std::to_string(kMaxConfigFileBytes >> 20) +
+                         " MiB (it has " + std::to_string(text.size()) + " bytes)");
+  }
+  YAML::Node root;
   try {
-    return YamlView(YAML::Load(text), std::make_shared<const std::string>(file_label), "");
+    root = YAML::Load(std::string(WithoutByteOrderMark(text)));
   } catch (const YAML::Exception& e) {
     throw InputError(file_label, "", e.msg, "valid YAML", e.mark.line >= 0 ? e.mark.line + 1 : -1);
   }
+  CheckMappingKeys(root, file_label);
+  return YamlView(root, std::make_shared<const std::string>(file_label), "");
 }
 
 int YamlView::line() const {

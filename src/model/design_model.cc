@@ -1,5 +1,6 @@
 #include "model/design_model.h"
 
+#include "core/input_file.h"
 #include "core/result_directory.h"
 #include "core/yaml_view.h"
 
@@ -90,7 +91,7 @@ DesignModels LoadDesignModelsString(const std::string& text, const std::string& 
 }
 
 DesignModels LoadDesignModels(const std::string& path) {
-  return LoadDesignModelsString(ReadWholeFile(path), path);
+  return LoadDesignModelsString(ReadInputFile(path, InputFileKind::kConfig), path);
 }
 
 }  // namespace frlq

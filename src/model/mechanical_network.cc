@@ -487,7 +487,25 @@ std::vector<std::string> MechanicalNetwork::output_names() const {
 StateSpace MechanicalNetwork::AssembleStateSpace(const Eigen::VectorXd& p) const {
   const std::string problem = ValidateParameters(p);
   if (!problem.empty()) throw InputError(file_, "parameters", problem, "physical parameter values");
-  return SecondOrderToStateSpace(AssembleSecondOrder<double>(p));
+  StateSpace system = SecondOrderToStateSpace(AssembleSecondOrder<double>(p));
+  // Finite parameters can still overflow in assembly (k1 + k2, M^-1 K with K_belt = 1e308):
+  // refuse such a model here, naming the parameters of extreme magnitude, instead of letting a
+  // later balancing or Riccati step fail with an internal error.
+  if (!system.A.allFinite() || !system.B.allFinite() || !system.C.allFinite() ||
+      !system.D.allFinite()) {
+    std::string extreme;
+    for (Eigen::Index k = 0; k < p.size(); ++k) {
+      const double magnitude = std::abs(p[k]);
+      if (magnitude > 1e100 || (magnitude > 0.0 && magnitude < 1e-100)) {
+        extreme += (extreme.empty() ? "" : ", ") + parameters_[static_cast<std::size_t>(k)].name +
+                   " = " + FormatNumber(p[k]);
+      }
+    }
+    throw InputError(file_, "parameters", extreme.empty() ? "(no single extreme value)" : extreme,
+                     "parameter values for which the assembled model (A, B, C, D) is finite "
+                     "(it overflows)");
+  }
+  return system;
 }
 
 StateSpace MechanicalNetwork::AssembleStateSpace() const {

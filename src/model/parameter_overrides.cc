@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "core/input_file.h"
 #include "core/result_directory.h"
 #include "core/yaml_view.h"
 
@@ -10,7 +11,7 @@ namespace frlq {
 
 std::map<std::string, double> LoadParameterOverrides(const std::string& path,
                                                      const MechanicalNetwork* network) {
-  const YamlView root = YamlView::LoadString(ReadWholeFile(path), path);
+  const YamlView root = YamlView::LoadString(ReadInputFile(path, InputFileKind::kConfig), path);
   if (!root.IsMap()) root.Fail("a mapping with the key 'parameters'");
   root.CheckKeys({"parameters"});
   std::map<std::string, double> overrides;
