@@ -163,8 +163,20 @@ BatchPlan PlanBatch(BatchSpec spec) {
   }
 
   if (!s.sweep.empty()) {
+    // The plan holds every job's config text in memory, so a sweep whose product is absurd (a
+    // typo such as 40 two-value axes, 2^40 jobs, which also overflows the product) is refused
+    // before anything is expanded.
+    constexpr std::size_t kMaxJobs = 1000000;
+    const std::size_t room = s.jobs.size() < kMaxJobs ? kMaxJobs - s.jobs.size() : 0;
     std::size_t total = 1;
-    for (const auto& axis : s.sweep) total *= axis.values.size();
+    for (const auto& axis : s.sweep) {
+      if (!axis.values.empty() && total > room / axis.values.size()) {
+        throw InputError(s.file, "sweep", std::to_string(s.sweep.size()) + " axes",
+                         "a batch of at most " + std::to_string(kMaxJobs) +
+                             " jobs (explicit jobs plus the product of the sweep axis lengths)");
+      }
+      total *= axis.values.size();
+    }
     std::vector<std::size_t> position(s.sweep.size(), 0);
     for (std::size_t n = 0; n < total; ++n) {
       PlannedJob job;

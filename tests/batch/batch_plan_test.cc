@@ -225,6 +225,24 @@ TEST(PlanBatch, OverrideIntoMissingSequenceIndexFailsAtPlanTime) {
   }
 }
 
+// A sweep whose product passes the job limit (1,000,000) is refused before any job is expanded:
+// 20 two-value axes (2^20 = 1,048,576 jobs) and 64 (2^64, which wraps a std::size_t product to
+// 0 and would silently plan no sweep job at all).
+TEST(PlanBatch, RefusesASweepOverTheJobLimit) {
+  for (int axes : {20, 64}) {
+    std::string body = "sweep:\n";
+    for (int a = 0; a < axes; ++a) body += "  fake.a" + std::to_string(a) + ": [1, 2]\n";
+    try {
+      Plan(body);
+      ADD_FAILURE() << axes << " two-value axes accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), "plan.yaml");
+      EXPECT_EQ(e.location(), "sweep");
+      EXPECT_NE(std::string(e.what()).find("at most 1000000 jobs"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(StableHash, KnownFnv1aValues) {
   // FNV-1a 64 reference values (the FNV specification's test vectors).
   EXPECT_EQ(StableHash(""), "cbf29ce484222325");
