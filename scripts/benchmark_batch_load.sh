@@ -1,0 +1,160 @@
+#!/usr/bin/env bash
+# Load test of `frlq batch` (issue 15, item 9): a batch of N (10,000) short jobs of the test
+# double tests/batch/fake_frlq_job.cc (each writes a one-file result directory and exits), run
+#   local   frlq batch --jobs 2          (the local engine: threads spawning job processes)
+#   mpi-R   mpirun -n R frlq batch       for each R in --ranks (default "2 3")
+# then a resume of the finished local batch with one job record removed (9,999 finished).
+#
+#   scripts/benchmark_batch_load.sh [--jobs-count N] [--ranks "2 3"] [--sample-s S] [build_dir]
+#
+# For every run it prints: wall time and jobs/s end to end; the CPU seconds the frlq processes
+# spent themselves (user + system, job processes excluded: /proc/<pid>/stat utime + stime,
+# sampled every S = 0.1 s, so up to S per process is missed at exit) as "dispatch overhead" per
+# job, and for rank 0 (the MPI coordinator) alone; the resident set size of each frlq process
+# at 10 %, 50 % and 90 % of the run and its peak (memory flat = no growth with the job count
+# beyond the job records); and whether summary.csv is right (N rows, every status ok, the value
+# column equal to the swept fake.value, the same rows locally and under MPI apart from
+# wall_time_s). Exit status 1 when a summary is wrong or the resume takes 1 s or more.
+# FRLQ / FAKE_JOB override the programs (then nothing is built).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+count=10000
+ranks="2 3"
+sample=0.1
+build=build
+while (($#)); do
+  case "$1" in
+    --jobs-count) count="$2"; shift ;;
+    --ranks) ranks="$2"; shift ;;
+    --sample-s) sample="$2"; shift ;;
+    *) build="$1" ;;
+  esac
+  shift
+done
+if [[ -z "${FRLQ:-}" ]]; then
+  cmake --build "$build" --target frlq batch_fake_frlq_job -j2 > /dev/null
+fi
+frlq="$(realpath "${FRLQ:-$build/src/cli/frlq}")"
+fake="$(realpath "${FAKE_JOB:-$build/tests/batch/batch_fake_frlq_job}")"
+work="$(mktemp -d /tmp/frlq_batch_load_XXXX)"
+trap 'rm -rf "$work"' EXIT
+mpirun=(mpirun --oversubscribe)
+[[ $(id -u) -eq 0 ]] && mpirun+=(--allow-run-as-root)
+ticks=$(getconf CLK_TCK)
+status=0
+
+write_batch() {  # $1 batch file, $2 output directory
+  {
+    echo "batch_name: load"
+    echo "kind: evaluate"
+    echo "base_config: tests/data/batch/base_config.yaml"
+    echo "output_directory: $2"
+    echo "sweep:"
+    echo "  fake.value: [$(seq -s ', ' 1 "$count")]"
+    echo "summary_columns:"
+    echo "  value: /value"
+  } > "$1"
+}
+
+# Runs "$@" in the background and samples every frlq batch process of batch file $batch
+# (the ranks under mpirun; not the job processes) until it exits. Prints the figures.
+measure() {
+  local label="$1"
+  shift
+  local samples="$work/$label.samples"
+  : > "$samples"
+  local start end
+  start=$(date +%s.%N)
+  "$@" > "$work/$label.out" 2> "$work/$label.err" &
+  local top=$!
+  while kill -0 "$top" 2> /dev/null; do
+    local now
+    now=$(date +%s.%N)
+    for pid in $(pgrep -f -- "^$frlq batch $batch" || true); do
+      [[ -r /proc/$pid/stat ]] || continue
+      local stat rss rank
+      stat=$(cut -d' ' -f14,15 "/proc/$pid/stat" 2> /dev/null) || continue
+      rss=$(awk '/^VmRSS/ {print $2}' "/proc/$pid/status" 2> /dev/null) || continue
+      rank=$(tr '\0' '\n' < "/proc/$pid/environ" 2> /dev/null | sed -n 's/^OMPI_COMM_WORLD_RANK=//p')
+      echo "$now $pid ${stat% *} ${stat#* } ${rss:-0} ${rank:-0}" >> "$samples"
+    done
+    sleep "$sample"
+  done
+  local rc=0
+  wait "$top" || rc=$?
+  end=$(date +%s.%N)
+  awk -v label="$label" -v start="$start" -v end="$end" -v n="$count" -v hz="$ticks" -v rc="$rc" '
+    { t[NR] = $1; pid[NR] = $2; cpu[$2] = ($3 + $4) / hz; rss[NR] = $5; rank[$2] = $6
+      if (!($2 in first)) { first[$2] = NR; order[++np] = $2 } }
+    END {
+      wall = end - start
+      printf "%-8s wall %7.2f s  %7.0f jobs/s  exit %d\n", label, wall, n / wall, rc
+      total = 0
+      for (k = 1; k <= np; ++k) total += cpu[order[k]]
+      printf "%-8s dispatch overhead (CPU of the frlq processes): %.3f s = %.1f us/job\n",
+             label, total, 1e6 * total / n
+      for (k = 1; k <= np; ++k) {
+        p = order[k]; m = 0; c = 0
+        for (i = 1; i <= NR; ++i) if (pid[i] == p) { c++; s[c] = rss[i]; if (rss[i] > m) m = rss[i] }
+        printf "%-8s   rank %d (pid %d): CPU %.3f s (%.1f us/job); RSS MB at 10/50/90 %% %.1f / %.1f / %.1f, peak %.1f\n",
+               label, rank[p], p, cpu[p], 1e6 * cpu[p] / n, s[int(0.1 * c) + 1] / 1024,
+               s[int(0.5 * c) + 1] / 1024, s[int(0.9 * c) + 1] / 1024, m / 1024
+      }
+    }' "$samples"
+}
+
+check_summary() {  # $1 label, $2 summary.csv
+  local csv="$2"
+  local rows ok
+  rows=$(($(wc -l < "$csv") - 1))
+  ok=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) { if ($i == "status") s = i; if ($i == "value") v = i; if ($i == "fake.value") f = i } next }
+                $s == "ok" && $v == $f { ++good } END { print good + 0 }' "$csv")
+  if ((rows == count && ok == count)); then
+    echo "$1 summary: $rows rows, $ok ok with value = fake.value: correct"
+  else
+    echo "$1 summary: WRONG ($rows rows, $ok ok with value = fake.value; expected $count)"
+    status=1
+  fi
+}
+
+strip_wall_time() {
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "wall_time_s") w = i }
+           { line = ""; for (i = 1; i <= NF; ++i) if (i != w) line = line (line == "" ? "" : ",") $i;
+             print line }' "$1"
+}
+
+echo "batch load: $count jobs of $(basename "$fake"), $(nproc) cores, $(date -u +%FT%TZ)"
+batch="$work/local.yaml"
+write_batch "$batch" "$work/local"
+measure local "$frlq" batch "$batch" --job-executable "$fake" --jobs 2
+check_summary local "$work/local/summary.csv"
+strip_wall_time "$work/local/summary.csv" > "$work/local.rows"
+
+for r in $ranks; do
+  batch="$work/mpi$r.yaml"
+  write_batch "$batch" "$work/mpi$r"
+  measure "mpi-$r" "${mpirun[@]}" -n "$r" "$frlq" batch "$batch" --job-executable "$fake"
+  check_summary "mpi-$r" "$work/mpi$r/summary.csv"
+  if ! strip_wall_time "$work/mpi$r/summary.csv" | sed "s#$work/mpi$r#OUT#g" |
+      cmp -s - <(sed "s#$work/local#OUT#g" "$work/local.rows"); then
+    echo "mpi-$r summary: rows differ from the local run"
+    status=1
+  fi
+done
+
+# Resume: every job finished but one (its job.json removed).
+batch="$work/local.yaml"
+victim=$(find "$work/local/jobs" -mindepth 1 -maxdepth 1 -type d | sort | sed -n '5000p')
+rm -f "$victim/job.json"
+start=$(date +%s.%N)
+"$frlq" batch "$batch" --job-executable "$fake" --jobs 2 > "$work/resume.out" 2> "$work/resume.err" || true
+end=$(date +%s.%N)
+resume=$(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.3f", b - a }')
+echo "resume  $((count - 1)) finished + 1 to run: $resume s; $(tail -1 "$work/resume.out")"
+check_summary resume "$work/local/summary.csv"
+if ! strip_wall_time "$work/local/summary.csv" | cmp -s - "$work/local.rows"; then
+  echo "resume summary: rows differ from the clean run"
+  status=1
+fi
+awk -v r="$resume" 'BEGIN { exit !(r < 1.0) }' || { echo "resume: $resume s, expected < 1 s"; status=1; }
+exit "$status"
