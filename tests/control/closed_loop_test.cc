@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "control/controller.h"
 #include "core/input_error.h"
@@ -11,6 +12,8 @@
 #include "linear/frequency_response.h"
 #include "linear/simulation.h"
 #include "linear/step_metrics.h"
+#include "model/mechanical_network.h"
+#include "testing/iibm.h"
 
 namespace frlq {
 namespace {
@@ -153,6 +156,241 @@ TEST(ClosedLoopTest, MissingOutputNameIsAContractError) {
   signals.velocity_output = "no_such_output";
   EXPECT_THROW(CloseLoop(MakeSecondOrderPlant(25.0, 9.0), MakePdController({25.0, 1.0}), signals),
                ContractError);
+}
+
+// ---- hidden modes (ClassifyLoop) ----
+
+// A carriage of mass m pushed by a ground-mounted actuator (force u) and riding through a
+// viscous bearing b on a free base of mass M: x'' = (u - b (x' - xb'))/m, xb'' = b (x' - xb')/M.
+// The base position xb appears nowhere (A e_xb = 0) and the loop measures x only: a pole at 0
+// that no output sees; M xb' - b (x - xb) is conserved whatever u is: no input moves it either.
+StateSpace MakeFreeBasePlant(double m, double M, double b) {
+  Eigen::MatrixXd A(4, 4), B(4, 1), C(2, 4);
+  A << 0, 1, 0, 0,          //
+      0, -b / m, 0, b / m,  //
+      0, 0, 0, 1,           //
+      0, b / M, 0, -b / M;
+  B << 0, 1 / m, 0, 0;
+  C << 1, 0, 0, 0, 0, 1, 0, 0;
+  StateSpace plant = MakeStateSpace(A, B, C);
+  plant.state_names = {"carriage_position_m", "carriage_velocity_m_s", "base_position_m",
+                       "base_velocity_m_s"};
+  plant.input_names = {"command"};
+  plant.output_names = {"carriage_position_m", "carriage_velocity_m_s"};
+  return plant;
+}
+
+// Rounding of the 4-state eigen problem and of the null-vector SVD.
+constexpr double kShapeTolerance = 1e-8;
+
+TEST(ClosedLoopHiddenModesTest, FreeBasePositionIsHiddenNotUnstable) {
+  const StateSpace plant = MakeFreeBasePlant(15.0, 180.0, 76.0);
+  const PdGains gains{4000.0, 300.0};
+  for (const bool sampled : {false, true}) {
+    StateSpace controller = MakePdController(gains);
+    if (sampled) {
+      controller =
+          DiscretizeController(controller, 2000.0, ControllerDiscretization::kZeroOrderHold);
+    }
+    const ClosedLoop loop = CloseLoop(plant, controller);
+    SCOPED_TRACE(sampled ? "sampled" : "continuous");
+    // The poles alone are marginal: a pole at s = 0 (z = 1).
+    EXPECT_EQ(ClassifyPoles(loop.poles, loop.system.sample_time_s, 1e-9).stability,
+              LoopStability::kMarginallyStable);
+    ASSERT_EQ(loop.stability, LoopStability::kStableWithHiddenModes) << loop.message;
+    EXPECT_TRUE(loop.is_input_output_stable());
+    EXPECT_FALSE(loop.is_stable());
+    EXPECT_LT(loop.spectral_abscissa, sampled ? 1.0 : 0.0);
+    ASSERT_EQ(loop.hidden_modes.size(), 1u) << loop.message;
+    const HiddenMode& mode = loop.hidden_modes[0];
+    EXPECT_NEAR(std::abs(mode.pole - std::complex<double>(sampled ? 1.0 : 0.0, 0.0)), 0.0, 1e-9);
+    EXPECT_TRUE(mode.uncontrollable);
+    EXPECT_TRUE(mode.unobservable);
+    // Shape: the base alone, shifted.
+    ASSERT_EQ(mode.shape.size(), 4);
+    EXPECT_NEAR(std::abs(mode.shape[2]), 1.0, kShapeTolerance);
+    EXPECT_NE(mode.description.find("base_position_m"), std::string::npos) << mode.description;
+    EXPECT_NE(loop.message.find("hidden"), std::string::npos) << loop.message;
+  }
+}
+
+TEST(ClosedLoopHiddenModesTest, MeasuredButUnmovedBaseIsHiddenAsUncontrollableOnly) {
+  // Same plant with the base position as the performance output: an output sees the mode, but
+  // no input moves it (the momentum balance holds whatever u is): still hidden, observable.
+  StateSpace plant = MakeFreeBasePlant(15.0, 180.0, 76.0);
+  plant.C.conservativeResize(3, 4);
+  plant.C.row(2) << 0, 0, 1, 0;
+  plant.D.setZero(3, 1);
+  plant.output_names.push_back("base_position_m");
+  FeedbackSignals signals;
+  signals.performance_output = "base_position_m";
+  const ClosedLoop seen = CloseLoop(plant, MakePdController({4000.0, 300.0}), signals);
+  ASSERT_EQ(seen.stability, LoopStability::kStableWithHiddenModes) << seen.message;
+  ASSERT_EQ(seen.hidden_modes.size(), 1u);
+  EXPECT_TRUE(seen.hidden_modes[0].uncontrollable);
+  EXPECT_FALSE(seen.hidden_modes[0].unobservable);
+
+  // Pushing the base too (u also acts on it) does not move the mode either: with one input,
+  // (M vb - b (x - xb)) - 0.3 (m v + b (x - xb)) is conserved. (A marginal mode the loop
+  // moves and sees: DoubleIntegratorWithoutFeedbackIsMarginal and the kVisible draws below.)
+  plant.B(3, 0) = 0.3 / 180.0;
+  const ClosedLoop pushed = CloseLoop(plant, MakePdController({4000.0, 300.0}), signals);
+  EXPECT_EQ(pushed.stability, LoopStability::kStableWithHiddenModes) << pushed.message;
+}
+
+// Random loops with a planted hidden block. Visible part: random stable (A11, B1, C1); hidden
+// part A22 with poles on the boundary (0, or ±jω), placed either as uncontrollable
+// (A = [A11 A12; 0 A22], B = [B1; 0]) or unobservable (A = [A11 0; A21 A22], C = [C1 0]); then a
+// random orthogonal change of coordinates and a random overall time scale 10^[-2, 4] so that
+// nothing is aligned with the axes or of unit size.
+struct PlantedLoop {
+  StateSpace loop;
+  Eigen::VectorXcd hidden_poles;
+};
+
+Eigen::MatrixXd RandomOrthogonal(Eigen::Index n, std::mt19937& rng) {
+  std::normal_distribution<double> normal;
+  Eigen::MatrixXd X(n, n);
+  for (Eigen::Index i = 0; i < X.size(); ++i) X.data()[i] = normal(rng);
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(X);
+  return qr.householderQ() * Eigen::MatrixXd::Identity(n, n);
+}
+
+enum class Planting { kUncontrollable, kUnobservable, kVisible, kHiddenUnstable };
+
+PlantedLoop MakePlantedLoop(std::mt19937& rng, Planting planting, double sample_time_s) {
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const Eigen::Index n1 = 3 + static_cast<Eigen::Index>(uniform(rng) * 4);  // 3..6
+  const bool oscillatory = uniform(rng) < 0.5;
+  const Eigen::Index n2 = oscillatory ? 2 : 1;
+  const double scale = std::pow(10.0, -2.0 + 6.0 * uniform(rng));
+  // Visible part: stable by construction (shifted left of its spectral abscissa).
+  Eigen::MatrixXd A11(n1, n1);
+  for (Eigen::Index i = 0; i < A11.size(); ++i) A11.data()[i] = normal(rng);
+  const double abscissa = Eigen::EigenSolver<Eigen::MatrixXd>(A11).eigenvalues().real().maxCoeff();
+  A11 -= (abscissa + 0.5 + uniform(rng)) * Eigen::MatrixXd::Identity(n1, n1);
+  Eigen::MatrixXd A22(n2, n2);
+  Eigen::VectorXcd hidden(n2);
+  if (oscillatory) {
+    const double w = 0.5 + 2.0 * uniform(rng);
+    A22 << 0, w, -w, 0;
+    hidden << std::complex<double>(0, w), std::complex<double>(0, -w);
+  } else {
+    A22 << (planting == Planting::kHiddenUnstable ? 0.7 : 0.0);
+    hidden << A22(0, 0);
+  }
+  if (oscillatory && planting == Planting::kHiddenUnstable) {
+    A22 += 0.7 * Eigen::MatrixXd::Identity(2, 2);
+    hidden.array() += 0.7;
+  }
+  const Eigen::Index n = n1 + n2, m = 2, p = 3;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n), B(n, m), C(p, n);
+  for (Eigen::Index i = 0; i < B.size(); ++i) B.data()[i] = normal(rng);
+  for (Eigen::Index i = 0; i < C.size(); ++i) C.data()[i] = normal(rng);
+  A.topLeftCorner(n1, n1) = A11;
+  A.bottomRightCorner(n2, n2) = A22;
+  Eigen::MatrixXd coupling(n1, n2);
+  for (Eigen::Index i = 0; i < coupling.size(); ++i) coupling.data()[i] = normal(rng);
+  if (planting == Planting::kUnobservable) {
+    A.bottomLeftCorner(n2, n1) = coupling.transpose();
+    C.rightCols(n2).setZero();
+  } else if (planting != Planting::kVisible) {
+    A.topRightCorner(n1, n2) = coupling;
+    B.bottomRows(n2).setZero();
+  }
+  // kVisible keeps B2 and C2 random: the marginal block is moved and seen.
+  const Eigen::MatrixXd Q = RandomOrthogonal(n, rng);
+  PlantedLoop planted;
+  planted.loop = MakeStateSpace(scale * Q * A * Q.transpose(), scale * Q * B, C * Q.transpose());
+  planted.hidden_poles = scale * hidden;
+  if (sample_time_s > 0.0) {
+    planted.loop = DiscretizeZeroOrderHold(planted.loop, sample_time_s / scale);
+    planted.hidden_poles = (planted.hidden_poles * (sample_time_s / scale)).array().exp();
+  }
+  return planted;
+}
+
+constexpr int kRandomDraws = 20;
+// Hidden poles are recovered from a similarity-transformed block: rounding of a well-conditioned
+// n <= 8 eigenproblem, relative to the time scale.
+constexpr double kHiddenPoleTolerance = 1e-7;
+
+TEST(ClosedLoopHiddenModesTest, RandomPlantedHiddenModesAreFoundAndVisibleOnesAreNot) {
+  std::mt19937 rng(20261217);
+  for (const double T : {0.0, 0.1}) {
+    for (const Planting planting : {Planting::kUncontrollable, Planting::kUnobservable,
+                                    Planting::kVisible, Planting::kHiddenUnstable}) {
+      for (int draw = 0; draw < kRandomDraws; ++draw) {
+        const PlantedLoop planted = MakePlantedLoop(rng, planting, T);
+        SCOPED_TRACE("T = " + std::to_string(T) + ", planting " +
+                     std::to_string(static_cast<int>(planting)) + ", draw " + std::to_string(draw));
+        const PoleClassification c = ClassifyLoop(planted.loop);
+        if (planting == Planting::kVisible) {
+          EXPECT_EQ(c.stability, LoopStability::kMarginallyStable) << c.message;
+          continue;
+        }
+        if (planting == Planting::kHiddenUnstable) {
+          EXPECT_EQ(c.stability, LoopStability::kUnstable) << c.message;
+          EXPECT_EQ(c.hidden_modes.size(), static_cast<std::size_t>(planted.hidden_poles.size()));
+          continue;
+        }
+        ASSERT_EQ(c.stability, LoopStability::kStableWithHiddenModes) << c.message;
+        ASSERT_EQ(c.hidden_modes.size(), static_cast<std::size_t>(planted.hidden_poles.size()))
+            << c.message;
+        const double pole_scale = std::max(1.0, std::abs(planted.hidden_poles[0]));
+        for (const HiddenMode& mode : c.hidden_modes) {
+          double nearest = std::numeric_limits<double>::infinity();
+          for (Eigen::Index k = 0; k < planted.hidden_poles.size(); ++k) {
+            nearest = std::min(nearest, std::abs(mode.pole - planted.hidden_poles[k]));
+          }
+          EXPECT_LE(nearest, kHiddenPoleTolerance * pole_scale) << mode.description;
+          EXPECT_EQ(mode.uncontrollable, planting == Planting::kUncontrollable);
+          if (planting == Planting::kUnobservable) EXPECT_TRUE(mode.unobservable);
+          // Property: the shape is a unit right eigenvector.
+          const Eigen::MatrixXcd A = planted.loop.A.cast<std::complex<double>>();
+          const double residual = (A * mode.shape - mode.pole * mode.shape).norm();
+          EXPECT_NEAR(mode.shape.norm(), 1.0, 1e-12);
+          EXPECT_LE(residual, kHiddenPoleTolerance * std::max(1.0, planted.loop.A.norm()));
+        }
+        EXPECT_LT(T > 0 ? c.spectral_abscissa - 1.0 : c.spectral_abscissa, 0.0);
+      }
+    }
+  }
+}
+
+TEST(ClosedLoopHiddenModesTest, FreeFloatingStructureAsPrintedIsEvaluable) {
+  // The shipped axis problem's structure as the paper prints it (not tied to ground): the
+  // beams' common position is a closed-loop pole at 0 that a PD loop on the carriage neither
+  // moves nor sees. Continuous and sampled (1 kHz) loops.
+  const StateSpace plant =
+      MechanicalNetwork::LoadFile(testing::IibmProblemFile("model_free_structure.yaml"))
+          .AssembleStateSpace();
+  FeedbackSignals signals;
+  signals.position_output = "carriage_position_m";
+  signals.velocity_output = "carriage_velocity_m_s";
+  for (const bool sampled : {false, true}) {
+    SCOPED_TRACE(sampled ? "sampled" : "continuous");
+    StateSpace controller = MakePdController({30.0, 1.0});
+    if (sampled) {
+      controller =
+          DiscretizeController(controller, 1000.0, ControllerDiscretization::kZeroOrderHold);
+    }
+    const ClosedLoop loop = CloseLoop(plant, controller, signals);
+    EXPECT_NE(ClassifyPoles(loop.poles, loop.system.sample_time_s, 1e-9).stability,
+              LoopStability::kStable);
+    ASSERT_EQ(loop.stability, LoopStability::kStableWithHiddenModes) << loop.message;
+    ASSERT_GE(loop.hidden_modes.size(), 1u);
+    for (const HiddenMode& mode : loop.hidden_modes) {
+      EXPECT_NE(mode.description.find("beam"), std::string::npos) << mode.description;
+    }
+  }
+}
+
+TEST(ClosedLoopHiddenModesTest, StrictlyStableLoopHasNoHiddenModesReported) {
+  const ClosedLoop loop = CloseLoop(MakeSecondOrderPlant(25.0, 9.0), MakePdController({50, 2}));
+  EXPECT_EQ(loop.stability, LoopStability::kStable);
+  EXPECT_TRUE(loop.hidden_modes.empty());
 }
 
 }  // namespace
