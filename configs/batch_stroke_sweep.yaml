@@ -10,7 +10,7 @@ kind: tune
 output_directory: results/batch_stroke_sweep
 sweep:
   base_config: [configs/tune_iibm_frlq.yaml, configs/tune_iibm_frlq_peak.yaml]
-  models.carriage_offsets_m: [[-0.2794], [0.0], [0.2794]]
+  models.sweep.carriage_offset_m: [[-0.2794], [0.0], [0.2794]]
   optimizer.seed: [1, 2]
 summary_columns:
   tune_status: /status
@@ -22,9 +22,9 @@ summary_columns:
   beta_s: /design/beta_s
   q: /design/q
 report:
-  - {x: models.carriage_offsets_m, y: settling_time_s, group_by: base_config,
+  - {x: models.sweep.carriage_offset_m, y: settling_time_s, group_by: base_config,
      title: Settling time along the stroke, x_label: "carriage offset [m]",
      y_label: "settling time [s]"}
-  - {x: models.carriage_offsets_m, y: feedback_disturbance_counts, group_by: base_config,
+  - {x: models.sweep.carriage_offset_m, y: feedback_disturbance_counts, group_by: base_config,
      title: Response to the 36 rad/s feedback disturbance, x_label: "carriage offset [m]",
      y_label: "steady-state amplitude [counts]"}

@@ -1,11 +1,11 @@
 # Speed benchmark of a whole tuning run (scripts/benchmark_tuning.sh, issue 4 item 9): the
 # first-order FRLQ problem on the calibrated model at the centre of stroke, step spec and the
-# 10 V command limit, no margin constraints (margins cost a 3000-point loop-gain sweep per
-# evaluation), a small ISRES + COBYLA budget.
+# spec of problems/iibm_axis1/spec.yaml (which includes the 10 V command limit and the margin
+# minima, so every evaluation computes the margins), a small ISRES + COBYLA budget.
 description: tuning-speed benchmark (first-order FRLQ, one truth model)
 output_directory: results/bench_tune_iibm_frlq
 problem: problems/iibm_axis1
-parameters: results/identify_iibm/calibrated_parameters.yaml
+parameters_file: results/identify_iibm/calibrated_parameters.yaml
 design_model: rounded
 design:
   controller: frlq
@@ -14,16 +14,14 @@ design:
     beta_over_alpha: {initial: 10.0, lower: 1.5, upper: 300.0, scale: log}
     q: {initial: 1000.0, lower: 1.0, upper: 1.0e7, scale: log}
 models:
-  carriage_offsets_m: [0.0]
+  sweep:
+    carriage_offset_m: [0.0]
 evaluation:
   horizon_s: 1.5
   servo_rate_hz: 1000
 objective: feedback_disturbance
-constraints:
-  settling_time_s: spec
-  overshoot_fraction_max: spec
-  steady_state_error_max_m: spec
-  command_limit_v: 10.0
+# Limits: problems/iibm_axis1/spec.yaml (settling, band, overshoot, error, the 10 V command
+# limit and the 30 deg / 6 dB margin minima); a number here may only tighten one.
 optimizer:
   backend: nlopt
   seed: 1

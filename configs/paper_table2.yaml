@@ -1,30 +1,24 @@
-# Reproduction of Lee & Rutherford (1999), Table 2 / Figs. 8, 10, 11: `frlq evaluate configs/paper_table2.yaml`
+# Reproduction of Lee & Rutherford (1999), Table 2 / Figs. 8, 10, 11:
+#   frlq evaluate configs/paper_table2.yaml
+# The loop signals, the disturbance tests of Figs. 10 and 11 and the spec limits are the
+# problem's (problems/iibm_axis1/spec.yaml); the paper-specific comparison text is the template
+# problems/iibm_axis1/paper_reproduction_note.md, filled from result.json.
+description: paper Table 2 design and a PD baseline on the design, raw and calibrated models
+output_directory: results/paper_reproduction
 problem: problems/iibm_axis1
-parameter_overrides: results/identify_iibm/calibrated_parameters.yaml   # calibrated truth (frlq identify); the raw Table 1 model is evaluated too
+parameters_file: results/identify_iibm/calibrated_parameters.yaml   # calibrated truth (frlq identify); the raw Table 1 model is evaluated too
 design_model: rounded              # A = [0 1; 0 -25], B = [0; 9] (Section 4)
-output: results/paper_reproduction
-feedback:
-  position: carriage_position_m
-  velocity: carriage_velocity_m_s
-  performance: carriage_position_m
-controller:
-  implementation: sampled_data     # PMAC servo loop; `continuous` = the paper's SIMULINK model
-  servo_rate_hz: 1000
+evaluation:
+  servo_rate_hz: 1000              # PMAC servo loop (sampled data); 0 = the paper's continuous SIMULINK model
   discretization: zoh
-simulation:
   horizon_s: 1.5
-disturbances:
-  frequency_rad_s: 36              # the structure resonance (Fig. 6)
-  position_amplitude_counts: 10000 # Fig. 10: added to the position feedback
-  forward_amplitude_counts: 10000  # Fig. 11: added to the command, via the PD's Kp (see NOTE.md)
-margins:
-  omega_min_rad_s: 0.01
-  omega_max_rad_s: 100000
-  num_points: 3000
-pd:                                # the paper's "well-tuned PD" gains are not printed: grid search
-  kp: {min: 5, max: 2000, count: 60}
-  kd: {min: 0.05, max: 100, count: 60}
-  target_settling_s: 0.4
-  max_overshoot: 0.001
+pd:                                # the paper's "well-tuned PD" gains are not printed: a grid search
+  search:
+    kp_per_m: {min: 5, max: 2000, count: 60}
+    kd_per_m_s: {min: 0.05, max: 100, count: 60}
+    target_settling_s: 0.4         # the paper's PD settles in ~0.4 s without overshoot (Fig. 8)
+    max_overshoot_fraction: 0.001
 designs:
-  - {name: paper_table2, alpha: 0.02, beta: 0.2, r: 1.0, q: 1000}
+  - {name: paper_table2, alpha_s: 0.02, beta_s: 0.2, r: 1.0, q: 1000}
+note_template: problems/iibm_axis1/paper_reproduction_note.md
+disturbance_simulation_s: 3.0

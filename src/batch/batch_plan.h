@@ -13,7 +13,7 @@ namespace frlq::batch {
 
 struct PlannedJob {
   int index = 0;            ///< 0-based position in the batch (explicit jobs first, then sweep)
-  std::string id;           ///< stable, readable, unique: "0007-carriage_offsets_m_-0.25-seed_2"
+  std::string id;           ///< stable, readable, unique: "0007-offset_m_-0.25-seed_2"
   std::string name;         ///< explicit job's name; empty for sweep jobs
   std::string base_config;  ///< path of the config the overrides apply to
   std::vector<Override> overrides;  ///< config overrides in application order

@@ -4,22 +4,22 @@
 //
 //   batch_name: stroke_sweep            # [A-Za-z0-9_.-]+, names the report
 //   kind: tune                          # tune | evaluate | identify: the frlq subcommand
-//   base_config: configs/tune_iibm_frlq.yaml   # required unless swept (sweep.base_config)
+//   base_config: configs/tune_axis_frlq.yaml  # required unless swept (sweep.base_config)
 //   output_directory: results/batch_stroke_sweep
 //   output_key: output_directory        # optional: the config key the batch sets to each job's
 //                                       # result directory (default output_directory)
 //   jobs:                               # optional explicit jobs
-//     - {name: centre, overrides: {models.carriage_offsets_m: [0.0]}, base_config: other.yaml}
+//     - {name: centre, overrides: {models.sweep.offset_m: [0.0]}, base_config: other.yaml}
 //   sweep:                              # optional Cartesian product; axes in file order, the
-//     models.carriage_offsets_m: [[-0.25], [0.0]]  # last axis varies fastest
+//     models.sweep.offset_m: [[-0.25], [0.0]]   # last axis varies fastest
 //     optimizer.seed: [1, 2]
 //     base_config: [a.yaml, b.yaml]     # the base config itself as an axis
 //   result_file: result.json            # optional: the JSON file of the job's result directory
-//                                       # that summary_columns read (evaluate: metrics.json)
+//                                       # that summary_columns read (every command: result.json)
 //   summary_columns:                    # CSV column -> JSON pointer into that file
 //     settling_time_s: /evaluations/0/step/settling_time_absolute_s
 //   report:                             # plots of the batch report
-//     - {x: models.carriage_offsets_m, y: settling_time_s, group_by: base_config,
+//     - {x: models.sweep.offset_m, y: settling_time_s, group_by: base_config,
 //        title: "...", x_label: "...", y_label: "..."}
 //
 // Jobs are the explicit jobs (in file order) followed by the sweep product; with neither, one job

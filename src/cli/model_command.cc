@@ -22,7 +22,7 @@ struct ModelCommandOptions {
   std::string problem_directory;
   std::string parameters_path;
   std::string bode_path;
-  std::string output = "carriage_position_m";
+  std::string output;  ///< empty = the spec's performance output (spec.yaml signals)
   double from_hz = 0.01;
   double to_hz = 1000.0;
   int points = 400;
@@ -72,14 +72,16 @@ int RunModelCommand(const ModelCommandOptions& options) {
   const Eigen::VectorXd p = network.nominal_parameters();
   const StateSpace system = network.AssembleStateSpace(p);
   const SecondOrderModel<double> model = network.AssembleSecondOrder<double>(p);
+  const std::string output_name =
+      options.output.empty() ? problem.spec.signals.performance_output : options.output;
   Eigen::Index output = -1;
   for (Eigen::Index k = 0; k < system.num_outputs(); ++k) {
-    if (system.output_names[static_cast<std::size_t>(k)] == options.output) output = k;
+    if (system.output_names[static_cast<std::size_t>(k)] == output_name) output = k;
   }
   if (output < 0) {
     std::string list;
     for (const auto& n : system.output_names) list += (list.empty() ? "" : ", ") + n;
-    throw InputError(network.file(), "--output", options.output,
+    throw InputError(network.file(), "--output", output_name,
                      "an output of the model (one of: " + list + ")");
   }
 
@@ -131,7 +133,7 @@ int RunModelCommand(const ModelCommandOptions& options) {
   for (const auto& c : network.coordinates()) groups.push_back(c.group);
   out << "\nModes:\n" << AnalyzeModes(model, groups).FullReport();
 
-  out << "\nLow-frequency gain of " << options.output << " / " << system.input_names.front()
+  out << "\nLow-frequency gain of " << output_name << " / " << system.input_names.front()
       << ":\n";
   const LowFrequencyGain gain = ComputeLowFrequencyGain(system, output);
   out << "  truth model: " << gain.message << "\n";
@@ -182,7 +184,7 @@ int RunModelCommand(const ModelCommandOptions& options) {
       csv << row;
     }
     WriteFileAtomically(options.bode_path, csv.str());
-    std::cout << "\nWrote the frequency response of " << options.output << " (" << options.points
+    std::cout << "\nWrote the frequency response of " << output_name << " (" << options.points
               << " points, " << options.from_hz << ".." << options.to_hz << " Hz) to "
               << options.bode_path << "\n";
   }
@@ -203,7 +205,8 @@ void AddModelCommand(CLI::App& root, std::vector<Command>& commands) {
   app->add_option("--bode", options->bode_path,
                   "write the frequency response to this CSV (frequency_hz, omega_rad_s, "
                   "magnitude_db, phase_deg, real, imag)");
-  app->add_option("--output", options->output, "model output for --bode and the gain")
+  app->add_option("--output", options->output,
+                  "model output for --bode and the gain (default: the spec's performance output)")
       ->capture_default_str();
   app->add_option("--from-hz", options->from_hz, "lowest frequency of --bode, Hz")
       ->capture_default_str();

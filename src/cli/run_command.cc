@@ -13,7 +13,7 @@ void AddRunCommand(CLI::App& root, std::vector<Command>& commands) {
   CLI::App* app = root.add_subcommand(
       "run",
       "Main job: identify the calibrated model from the shipped data, tune FRLQ and PD on "
-      "it, evaluate the paper's design, write the spec-compliance report");
+      "it, evaluate the tuned and reference designs, write the spec-compliance report");
   auto problem = std::make_shared<std::string>();
   auto config = std::make_shared<std::string>();
   app->add_option("problem", *problem, "problem directory (problems/<name>)")->required();
@@ -35,6 +35,11 @@ void AddRunCommand(CLI::App& root, std::vector<Command>& commands) {
              RunMainJob(job, InvocationCommandLine(),
                         [](const std::string& line) { std::cerr << "frlq run: " << line << "\n"; });
          std::cout << outcome.summary;
+         if (outcome.status != MainJobStatus::kCompleted) {
+           std::cout << "frlq run: stopped (" << ToString(outcome.status) << "): "
+                     << outcome.message << "\n";
+           return kExitResultFailed;
+         }
          std::cout << "frlq run: report written to " << outcome.report_path << "\n";
          return outcome.fit_converged && outcome.all_specs_met ? kExitOk : kExitResultFailed;
        }});

@@ -5,7 +5,7 @@
 // so the controller must integrate z' = Aw z + Bw u itself, with u its own output. Substituting
 // u = Kx d r - Kx x - Kz z - Ki ξ into z' gives the controller's A and B below.
 //
-// Reference handling (a decision the paper leaves implicit: its Fig. 7 feeds back the position
+// Reference handling (a decision the paper leaves implicit: its SIMULINK diagram feeds back the position
 // error): the state error is x - d r where d is the rest state with unit output (A d = 0,
 // C d = 1). For the paper's [position; velocity] model d = [1; 0], i.e. the position gain acts on
 // x - r and the velocity gain on v. When the plant has no free integrator (no such d) the

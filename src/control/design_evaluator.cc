@@ -235,11 +235,6 @@ DesignEvaluation DesignEvaluator::Evaluate(const FrlqWeights& weights) const {
     return result;
   }
   result.K = synthesis.K;
-  const bool paper_structure =
-      weights.input.sections.size() == 1 &&
-      std::holds_alternative<FirstOrderWeightSection>(weights.input.sections[0]) &&
-      !weights.output.has_integral_action() && design_model_.num_states() == 2;
-  if (paper_structure) result.paper_gains = PaperTable2Gains(synthesis);
   Fill(result, synthesis.controller);
   return result;
 }
@@ -405,6 +400,17 @@ void DesignEvaluator::Fill(DesignEvaluation& result,
         LoopGainFromPlantResponse(controller, margin_grid_, margin_Pp_, margin_Pv_);
     result.margins = ComputeMarginsFromResponse(margin_grid_, L, result.stability);
   }
+  // Margin minima of the spec: not computed counts as not met (no verdict on a requirement that
+  // was not checked).
+  if (spec_.phase_margin_deg_min) {
+    result.spec.phase_margin_ok =
+        result.margins && result.margins->phase_margin_deg >= *spec_.phase_margin_deg_min;
+  }
+  if (spec_.gain_margin_db_min) {
+    result.spec.gain_margin_ok =
+        result.margins && result.margins->gain_margin_db >= *spec_.gain_margin_db_min;
+  }
+  result.status = result.spec.met() ? EvaluationStatus::kSpecMet : EvaluationStatus::kSpecNotMet;
   std::ostringstream text;
   text << "closed loop " << classification.message;
   if (!result.spec.met()) {
@@ -413,6 +419,8 @@ void DesignEvaluator::Fill(DesignEvaluation& result,
     if (!result.spec.overshoot_ok) text << " overshoot";
     if (!result.spec.steady_state_ok) text << " steady_state_error";
     if (!result.spec.command_limit_ok) text << " command_limit";
+    if (!result.spec.phase_margin_ok) text << " phase_margin";
+    if (!result.spec.gain_margin_ok) text << " gain_margin";
   }
   result.message = text.str();
 }

@@ -25,7 +25,7 @@
 
 namespace frlq {
 
-/// (β s + 1)/(α s + 1). Defaults are the paper's Table 2 values.
+/// (β s + 1)/(α s + 1). Defaults are the paper's published weights.
 struct FirstOrderWeightSection {
   /// Pole time constant α in s: the weight levels off above 1/α rad/s. Range 0 < α < β.
   double alpha_s = 0.02;
@@ -85,7 +85,7 @@ struct InputWeight {
 };
 
 struct OutputWeight {
-  /// Weight q on y² (eq. 4), in (cost units)/m²; > 0. Paper Table 2: 1000.
+  /// Weight q on y² (eq. 4), in (cost units)/m²; > 0. The paper's published weight: 1000.
   double q = 1000.0;
   /// Weight q_i on (∫(y - y_ref) dt)², in 1/(m² s²); >= 0. 0 = no integral action.
   double integral_weight = 0.0;
@@ -103,7 +103,7 @@ struct FrlqWeights {
   bool IsValid(std::string* error) const;
 };
 
-/// The paper's Table 2 weights: W(s) = r (β s + 1)/(α s + 1), q, no integral action.
+/// The paper's published weights: W(s) = r (β s + 1)/(α s + 1), q, no integral action.
 FrlqWeights MakePaperWeights(double alpha_s = 0.02, double beta_s = 0.20, double r = 1.0,
                              double q = 1000.0);
 

@@ -78,7 +78,7 @@ StateSpace MakePaperDesignModel(PaperDesignModel variant = PaperDesignModel::kRo
 ///   u = (1/r)(α s + 1)/(β s + 1) e:   z' = -z/β + e,  u = c z + d e,
 ///   c = (1/r)(1/β - α/β²),  d = α/(r β),
 /// and solves LQR for [z; x] with input e, cost ∫ e² + q y². Its optimal law is
-///   e = -[Kz Kx Kv] [z; x]                      (the paper's eq. 9 / Table 2 gains),
+///   e = -[Kz Kx Kv] [z; x]                      (the paper's eq. 9 gains),
 /// which applied to the plant is u = -[Uz Ux Uv][z; x] with [Uz Ux Uv] = d [Kz Kx Kv] - [c 0 0].
 struct PaperGains {
   double Kz = 0.0, Kx = 0.0, Kv = 0.0;  ///< gains on e (eq. 9)

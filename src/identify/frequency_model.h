@@ -26,7 +26,7 @@
 
 namespace frlq {
 
-/// Number of derivative directions carried per Jet evaluation. The IIBM fits free up to ~8
+/// Number of derivative directions carried per Jet evaluation. The shipped axis problem fits free up to ~8
 /// parameters, so one pass of the model per residual evaluation covers them all; more parameters
 /// are handled by Ceres in several passes.
 inline constexpr int kFitJetStride = 8;

@@ -4,7 +4,7 @@
 // (discrete) without forming transfer-function polynomials: A is balanced and reduced once to
 // upper Hessenberg form H = Q' A Q, and each frequency solves the shifted Hessenberg system
 // (s I - H) X = Q' B in O(n^2). This stays accurate when the entries of A span 1e-6..1e10, as in
-// the IIBM 13-state model, where polynomial coefficients lose every significant digit.
+// a 13-state belt-axis model, where polynomial coefficients lose every significant digit.
 // Each solve is followed by a few O(n^2) steps of iterative refinement whose residual is computed
 // with the balanced (not the Hessenberg) matrix, so the structural zeros of A are respected and
 // deep roll-offs (|H| many decades below ||C|| ||B|| / w) keep their relative accuracy.

@@ -4,7 +4,7 @@
 //   discrete   (sample_time_s  > 0):  x[k+1] = A x[k] + B u[k], y[k] = C x[k] + D u[k]
 //
 // Shapes: A n×n, B n×m, C p×n, D p×m. Names are optional (empty vectors) but, when present,
-// have one entry per state/input/output; they carry physical meaning ("carriage_position_m").
+// have one entry per state/input/output; they carry physical meaning ("slide_position_m").
 // Units are the model's: SI throughout frlq (m, rad, s, V, A, N).
 #pragma once
 

@@ -8,9 +8,9 @@
 //       B: [[0], [9]]
 //       C: [[1, 0]]
 //       D: [[0]]                                   # optional, zero by default
-//       state_names: [carriage_position_m, carriage_velocity_m_s]   # optional
+//       state_names: [slide_position_m, slide_velocity_m_s]         # optional
 //       input_names: [command]                                      # optional
-//       output_names: [carriage_position_m]                         # optional
+//       output_names: [slide_position_m]                            # optional
 #pragma once
 
 #include <map>

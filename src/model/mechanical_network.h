@@ -2,7 +2,7 @@
 //
 // File format (all keys checked; unknown keys are errors):
 //
-//   name: iibm_axis1                      # optional text
+//   name: belt_axis                       # optional text
 //   description: ...                      # optional text
 //   parameters:                           # every number of the model lives here
 //     J_m: {value: 0.00396, unit: kg*m^2, description: "motor inertia (Table 1)"}
@@ -20,7 +20,7 @@
 //       ratios: ["R / GR", R]             # transmission coefficients c_i, c_j (default 1, 1)
 //       stiffness: "..."                  # expression, N/m (>= 0), or instead:
 //       axial_rigidity: belt_EA_N         #   EA (N) and
-//       length: "L_half + carriage_offset_m"   # length (m, > 0): k = EA / length
+//       length: "L_half + stroke_offset_m"    # length (m, > 0): k = EA / length
 //   dampers:                              # dissipation 1/2 b (c_i q_i' - c_j q_j')^2
 //     - {name: ..., between: [...], ratios: [...], damping: "..."}   # N*s/m (>= 0)
 //   motor:                                # optional DC motor (adds the current state), or

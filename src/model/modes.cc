@@ -221,7 +221,7 @@ std::string ModeAnalysis::FullReport() const {
 // with value -A^D (Drazin inverse, A^D = (A + Pi)^{-1} - Pi). Hence
 //   s G(s) = C Pi B + s (D - C A^D B) + O(s^2),
 // K_v = C Pi B and the first-order fit s G ~ b/(s + a) has a = -K_v / (D - C A^D B).
-// Everything is computed on the balanced A (exact power-of-2 similarity) because the IIBM A spans
+// Everything is computed on the balanced A (exact power-of-2 similarity) because a belt-axis A spans
 // ~14 decades and an SVD of the raw matrix cannot separate its zero singular values.
 LowFrequencyGain ComputeLowFrequencyGain(const StateSpace& system, Eigen::Index output,
                                          Eigen::Index input, double rank_tolerance) {

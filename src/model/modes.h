@@ -36,7 +36,7 @@ struct Mode {
 
 struct ModeAnalysisOptions {
   /// Poles with |s| below this are rigid-body (zero) poles, rad/s. > 0. 1e-6 rad/s is far
-  /// below any physical time constant of the IIBM (slowest ~0.3 rad/s) and far above the
+  /// below any physical time constant of the shipped axis model (slowest ~0.3 rad/s) and far above the
   /// eigensolver's round-off for a zero pole of a balanced 13-state A (~1e-9 rad/s).
   double zero_pole_tolerance_rad_s = 1e-6;
   /// A coordinate appears in the mode name when its energy share is at least this. In (0, 1).
@@ -58,7 +58,7 @@ ModeAnalysis AnalyzeModes(const SecondOrderModel<double>& model,
                           const ModeAnalysisOptions& options = {});
 
 /// Eigen-decomposition of a general real matrix after Parlett-Reinsch diagonal balancing
-/// (eigenvalues and right eigenvectors of the ORIGINAL matrix). Used because the IIBM A spans
+/// (eigenvalues and right eigenvectors of the ORIGINAL matrix). Used because a belt-axis A spans
 /// 1e-4..1e10 and an unbalanced QR loses the slow poles.
 struct BalancedEigenDecomposition {
   Eigen::VectorXcd eigenvalues;
@@ -76,7 +76,7 @@ const char* ToString(LowFrequencyGainStatus status);
 struct LowFrequencyGain {
   LowFrequencyGainStatus status = LowFrequencyGainStatus::kOk;
   int num_zero_poles = 0;
-  /// lim_{s->0} s G(s): output units per second per input unit (m/s per V for the IIBM
+  /// lim_{s->0} s G(s): output units per second per input unit (m/s per V for a belt axis
   /// carriage with unit amplifier gain). This is the velocity constant K_v; eq. (1) has
   /// 9.1095/25.133 = 0.36245.
   double velocity_constant = 0.0;

@@ -1,5 +1,5 @@
 // Arithmetic expressions over named model parameters ("J_m + J_p / GR^2", "R / GR",
-// "belt_axial_rigidity_N / (belt_half_length_m + carriage_offset_m)").
+// "belt_axial_rigidity_N / (belt_half_length_m + stroke_offset_m)").
 //
 // Grammar (whitespace ignored):
 //   expression := term (('+' | '-') term)*

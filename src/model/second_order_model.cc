@@ -4,7 +4,7 @@
 
 namespace frlq {
 
-// State order x = [i; q_1; q_1'; q_2; q_2'; ...] (the paper's eq. (2) order for the IIBM:
+// State order x = [i; q_1; q_1'; q_2; q_2'; ...] (the paper's eq. (2) order for the shipped axis problem:
 // current first, then each coordinate's position and velocity), so that
 //   i'    = (-R i - Ke b' q' + g u) / L
 //   q_k'' = row k of M^{-1} (-K q - C q' + Kt b i)        (or + b u for a force input).

@@ -51,8 +51,8 @@ struct SecondOrderModel {
 
   // Names (physical, with units in the suffix).
   std::vector<std::string> coordinate_names;      ///< n, e.g. "carriage"
-  std::vector<std::string> position_state_names;  ///< n, e.g. "carriage_position_m"
-  std::vector<std::string> velocity_state_names;  ///< n, e.g. "carriage_velocity_m_s"
+  std::vector<std::string> position_state_names;  ///< n, e.g. "slide_position_m"
+  std::vector<std::string> velocity_state_names;  ///< n, e.g. "slide_velocity_m_s"
   std::string current_state_name = "armature_current_a";
   std::string input_name = "command";
   std::vector<std::string> output_names;  ///< p

@@ -35,6 +35,13 @@ std::vector<double> ToStd(const Eigen::VectorXd& v, double scale = 1.0) {
   return out;
 }
 
+// The performance output's name for axis labels.
+std::string PerformanceName(const SpecReportInputs& in) {
+  const FeedbackSignals& s = in.evaluation_options.signals;
+  if (!s.performance_output.empty()) return s.performance_output;
+  return s.position_output.empty() ? "position" : s.position_output;
+}
+
 // One spec row: value against an upper limit ("<=") or a lower limit (">=").
 void AddRow(Table& table, const std::string& design, const std::string& item,
             const std::string& unit, double limit, double value, bool upper_limit,
@@ -65,7 +72,8 @@ Table SpecTable(const SpecReportInputs& in) {
       continue;
     }
     const StepMetrics& m = e.step;
-    AddRow(table, d.label, "settling time (3.175 mm band)", "s", in.spec.settling_time_s,
+    AddRow(table, d.label, "settling time (±" + Number(1e3 * in.spec.settling_band_m) + " mm band)",
+           "s", in.spec.settling_time_s,
            m.settling_time_absolute_s.value_or(NAN), true);
     AddRow(table, d.label, "overshoot", "%", 100.0 * in.spec.overshoot_fraction_max,
            100.0 * m.overshoot_fraction, true);
@@ -93,10 +101,16 @@ Table SpecTable(const SpecReportInputs& in) {
                                 Number(e.margins->disk_phase_deg, 3) + " deg)",
                             "-", TableCell::Info("info")});
     }
-    table.rows.push_back({d.label, "36 rad/s feedback-disturbance response", "-",
-                          Number(e.position_disturbance_response_counts) + " counts (" +
-                              Number(1e3 * e.position_disturbance_response_m) + " mm)",
-                          "-", TableCell::Info("info")});
+    if (std::isfinite(e.position_disturbance_response_m)) {
+      table.rows.push_back(
+          {d.label,
+           Number(in.evaluation_options.disturbance_frequency_rad_s) +
+               " rad/s feedback-disturbance response",
+           "-",
+           Number(e.position_disturbance_response_counts) + " counts (" +
+               Number(1e3 * e.position_disturbance_response_m) + " mm)",
+           "-", TableCell::Info("info")});
+    }
   }
   return table;
 }
@@ -105,7 +119,7 @@ Plot StepPlot(const SpecReportInputs& in) {
   Plot plot;
   plot.title = "Step response of " + Number(in.spec.travel_m) + " m on the truth model";
   plot.x_label = "time [s]";
-  plot.y_label = "carriage position [m]";
+  plot.y_label = PerformanceName(in) + " [m]";
   double horizon = 0.0;
   for (const ReportDesign& d : in.designs) {
     const DesignEvaluation& e = d.evaluation;
@@ -147,16 +161,16 @@ Plot CommandPlot(const SpecReportInputs& in) {
   return plot;
 }
 
-// Step plus the paper's 10,000-count sinusoid at 36 rad/s on the position measurement (Fig. 10).
+// Step plus the problem's position-measurement disturbance test (spec.yaml disturbances).
 Plot DisturbancePlot(const SpecReportInputs& in) {
   Plot plot;
   plot.title =
       "Step with a " +
       Number(in.evaluation_options.position_disturbance_amplitude_m * in.spec.counts_per_metre) +
       "-count sinusoid at " + Number(in.evaluation_options.disturbance_frequency_rad_s) +
-      " rad/s added to the position feedback (paper Fig. 10)";
+      " rad/s added to the position feedback";
   plot.x_label = "time [s]";
-  plot.y_label = "carriage position [counts]";
+  plot.y_label = PerformanceName(in) + " [counts]";
   const double T = 1.0 / in.evaluation_options.servo_rate_hz;
   const Eigen::Index n = static_cast<Eigen::Index>(std::floor(3.0 / T)) + 1;
   for (const ReportDesign& d : in.designs) {
@@ -176,7 +190,8 @@ Plot DisturbancePlot(const SpecReportInputs& in) {
         d.label, ToStd(sim.time_s),
         ToStd(sim.outputs.row(ClosedLoopPorts::kPosition).transpose(), in.spec.counts_per_metre)});
   }
-  plot.caption = "Steady-state amplitudes are in the spec table. 20,000 counts = 0.5588 m.";
+  plot.caption = "Steady-state amplitudes are in the spec table. " +
+                 Number(in.spec.counts_per_metre, 6) + " counts = 1 m (the problem's spec).";
   return plot;
 }
 
@@ -197,12 +212,12 @@ std::pair<Plot, Plot> BodePlots(const SpecReportInputs& in) {
     phase.series.push_back(
         Series{label, ToStd(bode.omega_rad_s, 0.5 / M_PI), ToStd(bode.phase_deg), style});
   };
-  add("design model (eq. 1, rounded)", in.design_model, 0, SeriesStyle::kDashed);
+  add("design model", in.design_model, 0, SeriesStyle::kDashed);
   if (in.raw_truth_plant.num_states() > 0) {
-    add("13th-order model, Table 1", in.raw_truth_plant,
+    add("truth model, nominal parameters", in.raw_truth_plant,
         in.raw_truth_plant.OutputIndex(in.measured_output), SeriesStyle::kLine);
   }
-  add("13th-order model, calibrated (fit)", in.truth_plant,
+  add("truth model, calibrated (fit)", in.truth_plant,
       in.truth_plant.OutputIndex(in.measured_output), SeriesStyle::kLine);
   if (in.measured) {
     Series mag{"measured data (" + in.measured->source_file + ")", {}, {}, SeriesStyle::kPoints};
@@ -267,8 +282,10 @@ report::HtmlReport BuildSpecReport(const SpecReportInputs& in) {
   page.AddHeading(2, "Step response and command");
   page.AddPlot(StepPlot(in));
   page.AddPlot(CommandPlot(in));
-  page.AddHeading(2, "Disturbance rejection");
-  page.AddPlot(DisturbancePlot(in));
+  if (in.evaluation_options.position_disturbance_amplitude_m > 0.0) {
+    page.AddHeading(2, "Disturbance rejection");
+    page.AddPlot(DisturbancePlot(in));
+  }
   page.AddHeading(2, "Models and measured data");
   auto [magnitude, phase] = BodePlots(in);
   page.AddPlotRow({magnitude, phase});

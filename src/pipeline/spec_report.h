@@ -2,8 +2,8 @@
 //
 // Contents, in order: a pass/fail table per design and spec item with the margin to each limit;
 // the step responses of every design against the spec envelope; the commands with their limit;
-// the responses to the paper's 36 rad/s position-feedback disturbance; Bode plots of the design
-// model, the raw Table 1 model, the calibrated (fitted) model and the measured data; the loop
+// the responses to the problem's position-feedback disturbance test; Bode plots of the design
+// model, the raw truth model, the calibrated (fitted) model and the measured data; the loop
 // gain of every design with its crossover marked; the input sensitivity; provenance.
 #pragma once
 
@@ -21,7 +21,7 @@
 namespace frlq {
 
 struct ReportDesign {
-  std::string label;            ///< "paper design (Table 2)", "tuned FRLQ", "tuned PD", ...
+  std::string label;            ///< "reference design", "tuned FRLQ", "tuned PD", ...
   DesignEvaluation evaluation;  ///< on the truth plant, with time series and margins
 };
 
@@ -31,9 +31,9 @@ struct SpecReportInputs {
   Spec spec;            ///< limits (settling, overshoot, error, command)
   std::optional<double> phase_margin_deg_min;
   std::optional<double> gain_margin_db_min;
-  StateSpace truth_plant;                ///< calibrated 13th-order model (centre of stroke)
-  StateSpace raw_truth_plant;            ///< Table 1 model (no calibration); may be empty
-  StateSpace design_model;               ///< the 2-state design model
+  StateSpace truth_plant;                ///< calibrated truth model (nominal parameters)
+  StateSpace raw_truth_plant;            ///< truth model without calibration; may be empty
+  StateSpace design_model;               ///< the design model
   EvaluationOptions evaluation_options;  ///< signals, servo rate, disturbance settings
   std::vector<ReportDesign> designs;
   std::optional<FrequencyData> measured;  ///< the identification data

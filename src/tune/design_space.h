@@ -2,7 +2,7 @@
 // each fixed or free with bounds and a linear or logarithmic search scale, mapped to and from
 // the optimizer's unit-free coordinates.
 //
-// FRLQ variables (configs/tune_iibm_frlq.yaml):
+// FRLQ variables (e.g. configs/tune_*_frlq.yaml):
 //   alpha_s          pole time constant α of the paper's first-order weight, s
 //   beta_over_alpha  β/α >= 1 (searched instead of β so that the constraint β > α is a bound)
 //   q                output weight (eq. 4)

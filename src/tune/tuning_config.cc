@@ -1,10 +1,24 @@
 #include "tune/tuning_config.h"
 
+#include <cmath>
+#include <cstdio>
+
+#include "core/checked_conversion.h"
+#include "core/count_limits.h"
+#include "core/deprecated_key.h"
 #include "core/input_error.h"
+#include "core/input_file.h"
 #include "core/result_directory.h"
 #include "model/spec.h"
 
 namespace frlq {
+namespace {
+// Largest models.parameter_samples.count: each sample is one more truth model evaluated at every
+// optimizer step (the shipped configs use none; 1000 is already a day of tuning).
+constexpr int kMaxParameterSamples = 1000;
+// The deprecated one-parameter sweep key, accepted for one release (docs/config_reference.md).
+constexpr const char* kDeprecatedSweepKey = "carriage_offsets_m";  // frlq-grep-allow: deprecated alias
+}  // namespace
 
 const char* ToString(TuningObjective objective) {
   switch (objective) {
@@ -37,21 +51,42 @@ const char* ToString(ConstraintFormulation formulation) {
 
 namespace {
 
-double SpecOr(const YamlView& constraints, const char* key, double spec_value) {
-  const YamlView node = constraints.Required(key);
-  if (node.node().IsScalar() && node.node().Scalar() == "spec") return spec_value;
-  return node.AsPositiveDouble();
+bool IsSpecWord(const YamlView& node) {
+  return node.node().IsScalar() && node.node().Scalar() == "spec";
 }
 
-std::optional<double> OptionalLimit(const YamlView& constraints, const char* key,
-                                    std::optional<double> spec_value) {
-  if (!constraints.Has(key)) return std::nullopt;
+std::string Number(double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.6g", value);
+  return buffer;
+}
+
+// How a limit may be tightened: an upper limit (settling time, overshoot, ...) only downwards, a
+// minimum (margins) only upwards.
+enum class LimitKind { kUpper, kMinimum };
+
+// The limit `key` of the constraints section against the spec's value: absent or "spec" -> the
+// spec's; a number -> that, when at least as strict (InputError otherwise), recorded in
+// `tightened` when it differs. The spec is the one source of truth for "meets the spec".
+std::optional<double> ResolveLimit(const YamlView& constraints, const char* key,
+                                   std::optional<double> spec_value, LimitKind kind,
+                                   std::vector<TightenedLimit>& tightened) {
+  if (!constraints.Has(key) || IsSpecWord(constraints.Required(key))) return spec_value;
   const YamlView node = constraints.Required(key);
-  if (node.node().IsScalar() && node.node().Scalar() == "spec") {
-    if (!spec_value) node.Fail("a number (the spec sets no such limit)");
-    return spec_value;
+  const double value = kind == LimitKind::kUpper && std::string(key) == "overshoot_fraction_max"
+                           ? node.AsNonNegativeDouble()
+                           : node.AsPositiveDouble();
+  if (spec_value) {
+    const bool looser = kind == LimitKind::kUpper ? value > *spec_value : value < *spec_value;
+    if (looser) {
+      node.Fail(std::string(kind == LimitKind::kUpper ? "at most" : "at least") +
+                " the spec's " + key + " = " + Number(*spec_value) +
+                " (a config may tighten the problem's spec.yaml, never loosen it)");
+    }
+    if (value == *spec_value) return value;
   }
-  return node.AsPositiveDouble();
+  tightened.push_back({key, spec_value, value});
+  return value;
 }
 
 void ReadOptimizer(const YamlView& node, TuningConfig& config) {
@@ -100,42 +135,70 @@ void ReadOptimizer(const YamlView& node, TuningConfig& config) {
 }  // namespace
 
 TuningConfig LoadTuningConfig(const std::string& path) {
-  return LoadTuningConfigString(ReadWholeFile(path), path);
+  return LoadTuningConfigString(ReadInputFile(path, InputFileKind::kConfig), path);
 }
 
 TuningConfig LoadTuningConfigString(const std::string& text, const std::string& file_label) {
   const YamlView root = YamlView::LoadString(text, file_label);
-  root.CheckKeys({"output_directory", "problem", "parameters", "parameter_overrides",
-                  "design_model", "design", "models", "evaluation", "objective", "constraints",
-                  "formulation", "optimizer", "description"});
+  root.CheckKeys({"output_directory", "problem", "parameters_file", "parameter_values",
+                  "parameters", "parameter_overrides", "design_model", "design", "models",
+                  "evaluation", "objective", "constraints", "formulation", "optimizer",
+                  "description"});
   TuningConfig config;
   config.path = file_label;
   config.text = text;
   config.output_directory = root.Required("output_directory").AsString();
   config.problem_directory = root.Required("problem").AsString();
-  config.parameters_file = root.GetString("parameters", "");
-  if (auto overrides = root.Optional("parameter_overrides")) {
-    for (const auto& [name, value] : overrides->Entries()) {
-      config.parameter_overrides[name] = value.AsDouble();
+  if (auto file = OptionalRenamed(root, "parameters_file", "parameters")) {
+    config.parameters_file = file->AsString();
+  }
+  if (auto values = OptionalRenamed(root, "parameter_values", "parameter_overrides")) {
+    for (const auto& [name, value] : values->Entries()) {
+      config.parameter_values[name] = value.AsDouble();
     }
   }
   config.design_model = root.GetString("design_model", "");
   config.design = DesignSpace::FromYaml(root.Required("design"));
 
   if (auto models = root.Optional("models")) {
-    models->CheckKeys({"carriage_offsets_m", "parameter_samples"});
-    if (models->Has("carriage_offsets_m")) {
-      config.models.carriage_offsets_m = models->Required("carriage_offsets_m").AsDoubleVector();
-      if (config.models.carriage_offsets_m.empty()) {
-        models->Required("carriage_offsets_m").Fail("at least one carriage offset");
+    models->CheckKeys({"sweep", "samples", kDeprecatedSweepKey, "parameter_samples"});
+    if (auto sweep = models->Optional("sweep")) {
+      if (!sweep->IsMap()) sweep->Fail("a map of parameter name -> list of values");
+      for (const auto& [name, values] : sweep->Entries()) {
+        ParameterSweep entry{name, values.AsDoubleVector()};
+        if (entry.values.empty()) values.Fail("at least one value");
+        config.models.sweep.push_back(std::move(entry));
       }
     }
-    if (auto samples = models->Optional("parameter_samples")) {
+    if (models->Has(kDeprecatedSweepKey)) {
+      // The first, one-parameter spelling of a sweep: the key is the parameter's name in the
+      // plural ("<name>s_m" sweeps "<name>_m").
+      const YamlView old = models->Required(kDeprecatedSweepKey);
+      if (models->Has("sweep")) {
+        old.Fail(std::string("only one of 'sweep' and its deprecated form '") +
+                 kDeprecatedSweepKey + "'");
+      }
+      std::string parameter = kDeprecatedSweepKey;
+      parameter.erase(parameter.size() - 3, 1);  // "...s_m" -> "..._m"
+      WarnDeprecatedKey(file_label, std::string("models.") + kDeprecatedSweepKey,
+                        "models.sweep." + parameter);
+      ParameterSweep entry{parameter, old.AsDoubleVector()};
+      if (entry.values.empty()) old.Fail("at least one value");
+      config.models.sweep.push_back(std::move(entry));
+    }
+    if (auto samples = OptionalRenamed(*models, "samples", "parameter_samples")) {
       samples->CheckKeys({"count", "seed", "relative_sd"});
       config.models.parameter_sample_count = samples->GetInt("count", 0);
-      if (config.models.parameter_sample_count < 0) samples->Required("count").Fail("count >= 0");
-      config.models.parameter_sample_seed =
-          static_cast<std::uint64_t>(samples->GetDouble("seed", 1.0));
+      // Every sample is one more truth model evaluated at every optimizer step.
+      if (config.models.parameter_sample_count < 0 ||
+          config.models.parameter_sample_count > kMaxParameterSamples) {
+        samples->Required("count").Fail("an integer in [0, " +
+                                        std::to_string(kMaxParameterSamples) + "]");
+      }
+      const std::optional<std::int64_t> seed =
+          IntegerInRange(samples->GetDouble("seed", 1.0), 0, std::int64_t{1} << 53);
+      if (!seed) samples->Required("seed").Fail("an integer in [0, 2^53]");
+      config.models.parameter_sample_seed = static_cast<std::uint64_t>(*seed);
       if (auto sd = samples->Optional("relative_sd")) {
         for (const auto& [name, value] : sd->Entries()) {
           config.models.parameter_relative_sd[name] = value.AsPositiveDouble();
@@ -149,8 +212,7 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
 
   if (auto e = root.Optional("evaluation")) {
     e->CheckKeys({"horizon_s", "sample_time_s", "servo_rate_hz", "discretization",
-                  "position_output", "velocity_output", "performance_output",
-                  "disturbance_frequency_rad_s", "disturbance_amplitude_counts"});
+                  "position_output", "velocity_output", "performance_output"});
     EvaluationSettings& s = config.evaluation;
     s.horizon_s = e->GetPositiveDouble("horizon_s", s.horizon_s);
     s.sample_time_s = e->GetPositiveDouble("sample_time_s", s.sample_time_s);
@@ -162,12 +224,21 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
     s.position_output = e->GetString("position_output", s.position_output);
     s.velocity_output = e->GetString("velocity_output", s.velocity_output);
     s.performance_output = e->GetString("performance_output", s.performance_output);
-    s.disturbance_frequency_rad_s =
-        e->GetPositiveDouble("disturbance_frequency_rad_s", s.disturbance_frequency_rad_s);
-    s.disturbance_amplitude_counts =
-        e->GetPositiveDouble("disturbance_amplitude_counts", s.disturbance_amplitude_counts);
     if (s.horizon_s < 10 * s.sample_time_s) {
       e->Required("horizon_s").Fail("a horizon of at least 10 samples");
+    }
+    // Samples per simulated response must fit in memory and in an integer (a typo such as
+    // servo_rate_hz: 1e308 or horizon_s: 1e308 is an input error, not an undefined cast).
+    const double step_s = s.servo_rate_hz > 0.0 ? 1.0 / s.servo_rate_hz : s.sample_time_s;
+    if (!IntegerInRange(std::floor(s.horizon_s / step_s) + 1, 2, kMaxTimeSamples)) {
+      // Blame the rate (or sample time) when the horizon would fit at 1 kHz, else the horizon.
+      const bool horizon_reasonable = s.horizon_s * 1000.0 <= kMaxTimeSamples;
+      const char* key = !horizon_reasonable       ? "horizon_s"
+                        : s.servo_rate_hz > 0.0   ? "servo_rate_hz"
+                                                  : "sample_time_s";
+      if (!e->Has(key)) key = "horizon_s";
+      e->Required(key).Fail("at most " + std::to_string(kMaxTimeSamples) +
+                            " samples per response (horizon_s / sample period)");
     }
   }
 
@@ -182,22 +253,29 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
   }
 
   const Spec spec = LoadSpec(config.problem_directory + "/spec.yaml");
-  const YamlView constraints = root.Required("constraints");
+  // The constraints section is optional: without it the optimizer enforces the spec as it is.
+  const YamlView constraints = root.Has("constraints")
+                                   ? root.Required("constraints")
+                                   : YamlView::LoadString("{}", file_label + " (constraints)");
   constraints.CheckKeys({"settling_time_s", "settling_band_m", "overshoot_fraction_max",
                          "steady_state_error_max_m", "command_limit_v", "phase_margin_deg_min",
                          "gain_margin_db_min", "constraint_sample_time_s", "constraint_margin"});
   TuningConstraints& c = config.constraints;
-  c.settling_time_s = SpecOr(constraints, "settling_time_s", spec.settling_time_s);
-  c.settling_band_m = constraints.Has("settling_band_m")
-                          ? SpecOr(constraints, "settling_band_m", spec.settling_band_m)
-                          : spec.settling_band_m;
-  c.overshoot_fraction_max =
-      SpecOr(constraints, "overshoot_fraction_max", spec.overshoot_fraction_max);
-  c.steady_state_error_max_m =
-      SpecOr(constraints, "steady_state_error_max_m", spec.steady_state_error_max_m);
-  c.command_limit = OptionalLimit(constraints, "command_limit_v", spec.command_limit_v);
-  c.phase_margin_deg_min = OptionalLimit(constraints, "phase_margin_deg_min", std::nullopt);
-  c.gain_margin_db_min = OptionalLimit(constraints, "gain_margin_db_min", std::nullopt);
+  std::vector<TightenedLimit>& t = c.tightened;
+  c.settling_time_s =
+      *ResolveLimit(constraints, "settling_time_s", spec.settling_time_s, LimitKind::kUpper, t);
+  c.settling_band_m =
+      *ResolveLimit(constraints, "settling_band_m", spec.settling_band_m, LimitKind::kUpper, t);
+  c.overshoot_fraction_max = *ResolveLimit(constraints, "overshoot_fraction_max",
+                                           spec.overshoot_fraction_max, LimitKind::kUpper, t);
+  c.steady_state_error_max_m = *ResolveLimit(constraints, "steady_state_error_max_m",
+                                             spec.steady_state_error_max_m, LimitKind::kUpper, t);
+  c.command_limit =
+      ResolveLimit(constraints, "command_limit_v", spec.command_limit_v, LimitKind::kUpper, t);
+  c.phase_margin_deg_min = ResolveLimit(constraints, "phase_margin_deg_min",
+                                        spec.phase_margin_deg_min, LimitKind::kMinimum, t);
+  c.gain_margin_db_min = ResolveLimit(constraints, "gain_margin_db_min", spec.gain_margin_db_min,
+                                      LimitKind::kMinimum, t);
   c.constraint_sample_time_s =
       constraints.GetPositiveDouble("constraint_sample_time_s", c.constraint_sample_time_s);
   if (constraints.Has("constraint_margin")) {
@@ -206,7 +284,8 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
       constraints.Required("constraint_margin").Fail("a margin < 0.1");
   }
   if (c.settling_time_s >= config.evaluation.horizon_s) {
-    constraints.Required("settling_time_s")
+    (constraints.Has("settling_time_s") ? constraints.Required("settling_time_s")
+                                        : root)
         .Fail("a settling time shorter than the horizon (evaluation.horizon_s = " +
               std::to_string(config.evaluation.horizon_s) + ")");
   }

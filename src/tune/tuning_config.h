@@ -1,25 +1,31 @@
 // The configuration of a tuning run (configs/tune_*.yaml): which problem, which truth models,
 // which design space, which objective and constraints, which optimizer, where the results go.
 //
-//   output_directory: results/tune_iibm_frlq
-//   problem: problems/iibm_axis1
-//   parameters: results/identify_iibm/calibrated_parameters.yaml   # optional override file
-//   parameter_overrides: {m_carriage: 19.97}                       # optional, applied after it
-//   design_model: rounded                                           # a key of design_model.yaml
-//   design: {controller: frlq, variables: {...}, sections: [...]}   # see design_space.h
+//   output_directory: results/tune_axis
+//   problem: problems/<name>
+//   parameters_file: results/identify_axis/calibrated_parameters.yaml  # optional override file
+//   parameter_values: {m_carriage: 19.97}                             # optional, applied after it
+//   design_model: rounded                                             # a key of design_model.yaml
+//   design: {controller: frlq, variables: {...}, sections: [...]}     # see design_space.h
 //   models:                       # the truth models; the run is judged on the worst of them
-//     carriage_offsets_m: [-0.2794, 0.0, 0.2794]
-//     parameter_samples: {count: 4, seed: 7, relative_sd: {b_f: 0.2}}
+//     sweep: {stroke_offset_m: [-0.25, 0.0, 0.25]}   # any named parameters; cartesian product,
+//                                                    # last parameter varies fastest
+//     samples: {count: 4, seed: 7, relative_sd: {b_f: 0.2}}   # seeded log-normal draws
 //   evaluation: {horizon_s: 1.5, sample_time_s: 0.001, servo_rate_hz: 2000,
-//                discretization: zoh, feedback: {...}}
+//                discretization: zoh, position_output: ..., velocity_output: ...,
+//                performance_output: ...}   # signal names default to the spec's `signals`
 //   objective: feedback_disturbance  # settling_time | feedback_disturbance |
 //                                    # forward_disturbance | peak_command | tracking_error
-//   constraints: {settling_time_s: spec, overshoot_fraction_max: spec,
-//                 steady_state_error_max_m: spec, command_limit_v: 12,
-//                 phase_margin_deg_min: 30, gain_margin_db_min: 6}
+//   constraints: {settling_time_s: 0.45, command_limit_v: spec}
+//                 # every limit is the spec's (problems/<name>/spec.yaml) unless given here;
+//                 # a number here may only tighten it (stricter), and the result lists it
 //   formulation: metrics             # metrics (NLopt default) | sampled (Ipopt default)
 //   optimizer: {backend: nlopt, seed: 1, num_starts: 4, max_evaluations: 20000,
 //               nlopt: {...}, ipopt: {...}}
+//
+// Deprecated names, accepted for one release with a warning: parameters (parameters_file),
+// parameter_overrides (parameter_values), the one-parameter sweep models.<name>s_m (models.sweep.
+// <name>_m; docs/config_reference.md lists it), models.parameter_samples (models.samples).
 #pragma once
 
 #include <cstdint>
@@ -36,9 +42,9 @@ namespace frlq {
 
 enum class TuningObjective {
   kSettlingTime,         ///< worst-case settling time into the spec band, s (non-smooth)
-  kFeedbackDisturbance,  ///< steady-state amplitude of the response to the 36 rad/s sinusoid
-                         ///< added to the position feedback (paper Fig. 10), m
-  kForwardDisturbance,   ///< same for the sinusoid added to the command (paper Fig. 11), m
+  kFeedbackDisturbance,  ///< steady-state amplitude of the response to the problem's
+                         ///< position_measurement disturbance test (spec.yaml), m
+  kForwardDisturbance,   ///< same for the problem's command disturbance test, m
   kPeakCommand,          ///< max |u| during the step
   kTrackingError,        ///< integral of squared tracking error over the horizon, m² s (smooth)
 };
@@ -57,14 +63,25 @@ enum class ConstraintFormulation {
 };
 const char* ToString(ConstraintFormulation formulation);
 
+/// A limit a config made stricter than the problem's spec (recorded in the result).
+struct TightenedLimit {
+  std::string key;           ///< "settling_time_s", "command_limit_v", ...
+  std::optional<double> spec_value;  ///< the spec's value (unset: the spec has no such limit)
+  double config_value = 0.0;
+};
+
+/// The limits the optimizer enforces: the spec's, each possibly tightened by the config. No
+/// defaults of their own: LoadTuningConfig fills every field from the problem's spec.
 struct TuningConstraints {
-  double settling_time_s = 0.5;
-  double settling_band_m = 3.175e-3;
-  double overshoot_fraction_max = 0.05;
-  double steady_state_error_max_m = 3.175e-3;
+  double settling_time_s = 0.0;
+  double settling_band_m = 0.0;
+  double overshoot_fraction_max = 0.0;
+  double steady_state_error_max_m = 0.0;
   std::optional<double> command_limit;  ///< |u| limit, command units
   std::optional<double> phase_margin_deg_min;
   std::optional<double> gain_margin_db_min;
+  /// The limits that differ from the spec (stricter), in key order.
+  std::vector<TightenedLimit> tightened;
   /// Sample spacing of the sampled formulation's constraints, s (rounded to a whole number of
   /// simulation samples, at least one). Default 1 ms = every sample at the 1 kHz servo rate: with
   /// every sample constrained, the linearly interpolated response between samples stays inside
@@ -77,24 +94,35 @@ struct TuningConstraints {
   double constraint_margin = 1e-4;
 };
 
+/// One swept parameter of the truth-model set.
+struct ParameterSweep {
+  std::string name;            ///< a parameter of the problem's model.yaml
+  std::vector<double> values;  ///< in the parameter's unit; at least one
+};
+
+/// The truth models a design is judged on (worst case): the cartesian product of the sweeps
+/// (none: the nominal parameters), each with the nominal parameters and `parameter_sample_count`
+/// seeded log-normal draws p = p0 * exp(sd * N(0, 1)).
 struct TruthModelSet {
-  std::vector<double> carriage_offsets_m = {0.0};
+  std::vector<ParameterSweep> sweep;  ///< file order; the last varies fastest
   int parameter_sample_count = 0;
   std::uint64_t parameter_sample_seed = 1;
   /// name -> relative standard deviation of a log-normal perturbation.
   std::map<std::string, double> parameter_relative_sd;
 };
 
+/// How each design is simulated. The loop signals and the disturbance tests are the problem's
+/// (spec.yaml `signals`, `disturbances`); a signal name given here replaces the spec's.
 struct EvaluationSettings {
+  /// Step horizon, s. >= 10 samples. Default 1.5 s.
   double horizon_s = 1.5;
+  /// Simulation sample time of a continuous controller, s. Default 1 ms.
   double sample_time_s = 1e-3;
   double servo_rate_hz = 0.0;  ///< 0 = continuous controller
   std::string discretization = "zoh";
-  std::string position_output = "carriage_position_m";
-  std::string velocity_output = "carriage_velocity_m_s";
-  std::string performance_output = "carriage_position_m";
-  double disturbance_frequency_rad_s = 36.0;
-  double disturbance_amplitude_counts = 10000.0;
+  std::string position_output;     ///< empty = spec.signals.position_output
+  std::string velocity_output;     ///< empty = spec.signals.velocity_output
+  std::string performance_output;  ///< empty = spec.signals.performance_output
 };
 
 struct TuningConfig {
@@ -103,7 +131,7 @@ struct TuningConfig {
   std::string output_directory;
   std::string problem_directory;
   std::string parameters_file;  ///< may be empty
-  std::map<std::string, double> parameter_overrides;
+  std::map<std::string, double> parameter_values;  ///< applied after parameters_file
   std::string design_model;  ///< empty = the problem's default
   DesignSpace design;
   TruthModelSet models;
@@ -117,9 +145,10 @@ struct TuningConfig {
   IpoptOptions ipopt;
 };
 
-/// Loads and validates; spec-valued constraints ("spec") are resolved from the problem's
-/// spec.yaml. Relative paths are relative to the current directory (the repository root in the
-/// shipped scripts). Throws InputError naming file, key and value.
+/// Loads and validates; every constraint is resolved against the problem's spec.yaml (absent
+/// or "spec": the spec's value; a number: must be at least as strict, InputError otherwise).
+/// Relative paths are relative to the current directory (the repository root in the shipped
+/// scripts). Throws InputError naming file, key and value.
 TuningConfig LoadTuningConfig(const std::string& path);
 TuningConfig LoadTuningConfigString(const std::string& text, const std::string& file_label);
 

@@ -20,6 +20,7 @@
 #include <Eigen/Dense>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "control/design_evaluator.h"
@@ -30,19 +31,31 @@ namespace frlq {
 
 /// One truth model of the worst-case set.
 struct TruthModel {
-  std::string label;  ///< "offset=-0.2794 m", "offset=0 m, sample 3"
-  double carriage_offset_m = 0.0;
+  std::string label;  ///< "stroke_offset_m=-0.25", "stroke_offset_m=0, sample 3", "nominal"
+  /// The swept parameters' values of this model (name, value in the parameter's unit), in the
+  /// order of the config's models.sweep.
+  std::vector<std::pair<std::string, double>> swept_values;
   int parameter_sample = -1;  ///< -1 = nominal parameters
   StateSpace plant;
 };
 
-/// Builds the truth-model set of a config (problem, parameter file and overrides, carriage
-/// offsets, log-normal parameter samples drawn with the configured seed). Throws InputError for
-/// unknown parameter names.
+/// Builds the truth-model set of a config (problem, parameter file and values, the cartesian
+/// product of the sweeps, log-normal parameter samples drawn with the configured seed). Throws
+/// InputError for unknown parameter names and unphysical swept values.
 std::vector<TruthModel> BuildTruthModels(const TuningConfig& config);
 
-/// The EvaluationOptions a config asks for.
+/// The EvaluationOptions of a config's evaluation settings on a problem: the simulation
+/// settings from `settings`, the loop signals and disturbance tests from the spec
+/// (WithProblemSettings), a signal named in `settings` replacing the spec's. Every command that
+/// judges a design (evaluate, tune, run) builds its options here, so that the same design on the
+/// same model gets the same verdict.
+EvaluationOptions MakeEvaluationOptions(const EvaluationSettings& settings, const Spec& spec);
+/// MakeEvaluationOptions(config.evaluation, spec).
 EvaluationOptions MakeEvaluationOptions(const TuningConfig& config, const Spec& spec);
+/// MakeEvaluationOptions with margins, poles and time series recorded: the options of every
+/// detailed evaluation that a result reports (tune's best design, evaluate, run's report).
+EvaluationOptions MakeDetailedEvaluationOptions(const EvaluationSettings& settings,
+                                                const Spec& spec);
 
 class TuningProblem final : public OptimizationProblem {
  public:
@@ -96,7 +109,7 @@ class TuningProblem final : public OptimizationProblem {
   int first_settled_sample_ = 0;  // first constraint sample at or after the settling time
   int sample_stride_ = 1;         // simulation samples per constraint sample
   double objective_reference_ = 1.0;
-  double travel_m_ = 0.5588;
+  double travel_m_ = 0.0;  // the spec's travel, m
 };
 
 }  // namespace frlq

@@ -1,5 +1,6 @@
 #include "tune/tuning_run.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -36,18 +37,21 @@ TuningOutcome RunTuning(const TuningConfig& config, const TuningRunOptions& run_
                      "a design model of " + problem.directory + "/design_model.yaml");
   }
   outcome.models = BuildTruthModels(config);
+  const FeedbackSignals signals = MakeEvaluationOptions(config, problem.spec).signals;
   for (const TruthModel& m : outcome.models) {
     for (const std::string& output :
-         {config.evaluation.position_output, config.evaluation.velocity_output,
-          config.evaluation.performance_output}) {
+         {signals.position_output, signals.velocity_output, signals.performance_output}) {
       bool found = false;
       for (const auto& name : m.plant.output_names) found = found || name == output;
       if (!found) {
         throw InputError(config.path, "evaluation", output,
-                         "an output of the truth model " + problem.truth.file());
+                         "an output of the truth model " + problem.truth.file() +
+                             " (the signal names default to " + problem.directory +
+                             "/spec.yaml's signals)");
       }
     }
   }
+  outcome.tightened = config.constraints.tightened;
   if (config.design.r_and_q_both_free()) {
     outcome.warnings.push_back(
         "r and q are both free, but only q/r^2 changes the optimal gain: the search is "
@@ -71,22 +75,19 @@ TuningOutcome RunTuning(const TuningConfig& config, const TuningRunOptions& run_
   const Eigen::VectorXd design_x = tuning.DesignPart(outcome.summary.x);
   outcome.design_values = config.design.ToPhysical(design_x);
   outcome.evaluations = tuning.EvaluateInDetail(outcome.summary.x);
-  bool all_met = true;
+  // Two verdicts: the problem's spec (the evaluators judge against spec.yaml itself, as every
+  // other command does) and the config's tightened constraints, which imply the spec.
   outcome.worst_objective_metric = 0.0;
+  outcome.spec_met_on_all_models = !outcome.evaluations.empty();
+  outcome.constraints_met_on_all_models = !outcome.evaluations.empty();
   for (const DesignEvaluation& e : outcome.evaluations) {
-    all_met = all_met && e.ok();
+    outcome.spec_met_on_all_models = outcome.spec_met_on_all_models && e.ok();
+    outcome.constraints_met_on_all_models =
+        outcome.constraints_met_on_all_models && MeetsConstraints(e, config.constraints);
     outcome.worst_objective_metric =
         std::max(outcome.worst_objective_metric, tuning.ObjectiveMetric(e));
   }
-  // Margin constraints are part of the run's requirements too.
-  const TuningConstraints& c = config.constraints;
-  for (const DesignEvaluation& e : outcome.evaluations) {
-    if (!e.margins) continue;
-    if (c.phase_margin_deg_min && e.margins->phase_margin_deg < *c.phase_margin_deg_min) {
-      all_met = false;
-    }
-    if (c.gain_margin_db_min && e.margins->gain_margin_db < *c.gain_margin_db_min) all_met = false;
-  }
+  const bool all_met = outcome.spec_met_on_all_models && outcome.constraints_met_on_all_models;
   if (outcome.summary.termination == TerminationType::kInfeasible) {
     // The search ran to completion but no design met every constraint: a verdict on the design
     // space (e.g. a PD within the command limit), not an optimizer failure.
@@ -102,16 +103,51 @@ TuningOutcome RunTuning(const TuningConfig& config, const TuningRunOptions& run_
     outcome.message = "spec met on all " + std::to_string(outcome.models.size()) + " truth models";
   } else {
     outcome.status = TuningStatus::kSpecNotMet;
-    outcome.message = "best design violates the spec on at least one truth model";
+    outcome.message = outcome.spec_met_on_all_models
+                          ? "best design meets the spec but not the config's tightened limits "
+                            "on at least one truth model"
+                          : "best design violates the spec on at least one truth model";
   }
   return outcome;
+}
+
+bool MeetsConstraints(const DesignEvaluation& e, const TuningConstraints& c) {
+  if (!e.evaluated()) return false;
+  const StepMetrics& m = e.step;
+  if (!m.settling_time_absolute_s || *m.settling_time_absolute_s > c.settling_time_s) return false;
+  if (m.overshoot_fraction > c.overshoot_fraction_max) return false;
+  if (m.steady_state_error > c.steady_state_error_max_m) return false;
+  if (c.command_limit && m.peak_input > *c.command_limit) return false;
+  if (c.phase_margin_deg_min &&
+      !(e.margins && e.margins->phase_margin_deg >= *c.phase_margin_deg_min)) {
+    return false;
+  }
+  if (c.gain_margin_db_min && !(e.margins && e.margins->gain_margin_db >= *c.gain_margin_db_min)) {
+    return false;
+  }
+  // The settling band may be tightened too: the settling time above is in the spec's band, so
+  // a tighter band is checked on the recorded response (only then: with the spec's band the
+  // settling time above is the verdict, as in every other command).
+  const bool band_tightened =
+      std::any_of(c.tightened.begin(), c.tightened.end(),
+                  [](const TightenedLimit& t) { return t.key == "settling_band_m"; });
+  if (band_tightened && e.time_s.size() > 0) {
+    for (Eigen::Index k = 0; k < e.time_s.size(); ++k) {
+      if (e.time_s[k] >= c.settling_time_s - 1e-12 &&
+          std::abs(e.position_m[k] - m.target) > c.settling_band_m) {
+        return false;
+      }
+    }
+  }
+  return true;
 }
 
 nlohmann::json TuningOutcome::ToJson(const TuningConfig& config) const {
   using nlohmann::json;
   json design = json::object();
   for (const auto& [name, value] : design_values) design[name] = JsonNumber(value);
-  if (config.design.controller() == ControllerKind::kFrlq && design_values.count("alpha_s")) {
+  if (config.design.controller() == ControllerKind::kFrlq && design_values.count("alpha_s") &&
+      design_values.count("beta_over_alpha")) {
     design["beta_s"] =
         JsonNumber(design_values.at("alpha_s") * design_values.at("beta_over_alpha"));
   }
@@ -119,61 +155,95 @@ nlohmann::json TuningOutcome::ToJson(const TuningConfig& config) const {
   for (std::size_t i = 0; i < evaluations.size(); ++i) {
     json e = frlq::ToJson(evaluations[i]);
     e["model"] = models[i].label;
-    e["carriage_offset_m"] = models[i].carriage_offset_m;
+    json swept = json::object();
+    for (const auto& [name, value] : models[i].swept_values) swept[name] = JsonNumber(value);
+    e["swept_parameters"] = swept;
     e["parameter_sample"] = models[i].parameter_sample;
     evaluations_json.push_back(e);
   }
-  // Worst case over the models of the headline metrics.
-  double settling = 0.0, overshoot = 0.0, sse = 0.0, peak = 0.0, feedback = 0.0;
-  bool settled = true;
-  for (const DesignEvaluation& e : evaluations) {
-    if (!e.evaluated()) {
-      settled = false;
-      continue;
-    }
-    if (e.step.settling_time_absolute_s) {
-      settling = std::max(settling, *e.step.settling_time_absolute_s);
-    } else {
-      settled = false;
-    }
-    overshoot = std::max(overshoot, e.step.overshoot_fraction);
-    sse = std::max(sse, e.step.steady_state_error);
-    peak = std::max(peak, e.step.peak_input);
-    feedback = std::max(feedback, e.position_disturbance_response_counts);
+  json tightened_json = json::array();
+  for (const TightenedLimit& t : tightened) {
+    tightened_json.push_back({{"key", t.key},
+                              {"spec_value", t.spec_value ? JsonNumber(*t.spec_value) : json()},
+                              {"config_value", JsonNumber(t.config_value)}});
   }
   json warnings_json = warnings;
-  return json{{"status", ToString(status)},
-              {"spec_met", spec_met()},
+  return json{{"schema", "frlq.tuning_result"},
+              {"schema_version", kTuningResultSchemaVersion},
+              {"status", ToString(status)},
+              {"spec_met", spec_met_on_all_models},
+              {"constraints_met", constraints_met_on_all_models},
+              {"tightened_limits", tightened_json},
               {"message", message},
+              {"problem", config.problem_directory},
               {"controller", ToString(config.design.controller())},
               {"objective", ToString(config.objective)},
               {"formulation", ToString(config.formulation)},
               {"objective_value", JsonNumber(worst_objective_metric)},
+              {"objective_unit", ObjectiveUnit(config.objective)},
               {"objective_reference", JsonNumber(objective_reference)},
               {"design", design},
-              {"worst_case",
-               {{"settling_time_s", settled ? JsonNumber(settling) : json(nullptr)},
-                {"overshoot_fraction", JsonNumber(overshoot)},
-                {"steady_state_error_m", JsonNumber(sse)},
-                {"peak_command", JsonNumber(peak)},
-                {"feedback_disturbance_counts", JsonNumber(feedback)}}},
+              {"worst_case", WorstCaseJson(evaluations)},
               {"evaluations", evaluations_json},
               {"optimizer", frlq::ToJson(summary)},
               {"warnings", warnings_json}};
+}
+
+const char* ObjectiveUnit(TuningObjective objective) {
+  switch (objective) {
+    case TuningObjective::kSettlingTime:
+      return "s";
+    case TuningObjective::kFeedbackDisturbance:
+    case TuningObjective::kForwardDisturbance:
+      return "m";
+    case TuningObjective::kPeakCommand:
+      return "v";
+    case TuningObjective::kTrackingError:
+      return "m2_s";
+  }
+  return "?";
+}
+
+std::string FormatDesignValues(const TuningConfig& config, const TuningOutcome& outcome) {
+  std::ostringstream out;
+  out << "design (" << ToString(config.design.controller()) << ", physical units):\n";
+  if (outcome.design_values.empty()) out << "  (none: the optimizer returned no point)\n";
+  char line[256];
+  const std::vector<std::string> free = config.design.free_names();
+  for (const auto& [name, value] : outcome.design_values) {
+    const bool is_free = std::find(free.begin(), free.end(), name) != free.end();
+    std::snprintf(line, sizeof line, "  %-20s %.8g%s\n", name.c_str(), value,
+                  is_free ? "" : "   (fixed)");
+    out << line;
+  }
+  return out.str();
+}
+
+std::string WithoutOptimizerCoordinates(const std::string& report) {
+  // The optimizer works in [0, 1] coordinates of the design space; summary.txt shows the design
+  // in physical units instead (result.json has both).
+  std::istringstream in(report);
+  std::ostringstream out;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("  x:", 0) == 0) continue;
+    out << line << "\n";
+  }
+  return out.str();
 }
 
 std::string FormatTuningTable(const TuningOutcome& outcome) {
   std::ostringstream out;
   char line[256];
   std::snprintf(line, sizeof line, "%-28s %-14s %9s %9s %9s %9s %11s\n", "model", "status",
-                "settle_s", "os_%", "sse_mm", "peak_u", "fb_dist_cnt");
+                "settle_s", "os_frac", "sse_mm", "peak_u_v", "fb_dist_cnt");
   out << line;
   for (std::size_t i = 0; i < outcome.evaluations.size(); ++i) {
     const DesignEvaluation& e = outcome.evaluations[i];
     const double settle = e.step.settling_time_absolute_s ? *e.step.settling_time_absolute_s : NAN;
-    std::snprintf(line, sizeof line, "%-28s %-14s %9.4f %9.3f %9.4f %9.3f %11.1f\n",
+    std::snprintf(line, sizeof line, "%-28s %-14s %9.4f %9.5f %9.4f %9.3f %11.1f\n",
                   outcome.models[i].label.c_str(), ToString(e.status), settle,
-                  100.0 * e.step.overshoot_fraction, 1e3 * e.step.steady_state_error,
+                  e.step.overshoot_fraction, 1e3 * e.step.steady_state_error,
                   e.step.peak_input, e.position_disturbance_response_counts);
     out << line;
   }
@@ -203,9 +273,16 @@ void WriteTuningResults(const TuningConfig& config, const TuningOutcome& outcome
   directory.Write("controller.json", controllers.dump(2) + "\n");
   directory.Write("history.csv", outcome.summary.HistoryCsv());
   std::ostringstream summary;
-  summary << "status: " << ToString(outcome.status) << " — " << outcome.message << "\n\n"
+  summary << "status: " << ToString(outcome.status) << " — " << outcome.message << "\n"
+          << "spec (" << config.problem_directory << "/spec.yaml) met on every model: "
+          << (outcome.spec_met_on_all_models ? "yes" : "no") << "\n";
+  for (const TightenedLimit& t : outcome.tightened) {
+    summary << "tightened by the config: " << t.key << " = " << t.config_value << " (spec: "
+            << (t.spec_value ? std::to_string(*t.spec_value) : std::string("none")) << ")\n";
+  }
+  summary << "\n" << FormatDesignValues(config, outcome) << "\n"
           << FormatTuningTable(outcome) << "\n"
-          << outcome.summary.FullReport() << "\n";
+          << WithoutOptimizerCoordinates(outcome.summary.FullReport()) << "\n";
   for (const std::string& w : outcome.warnings) summary << "warning: " << w << "\n";
   directory.Write("summary.txt", summary.str());
   directory.Write("config.yaml", config.text);

@@ -3,11 +3,15 @@
 // results directory atomically.
 //
 // results/<run>/ (TuningConfig::output_directory):
-//   result.json    status, spec_met, design values, gains, per-model evaluations, worst case,
+//   result.json    schema frlq.tuning_result (docs/results.md): status, spec_met (the problem's
+//                  spec), constraints_met and tightened_limits (the config's stricter limits),
+//                  design values in physical units, per-model evaluations (the one
+//                  DesignEvaluation schema, control/design_evaluation_json.h), worst case,
 //                  optimizer summary, provenance (config text, seeds, version, git commit)
 //   controller.json  the continuous controller and its sampled form (state space)
 //   history.csv    convergence history (evaluation, start, time, objective, violation, best)
-//   summary.txt    the optimizer's FullReport() and a readable table of the metrics
+//   summary.txt    the verdicts, the design in physical units, a table of the metrics and the
+//                  optimizer's report (without its internal [0, 1] coordinates)
 //   config.yaml    a verbatim copy of the config
 #pragma once
 
@@ -25,8 +29,11 @@
 
 namespace frlq {
 
+/// Version of result.json's layout; bumped on any change a reader could notice.
+inline constexpr int kTuningResultSchemaVersion = 2;
+
 enum class TuningStatus {
-  kSpecMet,          ///< the best design meets the spec on every truth model
+  kSpecMet,          ///< the best design meets the spec (and the config's limits) everywhere
   kSpecNotMet,       ///< the optimizer finished but the best design violates the spec somewhere
   kOptimizerFailed,  ///< no usable point (callback error, invalid problem, backend failure)
 };
@@ -47,6 +54,13 @@ struct TuningOutcome {
   double worst_objective_metric = 0.0;          ///< physical units (s, m, ...)
   double objective_reference = 1.0;
   std::vector<std::string> warnings;
+  /// The problem's spec met by the best design on every truth model (the verdict `frlq
+  /// evaluate` gives for the same design and model).
+  bool spec_met_on_all_models = false;
+  /// The config's constraints (the spec, possibly tightened) met on every truth model.
+  bool constraints_met_on_all_models = false;
+  /// The limits the config tightened (copied from TuningConstraints).
+  std::vector<TightenedLimit> tightened;
   bool spec_met() const { return status == TuningStatus::kSpecMet; }
   /// result.json content without provenance.
   nlohmann::json ToJson(const TuningConfig& config) const;
@@ -62,5 +76,17 @@ void WriteTuningResults(const TuningConfig& config, const TuningOutcome& outcome
 
 /// Text table of the per-model metrics of an outcome.
 std::string FormatTuningTable(const TuningOutcome& outcome);
+/// The best design's variables in physical units, one per line ("(fixed)" for fixed ones).
+std::string FormatDesignValues(const TuningConfig& config, const TuningOutcome& outcome);
+/// An optimizer report without its "x:" line (the optimizer's internal [0, 1] coordinates).
+std::string WithoutOptimizerCoordinates(const std::string& report);
+
+/// Whether an evaluation meets a set of (possibly tightened) constraints: settling time,
+/// overshoot, steady-state error, command limit, margins, and a tightened settling band on the
+/// recorded response. False when not evaluated.
+bool MeetsConstraints(const DesignEvaluation& evaluation, const TuningConstraints& constraints);
+
+/// Unit of the objective metric ("s", "m", "v", "m2_s").
+const char* ObjectiveUnit(TuningObjective objective);
 
 }  // namespace frlq

@@ -146,11 +146,10 @@ batch_name: paper_table2_$mode
 kind: evaluate
 base_config: $config
 output_directory: $work/$mode
-output_key: output          # frlq evaluate names its output directory \`output\`
-result_file: metrics.json   # and writes metrics.json, not result.json
+# No output_key / result_file overrides: every command writes result.json into output_directory.
 jobs:
   - {name: as_configured}
-  - {name: horizon_2s, overrides: {simulation.horizon_s: 2.0}}
+  - {name: horizon_2s, overrides: {evaluation.horizon_s: 2.0}}
 summary_columns:
   design_model: /design_model
   counts_per_metre: /counts_per_metre
@@ -162,13 +161,13 @@ YAML
     grep -q ',failed,' "$work/local/summary.csv" &&
       fail "an evaluate job failed: $(cat "$work/local.err")"
     grep -q ',rounded,' "$work/local/summary.csv" ||
-      fail "summary lacks the metrics.json values: $(cat "$work/local/summary.csv")"
+      fail "summary lacks the result.json values: $(cat "$work/local/summary.csv")"
     "${mpirun[@]}" -n 2 "$frlq" batch "$work/mpi.yaml" > /dev/null 2> "$work/mpi.err"
     [[ $? -eq $status ]] || fail "MPI run exit status differs: $(cat "$work/mpi.err")"
-    # Job results must be the same: compare the metrics.json of each job (minus provenance).
+    # Job results must be the same: compare the result.json of each job (minus provenance).
     for job in "$work"/local/jobs/*; do
       id="$(basename "$job")"
-      /usr/bin/python3 - "$job/result/metrics.json" "$work/mpi/jobs/$id/result/metrics.json" <<'PY' ||
+      /usr/bin/python3 - "$job/result/result.json" "$work/mpi/jobs/$id/result/result.json" <<'PY' ||
 import json, sys
 def load(p):
     d = json.load(open(p))
@@ -176,7 +175,7 @@ def load(p):
     return d
 sys.exit(0 if load(sys.argv[1]) == load(sys.argv[2]) else 1)
 PY
-        fail "metrics.json of $id differs between local and MPI runs"
+        fail "result.json of $id differs between local and MPI runs"
     done
     diff <(strip_wall_time "$work/local/summary.csv" | cut -d, -f1,3-) \
          <(strip_wall_time "$work/mpi/summary.csv" | cut -d, -f1,3-) ||

@@ -1,20 +1,10 @@
-// Fuzz target: an evaluate config, read by the same LoadConfig as `frlq evaluate CONFIG`.
-//
-// The loader is private to src/cli/evaluate_command.cc (anonymous namespace), so this target
-// compiles that file into itself; evaluate_command.cc needs InvocationCommandLine() from main.cc,
-// defined here instead.
-#include "cli/evaluate_command.cc"  // NOLINT(bugprone-suspicious-include)
+// Fuzz target: an evaluate config, read by the same loader as `frlq evaluate CONFIG`
+// (LoadEvaluationConfig, src/pipeline/evaluation_config.h).
 #include "fuzz_harness.h"
-
-namespace frlq::cli {
-const std::string& InvocationCommandLine() {
-  static const std::string line = "frlq evaluate (fuzz)";
-  return line;
-}
-}  // namespace frlq::cli
+#include "pipeline/evaluation_config.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = frlq::fuzz::WriteInputFile(data, size, "evaluate_config.yaml");
-  frlq::fuzz::ExpectLoadOrInputError(path, [&] { (void)frlq::cli::LoadConfig(path); });
+  frlq::fuzz::ExpectLoadOrInputError(path, [&] { (void)frlq::LoadEvaluationConfig(path); });
   return 0;
 }

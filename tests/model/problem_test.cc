@@ -51,7 +51,13 @@ TEST(ProblemTest, IibmProblemLoads) {
   // Spec: 1/8 in = 3.175 mm (the paper's "31.7 mm" is a slip), 20000 counts ~ 0.5588 m.
   EXPECT_DOUBLE_EQ(problem.spec.travel_m, 0.5588);
   EXPECT_DOUBLE_EQ(problem.spec.settling_band_m, 0.125 * 0.0254);
-  EXPECT_FALSE(problem.spec.command_limit_v.has_value());
+  // The 10 V command limit is a documented assumption of spec.yaml (the paper states none).
+  ASSERT_TRUE(problem.spec.command_limit_v.has_value());
+  EXPECT_EQ(*problem.spec.command_limit_v, 10.0);
+  EXPECT_EQ(problem.spec.signals.position_output, "carriage_position_m");
+  ASSERT_NE(problem.spec.FindDisturbance(DisturbanceInjection::kPositionMeasurement), nullptr);
+  EXPECT_EQ(problem.spec.FindDisturbance(DisturbanceInjection::kPositionMeasurement)->frequency_rad_s,
+            36.0);
   EXPECT_NEAR(problem.spec.counts_per_metre * 0.5588, 20000.0, 1e-3);
   std::string error;
   EXPECT_TRUE(problem.spec.IsValid(&error)) << error;
@@ -71,9 +77,15 @@ TEST(ProblemTest, MissingFileIsNamed) {
 }
 
 TEST(SpecTest, ValidationNamesTheField) {
-  Spec spec;
+  // No numeric defaults: a default-constructed spec names no problem and is invalid.
   std::string error;
-  EXPECT_TRUE(spec.IsValid(&error));
+  EXPECT_FALSE(Spec{}.IsValid(&error));
+  EXPECT_NE(error.find("travel_m"), std::string::npos) << error;
+  Spec spec = LoadSpecString(
+      "travel_m: 0.5\nsettling_time_s: 0.5\nsettling_band_m: 3e-3\novershoot_fraction_max: "
+      "0.05\nsteady_state_error_max_m: 3e-3\ncounts_per_metre: 1000\n",
+      "spec_inline.yaml");
+  EXPECT_TRUE(spec.IsValid(&error)) << error;
   spec.settling_band_m = 1.0;  // wider than the travel
   EXPECT_FALSE(spec.IsValid(&error));
   EXPECT_NE(error.find("settling_band_m"), std::string::npos) << error;

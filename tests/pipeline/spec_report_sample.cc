@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "control/design_evaluator.h"
+#include "control/problem_settings.h"
 #include "identify/frequency_data.h"
 #include "model/problem.h"
 #include "pipeline/spec_report.h"
@@ -19,9 +20,8 @@ int main(int argc, char** argv) {
   const StateSpace raw = problem.truth.AssembleStateSpace();
   problem.truth.SetNominalParameter("amplifier_gain", 12.9);
   const StateSpace truth = problem.truth.AssembleStateSpace();
-  Spec spec = problem.spec;
-  spec.command_limit_v = 10.0;
-  EvaluationOptions options;
+  const Spec spec = problem.spec;
+  EvaluationOptions options = WithProblemSettings(EvaluationOptions{}, spec);
   options.record_time_series = true;
   options.record_poles = true;
   const DesignEvaluator evaluator(truth, problem.DefaultDesignModel(), spec, options);
@@ -29,8 +29,8 @@ int main(int argc, char** argv) {
   in.title = "frlq spec report (browser-check sample)";
   in.summary = "Paper design and a PD on the IIBM model with amplifier gain 12.9.";
   in.spec = spec;
-  in.phase_margin_deg_min = 30.0;
-  in.gain_margin_db_min = 6.0;
+  in.phase_margin_deg_min = spec.phase_margin_deg_min;
+  in.gain_margin_db_min = spec.gain_margin_db_min;
   in.truth_plant = truth;
   in.raw_truth_plant = raw;
   in.design_model = problem.DefaultDesignModel();

@@ -1,5 +1,7 @@
 #include "pipeline/spec_report.h"
 
+#include "control/problem_settings.h"
+
 #include <gtest/gtest.h>
 
 #include "control/design_evaluator.h"
@@ -16,9 +18,9 @@ class SpecReportTest : public ::testing::Test {
     SpecReportInputs in;
     in.title = "test report";
     in.spec = problem.spec;
-    in.spec.command_limit_v = 10.0;
     in.truth_plant = problem.truth.AssembleStateSpace();
     in.design_model = problem.DefaultDesignModel();
+    in.evaluation_options = WithProblemSettings(EvaluationOptions{}, in.spec);
     in.evaluation_options.record_time_series = true;
     in.measured_output = "motor_position_m";
     const DesignEvaluator evaluator(in.truth_plant, in.design_model, in.spec,
@@ -35,7 +37,7 @@ TEST_F(SpecReportTest, HasEveryPlotAndAPassFailTable) {
   // step, command, disturbance, Bode magnitude + phase, loop gain + sensitivity
   EXPECT_EQ(page.plot_count(), 7u);
   const std::string html = page.Render();
-  EXPECT_NE(html.find("settling time (3.175 mm band)"), std::string::npos);
+  EXPECT_NE(html.find("settling time (±3.175 mm band)"), std::string::npos);
   EXPECT_NE(html.find("slow PD"), std::string::npos);
   EXPECT_NE(html.find("fail"), std::string::npos);
   EXPECT_NE(html.find("36 rad/s feedback-disturbance response"), std::string::npos);

@@ -22,7 +22,7 @@ std::string Config(const std::string& backend, const std::string& formulation,
                    const std::string& extra_design = "") {
   return R"(output_directory: /tmp/frlq_tuning_test
 problem: problems/iibm_axis1
-parameter_overrides: {amplifier_gain: 12.9}
+parameter_values: {amplifier_gain: 12.9}
 design:
   controller: frlq
   variables:
@@ -31,7 +31,7 @@ design:
     q: {initial: 1000.0, lower: 10.0, upper: 1.0e6, scale: log}
 )" + extra_design +
          R"(
-models: {carriage_offsets_m: [0.0]}
+models: {sweep: {carriage_offset_m: [0.0]}}
 evaluation: {horizon_s: 1.5, servo_rate_hz: 1000}
 objective: feedback_disturbance
 constraints:
