@@ -14,12 +14,18 @@ const char* ToString(LoopStability stability) {
   switch (stability) {
     case LoopStability::kStable:
       return "stable";
+    case LoopStability::kStableWithHiddenModes:
+      return "stable_with_hidden_marginal_modes";
     case LoopStability::kMarginallyStable:
       return "marginally_stable";
     case LoopStability::kUnstable:
       return "unstable";
   }
   return "unknown";
+}
+
+bool IsInputOutputStable(LoopStability stability) {
+  return stability == LoopStability::kStable || stability == LoopStability::kStableWithHiddenModes;
 }
 
 bool FeedbackSignals::IsValid(std::string* error) const {
@@ -34,6 +40,14 @@ bool ClosedLoopOptions::IsValid(std::string* error) const {
     if (error) {
       *error = "ClosedLoopOptions.stability_tolerance = " + std::to_string(stability_tolerance) +
                ": must be in [0, 1e-3]";
+    }
+    return false;
+  }
+  if (!(hidden_mode_tolerance > 0.0 && hidden_mode_tolerance <= 1e-3)) {
+    if (error) {
+      *error =
+          "ClosedLoopOptions.hidden_mode_tolerance = " + std::to_string(hidden_mode_tolerance) +
+          ": must be in (0, 1e-3]";
     }
     return false;
   }
@@ -113,6 +127,206 @@ PoleClassification ClassifyPoles(const Eigen::Ref<const Eigen::VectorXcd>& poles
     text << ")";
   }
   result.message = text.str();
+  return result;
+}
+
+namespace {
+
+// Orthonormal basis of the smallest A-invariant subspace containing range(B) (the reachable
+// subspace), by the orthogonal staircase: each step projects the image of the newest directions
+// out of the basis found so far and keeps the singular directions above `tolerance` times the
+// norm of that image. Relative to the image (not to ||A||) so that slow, small-scale parts of a
+// stiff loop (a current state beside a 1e6 (rad/s)^2 belt mode) are judged on their own scale;
+// a structurally unreachable direction leaves only rounding (~1e-16 of the image).
+Eigen::MatrixXd ReachableBasis(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                               double tolerance) {
+  const Eigen::Index n = A.rows();
+  Eigen::MatrixXd basis(n, 0);
+  Eigen::MatrixXd block = B;
+  for (Eigen::Index j = 0; j < block.cols(); ++j) {
+    const double norm = block.col(j).norm();
+    if (norm > 0.0) block.col(j) /= norm;  // port units must not decide the rank
+  }
+  while (basis.cols() < n && block.cols() > 0) {
+    const double scale = block.norm();
+    if (!(scale > 0.0)) break;
+    for (int pass = 0; pass < 2; ++pass) block -= basis * (basis.transpose() * block);
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(block, Eigen::ComputeThinU);
+    Eigen::Index count = 0;
+    while (count < svd.singularValues().size() && svd.singularValues()[count] > tolerance * scale &&
+           basis.cols() + count < n) {
+      ++count;
+    }
+    if (count == 0) break;
+    const Eigen::MatrixXd fresh = svd.matrixU().leftCols(count);
+    basis.conservativeResize(n, basis.cols() + count);
+    basis.rightCols(count) = fresh;
+    block = A * fresh;
+  }
+  return basis;
+}
+
+// Orthogonal matrix whose first basis.cols() columns span range(basis).
+Eigen::MatrixXd CompleteBasis(const Eigen::MatrixXd& basis, Eigen::Index n) {
+  if (basis.cols() == 0) return Eigen::MatrixXd::Identity(n, n);
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(basis);
+  return qr.householderQ() * Eigen::MatrixXd::Identity(n, n);
+}
+
+Eigen::VectorXcd Eigenvalues(const Eigen::MatrixXd& A) {
+  if (A.rows() == 0) return Eigen::VectorXcd();
+  return Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+}
+
+// Smallest singular value of M relative to its largest (0 for a zero matrix).
+double RelativeSmallestSingularValue(const Eigen::MatrixXcd& M) {
+  const Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M);
+  const auto& s = svd.singularValues();
+  if (s.size() == 0 || !(s[0] > 0.0)) return 0.0;
+  return s[s.size() - 1] / s[0];
+}
+
+// Unit right null vector of (A - λI): the mode shape.
+Eigen::VectorXcd ModeShape(const Eigen::MatrixXd& A, std::complex<double> pole) {
+  const Eigen::Index n = A.rows();
+  const Eigen::MatrixXcd shifted =
+      A.cast<std::complex<double>>() - pole * Eigen::MatrixXcd::Identity(n, n);
+  const Eigen::JacobiSVD<Eigen::MatrixXcd> svd(shifted, Eigen::ComputeFullV);
+  Eigen::VectorXcd v = svd.matrixV().col(n - 1);
+  // Fix the phase so the largest component is real and positive (reproducible reports).
+  Eigen::Index largest = 0;
+  v.cwiseAbs().maxCoeff(&largest);
+  if (std::abs(v[largest]) > 0.0) v *= std::abs(v[largest]) / v[largest];
+  return v;
+}
+
+std::string PoleText(std::complex<double> p) {
+  std::ostringstream text;
+  text.precision(6);
+  text << p.real() << (p.imag() < 0 ? "" : "+") << p.imag() << "j";
+  return text.str();
+}
+
+std::string DescribeHiddenMode(const HiddenMode& mode, const std::vector<std::string>& names) {
+  std::ostringstream text;
+  text.precision(3);
+  text << "pole " << PoleText(mode.pole) << " (";
+  if (mode.uncontrollable) text << "uncontrollable";
+  if (mode.uncontrollable && mode.unobservable) text << ", ";
+  if (mode.unobservable) text << "unobservable";
+  text << "), shape:";
+  const double largest = mode.shape.size() ? mode.shape.cwiseAbs().maxCoeff() : 0.0;
+  int listed = 0;
+  for (Eigen::Index i = 0; i < mode.shape.size() && listed < 8; ++i) {
+    const std::complex<double> c = mode.shape[i];
+    if (std::abs(c) < 0.1 * largest) continue;  // the components that carry the mode
+    ++listed;
+    text << " ";
+    if (std::abs(c.imag()) <= 1e-9 * std::abs(c)) {
+      text << std::showpos << c.real() << std::noshowpos;
+    } else {
+      text << "(" << PoleText(c) << ")";
+    }
+    text << " "
+         << (static_cast<std::size_t>(i) < names.size() ? names[static_cast<std::size_t>(i)]
+                                                        : "x" + std::to_string(i + 1));
+  }
+  return text.str();
+}
+
+}  // namespace
+
+PoleClassification ClassifyLoop(const StateSpace& loop, const ClosedLoopOptions& options) {
+  return ClassifyLoop(loop, loop.num_states() ? Poles(loop) : Eigen::VectorXcd(), options);
+}
+
+PoleClassification ClassifyLoop(const StateSpace& loop,
+                                const Eigen::Ref<const Eigen::VectorXcd>& poles,
+                                const ClosedLoopOptions& options) {
+  std::string error;
+  Require(options.IsValid(&error), error);
+  Require(loop.IsValid(&error), "ClassifyLoop: " + error);
+  const double T = loop.sample_time_s;
+  const Eigen::Index n = loop.num_states();
+  Require(poles.size() == n, "ClassifyLoop: " + std::to_string(poles.size()) +
+                                 " poles given for a loop of " + std::to_string(n) + " states");
+  PoleClassification all = ClassifyPoles(poles, T, options.stability_tolerance);
+  if (all.stability == LoopStability::kStable || n == 0) return all;
+
+  // Kalman decomposition. Controllable part: Q1' A Q1 = [Ac *; 0 Au] with the first kc columns
+  // of Q1 spanning the reachable subspace; then the same on (Ac', (C Q1c)') for observability.
+  const double tol = options.hidden_mode_tolerance;
+  const Eigen::MatrixXd reachable = ReachableBasis(loop.A, loop.B, tol);
+  const Eigen::Index kc = reachable.cols();
+  const Eigen::MatrixXd Q1 = CompleteBasis(reachable, n);
+  const Eigen::MatrixXd A1 = Q1.transpose() * loop.A * Q1;
+  const Eigen::MatrixXd Ac = A1.topLeftCorner(kc, kc);
+  const Eigen::MatrixXd Cc = loop.C * Q1.leftCols(kc);
+  const Eigen::MatrixXd seen = ReachableBasis(Ac.transpose(), Cc.transpose(), tol);
+  const Eigen::Index ko = seen.cols();
+  const Eigen::MatrixXd Q2 = CompleteBasis(seen, kc);
+  const Eigen::MatrixXd A2 = Q2.transpose() * Ac * Q2;
+
+  const Eigen::VectorXcd visible = Eigenvalues(A2.topLeftCorner(ko, ko));
+  const Eigen::VectorXcd hidden_unobservable = Eigenvalues(A2.bottomRightCorner(kc - ko, kc - ko));
+  const Eigen::VectorXcd hidden_uncontrollable = Eigenvalues(A1.bottomRightCorner(n - kc, n - kc));
+
+  PoleClassification result =
+      visible.size() ? ClassifyPoles(visible, T, options.stability_tolerance)
+                     : ClassifyPoles(Eigen::VectorXcd(), T, options.stability_tolerance);
+  // Output rows at unit norm (like the input columns in ReachableBasis) for the PBH check that
+  // labels an uncontrollable mode unobservable too.
+  Eigen::MatrixXd C = loop.C;
+  for (Eigen::Index i = 0; i < C.rows(); ++i) {
+    if (C.row(i).norm() > 0.0) C.row(i) /= C.row(i).norm();
+  }
+  bool hidden_unstable = false;
+  auto consider = [&](std::complex<double> pole, bool uncontrollable) {
+    const double violation =
+        T > 0.0 ? std::abs(pole) - 1.0 : pole.real() / std::max(1.0, std::abs(pole));
+    if (violation < -options.stability_tolerance) return;  // hidden and decaying: irrelevant
+    HiddenMode mode;
+    mode.pole = pole;
+    mode.uncontrollable = uncontrollable;
+    if (uncontrollable) {
+      Eigen::MatrixXcd stacked(n + C.rows(), n);
+      stacked.topRows(n) =
+          loop.A.cast<std::complex<double>>() - pole * Eigen::MatrixXcd::Identity(n, n);
+      stacked.bottomRows(C.rows()) = C.cast<std::complex<double>>();
+      mode.unobservable = RelativeSmallestSingularValue(stacked) <= tol;
+    } else {
+      mode.unobservable = true;
+    }
+    mode.shape = ModeShape(loop.A, pole);
+    mode.description = DescribeHiddenMode(mode, loop.state_names);
+    hidden_unstable = hidden_unstable || violation > options.stability_tolerance;
+    result.hidden_modes.push_back(std::move(mode));
+  };
+  for (Eigen::Index i = 0; i < hidden_uncontrollable.size(); ++i) {
+    consider(hidden_uncontrollable[i], true);
+  }
+  for (Eigen::Index i = 0; i < hidden_unobservable.size(); ++i) {
+    consider(hidden_unobservable[i], false);
+  }
+
+  std::string hidden_text;
+  for (const auto& mode : result.hidden_modes) {
+    hidden_text += (hidden_text.empty() ? "" : "; ") + mode.description;
+  }
+  if (result.stability != LoopStability::kStable) {
+    if (!hidden_text.empty()) result.message += "; hidden modes: " + hidden_text;
+  } else if (hidden_unstable) {
+    result.stability = LoopStability::kUnstable;
+    result.spectral_abscissa = all.spectral_abscissa;
+    result.message = "unstable: a hidden mode grows (" + hidden_text + ")";
+  } else if (!result.hidden_modes.empty()) {
+    result.stability = LoopStability::kStableWithHiddenModes;
+    result.message = std::string(ToString(result.stability)) + ": " +
+                     result.message.substr(result.message.find(':') + 2) +
+                     " of the poles the loop moves and sees; " +
+                     std::to_string(result.hidden_modes.size()) + " hidden marginal mode" +
+                     (result.hidden_modes.size() == 1 ? "" : "s") + ": " + hidden_text;
+  }
   return result;
 }
 
@@ -208,11 +422,11 @@ ClosedLoop CloseLoopWithPlant(const StateSpace& plant, const StateSpace& control
   result.num_plant_states = n;
   result.num_controller_states = nc;
   result.poles = n + nc > 0 ? Poles(result.system) : Eigen::VectorXcd();
-  const PoleClassification classification =
-      ClassifyPoles(result.poles, result.system.sample_time_s, options.stability_tolerance);
+  PoleClassification classification = ClassifyLoop(result.system, result.poles, options);
   result.stability = classification.stability;
   result.spectral_abscissa = classification.spectral_abscissa;
-  result.message = classification.message;
+  result.message = std::move(classification.message);
+  result.hidden_modes = std::move(classification.hidden_modes);
   return result;
 }
 

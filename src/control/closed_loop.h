@@ -2,7 +2,7 @@
 //
 //                 d_u (forward-path disturbance, added to the command)
 //                  |
-//   r --> [ C ] --(+)--> u --> [ P ] --+--> y_perf (performance output, e.g. the carriage position)
+//   r --> [ C ] --(+)--> u --> [ P ] --+--> y_perf (performance output, e.g. carriage position)
 //          ^  ^                        |
 //          |  +-- y_v + d_v <----------+  velocity measurement
 //          +----- y_p + d_p <----------+  position measurement (+ position-feedback disturbance)
@@ -27,7 +27,9 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <complex>
 #include <string>
+#include <vector>
 
 #include "linear/state_space.h"
 
@@ -68,17 +70,48 @@ struct FeedbackSignals {
 
 /// Stability of the closed loop, decided from its poles.
 enum class LoopStability {
-  kStable,            ///< every pole strictly inside the stability region (with tolerance)
-  kMarginallyStable,  ///< a pole within the tolerance of the imaginary axis / unit circle
-  kUnstable,          ///< a pole outside
+  kStable,  ///< every pole strictly inside the stability region (with tolerance)
+  /// Every pole the loop inputs can move AND the loop outputs can see is strictly stable; the
+  /// only poles on the boundary (within the tolerance) belong to hidden modes, uncontrollable
+  /// from every loop input or unobservable at every loop output, e.g. the free rigid-body
+  /// position of a structure the loop neither pushes nor measures (a pole at s = 0 / z = 1).
+  /// The responses to reference and disturbances are those of a stable loop; the hidden modes
+  /// are listed in hidden_modes. String "stable_with_hidden_marginal_modes".
+  kStableWithHiddenModes,
+  kMarginallyStable,  ///< a pole the loop moves and sees within the tolerance of the boundary
+  kUnstable,          ///< a pole outside (a hidden one too: rounding alone would excite it)
 };
 const char* ToString(LoopStability stability);
+
+/// True for kStable and kStableWithHiddenModes: the loop's input-output responses (step,
+/// disturbances, margins) are those of a stable system and may be evaluated.
+bool IsInputOutputStable(LoopStability stability);
+
+/// A closed-loop mode the loop cannot move or cannot see (reported when it lies on the
+/// stability boundary).
+struct HiddenMode {
+  std::complex<double> pole;    ///< continuous (1/s) or discrete (z) pole
+  bool uncontrollable = false;  ///< no loop input (reference or disturbance) excites it
+  bool unobservable = false;    ///< no loop output (position, command, measurements) shows it
+  /// Mode shape: unit-norm right eigenvector in the loop's state coordinates.
+  Eigen::VectorXcd shape;
+  /// "pole 0+0j (uncontrollable, unobservable), shape: +0.58 beam1_position_m, ...".
+  std::string description;
+};
 
 struct ClosedLoopOptions {
   /// A continuous pole with |Re λ| <= tolerance·max(1, |λ|) (discrete: ||λ| - 1| <= tolerance)
   /// counts as marginal. Range [0, 1e-3]. Default 1e-9: well above the rounding error of the
   /// eigenvalues of the 16-state loop (~1e-13 relative), well below any physical damping.
   double stability_tolerance = 1e-9;
+  /// Relative rank tolerance of the controllability/observability staircase that tells hidden
+  /// modes apart when a pole is on or beyond the boundary: a new direction counts as reached
+  /// (or seen) when its singular value exceeds hidden_mode_tolerance times the norm of the
+  /// block it was projected from (loop input columns and output rows are first scaled to unit
+  /// norm, so the units of the ports do not matter). Range (0, 1e-3]. Default 1e-8: a
+  /// structurally hidden mode leaves ~1e-16 relative (rounding); a mode the loop does move has
+  /// coupling many orders above 1e-8 of its block.
+  double hidden_mode_tolerance = 1e-8;
 
   bool IsValid(std::string* error) const;
 };
@@ -95,10 +128,16 @@ struct ClosedLoop {
   double spectral_abscissa = 0.0;
   /// "stable: ..." or which pole violates stability.
   std::string message;
+  /// Marginal modes the loop cannot move or see (stability kStableWithHiddenModes), or the
+  /// hidden unstable ones (kUnstable); empty when every pole is strictly stable.
+  std::vector<HiddenMode> hidden_modes;
   Eigen::Index num_plant_states = 0;
   Eigen::Index num_controller_states = 0;
 
+  /// Strictly stable, no hidden marginal modes.
   bool is_stable() const { return stability == LoopStability::kStable; }
+  /// IsInputOutputStable(stability).
+  bool is_input_output_stable() const { return IsInputOutputStable(stability); }
 };
 
 /// Plant-side signals resolved to indices (for code that builds loops repeatedly).
@@ -124,13 +163,32 @@ ClosedLoop CloseLoopWithPlant(const StateSpace& plant_at_controller_rate,
                               const StateSpace& controller, const PlantPorts& ports,
                               const ClosedLoopOptions& options = {});
 
-/// Classifies poles (continuous when sample_time_s == 0, else discrete).
+/// Classifies poles (continuous when sample_time_s == 0, else discrete). From the poles alone
+/// it cannot tell hidden modes: the result is kStable, kMarginallyStable or kUnstable.
 struct PoleClassification {
   LoopStability stability = LoopStability::kUnstable;
+  /// Largest real part (continuous) or modulus (discrete) of the poles; for
+  /// kStableWithHiddenModes, of the poles the loop moves and sees.
   double spectral_abscissa = 0.0;
   std::string message;
+  std::vector<HiddenMode> hidden_modes;  ///< see ClosedLoop::hidden_modes
 };
 PoleClassification ClassifyPoles(const Eigen::Ref<const Eigen::VectorXcd>& poles,
                                  double sample_time_s, double tolerance);
+
+/// Classifies a loop from its matrices (inputs = every exogenous input, outputs = every signal
+/// of interest; continuous when loop.sample_time_s == 0, else discrete). When the poles alone
+/// say stable this is ClassifyPoles. Otherwise the loop is split by an orthogonal Kalman
+/// decomposition (controllability staircase on (A, B), then observability staircase on the
+/// controllable part, options.hidden_mode_tolerance) into the part the inputs move and the
+/// outputs see, whose poles decide kStable / kMarginallyStable / kUnstable, and hidden poles:
+/// a hidden pole beyond the boundary makes the loop kUnstable; hidden poles on the boundary
+/// with a stable visible part give kStableWithHiddenModes and are listed with their shapes
+/// (components named by loop.state_names when present).
+PoleClassification ClassifyLoop(const StateSpace& loop, const ClosedLoopOptions& options = {});
+/// Same with the loop's poles (eigenvalues of loop.A) already computed.
+PoleClassification ClassifyLoop(const StateSpace& loop,
+                                const Eigen::Ref<const Eigen::VectorXcd>& poles,
+                                const ClosedLoopOptions& options = {});
 
 }  // namespace frlq
