@@ -3,14 +3,14 @@
 //
 // Config (YAML; every key checked, unknown keys are errors):
 //
-//   run_name: identify_iibm_eq1                 # results/<run_name>/
+//   run_name: identify_axis                      # results/<run_name>/
 //   output_directory: results                   # optional, default "results"
-//   problem: problems/iibm_axis1                # directory holding model.yaml
+//   problem: problems/<name>                     # directory holding model.yaml
 //   model_file: model.yaml                      # optional, relative to problem
 //   base_parameters: path/overrides.yaml        # optional override file applied first
 //   output: motor_position_m                    # the model output the data measured
 //   data:
-//     file: problems/iibm_axis1/data/eq1_analyzer_0p1_6hz.csv
+//     file: problems/<name>/data/response.csv
 //     band_hz: [0.1, 6]                         # optional: fit only these points
 //     # optional column conventions (defaults: detect standard names, see frequency_data.h)
 //     frequency_column, frequency_unit (hz | rad_s), response_form (auto | complex |
