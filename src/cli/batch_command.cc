@@ -5,8 +5,30 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "identify/identification_config.h"
+#include "pipeline/evaluation_config.h"
+#include "tune/tuning_config.h"
 
 namespace frlq::cli {
+namespace {
+
+// Checks one generated job config with the loader of its subcommand (see
+// BatchCommandOptions::validate_job_config).
+void CheckJobConfig(frlq::batch::JobKind kind, const std::string& text, const std::string& label) {
+  switch (kind) {
+    case frlq::batch::JobKind::kTune:
+      (void)LoadTuningConfigString(text, label);
+      return;
+    case frlq::batch::JobKind::kIdentify:
+      (void)ParseIdentificationConfig(text, label);
+      return;
+    case frlq::batch::JobKind::kEvaluate:
+      (void)LoadEvaluationConfigString(text, label);
+      return;
+  }
+}
+
+}  // namespace
 
 void AddBatchCommand(CLI::App& root, std::vector<Command>& commands) {
   CLI::App* app = root.add_subcommand(
@@ -29,6 +51,7 @@ void AddBatchCommand(CLI::App& root, std::vector<Command>& commands) {
                         options->failed_jobs = *no_retry ? frlq::batch::FailedJobPolicy::kKeep
                                                          : frlq::batch::FailedJobPolicy::kRetry;
                         options->command_line = InvocationCommandLine();
+                        options->validate_job_config = CheckJobConfig;
                         return frlq::batch::RunBatchCommand(*options, std::cout, std::cerr);
                       }});
 }

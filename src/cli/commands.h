@@ -5,7 +5,9 @@
 //   0  success (and, for tune/identify/run, the result's status is OK: spec met, fit converged)
 //   1  the run completed but its result status is a failure (spec not met, not converged,
 //      no stabilizing solution); the result files say which
-//   2  bad input: a message names the file, key or line, value and expectation
+//   2  bad input: a message names the file, key or line, value and expectation; also an output
+//      path that is not a result folder, an output another run is writing (its lock is held),
+//      and I/O errors ("cannot write PATH: No space left on device"); see docs/output_safety.md
 //   3  internal error (a bug): please report it
 #pragma once
 
@@ -35,5 +37,6 @@ void AddTuneCommand(CLI::App& root, std::vector<Command>& commands);
 void AddIdentifyCommand(CLI::App& root, std::vector<Command>& commands);
 void AddRunCommand(CLI::App& root, std::vector<Command>& commands);
 void AddBatchCommand(CLI::App& root, std::vector<Command>& commands);
+void AddInitCommand(CLI::App& root, std::vector<Command>& commands);
 
 }  // namespace frlq::cli

@@ -7,6 +7,7 @@
 
 #include "cli/commands.h"
 #include "core/provenance.h"
+#include "core/result_directory.h"
 #include "tune/tuning_run.h"
 
 namespace frlq::cli {
@@ -25,6 +26,9 @@ void AddTuneCommand(CLI::App& root, std::vector<Command>& commands) {
   commands.push_back(
       {app, [config_path, quiet] {
          const TuningConfig config = LoadTuningConfig(*config_path);
+         // Refuse a bad output path and lock it before any computation.
+         const OutputLock output_lock =
+             ReserveResultFolder(config.output_directory, {config.path, "output_directory"});
          TuningRunOptions options;
          const bool tty = ::isatty(STDERR_FILENO) != 0;
          if (!*quiet) {

@@ -19,6 +19,15 @@ if(TARGET frlq::batch)
       set_tests_properties(batch_cli_${scenario} PROPERTIES TIMEOUT 300)
     endforeach()
     set_tests_properties(batch_cli_mpi PROPERTIES LABELS "mpi")
+    # Output safety fault tests (issue 15): refusals, concurrent runs, kill -9, disk full.
+    set(safety ${CMAKE_CURRENT_SOURCE_DIR}/output_safety_test.sh)
+    foreach(scenario refusals concurrent kill_tune kill_batch disk_full all_or_nothing)
+      add_test(NAME output_safety_${scenario}
+               COMMAND bash ${safety} ${scenario} $<TARGET_FILE:frlq>
+                       $<TARGET_FILE:batch_fake_frlq_job>
+               WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+      set_tests_properties(output_safety_${scenario} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+    endforeach()
     set_tests_properties(batch_cli_real_evaluate PROPERTIES LABELS "mpi")
   endif()
 endif()
