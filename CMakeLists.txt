@@ -13,6 +13,17 @@ endif()
 option(FRLQ_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FRLQ_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(FRLQ_WITH_MPI "Build MPI batch support when OpenMPI is found" ON)
+option(FRLQ_NATIVE "Compile for the vector units of the building machine (-march=native: AVX2/FMA \
+or AVX-512 kernels in the tuning inner loop); OFF for binaries that must run on other CPUs" ON)
+if(FRLQ_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native FRLQ_COMPILER_HAS_MARCH_NATIVE)
+  if(FRLQ_COMPILER_HAS_MARCH_NATIVE)
+    # For every target alike: Eigen's fixed-size types change alignment with the vector ISA, so
+    # mixing objects built with and without it would break their layout.
+    add_compile_options(-march=native)
+  endif()
+endif()
 
 include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)

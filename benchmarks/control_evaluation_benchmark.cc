@@ -1,9 +1,11 @@
 // Speed of one design evaluation (the inner loop of tuning): FRLQ synthesis on the design model,
-// a 1.5 s step on the 13-state IIBM model sampled at 1 kHz (sampled-data loop), step metrics,
-// the disturbance amplitudes, with and without margins.
+// a 1.5 s step on the 13-state IIBM model at 1 kHz, step metrics, the disturbance amplitudes,
+// with and without margins; on the raw (Table 1) and the calibrated truth model, with the
+// sampled-data controller (PMAC) and the continuous one (the paper's SIMULINK model).
 //
-//   build-release/benchmarks/control_evaluation_benchmark --benchmark_min_time=1
-// scripts/benchmark_evaluation_vs_scipy.sh runs it next to the numpy/scipy equivalent.
+//   build-speed/benchmarks/control_evaluation_benchmark --benchmark_min_time=1
+// scripts/benchmark_evaluation_vs_scipy.sh runs it next to the numpy/scipy equivalent and
+// prints the ratios (CPU time, one core).
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -17,50 +19,68 @@
 
 namespace {
 
-const frlq::Problem& IibmProblem() {
+std::string SourcePath(const std::string& relative) {
 #ifdef FRLQ_SOURCE_DIR
-  static const frlq::Problem problem =
-      frlq::LoadProblem(std::string(FRLQ_SOURCE_DIR) + "/problems/iibm_axis1");
+  return std::string(FRLQ_SOURCE_DIR) + "/" + relative;
 #else
-  static const frlq::Problem problem = frlq::LoadProblem("problems/iibm_axis1");
+  return relative;
 #endif
+}
+
+// Problem directory and calibrated parameters: the benchmark's problem, not the library's.
+const char* kProblemDirectory = "problems/iibm_axis1";
+const char* kCalibratedParameters = "results/identify_iibm/calibrated_parameters.yaml";
+
+const frlq::Problem& RawProblem() {
+  static const frlq::Problem problem = frlq::LoadProblem(SourcePath(kProblemDirectory));
   return problem;
 }
 
-frlq::DesignEvaluator MakeEvaluator(bool margins) {
-  const frlq::Problem& problem = IibmProblem();
+const frlq::Problem& CalibratedProblem() {
+  static const frlq::Problem problem =
+      frlq::LoadProblem(SourcePath(kProblemDirectory), SourcePath(kCalibratedParameters));
+  return problem;
+}
+
+enum Model { kRaw = 0, kCalibrated = 1 };
+
+frlq::DesignEvaluator MakeEvaluator(Model model, frlq::ControllerImplementation implementation,
+                                    bool margins) {
+  const frlq::Problem& problem = model == kRaw ? RawProblem() : CalibratedProblem();
   frlq::EvaluationOptions options;
+  options.implementation = implementation;
   options.servo_rate_hz = 1000.0;
   options.horizon_s = 1.5;
+  options.disturbance_frequency_rad_s = 36.0;
+  options.position_disturbance_amplitude_m = 10000.0 / problem.spec.counts_per_metre;
   options.compute_margins = margins;
-  options.margins.num_points = 500;
   options.forward_disturbance_amplitude = 1.0;
   return frlq::DesignEvaluator(problem.truth.AssembleStateSpace(), problem.DefaultDesignModel(),
                                problem.spec, options);
 }
 
-void BM_EvaluateFrlqNoMargins(benchmark::State& state) {
-  const frlq::DesignEvaluator evaluator = MakeEvaluator(false);
+// Args: {model, implementation (0 sampled-data, 1 continuous), margins (0/1)}.
+void BM_EvaluateFrlq(benchmark::State& state) {
+  const auto implementation = state.range(1) == 0 ? frlq::ControllerImplementation::kSampledData
+                                                  : frlq::ControllerImplementation::kContinuous;
+  const frlq::DesignEvaluator evaluator =
+      MakeEvaluator(static_cast<Model>(state.range(0)), implementation, state.range(2) != 0);
   double q = 1000.0;
   for (auto _ : state) {
     const frlq::DesignEvaluation e = evaluator.Evaluate(frlq::MakePaperWeights(0.02, 0.2, 1.0, q));
     benchmark::DoNotOptimize(e.step.peak_value);
     q = q == 1000.0 ? 1000.5 : 1000.0;  // defeat any caching
   }
+  state.SetLabel(std::string(state.range(0) == kRaw ? "raw" : "calibrated") + "/" +
+                 frlq::ToString(implementation) + (state.range(2) ? "/margins" : "/no_margins"));
 }
-BENCHMARK(BM_EvaluateFrlqNoMargins)->Unit(benchmark::kMicrosecond);
-
-void BM_EvaluateFrlqWithMargins500(benchmark::State& state) {
-  const frlq::DesignEvaluator evaluator = MakeEvaluator(true);
-  for (auto _ : state) {
-    const frlq::DesignEvaluation e = evaluator.Evaluate(frlq::MakePaperWeights());
-    benchmark::DoNotOptimize(e.margins->phase_margin_deg);
-  }
-}
-BENCHMARK(BM_EvaluateFrlqWithMargins500)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EvaluateFrlq)
+    ->ArgsProduct({{kRaw, kCalibrated}, {0, 1}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 
 void BM_EvaluatePdNoMargins(benchmark::State& state) {
-  const frlq::DesignEvaluator evaluator = MakeEvaluator(false);
+  const frlq::DesignEvaluator evaluator =
+      MakeEvaluator(kRaw, frlq::ControllerImplementation::kSampledData, false);
   for (auto _ : state) {
     const frlq::DesignEvaluation e = evaluator.EvaluatePd(60.0, 2.0);
     benchmark::DoNotOptimize(e.step.peak_value);
@@ -69,7 +89,7 @@ void BM_EvaluatePdNoMargins(benchmark::State& state) {
 BENCHMARK(BM_EvaluatePdNoMargins)->Unit(benchmark::kMicrosecond);
 
 void BM_SynthesisOnly(benchmark::State& state) {
-  const frlq::StateSpace design = IibmProblem().DefaultDesignModel();
+  const frlq::StateSpace design = RawProblem().DefaultDesignModel();
   for (auto _ : state) {
     const frlq::FrlqSynthesis s = frlq::SynthesizeFrlq(design, frlq::MakePaperWeights());
     benchmark::DoNotOptimize(s.K.data());
@@ -77,13 +97,10 @@ void BM_SynthesisOnly(benchmark::State& state) {
 }
 BENCHMARK(BM_SynthesisOnly)->Unit(benchmark::kMicrosecond);
 
-// Writes the continuous truth model (A, command column b, position/velocity rows) and the design
-// model as JSON for scripts/benchmark_evaluation_vs_scipy.py, so both sides evaluate the same
-// matrices.
-void DumpModel(const std::string& path) {
-  const frlq::Problem& problem = IibmProblem();
-  const frlq::StateSpace truth = problem.truth.AssembleStateSpace();
-  const frlq::StateSpace& design = problem.DefaultDesignModel();
+// Writes the continuous truth models (A, command column b, position/velocity rows), the design
+// model and the spec numbers as JSON for scripts/benchmark_evaluation_vs_scipy.py, so both sides
+// evaluate the same matrices.
+void DumpModels(const std::string& path) {
   std::ofstream out(path);
   out << std::setprecision(17);
   auto matrix = [&](const Eigen::MatrixXd& M) {
@@ -95,25 +112,36 @@ void DumpModel(const std::string& path) {
     }
     out << "]";
   };
-  out << "{\"A\":";
-  matrix(truth.A);
-  out << ",\"b\":";
-  matrix(truth.B.col(truth.InputIndex("command")));
-  out << ",\"cp\":";
-  matrix(truth.C.row(truth.OutputIndex("carriage_position_m")));
-  out << ",\"cv\":";
-  matrix(truth.C.row(truth.OutputIndex("carriage_velocity_m_s")));
-  out << ",\"design_A\":";
+  const frlq::Problem& raw = RawProblem();
+  const frlq::StateSpace& design = raw.DefaultDesignModel();
+  const frlq::FeedbackSignals signals = frlq::FeedbackSignalsOf(raw.spec);
+  out << "{\"design_A\":";
   matrix(design.A);
   out << ",\"design_B\":";
   matrix(design.B);
+  out << ",\"travel_m\":" << raw.spec.travel_m << ",\"band_m\":" << raw.spec.settling_band_m
+      << ",\"counts_per_metre\":" << raw.spec.counts_per_metre;
+  const char* names[] = {"raw", "calibrated"};
+  for (int model = 0; model < 2; ++model) {
+    const frlq::StateSpace truth =
+        (model == 0 ? RawProblem() : CalibratedProblem()).truth.AssembleStateSpace();
+    out << ",\"" << names[model] << "\":{\"A\":";
+    matrix(truth.A);
+    out << ",\"b\":";
+    matrix(truth.B.col(truth.InputIndex(signals.command_input)));
+    out << ",\"cp\":";
+    matrix(truth.C.row(truth.OutputIndex(signals.position_output)));
+    out << ",\"cv\":";
+    matrix(truth.C.row(truth.OutputIndex(signals.velocity_output)));
+    out << "}";
+  }
   out << "}\n";
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (const char* path = std::getenv("FRLQ_DUMP_MODEL")) DumpModel(path);
+  if (const char* path = std::getenv("FRLQ_DUMP_MODEL")) DumpModels(path);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -1,25 +1,35 @@
 #!/usr/bin/python3
-"""numpy/scipy version of one DesignEvaluator::Evaluate (the C++ benchmark's
-BM_EvaluateFrlqNoMargins), timed on the same machine.
+"""numpy/scipy version of one DesignEvaluator::Evaluate without margins (the C++ benchmark's
+BM_EvaluateFrlq/<model>/<mode>/0), timed on the same machine, CPU time.
 
 One evaluation = FRLQ synthesis (general form with cross term, scipy.linalg.solve_continuous_are),
-ZOH discretization of the controller (scipy.linalg.expm), the sampled-data closed loop against
-the 13-state plant (plant ZOH precomputed once, as in the C++ constructor), closed-loop
-eigenvalues (stability), a 1.5 s step at 1 kHz with scipy.signal.dlsim, step metrics
-(settling into the band, overshoot, steady-state error, rise time, peak command) and the
-steady-state amplitudes of the 36 rad/s disturbances from the closed-loop frequency response.
+the controller (ZOH-sampled by scipy.linalg.expm in the sampled-data mode), the closed loop
+against the 13-state plant (plant ZOH precomputed once, as in the C++ constructor),
+closed-loop eigenvalues (stability), a 1.5 s step at 1 kHz, step metrics (settling into the
+band, overshoot, steady-state error, rise time, peak command) and the steady-state amplitudes of
+the 36 rad/s disturbances from the closed-loop frequency response.
 
-Usage: benchmark_evaluation_vs_scipy.py MODEL_JSON [REPEATS]
-MODEL_JSON is written by the C++ benchmark (FRLQ_DUMP_MODEL=path); it holds the continuous truth
-model (A, b, cp, cv) and the design model (A, B).
+The step is computed the fastest way numpy allows (not scipy.signal.dlsim, which steps in
+Python-level loops): with the reference as a state the loop is autonomous, w_{k+1} = Phi w_k
+(continuous mode: Phi = expm(F T)), and the samples are taken in blocks,
+    y_{aB+b} = (C Phi^{aB}) (Phi^b w_0),
+where both factors are built by doubling (log2 of the block counts of matrix products), then one
+matrix product gives all samples -- the same exact algorithm the C++ side uses.
+
+Usage: benchmark_evaluation_vs_scipy.py MODELS_JSON [REPEATS]
+MODELS_JSON is written by the C++ benchmark (FRLQ_DUMP_MODEL=path): the continuous truth models
+"raw" and "calibrated" (A, b, cp, cv), the design model (design_A, design_B) and the spec numbers.
+Prints JSON: CPU microseconds per evaluation for each model and mode, and the results.
 """
 import json
 import sys
 import time
 
 import numpy as np
+import scipy
 import scipy.linalg as la
-import scipy.signal as sig
+
+T, HORIZON, OMEGA_D = 1e-3, 1.5, 36.0
 
 
 def zoh(A, B, T):
@@ -31,38 +41,72 @@ def zoh(A, B, T):
     return E[:n, :n], E[:n, n:]
 
 
-def evaluate(model, Ad, bd, cp, cv, alpha, beta, r, q, T, horizon, travel, band, cpm, amp_fb, amp_fw):
+def blocked_outputs(Phi, w0, C, N):
+    """y_k = C Phi^k w0, k < N, as (p, N): doubling for R = [Phi^b w0] and L = [C Phi^{aB}]."""
+    R = w0.reshape(-1, 1)
+    P = Phi
+    while R.shape[1] * R.shape[1] < N:           # B ~ sqrt(N), a power of two
+        R = np.hstack([R, P @ R])
+        P = P @ P
+    B = R.shape[1]
+    blocks = -(-N // B)
+    L = C
+    Q = P                                        # Phi^B
+    while L.shape[0] < blocks * C.shape[0]:
+        L = np.vstack([L, L @ Q])
+        Q = Q @ Q
+    p = C.shape[0]
+    Y = (L[: blocks * p] @ R).reshape(blocks, p, B).transpose(1, 0, 2).reshape(p, blocks * B)
+    return Y[:, :N]
+
+
+def evaluate(model, plant, design, alpha, beta, r, q, continuous):
+    travel, band = model["travel_m"], model["band_m"]
     # --- synthesis: xa = [x; z], z' = -z/alpha + u, e = Cw z + Dw u with W = r(beta s+1)/(alpha s+1)
-    A = model["design_A"]; B = model["design_B"]; C = np.array([[1.0, 0.0]])
+    A = design["A"]; Bm = design["B"]; C = np.array([[1.0, 0.0]])
     Aw = np.array([[-1.0 / alpha]]); Bw = np.array([[1.0]])
     Cw = np.array([[r * (1.0 / alpha - beta / alpha**2)]]); Dw = np.array([[r * beta / alpha]])
-    Aa = la.block_diag(A, Aw); Ba = np.vstack([B, Bw])
+    Aa = la.block_diag(A, Aw); Ba = np.vstack([Bm, Bw])
     Q = la.block_diag(q * C.T @ C, Cw.T @ Cw); R = Dw.T @ Dw
-    N = np.vstack([np.zeros((2, 1)), Cw.T @ Dw])
-    X = la.solve_continuous_are(Aa, Ba, Q, R, s=N)
-    K = np.linalg.solve(R, Ba.T @ X + N.T)  # 1x3
+    Nc = np.vstack([np.zeros((2, 1)), Cw.T @ Dw])
+    X = la.solve_continuous_are(Aa, Ba, Q, R, s=Nc)
+    K = np.linalg.solve(R, Ba.T @ X + Nc.T)  # 1x3
     Kx, Kz = K[:, :2], K[:, 2:]
-    # --- controller: inputs [r, y_p, y_v]; u = Kx1 r - Kx1 y_p - Kx2 y_v - Kz z; z' = Aw z + Bw u
+    # --- controller [r, y_p, y_v] -> u: u = Kx1 r - Kx1 y_p - Kx2 y_v - Kz z; z' = Aw z + Bw u
     Dc = np.array([[Kx[0, 0], -Kx[0, 0], -Kx[0, 1]]])
     Cc = -Kz
     Ac = Aw + Bw @ Cc
     Bc = Bw @ Dc
-    Acd, Bcd = zoh(Ac, Bc, T)
-    # --- sampled closed loop: state [x; xc], input r
-    n = Ad.shape[0]
-    dp, dv = Dc[0, 1], Dc[0, 2]
-    Acl = np.block([[Ad + bd @ (dp * cp + dv * cv), bd @ Cc],
-                    [Bcd[:, 1:2] @ cp + Bcd[:, 2:3] @ cv, Acd]])
-    Bcl = np.vstack([bd * Dc[0, 0], Bcd[:, 0:1]])
-    Ccl = np.vstack([np.hstack([cp, np.zeros((1, 1))]),
-                     np.hstack([dp * cp + dv * cv, Cc])])
-    Dcl = np.array([[0.0], [Dc[0, 0]]])
-    poles = np.linalg.eigvals(Acl)
-    stable = np.max(np.abs(poles)) < 1.0
-    steps = int(np.floor(horizon / T + 1e-9)) + 1
+    if not continuous:
+        Ac, Bc = zoh(Ac, Bc, T)
+    Ap, bp, cp, cv = plant["Ap"], plant["bp"], plant["cp"], plant["cv"]
+    n, nc = Ap.shape[0], Ac.shape[0]
+    m = n + nc + 1
+    dr, dp, dv = Dc[0, 0], Dc[0, 1], Dc[0, 2]
+    kx = dp * cp + dv * cv
+    F = np.zeros((m, m))
+    F[:n, :n] = Ap + bp @ kx
+    F[:n, n:n + nc] = bp @ Cc
+    F[:n, m - 1:] = dr * bp
+    F[n:n + nc, :n] = Bc[:, 1:2] @ cp + Bc[:, 2:3] @ cv
+    F[n:n + nc, n:n + nc] = Ac
+    F[n:n + nc, m - 1:] = Bc[:, 0:1]
+    poles = np.linalg.eigvals(F[:m - 1, :m - 1])
+    stable = bool(np.max(poles.real) < 0.0) if continuous else bool(np.max(np.abs(poles)) < 1.0)
+    if continuous:
+        Phi = la.expm(F * T)
+    else:
+        Phi = F
+        Phi[m - 1, m - 1] = 1.0
+    steps = int(np.floor(HORIZON / T + 1e-9)) + 1
+    Cout = np.zeros((2, m))
+    Cout[0, :n] = cp                       # performance output = position
+    Cout[1, :n] = kx
+    Cout[1, n:n + nc] = Cc
+    Cout[1, m - 1] = dr
+    w0 = np.zeros(m); w0[m - 1] = travel
+    y, u = blocked_outputs(Phi, w0, Cout, steps)
     t = np.arange(steps) * T
-    _, yout, _ = sig.dlsim((Acl, Bcl, Ccl, Dcl, T), np.full(steps, travel), t=t)
-    y, u = yout[:, 0], yout[:, 1]
     # --- metrics against the commanded travel
     err = np.abs(y - travel)
     outside = np.nonzero(err > band)[0]
@@ -75,6 +119,7 @@ def evaluate(model, Ad, bd, cp, cv, alpha, beta, r, q, T, horizon, travel, band,
         settling = t[k] + T * e0 / (e0 - e1)
     overshoot = max(0.0, (y.max() - travel) / travel)
     sse = err[-1]
+
     def first_cross(level):
         idx = np.nonzero(y >= level)[0]
         if idx.size == 0 or idx[0] == 0:
@@ -84,38 +129,45 @@ def evaluate(model, Ad, bd, cp, cv, alpha, beta, r, q, T, horizon, travel, band,
     t10, t90 = first_cross(0.1 * travel), first_cross(0.9 * travel)
     rise = t90 - t10 if t10 is not None and t90 is not None else None
     peak_u = np.abs(u).max()
-    # --- disturbance amplitudes at 36 rad/s (sampled loop at z = e^{jwT})
-    z = np.exp(1j * 36.0 * T)
-    zi = z * np.eye(n) - Ad
-    P = np.linalg.solve(zi, bd)
+    # --- disturbance amplitudes at 36 rad/s (sampled loop at z = e^{jwT}, continuous at jw)
+    s = np.exp(1j * OMEGA_D * T) if not continuous else 1j * OMEGA_D
+    P = np.linalg.solve(s * np.eye(n) - Ap, bp)
     Pp, Pv = (cp @ P)[0, 0], (cv @ P)[0, 0]
-    Cz = Cc @ np.linalg.solve(z * np.eye(Acd.shape[0]) - Acd, Bcd) + Dc
+    Cz = Cc @ np.linalg.solve(s * np.eye(nc) - Ac, Bc) + Dc
     rd = 1.0 - Cz[0, 1] * Pp - Cz[0, 2] * Pv
-    fb = abs(Pp * Cz[0, 1] / rd) * amp_fb * cpm
-    fw = abs(Pp / rd) * amp_fw * cpm
-    return dict(K=K.ravel().tolist(), stable=bool(stable), settling=settling, overshoot=overshoot,
-                sse=sse, rise=rise, peak_u=peak_u, fb_counts=fb, fw_counts=fw)
+    fb = abs(Pp * Cz[0, 1] / rd) * 10000.0
+    fw = abs(Pp / rd) * model["counts_per_metre"]
+    return dict(K=K.ravel().tolist(), stable=stable, settling=settling, overshoot=overshoot,
+                sse=float(sse), rise=rise, peak_u=float(peak_u), fb_counts=float(fb),
+                fw_counts_per_volt=float(fw))
 
 
 def main():
     model = json.load(open(sys.argv[1]))
     repeats = int(sys.argv[2]) if len(sys.argv) > 2 else 200
-    for key in ("A", "b", "cp", "cv", "design_A", "design_B"):
-        model[key] = np.array(model[key], dtype=float)
-    T, horizon = 1e-3, 1.5
-    travel, band, cpm = 0.5588, 3.175e-3, 20000.0 / 0.5588
-    Ad, bd = zoh(model["A"], model["b"].reshape(-1, 1), T)  # precomputed once (design-independent)
-    cp = model["cp"].reshape(1, -1); cv = model["cv"].reshape(1, -1)
-    args = (model, Ad, bd, cp, cv, 0.02, 0.2, 1.0, 1000.0, T, horizon, travel, band, cpm,
-            10000.0 / cpm, 1.0)
-    result = evaluate(*args)
-    start = time.perf_counter()
-    for _ in range(repeats):
-        evaluate(*args)
-    elapsed = (time.perf_counter() - start) / repeats
-    print(json.dumps({"scipy_us_per_evaluation": elapsed * 1e6, "repeats": repeats,
-                      "numpy": np.__version__, "scipy": __import__("scipy").__version__,
-                      "result": result}, default=float))
+    design = {"A": np.array(model["design_A"], float), "B": np.array(model["design_B"], float)}
+    out = {"numpy": np.__version__, "scipy": scipy.__version__, "repeats": repeats,
+           "cpu_us_per_evaluation": {}, "result": {}}
+    for name in ("raw", "calibrated"):
+        m = model[name]
+        A = np.array(m["A"], float); b = np.array(m["b"], float).reshape(-1, 1)
+        cp = np.array(m["cp"], float).reshape(1, -1); cv = np.array(m["cv"], float).reshape(1, -1)
+        for mode in ("sampled_data", "continuous"):
+            continuous = mode == "continuous"
+            if continuous:
+                Ap, bp = A, b
+            else:
+                Ap, bp = zoh(A, b, T)  # precomputed once (design-independent)
+            plant = {"Ap": Ap, "bp": bp, "cp": cp, "cv": cv}
+            args = (model, plant, design, 0.02, 0.2, 1.0, 1000.0, continuous)
+            result = evaluate(*args)
+            start = time.process_time()
+            for _ in range(repeats):
+                evaluate(*args)
+            elapsed = (time.process_time() - start) / repeats
+            out["cpu_us_per_evaluation"][f"{name}/{mode}"] = elapsed * 1e6
+            out["result"][f"{name}/{mode}"] = result
+    print(json.dumps(out, default=float))
 
 
 if __name__ == "__main__":

@@ -1,5 +1,6 @@
 #include "control/design_evaluator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -9,15 +10,10 @@
 #include "linear/discretization.h"
 #include "linear/frequency_response.h"
 #include "linear/simulation.h"
+#include "linear/step_metrics.h"
 
 namespace frlq {
 namespace {
-
-// The real modal form x = V x_m is used only if V is well conditioned: each step then loses at
-// most log10(cond) digits once (in b_m = V^-1 b and c_m = c V), never accumulating.
-constexpr double kMaxModalCondition = 1e8;
-// Relative size of an off-block entry of the pseudo-eigenvalue matrix treated as zero.
-constexpr double kBlockTolerance = 1e-12;
 
 std::complex<double> EvaluationPoint(double omega_rad_s, double sample_time_s) {
   return sample_time_s > 0.0 ? std::exp(std::complex<double>(0.0, omega_rad_s * sample_time_s))
@@ -158,53 +154,16 @@ DesignEvaluator::DesignEvaluator(const StateSpace& plant, const StateSpace& desi
       static_cast<Eigen::Index>(std::floor(options_.horizon_s / sample_time_s_ + 1e-9)) + 1;
   metrics_options_.absolute_band = spec_.settling_band_m;
 
-  // ZOH plant at the servo period, reduced to the three rows and one column used.
+  // The plant as the loop sees it (ZOH at the servo period for the sampled-data loop,
+  // continuous otherwise), reduced to the command column and the three rows used.
   sampled_plant_ = DiscretizeZeroOrderHold(plant_, sample_time_s_);
-  const Eigen::MatrixXd& Ad = sampled_plant_.A;
-  const Eigen::VectorXd bd = sampled_plant_.B.col(ports_.command_input);
-  const Eigen::RowVectorXd cp = sampled_plant_.C.row(ports_.position_output);
-  const Eigen::RowVectorXd cv = sampled_plant_.C.row(ports_.velocity_output);
-  const Eigen::RowVectorXd cz = sampled_plant_.C.row(ports_.performance_output);
-
-  // Real modal form: Ad = V D V^-1 with D block diagonal (1×1 real, 2×2 [a b; -b a] blocks),
-  // Eigen's pseudo-eigendecomposition. One step is then O(n) multiply-adds.
-  const Eigen::Index n = Ad.rows();
-  Eigen::EigenSolver<Eigen::MatrixXd> eigen(Ad);
-  modal_ = false;
-  if (eigen.info() == Eigen::Success && n > 0) {
-    const Eigen::MatrixXd V = eigen.pseudoEigenvectors();
-    const Eigen::MatrixXd D = eigen.pseudoEigenvalueMatrix();
-    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(V);
-    const double smallest = svd.singularValues().minCoeff();
-    const bool conditioned =
-        smallest > 0.0 && svd.singularValues().maxCoeff() / smallest < kMaxModalCondition;
-    if (conditioned) {
-      const Eigen::PartialPivLU<Eigen::MatrixXd> lu(V);
-      const double reconstruction = (V * D * lu.solve(Eigen::MatrixXd::Identity(n, n)) - Ad).norm();
-      if (reconstruction <= 1e-9 * std::max(1.0, Ad.norm())) {
-        modal_ = true;
-        Ad_ = D;
-        b_ = lu.solve(bd);
-        cp_ = cp * V;
-        cv_ = cv * V;
-        cz_ = cz * V;
-        block_size_.clear();
-        for (Eigen::Index i = 0; i < n;) {
-          const bool pair =
-              i + 1 < n && std::abs(D(i + 1, i)) > kBlockTolerance * std::abs(D(i, i)) + 0.0;
-          block_size_.push_back(pair ? 2 : 1);
-          i += pair ? 2 : 1;
-        }
-      }
-    }
-  }
-  if (!modal_) {
-    Ad_ = Ad;
-    b_ = bd;
-    cp_ = cp;
-    cv_ = cv;
-    cz_ = cz;
-  }
+  const bool sampled_loop = options_.implementation == ControllerImplementation::kSampledData;
+  const StateSpace& loop_plant = sampled_loop ? sampled_plant_ : plant_;
+  Ap_ = loop_plant.A;
+  b_ = loop_plant.B.col(ports_.command_input);
+  cp_ = loop_plant.C.row(ports_.position_output);
+  cv_ = loop_plant.C.row(ports_.velocity_output);
+  cz_ = loop_plant.C.row(ports_.performance_output);
 
   // Frequency responses of the plant as the controller sees it.
   const bool sampled = options_.implementation == ControllerImplementation::kSampledData;
@@ -218,7 +177,18 @@ DesignEvaluator::DesignEvaluator(const StateSpace& plant, const StateSpace& desi
   disturbance_Pv_ = at_disturbance(1, 0);
   disturbance_Pz_ = at_disturbance(2, 0);
   if (options_.compute_margins) {
-    margin_grid_ = MarginFrequencyGrid(options_.margins, sampled ? sample_time_s_ : 0.0);
+    // Exact plant response at any frequency (for the refinement), and the base grid with the
+    // plant's lightly damped mode frequencies inserted; per design the closed-loop ones are
+    // added (Fill).
+    const double margin_T = sampled ? sample_time_s_ : 0.0;
+    Eigen::MatrixXd C(2, Ap_.rows());
+    C.row(0) = cp_;
+    C.row(1) = cv_;
+    margin_plant_ = BlockDiagonalFrequencyResponse(Ap_, b_, C, margin_T);
+    const Eigen::VectorXd base = MarginFrequencyGrid(options_.margins, margin_T);
+    margin_grid_ = MarginGridWithModes(
+        base, LightlyDampedFrequencies(margin_plant_.eigenvalues(), margin_T, base[0],
+                                       base[base.size() - 1], options_.margins));
     margin_Pp_ = response.Evaluate(margin_grid_, 0, 0);
     margin_Pv_ = response.Evaluate(margin_grid_, 1, 0);
   }
@@ -235,6 +205,11 @@ DesignEvaluation DesignEvaluator::Evaluate(const FrlqWeights& weights) const {
     return result;
   }
   result.K = synthesis.K;
+  const bool paper_structure =
+      weights.input.sections.size() == 1 &&
+      std::holds_alternative<FirstOrderWeightSection>(weights.input.sections[0]) &&
+      !weights.output.has_integral_action() && design_model_.num_states() == 2;
+  if (paper_structure) result.paper_gains = PaperTable2Gains(synthesis);
   Fill(result, synthesis.controller);
   return result;
 }
@@ -262,12 +237,82 @@ DesignEvaluation DesignEvaluator::EvaluateController(const StateSpace& continuou
   return result;
 }
 
-// The sampled-data loop, step by step. With the plant in modal coordinates x (n states, blocks
-// of 1 or 2) and the controller (Ac, Bc, Cc, Dc) at the same period:
-//   y_p = cp x, y_v = cv x, y_z = cz x            (outputs at t_k, before the update)
-//   u   = Cc xc + Dc [r; y_p; y_v]                (computed at the interrupt, held over T)
-//   xc+ = Ac xc + Bc [r; y_p; y_v],   x+ = D x + b u
-// which is exactly CloseLoopWithPlant's discrete loop, without forming it.
+namespace {
+
+// Scratch storage reused by every evaluation on this thread (Evaluate() is const and may run
+// concurrently on one evaluator, so the workspace cannot live in the evaluator). Sizes repeat
+// from one evaluation to the next, so after the first one nothing is allocated here.
+struct EvaluationWorkspace {
+  Eigen::MatrixXd loop;     // closed-loop generator / transition matrix in w = [x; xc; r]
+  Eigen::MatrixXd scaled;   // loop · T (continuous mode)
+  Eigen::MatrixXd outputs;  // rows: performance output, command (in w)
+  Eigen::VectorXd w0;
+  AutonomousOutputPropagator propagator;
+  std::vector<double> extra;  // closed-loop mode frequencies for the margin grid
+  Eigen::VectorXd omega;      // margin grid of this design
+  Eigen::VectorXcd loop_gain;
+};
+
+// L(ω) = -(C_p P_p + C_v P_v) from the plant's modal response and the controller's.
+class PlantLoopGain : public LoopGainFunction {
+ public:
+  PlantLoopGain(const BlockDiagonalFrequencyResponse& plant, const ControllerFrequencyResponse& controller)
+      : plant_(plant), controller_(controller) {}
+  std::complex<double> operator()(double omega) const override {
+    const auto c = controller_.Evaluate(omega);
+    return -(c[0] * plant_.Evaluate(omega, 0) + c[1] * plant_.Evaluate(omega, 1));
+  }
+
+ private:
+  const BlockDiagonalFrequencyResponse& plant_;
+  const ControllerFrequencyResponse& controller_;
+};
+EvaluationWorkspace& ThreadWorkspace() {
+  thread_local EvaluationWorkspace workspace;
+  return workspace;
+}
+
+// Stability from the poles, by ClassifyPoles' rule (a pole within `tolerance` of the boundary
+// is marginal), without building its text.
+struct PoleStability {
+  LoopStability stability = LoopStability::kStable;
+  double spectral_abscissa = 0.0;
+};
+PoleStability Classify(const Eigen::VectorXcd& poles, bool discrete, double tolerance) {
+  PoleStability result;
+  result.spectral_abscissa = discrete ? 0.0 : -1.0;
+  bool marginal = false, unstable = false;
+  for (Eigen::Index i = 0; i < poles.size(); ++i) {
+    const std::complex<double> p = poles[i];
+    const double measure = discrete ? std::abs(p) : p.real();
+    const double violation = discrete ? std::abs(p) - 1.0 : p.real() / std::max(1.0, std::abs(p));
+    if (i == 0 || measure > result.spectral_abscissa) result.spectral_abscissa = measure;
+    if (violation > tolerance) {
+      unstable = true;
+    } else if (violation >= -tolerance) {
+      marginal = true;
+    }
+  }
+  result.stability = unstable   ? LoopStability::kUnstable
+                     : marginal ? LoopStability::kMarginallyStable
+                                : LoopStability::kStable;
+  return result;
+}
+
+}  // namespace
+
+// The loop with the step reference as a constant state w = [x; xc; r] is autonomous:
+//   u   = kx x + Cc xc + dr r,   kx = dp cp + dv cv     (dp, dv, dr: the controller's D)
+//   x'  = Ap x + b u                                    (x+ for the sampled-data loop)
+//   xc' = (Bc_p cp + Bc_v cv) x + Ac xc + Bc_r r
+//   r'  = 0                                             (r+ = r)
+// Sampled-data loop (plant ZOH at T, controller discrete at T): the transition matrix is that
+// matrix itself (with 1 for r+ = r) -- exactly CloseLoopWithPlant's discrete loop. Continuous
+// controller: the generator F above, and the transition over one sample is expm(F T): exact for
+// the constant reference (one (n + nc + 1)-square exponential per design). The samples then
+// come from AutonomousOutputPropagator (exact blocked propagation, no eigen-decomposition, so
+// the same speed and accuracy for every plant, defective or not). The closed-loop poles are the
+// eigenvalues of the [x; xc] block.
 void DesignEvaluator::Fill(DesignEvaluation& result,
                            const StateSpace& continuous_controller) const {
   const bool sampled = options_.implementation == ControllerImplementation::kSampledData;
@@ -276,89 +321,73 @@ void DesignEvaluator::Fill(DesignEvaluation& result,
       sampled ? DiscretizeController(continuous_controller, options_.servo_rate_hz,
                                      options_.discretization)
               : continuous_controller;
-  const Eigen::Index n = Ad_.rows();
+  const Eigen::Index n = Ap_.rows();
   const Eigen::Index nc = controller.num_states();
+  const Eigen::Index m = n + nc + 1;
   const double T = sample_time_s_;
   const Eigen::Index N = num_samples_;
   const double r = spec_.travel_m;
+  const double dr = controller.D(0, 0), dp = controller.D(0, 1), dv = controller.D(0, 2);
+
+  EvaluationWorkspace& ws = ThreadWorkspace();
+  Eigen::MatrixXd& F = ws.loop;
+  F.setZero(m, m);
+  F.topLeftCorner(n, n) = Ap_;
+  F.topLeftCorner(n, n).noalias() += b_ * (dp * cp_ + dv * cv_);
+  F.block(0, n, n, nc).noalias() = b_ * controller.C.row(0);
+  F.block(0, m - 1, n, 1) = dr * b_;
+  F.block(n, 0, nc, n).noalias() = controller.B.col(1) * cp_;
+  F.block(n, 0, nc, n).noalias() += controller.B.col(2) * cv_;
+  F.block(n, n, nc, nc) = controller.A;
+  F.block(n, m - 1, nc, 1) = controller.B.col(0);
 
   // ---- stability: eigenvalues of the closed loop ----
-  Eigen::VectorXcd poles;
-  if (sampled) {
-    const double dp = controller.D(0, 1), dv = controller.D(0, 2);
-    Eigen::MatrixXd Acl(n + nc, n + nc);
-    Acl.topLeftCorner(n, n) = Ad_ + b_ * (dp * cp_ + dv * cv_);
-    Acl.topRightCorner(n, nc) = b_ * controller.C.row(0);
-    Acl.bottomLeftCorner(nc, n) = controller.B.col(1) * cp_ + controller.B.col(2) * cv_;
-    Acl.bottomRightCorner(nc, nc) = controller.A;
-    poles = Eigen::EigenSolver<Eigen::MatrixXd>(Acl, false).eigenvalues();
-  } else {
-    poles = CloseLoop(plant_, controller, options_.signals, options_.closed_loop).poles;
-  }
-  const PoleClassification classification =
-      ClassifyPoles(poles, sampled ? T : 0.0, options_.closed_loop.stability_tolerance);
+  const Eigen::VectorXcd poles =
+      Eigen::EigenSolver<Eigen::MatrixXd>(F.topLeftCorner(n + nc, n + nc), false).eigenvalues();
+  const PoleStability classification =
+      Classify(poles, sampled, options_.closed_loop.stability_tolerance);
   result.stability = classification.stability;
   result.spectral_abscissa = classification.spectral_abscissa;
   if (options_.record_poles) result.closed_loop_poles = poles;
   if (classification.stability != LoopStability::kStable) {
     result.status = EvaluationStatus::kUnstable;
-    result.message = "closed loop " + classification.message;
+    result.message = "closed loop " +
+                     ClassifyPoles(poles, sampled ? T : 0.0, options_.closed_loop.stability_tolerance)
+                         .message;
     return;
   }
 
   // ---- step response ----
-  Eigen::VectorXd time(N), y(N), u(N);
   if (sampled) {
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(n), x_next(n);
-    Eigen::VectorXd xc = Eigen::VectorXd::Zero(nc), xc_next(nc);
-    const Eigen::MatrixXd& Ac = controller.A;
-    const Eigen::MatrixXd& Bc = controller.B;
-    const Eigen::RowVectorXd Cc = controller.C.row(0);
-    const double dr = controller.D(0, 0), dp = controller.D(0, 1), dv = controller.D(0, 2);
-    const Eigen::VectorXd bcr = Bc.col(0) * r;
-    const double* D = Ad_.data();
-    const Eigen::Index ld = Ad_.rows();
-    for (Eigen::Index k = 0; k < N; ++k) {
-      const double yp = cp_.dot(x), yv = cv_.dot(x);
-      const double uk = (nc ? Cc.dot(xc) : 0.0) + dr * r + dp * yp + dv * yv;
-      time[k] = k * T;
-      y[k] = cz_.dot(x);
-      u[k] = uk;
-      if (nc) {
-        xc_next.noalias() = Ac * xc;
-        xc_next += bcr + Bc.col(1) * yp + Bc.col(2) * yv;
-        xc.swap(xc_next);
-      }
-      if (modal_) {
-        Eigen::Index i = 0;
-        for (const int size : block_size_) {
-          if (size == 1) {
-            x[i] = D[i + i * ld] * x[i] + b_[i] * uk;
-            i += 1;
-          } else {
-            const double x0 = x[i], x1 = x[i + 1];
-            x[i] = D[i + i * ld] * x0 + D[i + (i + 1) * ld] * x1 + b_[i] * uk;
-            x[i + 1] = D[i + 1 + i * ld] * x0 + D[i + 1 + (i + 1) * ld] * x1 + b_[i + 1] * uk;
-            i += 2;
-          }
-        }
-      } else {
-        x_next.noalias() = Ad_ * x;
-        x_next += b_ * uk;
-        x.swap(x_next);
-      }
-    }
+    F(m - 1, m - 1) = 1.0;
   } else {
-    const ClosedLoop loop = CloseLoop(plant_, controller, options_.signals, options_.closed_loop);
-    const SimulationResult sim =
-        SimulateStep(loop.system, r, (N - 1) * T, T, ClosedLoopPorts::kReference);
-    time = sim.time_s.head(N);
-    y = sim.outputs.row(ClosedLoopPorts::kPosition).head(N).transpose();
-    u = sim.outputs.row(ClosedLoopPorts::kCommand).head(N).transpose();
+    ws.scaled = F * T;
+    F = MatrixExponential(ws.scaled);
   }
-  result.step = ComputeStepMetrics(time, y, r, u, metrics_options_);
+  ws.outputs.setZero(2, m);
+  ws.outputs.block(0, 0, 1, n) = cz_;
+  ws.outputs.block(1, 0, 1, n) = dp * cp_ + dv * cv_;
+  ws.outputs.block(1, n, 1, nc) = controller.C.row(0);
+  ws.outputs(1, m - 1) = dr;
+  ws.w0.setZero(m);
+  ws.w0[m - 1] = r;
+  ws.propagator.Run(F, ws.w0, ws.outputs, N);
+  const auto y = ws.propagator.output(0);
+  const auto u = ws.propagator.output(1);
+  StepMetricsAccumulator metrics(r, metrics_options_);
+  // Envelope from the last sample before the settling deadline on (see the header).
+  const double envelope_from = spec_.settling_time_s - T;
+  double envelope = 0.0;
+  for (Eigen::Index k = 0; k < N; ++k) {
+    const double t = static_cast<double>(k) * T;
+    metrics.Add(t, y[k], u[k]);
+    if (t > envelope_from) envelope = std::max(envelope, std::abs(y[k] - r));
+  }
+  result.step = metrics.Finish();
+  result.settling_envelope_m = envelope;
   if (options_.record_time_series) {
-    result.time_s = time;
+    result.time_s.resize(N);
+    for (Eigen::Index k = 0; k < N; ++k) result.time_s[k] = static_cast<double>(k) * T;
     result.position_m = y;
     result.command = u;
   }
@@ -394,35 +423,52 @@ void DesignEvaluator::Fill(DesignEvaluation& result,
         result.forward_disturbance_response_m * spec_.counts_per_metre;
   }
 
-  // ---- margins ----
+  // ---- margins: base grid (plant responses precomputed) + the frequencies of the lightly
+  // damped closed-loop poles (where |S| spikes), refined on the exact loop ----
   if (options_.compute_margins) {
-    const Eigen::VectorXcd L =
-        LoopGainFromPlantResponse(controller, margin_grid_, margin_Pp_, margin_Pv_);
-    result.margins = ComputeMarginsFromResponse(margin_grid_, L, result.stability);
+    const ControllerFrequencyResponse controller_response(controller);
+    const PlantLoopGain exact(margin_plant_, controller_response);
+    const Eigen::Index G = margin_grid_.size();
+    std::vector<double>& extra = ws.extra;
+    extra = LightlyDampedFrequencies(poles, sampled ? T : 0.0, margin_grid_[0],
+                                     margin_grid_[G - 1], options_.margins);
+    std::sort(extra.begin(), extra.end());
+    ws.omega.resize(G + static_cast<Eigen::Index>(extra.size()));
+    ws.loop_gain.resize(ws.omega.size());
+    Eigen::Index count = 0, i = 0;
+    std::size_t j = 0;
+    while (i < G || j < extra.size()) {
+      const bool from_grid = j >= extra.size() || (i < G && margin_grid_[i] <= extra[j]);
+      const double w = from_grid ? margin_grid_[i] : extra[j];
+      if (count == 0 || w > ws.omega[count - 1] * (1.0 + 1e-12)) {
+        ws.omega[count] = w;
+        if (from_grid) {
+          const auto c = controller_response.Evaluate(w);
+          ws.loop_gain[count] = -(c[0] * margin_Pp_[i] + c[1] * margin_Pv_[i]);
+        } else {
+          ws.loop_gain[count] = exact(w);
+        }
+        ++count;
+      }
+      if (from_grid) {
+        ++i;
+      } else {
+        ++j;
+      }
+    }
+    result.margins = ComputeMarginsRefined(ws.omega.head(count), ws.loop_gain.head(count), exact,
+                                           result.stability, options_.margins);
   }
-  // Margin minima of the spec: not computed counts as not met (no verdict on a requirement that
-  // was not checked).
-  if (spec_.phase_margin_deg_min) {
-    result.spec.phase_margin_ok =
-        result.margins && result.margins->phase_margin_deg >= *spec_.phase_margin_deg_min;
+  // Literal pieces only (the poles and the spec flags are in the result already).
+  if (result.spec.met()) {
+    result.message = "spec met";
+  } else {
+    result.message = "spec not met:";
+    if (!result.spec.settled_in_time) result.message += " settling";
+    if (!result.spec.overshoot_ok) result.message += " overshoot";
+    if (!result.spec.steady_state_ok) result.message += " steady_state_error";
+    if (!result.spec.command_limit_ok) result.message += " command_limit";
   }
-  if (spec_.gain_margin_db_min) {
-    result.spec.gain_margin_ok =
-        result.margins && result.margins->gain_margin_db >= *spec_.gain_margin_db_min;
-  }
-  result.status = result.spec.met() ? EvaluationStatus::kSpecMet : EvaluationStatus::kSpecNotMet;
-  std::ostringstream text;
-  text << "closed loop " << classification.message;
-  if (!result.spec.met()) {
-    text << "; spec not met:";
-    if (!result.spec.settled_in_time) text << " settling";
-    if (!result.spec.overshoot_ok) text << " overshoot";
-    if (!result.spec.steady_state_ok) text << " steady_state_error";
-    if (!result.spec.command_limit_ok) text << " command_limit";
-    if (!result.spec.phase_margin_ok) text << " phase_margin";
-    if (!result.spec.gain_margin_ok) text << " gain_margin";
-  }
-  result.message = text.str();
 }
 
 }  // namespace frlq

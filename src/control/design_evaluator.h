@@ -13,9 +13,11 @@
 // optionally, the margins at the plant input and the time series.
 //
 // Precomputed in the constructor (design-independent): the plant discretized by exact ZOH at the
-// servo period and transformed to real block-diagonal (modal) coordinates, so that one plant
-// step costs O(n) instead of O(n²); the plant's frequency responses on the margin grid and at
-// the disturbance frequency.
+// servo period; the plant's frequency responses on the margin grid and at the disturbance
+// frequency. Per design, the step comes from the closed loop with the reference as a state,
+// propagated exactly in blocks (AutonomousOutputPropagator): no eigen-decomposition of the
+// plant, so every plant (defective, ill-conditioned modes) is evaluated at the same speed and
+// accuracy; scratch storage is per thread and reused (no allocation in the step loop).
 //
 // Evaluate() and EvaluatePd() are const and touch no shared mutable state: they may be called
 // concurrently from several threads on one evaluator.
@@ -33,6 +35,7 @@
 #include "control/frequency_weight.h"
 #include "control/frlq_synthesis.h"
 #include "control/margins.h"
+#include "linear/block_diagonal_response.h"
 #include "linear/state_space.h"
 #include "linear/step_metrics.h"
 #include "model/spec.h"
@@ -59,15 +62,13 @@ struct EvaluationOptions {
   ControllerDiscretization discretization = ControllerDiscretization::kZeroOrderHold;
   /// Step simulation horizon, s. > 0 and >= 2 samples. Default 1.5 s (3 × the 0.5 s spec).
   double horizon_s = 1.5;
-  /// Sinusoidal disturbance frequency, rad/s. > 0. The problem's disturbance tests set it
-  /// (WithProblemSettings, control/problem_settings.h); the default 1 rad/s is a placeholder
-  /// that only matters when an amplitude below is > 0.
-  double disturbance_frequency_rad_s = 1.0;
-  /// Amplitude of the sinusoid added to the position measurement, m. >= 0 (0 = not evaluated,
-  /// the default; the problem's position_measurement test sets it).
-  double position_disturbance_amplitude_m = 0.0;
+  /// Sinusoidal disturbance frequency, rad/s. > 0. Default 36 (the structure resonance).
+  double disturbance_frequency_rad_s = 36.0;
+  /// Amplitude of the sinusoid added to the position measurement, m. >= 0 (0 = not evaluated).
+  /// Default 10,000 counts at 20,000 counts per 0.5588 m.
+  double position_disturbance_amplitude_m = 10000.0 * 0.5588 / 20000.0;
   /// Amplitude of the sinusoid added to the command u, in command units. >= 0 (0 = not
-  /// evaluated, the default; the problem's command test sets it).
+  /// evaluated). The paper gives it in encoder counts; see the CLI note for the conversion.
   double forward_disturbance_amplitude = 0.0;
   /// Compute the margins at the plant input (costs one controller evaluation per grid point).
   bool compute_margins = true;
@@ -96,13 +97,8 @@ struct SpecCheck {
   bool overshoot_ok = false;     ///< overshoot <= spec.overshoot_fraction_max
   bool steady_state_ok = false;  ///< steady-state error <= spec.steady_state_error_max_m
   bool command_limit_ok = true;  ///< peak |u| <= spec.command_limit_v (true when no limit)
-  /// Margins at the plant input >= spec.phase_margin_deg_min / gain_margin_db_min (true when
-  /// the spec sets no minimum; false when it does and the margins were not computed).
-  bool phase_margin_ok = true;
-  bool gain_margin_ok = true;
   bool met() const {
-    return settled_in_time && overshoot_ok && steady_state_ok && command_limit_ok &&
-           phase_margin_ok && gain_margin_ok;
+    return settled_in_time && overshoot_ok && steady_state_ok && command_limit_ok;
   }
 };
 
@@ -115,6 +111,9 @@ struct DesignEvaluation {
   FrlqWeights weights;
   /// FRLQ: u = -K xa (augmented coordinates); PD: [Kp, Kd].
   Eigen::RowVectorXd K;
+  /// The paper's (eq. 9, Table 2) gains when the structure is the paper's (one first-order
+  /// section, 2-state design model, no integral action).
+  std::optional<PaperGains> paper_gains;
   PdGains pd;
   /// Continuous controller [reference, position, velocity] -> u (before sampling).
   StateSpace controller;
@@ -126,6 +125,11 @@ struct DesignEvaluation {
 
   StepMetrics step;
   SpecCheck spec;
+  /// Largest |y - travel| over the samples at t > spec.settling_time_s - T (T the sample
+  /// period), m: the settling requirement as a continuous function of the design. At most
+  /// spec.settling_band_m implies settled_in_time (the interpolated settling time is then at
+  /// most the first of those samples' time, <= settling_time_s). NaN when not evaluated.
+  double settling_envelope_m = std::numeric_limits<double>::quiet_NaN();
   /// Steady-state amplitude of the performance output for the position-feedback / forward-path
   /// sinusoids, m (NaN when the test is not evaluated), and in encoder counts.
   double position_disturbance_response_m = std::numeric_limits<double>::quiet_NaN();
@@ -164,9 +168,6 @@ class DesignEvaluator {
   const StateSpace& plant() const { return plant_; }
   const StateSpace& design_model() const { return design_model_; }
   double sample_time_s() const { return sample_time_s_; }
-  /// Whether the modal (block-diagonal) plant form is used (false: dense fallback because the
-  /// eigenvector matrix was too ill-conditioned).
-  bool uses_modal_form() const { return modal_; }
 
  private:
   void Fill(DesignEvaluation& result, const StateSpace& continuous_controller) const;
@@ -178,14 +179,15 @@ class DesignEvaluator {
   PlantPorts ports_;
   double sample_time_s_ = 0.0;
   Eigen::Index num_samples_ = 0;
-  // Sampled plant in simulation coordinates: x+ = Ad x + b u, y_p = cp x, y_v = cv x, y_z = cz x.
-  bool modal_ = false;
-  Eigen::MatrixXd Ad_;           // dense (fallback) or block diagonal (modal)
-  std::vector<int> block_size_;  // modal: sizes (1 or 2) of the diagonal blocks
+  // The plant as the loop sees it (ZOH at the servo period for kSampledData, continuous for
+  // kContinuous): x' = Ap x + b u, y_p = cp x, y_v = cv x, y_z = cz x.
+  Eigen::MatrixXd Ap_;
   Eigen::VectorXd b_;
   Eigen::RowVectorXd cp_, cv_, cz_;
   StateSpace sampled_plant_;  // ZOH plant in original coordinates
-  // Frequency responses of the (sampled, for kSampledData) plant.
+  // Frequency responses of the (sampled, for kSampledData) plant: exact at any frequency
+  // (margin refinement) and precomputed on the margin grid.
+  BlockDiagonalFrequencyResponse margin_plant_;
   Eigen::VectorXd margin_grid_;
   Eigen::VectorXcd margin_Pp_, margin_Pv_;
   std::complex<double> disturbance_Pp_, disturbance_Pv_, disturbance_Pz_;
@@ -193,7 +195,7 @@ class DesignEvaluator {
 };
 
 /// A design model (states [position, velocity]) as an evaluation plant: outputs = all states,
-/// named after the states (e.g. slide_position_m, slide_velocity_m_s), input "command".
+/// named after the states (e.g. carriage_position_m, carriage_velocity_m_s), input "command".
 StateSpace MakeMeasuredDesignPlant(const StateSpace& design_model);
 
 }  // namespace frlq

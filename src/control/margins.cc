@@ -1,5 +1,7 @@
 #include "control/margins.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -7,6 +9,7 @@
 #include "core/input_error.h"
 #include "linear/discretization.h"
 #include "linear/frequency_response.h"
+#include "linear/block_diagonal_response.h"
 
 namespace frlq {
 namespace {
@@ -19,6 +22,98 @@ double WrapDegrees(double degrees) {
   double wrapped = std::fmod(degrees + 180.0, 360.0);
   if (wrapped <= 0.0) wrapped += 360.0;
   return wrapped - 180.0;
+}
+
+// Root of f on [a, b] (f(a), f(b) of opposite signs or zero) by the Illinois variant of false
+// position, in the variable it is given (log ω here); stops when the bracket is below `tol`.
+template <typename F>
+double BracketedRoot(const F& f, double a, double b, double fa, double fb, double tol) {
+  if (fa == 0.0) return a;
+  if (fb == 0.0) return b;
+  int side = 0;
+  for (int iteration = 0; iteration < 200 && std::abs(b - a) > tol; ++iteration) {
+    double c = (a * fb - b * fa) / (fb - fa);
+    if (!(c > std::min(a, b) && c < std::max(a, b))) c = 0.5 * (a + b);
+    const double fc = f(c);
+    if (fc == 0.0 || !std::isfinite(fc)) return c;
+    if ((fc > 0.0) == (fb > 0.0)) {
+      b = c;
+      fb = fc;
+      if (side == -1) fa *= 0.5;
+      side = -1;
+    } else {
+      a = c;
+      fa = fc;
+      if (side == 1) fb *= 0.5;
+      side = 1;
+    }
+  }
+  return std::abs(fa) < std::abs(fb) ? a : b;
+}
+
+// Maximum of f on [a, b] by Brent's method (golden section with parabolic steps, "localmin" of
+// Brent 1973 applied to -f), starting from x0 inside. Returns the argument; *value gets f there.
+template <typename F>
+double BracketedMaximum(const F& f, double a, double b, double x0, double f0, double tol,
+                        double* value) {
+  constexpr double kGolden = 0.3819660112501051;
+  double x = x0, w = x0, v = x0;
+  double fx = -f0, fw = fx, fv = fx;
+  double d = 0.0, e = 0.0;
+  for (int iteration = 0; iteration < 200; ++iteration) {
+    const double m = 0.5 * (a + b);
+    const double tol1 = tol + 1e-15 * std::abs(x), tol2 = 2.0 * tol1;
+    if (std::abs(x - m) <= tol2 - 0.5 * (b - a)) break;
+    bool golden = true;
+    if (std::abs(e) > tol1) {
+      double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw);
+      double p = (x - v) * q - (x - w) * r;
+      q = 2.0 * (q - r);
+      if (q > 0.0) p = -p;
+      q = std::abs(q);
+      const double e_old = e;
+      e = d;
+      if (std::abs(p) < std::abs(0.5 * q * e_old) && p > q * (a - x) && p < q * (b - x)) {
+        d = p / q;
+        const double u = x + d;
+        if (u - a < tol2 || b - u < tol2) d = x < m ? tol1 : -tol1;
+        golden = false;
+      }
+    }
+    if (golden) {
+      e = (x < m ? b : a) - x;
+      d = kGolden * e;
+    }
+    const double u = x + (std::abs(d) >= tol1 ? d : (d > 0.0 ? tol1 : -tol1));
+    const double fu = -f(u);
+    if (fu <= fx) {
+      if (u < x) b = x; else a = x;
+      v = w; fv = fw; w = x; fw = fx; x = u; fx = fu;
+    } else {
+      if (u < x) a = u; else b = u;
+      if (fu <= fw || w == x) {
+        v = w; fv = fw; w = u; fw = fu;
+      } else if (fu <= fv || v == x || v == w) {
+        v = u; fv = fu;
+      }
+    }
+  }
+  *value = -fx;
+  return x;
+}
+
+// Fills the disk-margin fields from max|S| and max|S - 1/2|.
+void SetDiskMargins(double peak_s, double peak_s_minus_half, LoopMargins& margins) {
+  const double alpha = peak_s_minus_half > 0.0 ? 1.0 / peak_s_minus_half : kInfinity;
+  margins.disk_margin = alpha;
+  margins.disk_gain_low = alpha >= 2.0 ? 0.0 : (2.0 - alpha) / (2.0 + alpha);
+  margins.disk_gain_high = alpha >= 2.0 ? kInfinity : (2.0 + alpha) / (2.0 - alpha);
+  margins.disk_phase_deg = 2.0 * std::atan(alpha / 2.0) * 180.0 / kPi;
+  const double alpha_s = 1.0 / peak_s;
+  margins.sensitivity_disk_margin = alpha_s;
+  margins.sensitivity_disk_gain_low = 1.0 / (1.0 + alpha_s);
+  margins.sensitivity_disk_gain_high = alpha_s >= 1.0 ? kInfinity : 1.0 / (1.0 - alpha_s);
+  margins.sensitivity_disk_phase_deg = 2.0 * std::asin(std::min(1.0, alpha_s / 2.0)) * 180.0 / kPi;
 }
 
 }  // namespace
@@ -38,6 +133,14 @@ bool MarginOptions::IsValid(std::string* error) const {
   }
   if (num_points < 16) {
     return fail("MarginOptions.num_points = " + std::to_string(num_points) + ": must be >= 16");
+  }
+  if (!(refine_relative_tolerance >= 1e-15 && refine_relative_tolerance <= 1e-3)) {
+    return fail("MarginOptions.refine_relative_tolerance = " +
+                std::to_string(refine_relative_tolerance) + ": must be in [1e-15, 1e-3]");
+  }
+  if (!(mode_damping_threshold >= 0.0 && mode_damping_threshold <= 1.0)) {
+    return fail("MarginOptions.mode_damping_threshold = " +
+                std::to_string(mode_damping_threshold) + ": must be in [0, 1]");
   }
   return true;
 }
@@ -150,6 +253,209 @@ LoopMargins ComputeMarginsFromResponse(const Eigen::Ref<const Eigen::VectorXd>& 
   return margins;
 }
 
+// Refinement. The grid brackets: a gain crossover between samples where |L| - 1 changes sign; a
+// phase crossover (L on the negative real axis) where Im L changes sign with Re L < 0; a peak of
+// |S| or |S - 1/2| at a local maximum of the samples. Each is then located on the exact L in
+// log ω. Only the largest few local maxima of each peak function are refined (a maximum far
+// below the largest sample cannot become the peak: within one grid interval a smooth peak
+// rises by a small fraction, and the narrow spikes sit at inserted mode frequencies).
+LoopMargins ComputeMarginsRefined(const Eigen::Ref<const Eigen::VectorXd>& omega_rad_s,
+                                  const Eigen::Ref<const Eigen::VectorXcd>& loop_gain,
+                                  const LoopGainFunction& exact, LoopStability stability,
+                                  const MarginOptions& options) {
+  const Eigen::Index count = omega_rad_s.size();
+  if (!(count >= 2 && loop_gain.size() == count)) {
+    throw ContractError(
+        "ComputeMarginsRefined: need >= 2 frequencies and as many loop-gain samples");
+  }
+  for (Eigen::Index k = 1; k < count; ++k) {
+    if (!(omega_rad_s[k] > omega_rad_s[k - 1] && omega_rad_s[k - 1] > 0.0)) {
+      throw ContractError(
+          "ComputeMarginsRefined: frequencies must be positive and strictly increasing");
+    }
+  }
+  const double tol = options.refine_relative_tolerance;  // in log ω = relative in ω
+  LoopMargins margins;
+  margins.closed_loop_stability = stability;
+  auto L_at_log = [&](double log_omega) { return exact(std::exp(log_omega)); };
+  auto log_magnitude = [&](double log_omega) { return std::log(std::abs(L_at_log(log_omega))); };
+  // Im(L)/|L| = sin(arg L): zero on the real axis, sign as Im L, bounded (well scaled).
+  auto normalized_imag = [&](double log_omega) {
+    const std::complex<double> L = L_at_log(log_omega);
+    return L.imag() / std::abs(L);
+  };
+  auto s_abs = [&](double log_omega) { return std::abs(1.0 / (1.0 + L_at_log(log_omega))); };
+  auto s_half_abs = [&](double log_omega) {
+    return std::abs(1.0 / (1.0 + L_at_log(log_omega)) - 0.5);
+  };
+
+  for (Eigen::Index k = 0; k + 1 < count; ++k) {
+    const std::complex<double> L0 = loop_gain[k], L1 = loop_gain[k + 1];
+    const double a = std::log(omega_rad_s[k]), b = std::log(omega_rad_s[k + 1]);
+    const double n0 = std::norm(L0), n1 = std::norm(L1);  // |L|^2: no log per sample
+    if (std::isfinite(n0) && std::isfinite(n1) && n0 > 0.0 && n1 > 0.0 &&
+        (n0 > 1.0) != (n1 > 1.0)) {
+      const double x =
+          BracketedRoot(log_magnitude, a, b, 0.5 * std::log(n0), 0.5 * std::log(n1), tol);
+      const double omega = std::exp(x);
+      const double pm = WrapDegrees(180.0 + std::arg(exact(omega)) * 180.0 / kPi);
+      if (!std::isfinite(margins.gain_crossover_rad_s) ||
+          std::abs(pm) < std::abs(margins.phase_margin_deg)) {
+        margins.phase_margin_deg = pm;
+        margins.gain_crossover_rad_s = omega;
+        margins.delay_margin_s = pm > 0.0 ? pm * kPi / 180.0 / omega : 0.0;
+      }
+    }
+    // Phase crossover: counted once per interval (a, b], as the grid-only version does.
+    const double i0 = L0.imag(), i1 = L1.imag();
+    const bool crossing = std::isfinite(i0) && std::isfinite(i1) &&
+                          (i1 == 0.0 || (i0 != 0.0 && (i0 > 0.0) != (i1 > 0.0)) ||
+                           (k == 0 && i0 == 0.0));
+    if (crossing && (L0.real() < 0.0 || L1.real() < 0.0)) {
+      const double x = i1 == 0.0   ? b
+                       : i0 == 0.0 ? a
+                                   : BracketedRoot(normalized_imag, a, b, i0 / std::abs(L0),
+                                                   i1 / std::abs(L1), tol);
+      const std::complex<double> L = exact(std::exp(x));
+      if (L.real() < 0.0) {
+        const double factor = 1.0 / std::abs(L);
+        const double omega = std::exp(x);
+        if (factor > 1.0 && factor < margins.gain_margin) {
+          margins.gain_margin = factor;
+          margins.phase_crossover_rad_s = omega;
+        } else if (factor < 1.0 && factor > margins.lower_gain_margin) {
+          margins.lower_gain_margin = factor;
+          margins.lower_phase_crossover_rad_s = omega;
+        }
+      }
+    }
+  }
+  margins.gain_margin_db = 20.0 * std::log10(margins.gain_margin);
+
+  // Peaks: the largest local maxima of the samples, refined within their neighbours.
+  constexpr int kPeaksRefined = 6;
+  double peak_s = 0.0, peak_s_omega = omega_rad_s[0], peak_half = 0.0;
+  for (int which = 0; which < 2; ++which) {
+    // |S|^2 = 1/|1 + L|^2, |S - 1/2|^2 = |1 - L|^2 / (4 |1 + L|^2): monotone in the peak
+    // functions and cheap per sample.
+    auto sample = [&](Eigen::Index k) {
+      const std::complex<double> L = loop_gain[k];
+      const double plus = std::norm(1.0 + L);
+      return which == 0 ? 1.0 / plus : std::norm(1.0 - L) / (4.0 * plus);
+    };
+    // Up to kPeaksRefined local maxima, largest first (insertion into a tiny sorted list).
+    std::array<Eigen::Index, kPeaksRefined> best_index{};
+    std::array<double, kPeaksRefined> best_value{};
+    int found = 0;
+    double previous = sample(0), current = previous;
+    for (Eigen::Index k = 0; k < count; ++k) {
+      const double next = k + 1 < count ? sample(k + 1) : -1.0;
+      if (current >= previous && current >= next) {
+        int position = found < kPeaksRefined ? found : kPeaksRefined;
+        while (position > 0 && best_value[position - 1] < current) --position;
+        if (position < kPeaksRefined) {
+          for (int j = std::min(found, kPeaksRefined - 1); j > position; --j) {
+            best_value[j] = best_value[j - 1];
+            best_index[j] = best_index[j - 1];
+          }
+          best_value[position] = current;
+          best_index[position] = k;
+          found = std::min(found + 1, kPeaksRefined);
+        }
+      }
+      previous = current;
+      current = next;
+    }
+    double best = 0.0, best_omega = omega_rad_s[0];
+    for (int j = 0; j < found; ++j) {
+      // A local maximum below 0.9 of the largest sample cannot become the peak: a smooth peak
+      // rises by O(spacing²) ~ 1e-4 between samples, and a lightly damped spike is sampled at
+      // its inserted centre frequency, where it is within a few ζ² of its top. (Values are
+      // squared here: 0.81.)
+      if (best_value[j] < 0.81 * best_value[0]) break;
+      const Eigen::Index k = best_index[j];
+      const double lo = std::log(omega_rad_s[std::max<Eigen::Index>(k - 1, 0)]);
+      const double hi = std::log(omega_rad_s[std::min<Eigen::Index>(k + 1, count - 1)]);
+      double value = std::sqrt(best_value[j]);
+      double x = std::log(omega_rad_s[k]);
+      if (hi > lo) {
+        double refined_value = 0.0;
+        const double refined = which == 0
+                                   ? BracketedMaximum(s_abs, lo, hi, x, value, tol, &refined_value)
+                                   : BracketedMaximum(s_half_abs, lo, hi, x, value, tol,
+                                                      &refined_value);
+        if (refined_value > value) {
+          value = refined_value;
+          x = refined;
+        }
+      }
+      if (value > best) {
+        best = value;
+        best_omega = std::exp(x);
+      }
+    }
+    if (which == 0) {
+      peak_s = best;
+      peak_s_omega = best_omega;
+    } else {
+      peak_half = best;
+    }
+  }
+  margins.peak_sensitivity = peak_s;
+  margins.peak_sensitivity_rad_s = peak_s_omega;
+  SetDiskMargins(peak_s, peak_half, margins);
+  margins.message = "refined on the exact loop";
+  return margins;
+}
+
+std::vector<double> LightlyDampedFrequencies(const Eigen::Ref<const Eigen::VectorXcd>& roots,
+                                             double sample_time_s, double lo, double hi,
+                                             const MarginOptions& options) {
+  std::vector<double> out;
+  for (Eigen::Index i = 0; i < roots.size(); ++i) {
+    std::complex<double> s = roots[i];
+    if (sample_time_s > 0.0) {
+      if (std::abs(s) == 0.0) continue;
+      s = std::log(s) / sample_time_s;
+    }
+    if (!(std::isfinite(s.real()) && std::isfinite(s.imag())) || s.imag() < 0.0) continue;
+    const double omega = std::abs(s);
+    if (omega <= 0.0) continue;
+    const double zeta = -s.real() / omega;
+    if (!(std::abs(zeta) < options.mode_damping_threshold)) continue;
+    // Also the damped frequency, where a spike of |S| sits for a lightly damped pole.
+    const double zeta_abs = std::max(std::abs(zeta), 1e-12);
+    for (const double center : {omega, s.imag()}) {
+      for (int k = -2; k <= 2; ++k) {
+        const double w = center * (1.0 + k * zeta_abs);
+        if (w > lo && w < hi) out.push_back(w);
+      }
+    }
+  }
+  return out;
+}
+
+Eigen::VectorXd MarginGridWithModes(const Eigen::Ref<const Eigen::VectorXd>& grid,
+                                    const std::vector<double>& extra) {
+  std::vector<double> sorted(extra);
+  std::sort(sorted.begin(), sorted.end());
+  Eigen::VectorXd out(grid.size() + static_cast<Eigen::Index>(sorted.size()));
+  Eigen::Index i = 0, count = 0;
+  std::size_t j = 0;
+  auto push = [&](double w) {
+    if (count == 0 || w > out[count - 1] * (1.0 + 1e-12)) out[count++] = w;
+  };
+  while (i < grid.size() || j < sorted.size()) {
+    if (j >= sorted.size() || (i < grid.size() && grid[i] <= sorted[j])) {
+      push(grid[i++]);
+    } else {
+      push(sorted[j++]);
+    }
+  }
+  out.conservativeResize(count);
+  return out;
+}
+
 Eigen::VectorXd MarginFrequencyGrid(const MarginOptions& options, double sample_time_s) {
   std::string error;
   Require(options.IsValid(&error), error);
@@ -161,67 +467,73 @@ Eigen::VectorXd MarginFrequencyGrid(const MarginOptions& options, double sample_
 }
 
 // The controller is small (0-4 states), so its response is evaluated in its own modal
-// coordinates: C(s) = D + Σ_i (C v_i)(w_i' B)/(s - λ_i), O(n_c) per frequency, no allocation in
-// the loop. An ill-conditioned eigenvector matrix (nearly defective A, e.g. repeated
+// coordinates: C(s) = D + Σ_i (C v_i)(w_i' B)/(s - λ_i), O(n_c) per frequency, no allocation per
+// frequency. An ill-conditioned eigenvector matrix (nearly defective A, e.g. repeated
 // integrators) would make the modal sum inaccurate; then a direct complex solve is used.
+ControllerFrequencyResponse::ControllerFrequencyResponse(const StateSpace& controller)
+    : controller_(&controller) {
+  if (!(controller.num_inputs() == 3 && controller.num_outputs() == 1)) {
+    throw ContractError(
+        "ControllerFrequencyResponse: controller must be [reference, position, velocity] -> u");
+  }
+  nc_ = controller.num_states();
+  sample_time_s_ = controller.sample_time_s;
+  dp_ = controller.D(0, 1);
+  dv_ = controller.D(0, 2);
+  if (nc_ == 0) return;
+  constexpr double kMaxModalCondition = 1e8;  // loses at most ~8 of 16 digits in the modal sum
+  Eigen::ComplexEigenSolver<Eigen::MatrixXcd> eigen(controller.A.cast<std::complex<double>>());
+  modal_ = eigen.info() == Eigen::Success;
+  if (modal_) {
+    const Eigen::MatrixXcd& V = eigen.eigenvectors();
+    const Eigen::JacobiSVD<Eigen::MatrixXcd> svd(V);
+    const double smallest = svd.singularValues().minCoeff();
+    modal_ = smallest > 0.0 && svd.singularValues().maxCoeff() / smallest < kMaxModalCondition;
+    if (modal_) {
+      lambda_ = eigen.eigenvalues();
+      left_ = (controller.C.cast<std::complex<double>>() * V).transpose();
+      right_ = V.partialPivLu().solve(controller.B.rightCols(2).cast<std::complex<double>>());
+    }
+  }
+}
+
+std::array<std::complex<double>, 2> ControllerFrequencyResponse::Evaluate(
+    double omega_rad_s) const {
+  const std::complex<double> s = sample_time_s_ > 0.0
+                                     ? std::polar(1.0, omega_rad_s * sample_time_s_)
+                                     : std::complex<double>(0.0, omega_rad_s);
+  std::complex<double> cp = dp_, cv = dv_;
+  if (nc_ == 0) return {cp, cv};
+  if (modal_) {
+    for (Eigen::Index i = 0; i < nc_; ++i) {
+      const std::complex<double> g = left_[i] / (s - lambda_[i]);
+      cp += g * right_(i, 0);
+      cv += g * right_(i, 1);
+    }
+    return {cp, cv};
+  }
+  const StateSpace& c = *controller_;
+  const Eigen::MatrixXcd M =
+      s * Eigen::MatrixXcd::Identity(nc_, nc_) - c.A.cast<std::complex<double>>();
+  const Eigen::MatrixXcd X = M.partialPivLu().solve(c.B.rightCols(2).cast<std::complex<double>>());
+  const Eigen::RowVector2cd gain = c.C.cast<std::complex<double>>() * X;
+  return {cp + gain[0], cv + gain[1]};
+}
+
 Eigen::VectorXcd LoopGainFromPlantResponse(const StateSpace& controller,
                                            const Eigen::Ref<const Eigen::VectorXd>& omega_rad_s,
                                            const Eigen::Ref<const Eigen::VectorXcd>& Pp,
                                            const Eigen::Ref<const Eigen::VectorXcd>& Pv) {
-  Require(controller.num_inputs() == 3 && controller.num_outputs() == 1,
-          "LoopGainFromPlantResponse: controller must be [reference, position, velocity] -> u");
   const Eigen::Index count = omega_rad_s.size();
-  Require(Pp.size() == count && Pv.size() == count,
-          "LoopGainFromPlantResponse: plant responses and frequencies differ in length");
-  const Eigen::Index nc = controller.num_states();
-  const double T = controller.sample_time_s;
-  auto point = [T](double omega) {
-    return T > 0.0 ? std::exp(std::complex<double>(0.0, omega * T))
-                   : std::complex<double>(0.0, omega);
-  };
+  if (Pp.size() != count || Pv.size() != count) {
+    throw ContractError(
+        "LoopGainFromPlantResponse: plant responses and frequencies differ in length");
+  }
+  const ControllerFrequencyResponse response(controller);
   Eigen::VectorXcd L(count);
-  const std::complex<double> dp = controller.D(0, 1), dv = controller.D(0, 2);
-  if (nc == 0) {
-    for (Eigen::Index k = 0; k < count; ++k) L[k] = -(dp * Pp[k] + dv * Pv[k]);
-    return L;
-  }
-  constexpr double kMaxModalCondition = 1e8;  // loses at most ~8 of 16 digits in the modal sum
-  Eigen::ComplexEigenSolver<Eigen::MatrixXcd> eigen(controller.A.cast<std::complex<double>>());
-  bool modal = eigen.info() == Eigen::Success;
-  Eigen::VectorXcd lambda, left;
-  Eigen::MatrixXcd right;
-  if (modal) {
-    const Eigen::MatrixXcd& V = eigen.eigenvectors();
-    const Eigen::JacobiSVD<Eigen::MatrixXcd> svd(V);
-    const double smallest = svd.singularValues().minCoeff();
-    modal = smallest > 0.0 && svd.singularValues().maxCoeff() / smallest < kMaxModalCondition;
-    if (modal) {
-      lambda = eigen.eigenvalues();
-      left = (controller.C.cast<std::complex<double>>() * V).transpose();
-      right = V.partialPivLu().solve(controller.B.rightCols(2).cast<std::complex<double>>());
-    }
-  }
-  if (modal) {
-    for (Eigen::Index k = 0; k < count; ++k) {
-      const std::complex<double> s = point(omega_rad_s[k]);
-      std::complex<double> cp = dp, cv = dv;
-      for (Eigen::Index i = 0; i < nc; ++i) {
-        const std::complex<double> g = left[i] / (s - lambda[i]);
-        cp += g * right(i, 0);
-        cv += g * right(i, 1);
-      }
-      L[k] = -(cp * Pp[k] + cv * Pv[k]);
-    }
-    return L;
-  }
-  const Eigen::MatrixXcd A = controller.A.cast<std::complex<double>>();
-  const Eigen::MatrixXcd B = controller.B.rightCols(2).cast<std::complex<double>>();
-  const Eigen::RowVectorXcd C = controller.C.cast<std::complex<double>>();
-  const Eigen::MatrixXcd I = Eigen::MatrixXcd::Identity(nc, nc);
   for (Eigen::Index k = 0; k < count; ++k) {
-    const Eigen::MatrixXcd X = (point(omega_rad_s[k]) * I - A).partialPivLu().solve(B);
-    const Eigen::RowVector2cd c = C * X;
-    L[k] = -((dp + c[0]) * Pp[k] + (dv + c[1]) * Pv[k]);
+    const auto c = response.Evaluate(omega_rad_s[k]);
+    L[k] = -(c[0] * Pp[k] + c[1] * Pv[k]);
   }
   return L;
 }
@@ -244,12 +556,46 @@ Eigen::VectorXcd LoopGainAtPlantInput(const StateSpace& plant, const StateSpace&
   return LoopGainFromPlantResponse(controller, omega_rad_s, Pp, Pv);
 }
 
+namespace {
+
+// L(ω) of a plant in modal form (u -> y_p, y_v) and a controller, exact at any frequency.
+class ModalLoopGain : public LoopGainFunction {
+ public:
+  ModalLoopGain(const BlockDiagonalFrequencyResponse& plant, const StateSpace& controller)
+      : plant_(plant), controller_(controller) {}
+  std::complex<double> operator()(double omega) const override {
+    const auto c = controller_.Evaluate(omega);
+    return -(c[0] * plant_.Evaluate(omega, 0) + c[1] * plant_.Evaluate(omega, 1));
+  }
+
+ private:
+  const BlockDiagonalFrequencyResponse& plant_;
+  const ControllerFrequencyResponse controller_;
+};
+
+}  // namespace
+
 LoopMargins ComputeLoopMargins(const StateSpace& plant, const StateSpace& controller,
                                const FeedbackSignals& signals, const MarginOptions& options) {
   const ClosedLoop loop = CloseLoop(plant, controller, signals);
-  const Eigen::VectorXd omega = MarginFrequencyGrid(options, controller.sample_time_s);
-  const Eigen::VectorXcd L = LoopGainAtPlantInput(plant, controller, signals, omega);
-  LoopMargins margins = ComputeMarginsFromResponse(omega, L, loop.stability);
+  const PlantPorts ports = ResolvePlantPorts(plant, signals);
+  const double T = controller.sample_time_s;
+  const StateSpace sampled = T > 0.0 ? DiscretizeZeroOrderHold(plant, T) : plant;
+  Eigen::MatrixXd C(2, sampled.num_states());
+  C.row(0) = sampled.C.row(ports.position_output);
+  C.row(1) = sampled.C.row(ports.velocity_output);
+  const BlockDiagonalFrequencyResponse response(sampled.A, sampled.B.col(ports.command_input), C, T);
+  const Eigen::VectorXd base = MarginFrequencyGrid(options, T);
+  const double lo = base[0], hi = base[base.size() - 1];
+  std::vector<double> extra =
+      LightlyDampedFrequencies(response.eigenvalues(), T, lo, hi, options);
+  const std::vector<double> closed = LightlyDampedFrequencies(loop.poles, T, lo, hi, options);
+  extra.insert(extra.end(), closed.begin(), closed.end());
+  const Eigen::VectorXd omega = MarginGridWithModes(base, extra);
+  const ModalLoopGain exact(response, controller);
+  Eigen::VectorXcd L(omega.size());
+  for (Eigen::Index k = 0; k < omega.size(); ++k) L[k] = exact(omega[k]);
+  LoopMargins margins = ComputeMarginsRefined(omega, L, exact, loop.stability, options);
   margins.message += "; " + loop.message;
   return margins;
 }

@@ -8,8 +8,16 @@
 // A discrete (sampled-data) controller is evaluated at z = e^{jωT} against the ZOH-discretized
 // plant, on frequencies up to the Nyquist frequency π/T.
 //
-// Definitions (all computed from L sampled on a dense log grid; crossings interpolated linearly
-// in log ω between adjacent samples):
+// Exactness (ComputeMarginsRefined, used by ComputeLoopMargins and the design evaluator): L is
+// sampled on a log grid into which the frequencies of the lightly damped poles and zeros of the
+// plant and of the closed loop are inserted (MarginGridWithModes), so that every narrow spike
+// of |S| and every fast phase swing is sampled; then every gain and phase crossing is refined
+// by a bracketed root search and every candidate peak of |S| and |S - 1/2| by a bracketed
+// maximization (Brent), both on the exact L(ω), to a relative frequency tolerance of
+// MarginOptions::refine_relative_tolerance. ComputeMarginsFromResponse is the grid-only
+// version (crossings interpolated linearly in log ω, peaks = largest sample).
+//
+// Definitions:
 // - Gain crossover: |L| = 1. Phase margin = 180° + ∠L there, wrapped to (-180°, 180°]; the
 //   reported margin is the smallest over all crossovers.
 // - Phase crossover: ∠L (unwrapped) = -180° + k·360°. Gain margin factor there = 1/|L|. The
@@ -30,9 +38,11 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <array>
 #include <complex>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "control/closed_loop.h"
 #include "linear/state_space.h"
@@ -45,9 +55,18 @@ struct MarginOptions {
   /// Highest grid frequency, rad/s. > omega_min. Default 1e5: above the belt modes (~2e4 rad/s).
   /// For a discrete loop the grid stops at 0.999 π/T.
   double omega_max_rad_s = 1e5;
-  /// Number of log-spaced points. >= 16. Default 3000 (~430 per decade): the peak of |S| near a
-  /// lightly damped belt mode is resolved to well under 1 %.
-  int num_points = 3000;
+  /// Number of log-spaced points. >= 16. Default 600 (~85 per decade over the default 7
+  /// decades). With refinement the grid only has to bracket each crossing and peak: the
+  /// frequencies of lightly damped poles and zeros are inserted, and everything else varies by
+  /// a few degrees / percent between neighbours at this density. (The grid-only
+  /// ComputeMarginsFromResponse needs thousands of points and still misses narrow spikes.)
+  int num_points = 600;
+  /// Relative frequency tolerance of the refinement of crossings and peaks. In [1e-15, 1e-3].
+  /// Default 1e-10: margins and peaks then agree with the exact loop to ~1e-12 relative.
+  double refine_relative_tolerance = 1e-10;
+  /// Poles and zeros with damping ratio below this get their frequency (and ±ζ, ±2ζ relative
+  /// neighbours) inserted into the grid. In [0, 1]. Default 0.3.
+  double mode_damping_threshold = 0.3;
 
   bool IsValid(std::string* error) const;
 };
@@ -95,6 +114,34 @@ LoopMargins ComputeMarginsFromResponse(const Eigen::Ref<const Eigen::VectorXd>& 
                                        const Eigen::Ref<const Eigen::VectorXcd>& loop_gain,
                                        LoopStability stability);
 
+/// Exact loop gain L(ω) at the plant input, for the refinement of crossings and peaks.
+class LoopGainFunction {
+ public:
+  virtual ~LoopGainFunction() = default;
+  virtual std::complex<double> operator()(double omega_rad_s) const = 0;
+};
+
+/// Margins from samples of L on a grid (strictly increasing, positive; size >= 2) refined on
+/// the exact loop `exact` (see the header comment). The grid should contain the lightly damped
+/// frequencies (MarginGridWithModes). ContractError on bad sizes or options.
+LoopMargins ComputeMarginsRefined(const Eigen::Ref<const Eigen::VectorXd>& omega_rad_s,
+                                  const Eigen::Ref<const Eigen::VectorXcd>& loop_gain,
+                                  const LoopGainFunction& exact, LoopStability stability,
+                                  const MarginOptions& options = {});
+
+/// Frequencies to insert for lightly damped roots (poles or zeros; continuous s, or discrete z
+/// mapped by s = log(z)/T when sample_time_s > 0): for each root with damping ratio ζ below
+/// options.mode_damping_threshold and natural frequency ω in [lo, hi] of the grid, ω·(1 + kζ)
+/// for k = -2..2 (clipped to the grid range). Unsorted, possibly empty.
+std::vector<double> LightlyDampedFrequencies(const Eigen::Ref<const Eigen::VectorXcd>& roots,
+                                             double sample_time_s, double lo, double hi,
+                                             const MarginOptions& options = {});
+
+/// Sorted union of `grid` and `extra` (extra values within 1e-12 relative of a grid point are
+/// dropped).
+Eigen::VectorXd MarginGridWithModes(const Eigen::Ref<const Eigen::VectorXd>& grid,
+                                    const std::vector<double>& extra);
+
 /// The frequency grid that ComputeLoopMargins uses for a loop at sample time T (0: continuous).
 Eigen::VectorXd MarginFrequencyGrid(const MarginOptions& options, double sample_time_s);
 
@@ -103,6 +150,25 @@ Eigen::VectorXd MarginFrequencyGrid(const MarginOptions& options, double sample_
 Eigen::VectorXcd LoopGainAtPlantInput(const StateSpace& plant, const StateSpace& controller,
                                       const FeedbackSignals& signals,
                                       const Eigen::Ref<const Eigen::VectorXd>& omega_rad_s);
+
+/// Responses C_p, C_v (position and velocity measurement -> u) of a controller [r, y_p, y_v] -> u
+/// at any frequency (s = jω, or z = e^{jωT} when discrete), O(n_c) after one eigen-decomposition
+/// in the constructor. Keeps a pointer to `controller`, which must outlive it. ContractError
+/// when the controller is not 3 inputs -> 1 output.
+class ControllerFrequencyResponse {
+ public:
+  explicit ControllerFrequencyResponse(const StateSpace& controller);
+  std::array<std::complex<double>, 2> Evaluate(double omega_rad_s) const;
+
+ private:
+  const StateSpace* controller_ = nullptr;
+  Eigen::Index nc_ = 0;
+  double sample_time_s_ = 0.0;
+  std::complex<double> dp_, dv_;
+  bool modal_ = false;
+  Eigen::VectorXcd lambda_, left_;
+  Eigen::MatrixXcd right_;
+};
 
 /// L(jω) from the plant's responses P_p, P_v (u -> measured position, velocity) at omega_rad_s
 /// (already at e^{jωT} for a discrete controller) and the controller [r, y_p, y_v] -> u, which
@@ -114,7 +180,9 @@ Eigen::VectorXcd LoopGainFromPlantResponse(const StateSpace& controller,
                                            const Eigen::Ref<const Eigen::VectorXcd>& Pp,
                                            const Eigen::Ref<const Eigen::VectorXcd>& Pv);
 
-/// Margins at the plant input (builds the closed loop too, for its stability).
+/// Margins at the plant input (builds the closed loop too, for its stability), exact: the grid
+/// with the lightly damped plant, plant-zero and closed-loop frequencies, refined on the exact
+/// loop (ComputeMarginsRefined).
 LoopMargins ComputeLoopMargins(const StateSpace& plant, const StateSpace& controller,
                                const FeedbackSignals& signals = {},
                                const MarginOptions& options = {});

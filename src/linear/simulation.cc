@@ -1,6 +1,7 @@
 #include "linear/simulation.h"
 
 #include <cmath>
+#include <limits>
 
 #include "core/input_error.h"
 #include "linear/discretization.h"
@@ -106,6 +107,133 @@ SimulationResult SimulateStep(const StateSpace& system, double amplitude, double
   Eigen::MatrixXd inputs = Eigen::MatrixXd::Zero(system.num_inputs(), periods + 1);
   inputs.row(input).setConstant(amplitude);
   return SimulateInputSequence(system, inputs, sample_time_s, Eigen::VectorXd(), options);
+}
+
+namespace {
+
+// Block length B (a power of two) minimizing the multiply-adds of the blocked propagation:
+// B m² (right vectors) + ceil(N/B) p m² (left rows) + log2(B) m³ (squarings); the final L R
+// product costs N p m whatever B is.
+Eigen::Index ChooseBlockLength(Eigen::Index m, Eigen::Index p, Eigen::Index N) {
+  Eigen::Index best = 1;
+  double best_cost = std::numeric_limits<double>::infinity();
+  const double m2 = static_cast<double>(m) * m;
+  for (Eigen::Index B = 1, log2b = 0; B <= 1024; B *= 2, ++log2b) {
+    const double blocks = static_cast<double>((N + B - 1) / B);
+    const double cost = B * m2 + blocks * p * m2 + log2b * m2 * m;
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = B;
+    }
+    if (B >= N) break;
+  }
+  return best;
+}
+
+}  // namespace
+
+void AutonomousOutputPropagator::Run(const Eigen::Ref<const Eigen::MatrixXd>& Phi,
+                                     const Eigen::Ref<const Eigen::VectorXd>& w0,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Index N) {
+  const Eigen::Index m = Phi.rows();
+  if (Phi.cols() != m || w0.size() != m || C.cols() != m || C.rows() < 1 || N < 1) {
+    throw ContractError("AutonomousOutputPropagator::Run: Phi " + std::to_string(Phi.rows()) +
+                        "x" + std::to_string(Phi.cols()) + ", w0 " +
+                        std::to_string(w0.size()) + ", C " + std::to_string(C.rows()) + "x" +
+                        std::to_string(C.cols()) + ", N " + std::to_string(N) +
+                        "; expected a square Phi, matching w0 and C columns, p >= 1, N >= 1");
+  }
+  const Eigen::Index p = C.rows();
+  if (m <= 8 && p <= 2) return RunFixed<8, 2>(Phi, w0, C, N);
+  if (m <= 16 && p <= 2) return RunFixed<16, 2>(Phi, w0, C, N);
+  if (m <= 16 && p <= 4) return RunFixed<16, 4>(Phi, w0, C, N);
+  if (m <= 32 && p <= 4) return RunFixed<32, 4>(Phi, w0, C, N);
+  RunDynamic(Phi, w0, C, N);
+}
+
+// Zero padding to M states is exact: the padded states start at zero, stay zero and are not
+// read by the outputs. Padded outputs are zero rows and are never returned.
+template <int M, int P>
+void AutonomousOutputPropagator::RunFixed(const Eigen::Ref<const Eigen::MatrixXd>& Phi,
+                                          const Eigen::Ref<const Eigen::VectorXd>& w0,
+                                          const Eigen::Ref<const Eigen::MatrixXd>& C,
+                                          Eigen::Index N) {
+  using Square = Eigen::Matrix<double, M, M>;
+  using Vector = Eigen::Matrix<double, M, 1>;
+  const Eigen::Index m = Phi.rows(), p = C.rows();
+  const Eigen::Index B = ChooseBlockLength(M, P, N);
+  const Eigen::Index blocks = (N + B - 1) / B;
+  num_samples_ = N;
+
+  Square phi = Square::Zero();
+  phi.topLeftCorner(m, m) = Phi;
+  right_.resize(M, B);
+  Eigen::Map<Vector>(right_.col(0).data()).setZero();
+  right_.col(0).head(m) = w0;
+  for (Eigen::Index b = 1; b < B; ++b) {
+    Eigen::Map<Vector>(right_.col(b).data()).noalias() =
+        phi * Eigen::Map<const Vector>(right_.col(b - 1).data());
+  }
+  Square power = phi;
+  for (Eigen::Index b = 1; b < B; b *= 2) {
+    const Square squared = power * power;
+    power = squared;
+  }
+  // left_ column a·P + i = (C_i Phi^{aB})^T, so each update is a fixed-size mat-vec.
+  left_.resize(M, blocks * P);
+  const Square power_t = power.transpose();
+  for (Eigen::Index i = 0; i < P; ++i) {
+    auto first = Eigen::Map<Vector>(left_.col(i).data());
+    first.setZero();
+    if (i < p) first.head(m) = C.row(i).transpose();
+  }
+  for (Eigen::Index a = 1; a < blocks; ++a) {
+    for (Eigen::Index i = 0; i < P; ++i) {
+      Eigen::Map<Vector>(left_.col(a * P + i).data()).noalias() =
+          power_t * Eigen::Map<const Vector>(left_.col((a - 1) * P + i).data());
+    }
+  }
+  // outputs_(aB + b, i) = right_(:, b) · left_(:, aP + i): one (B × M)(M × blocks·P) product,
+  // then a reshuffle into sample order.
+  scratch_.resize(B, blocks * P);
+  scratch_.noalias() = right_.transpose() * left_;
+  outputs_.resize(blocks * B, p);
+  for (Eigen::Index i = 0; i < p; ++i) {
+    for (Eigen::Index a = 0; a < blocks; ++a) {
+      outputs_.col(i).segment(a * B, B) = scratch_.col(a * P + i);
+    }
+  }
+}
+
+void AutonomousOutputPropagator::RunDynamic(const Eigen::Ref<const Eigen::MatrixXd>& Phi,
+                                            const Eigen::Ref<const Eigen::VectorXd>& w0,
+                                            const Eigen::Ref<const Eigen::MatrixXd>& C,
+                                            Eigen::Index N) {
+  const Eigen::Index m = Phi.rows(), p = C.rows();
+  const Eigen::Index B = ChooseBlockLength(m, p, N);
+  const Eigen::Index blocks = (N + B - 1) / B;
+  num_samples_ = N;
+  right_.resize(m, B);
+  right_.col(0) = w0;
+  for (Eigen::Index b = 1; b < B; ++b) right_.col(b).noalias() = Phi * right_.col(b - 1);
+  power_ = Phi;
+  for (Eigen::Index b = 1; b < B; b *= 2) {
+    scratch_.noalias() = power_ * power_;
+    power_.swap(scratch_);
+  }
+  left_.resize(m, blocks * p);
+  left_.leftCols(p) = C.transpose();
+  for (Eigen::Index a = 1; a < blocks; ++a) {
+    left_.middleCols(a * p, p).noalias() = power_.transpose() * left_.middleCols((a - 1) * p, p);
+  }
+  scratch_.resize(B, blocks * p);
+  scratch_.noalias() = right_.transpose() * left_;
+  outputs_.resize(blocks * B, p);
+  for (Eigen::Index i = 0; i < p; ++i) {
+    for (Eigen::Index a = 0; a < blocks; ++a) {
+      outputs_.col(i).segment(a * B, B) = scratch_.col(a * p + i);
+    }
+  }
 }
 
 Eigen::VectorXd SinusoidSamples(double amplitude, double omega_rad_s, double phase_rad,

@@ -409,6 +409,21 @@ OptimizationSummary RunMultiStart(OptimizationProblem& problem, const OptimizerO
     }
   }
   if (summary.best_start < 0 && !summary.starts.empty()) summary.best_start = 0;
+  // Agreement of the starts: converged count and spread of the feasible starts' optima.
+  for (const StartResult& start : summary.starts) {
+    if (start.feasible && start.termination == TerminationType::kConverged) {
+      ++summary.num_converged_starts;
+    }
+    if (!start.feasible || start.x.size() != summary.x.size() || !summary.feasible) continue;
+    const double distance = summary.x.size() ? (start.x - summary.x).cwiseAbs().maxCoeff() : 0.0;
+    const double relative =
+        std::abs(start.objective - summary.objective) / std::max(std::abs(summary.objective), 1e-300);
+    summary.start_spread =
+        std::isnan(summary.start_spread) ? distance : std::max(summary.start_spread, distance);
+    summary.start_objective_spread = std::isnan(summary.start_objective_spread)
+                                         ? relative
+                                         : std::max(summary.start_objective_spread, relative);
+  }
 
   // Overall termination: a callback error anywhere wins; then the best start's
   // own termination, replaced by the budget that cut the run short;

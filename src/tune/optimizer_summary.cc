@@ -85,7 +85,9 @@ std::string OptimizationSummary::FullReport() const {
       << ", gradient sets " << num_gradient_evaluations << ")\n";
   out << "  iterations:         " << num_iterations << "\n";
   out << "  wall time:          " << FormatShort(wall_time_s) << " s\n";
-  out << "  starts:             " << starts.size() << " (best " << best_start << ")\n";
+  out << "  starts:             " << starts.size() << " (best " << best_start << ", "
+      << num_converged_starts << " converged; spread of the feasible optima: x " << start_spread
+      << ", f " << start_objective_spread << ")\n";
   for (const StartResult& start : starts) {
     out << "    start " << start.start_index << " seed " << start.seed << ": "
         << ToString(start.termination) << " f=" << FormatShort(start.objective)

@@ -91,6 +91,16 @@ struct OptimizationSummary {
   double wall_time_s = 0.0;
 
   int best_start = -1;  ///< index into starts of the start that found x
+  /// Starts whose own termination is kConverged (the backend's x/f tolerance test) with a
+  /// feasible best point. A start that stopped on a budget is not counted.
+  int num_converged_starts = 0;
+  /// Largest distance between the best point x and the best point of another feasible start,
+  /// in the problem's variables (max-norm over coordinates); 0 with one feasible start, NaN
+  /// with none. Small when the starts agree on the optimum (evidence it is not a local one).
+  double start_spread = std::numeric_limits<double>::quiet_NaN();
+  /// Largest relative objective difference |f_start - f| / max(|f|, tiny) over the other
+  /// feasible starts (NaN with no feasible start).
+  double start_objective_spread = std::numeric_limits<double>::quiet_NaN();
   std::vector<StartResult> starts;
   std::vector<HistoryEntry> history;  ///< empty unless OptimizerOptions::record_history
 

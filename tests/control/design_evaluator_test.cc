@@ -1,6 +1,5 @@
 // Tests of the fast design evaluator (control/design_evaluator.h).
 #include "control/design_evaluator.h"
-#include "control/problem_settings.h"
 
 #include <gtest/gtest.h>
 
@@ -8,6 +7,7 @@
 #include <thread>
 
 #include "control/closed_loop.h"
+#include "control/margins.h"
 #include "linear/simulation.h"
 #include "linear/step_metrics.h"
 #include "testing/iibm.h"
@@ -15,10 +15,10 @@
 namespace frlq {
 namespace {
 
-// The evaluator's hand-written modal recursion and the generic CloseLoop + SimulateStep path
-// compute the same discrete loop in different coordinates; they agree to rounding, amplified by
-// the modal transformation's condition number (< 1e8 by construction, ~1e3 here in practice).
-constexpr double kPathAgreement = 1e-8;
+// The evaluator's blocked propagation of the loop with the reference as a state and the generic
+// CloseLoop + SimulateStep path compute the same loop with the products associated differently;
+// they agree to rounding (a few hundred eps of the travel over 1501 samples).
+constexpr double kPathAgreement = 1e-10;
 
 class DesignEvaluatorTest : public ::testing::Test {
  protected:
@@ -36,7 +36,6 @@ TEST_F(DesignEvaluatorTest, StepMatchesGenericClosedLoopOnTruthModel) {
   EvaluationOptions options;
   options.record_time_series = true;
   const DesignEvaluator evaluator(truth, problem_->DefaultDesignModel(), problem_->spec, options);
-  EXPECT_TRUE(evaluator.uses_modal_form());
   const DesignEvaluation e = evaluator.Evaluate(MakePaperWeights());
   ASSERT_TRUE(e.evaluated()) << e.message;
 
@@ -56,10 +55,60 @@ TEST_F(DesignEvaluatorTest, StepMatchesGenericClosedLoopOnTruthModel) {
   }
 }
 
+// Both controller implementations, on the raw and on the calibrated model (whose modal form
+// the former evaluator rejected as too ill-conditioned), agree with the generic CloseLoop +
+// SimulateStep path; margins agree with ComputeLoopMargins (both exact: refined on the exact
+// loop, through different grids).
+TEST_F(DesignEvaluatorTest, EveryModeAndDefectivePlantMatchGenericPathAndExactMargins) {
+  const StateSpace raw = problem_->truth.AssembleStateSpace();
+  const StateSpace calibrated =
+      LoadProblem(testing::IibmProblemDirectory(),
+                  std::string(FRLQ_SOURCE_DIR) + "/results/identify_iibm/calibrated_parameters.yaml")
+          .truth.AssembleStateSpace();
+  for (const ControllerImplementation implementation :
+       {ControllerImplementation::kSampledData, ControllerImplementation::kContinuous}) {
+    for (const StateSpace* plant : {&raw, &calibrated}) {
+      EvaluationOptions options;
+      options.implementation = implementation;
+      options.record_time_series = true;
+      options.compute_margins = true;
+      const DesignEvaluator evaluator(*plant, problem_->DefaultDesignModel(), problem_->spec,
+                                      options);
+      const DesignEvaluation e = evaluator.Evaluate(MakePaperWeights());
+      ASSERT_TRUE(e.evaluated()) << e.message;
+      const bool sampled = implementation == ControllerImplementation::kSampledData;
+      const StateSpace controller =
+          sampled ? DiscretizeController(e.controller, options.servo_rate_hz,
+                                         options.discretization)
+                  : e.controller;
+      const ClosedLoop loop = CloseLoop(*plant, controller, options.signals);
+      ASSERT_TRUE(loop.is_stable()) << loop.message;
+      const SimulationResult sim = SimulateStep(loop.system, problem_->spec.travel_m,
+                                                options.horizon_s, 1.0 / options.servo_rate_hz);
+      ASSERT_EQ(sim.time_s.size(), e.time_s.size());
+      for (Eigen::Index k = 0; k < sim.time_s.size(); ++k) {
+        ASSERT_NEAR(e.position_m[k], sim.outputs(ClosedLoopPorts::kPosition, k),
+                    kPathAgreement * problem_->spec.travel_m)
+            << ToString(implementation) << " k = " << k;
+      }
+      ASSERT_TRUE(e.margins.has_value());
+      const LoopMargins reference =
+          ComputeLoopMargins(*plant, controller, options.signals, options.margins);
+      EXPECT_NEAR(e.margins->phase_margin_deg, reference.phase_margin_deg,
+                  1e-8 * std::abs(reference.phase_margin_deg));
+      EXPECT_NEAR(e.margins->peak_sensitivity, reference.peak_sensitivity,
+                  1e-8 * reference.peak_sensitivity);
+      EXPECT_NEAR(e.margins->disk_margin, reference.disk_margin, 1e-8 * reference.disk_margin);
+      if (std::isfinite(reference.gain_margin)) {
+        EXPECT_NEAR(e.margins->gain_margin, reference.gain_margin, 1e-8 * reference.gain_margin);
+      }
+    }
+  }
+}
+
 TEST_F(DesignEvaluatorTest, DisturbanceAmplitudeEqualsSimulatedSteadyState) {
   const StateSpace truth = problem_->truth.AssembleStateSpace();
-  // The problem's disturbance tests (spec.yaml), with a larger command amplitude.
-  EvaluationOptions options = WithProblemSettings(EvaluationOptions{}, problem_->spec);
+  EvaluationOptions options;
   options.forward_disturbance_amplitude = 2.0;
   const DesignEvaluator evaluator(truth, problem_->DefaultDesignModel(), problem_->spec, options);
   const DesignEvaluation e = evaluator.EvaluatePd(40.0, 1.5);
@@ -74,8 +123,7 @@ TEST_F(DesignEvaluatorTest, DisturbanceAmplitudeEqualsSimulatedSteadyState) {
                                  ? options.position_disturbance_amplitude_m
                                  : options.forward_disturbance_amplitude;
     Eigen::MatrixXd inputs = Eigen::MatrixXd::Zero(4, N);
-    inputs.row(port) =
-        SinusoidSamples(amplitude, options.disturbance_frequency_rad_s, 0.0, T, N).transpose();
+    inputs.row(port) = SinusoidSamples(amplitude, 36.0, 0.0, T, N).transpose();
     const SimulationResult sim = SimulateInputSequence(loop.system, inputs, T);
     const double simulated =
         SteadyStateAmplitude(sim.time_s, sim.outputs.row(ClosedLoopPorts::kPosition), 6.0);
@@ -94,8 +142,7 @@ TEST_F(DesignEvaluatorTest, DisturbanceAmplitudeEqualsSimulatedSteadyState) {
 
 TEST_F(DesignEvaluatorTest, PdBaselineGoesThroughTheSameCode) {
   const StateSpace truth = problem_->truth.AssembleStateSpace();
-  const DesignEvaluator evaluator(truth, problem_->DefaultDesignModel(), problem_->spec,
-                                  WithProblemSettings(EvaluationOptions{}, problem_->spec));
+  const DesignEvaluator evaluator(truth, problem_->DefaultDesignModel(), problem_->spec);
   const DesignEvaluation pd = evaluator.EvaluatePd(40.0, 1.5);
   const DesignEvaluation generic =
       evaluator.EvaluateController(MakePdController({40.0, 1.5}), "pd");
@@ -110,7 +157,7 @@ TEST_F(DesignEvaluatorTest, PdBaselineGoesThroughTheSameCode) {
 TEST_F(DesignEvaluatorTest, SampledDesignModelLoopApproachesContinuous) {
   const StateSpace design = problem_->DefaultDesignModel();
   const StateSpace plant = MakeMeasuredDesignPlant(design);
-  EvaluationOptions sampled_options = WithProblemSettings(EvaluationOptions{}, problem_->spec);
+  EvaluationOptions sampled_options;
   sampled_options.servo_rate_hz = 5000.0;
   EvaluationOptions continuous_options = sampled_options;
   continuous_options.implementation = ControllerImplementation::kContinuous;
@@ -163,11 +210,12 @@ TEST_F(DesignEvaluatorTest, ConcurrentEvaluationsGiveIdenticalResults) {
   for (double peak : peaks) EXPECT_EQ(peak, reference.step.peak_value);
 }
 
-TEST_F(DesignEvaluatorTest, PaperDesignOnDesignModelIsStable) {
+TEST_F(DesignEvaluatorTest, PaperDesignOnDesignModelHasPaperGainsAndIsStable) {
   const StateSpace design = problem_->DefaultDesignModel();
   const DesignEvaluator evaluator(MakeMeasuredDesignPlant(design), design, problem_->spec);
   const DesignEvaluation e = evaluator.Evaluate(MakePaperWeights());
   ASSERT_TRUE(e.evaluated()) << e.message;
+  ASSERT_TRUE(e.paper_gains.has_value());
   ASSERT_TRUE(e.margins.has_value());
   EXPECT_EQ(e.margins->closed_loop_stability, LoopStability::kStable);
   // LQ loops broken at the plant input have at least 60° phase margin in continuous time (the

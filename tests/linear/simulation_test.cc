@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
+#include <vector>
 
 #include "core/input_error.h"
 #include "linear/discretization.h"
@@ -135,6 +137,80 @@ TEST(SimulationTest, SinusoidalSteadyStateMatchesFrequencyResponse) {
   const double amplitude = SteadyStateAmplitude(r.time_s, r.outputs.row(0).transpose(), 15.0);
   EXPECT_LE(amplitude, std::abs(h) * (1.0 + 1e-12));
   EXPECT_GE(amplitude, std::abs(h) * std::cos(w * T / 2.0) - 1e-12);
+}
+
+// Reference: step w_{k+1} = Phi w_k one by one.
+Eigen::MatrixXd SteppedOutputs(const Eigen::MatrixXd& Phi, const Eigen::VectorXd& w0,
+                               const Eigen::MatrixXd& C, Eigen::Index N) {
+  Eigen::MatrixXd y(N, C.rows());
+  Eigen::VectorXd w = w0;
+  for (Eigen::Index k = 0; k < N; ++k) {
+    y.row(k) = (C * w).transpose();
+    w = Phi * w;
+  }
+  return y;
+}
+
+// Blocked propagation reassociates the same products; on contractions the difference from
+// stepping is a few hundred eps of the output scale (log2 B + N/B products per sample).
+constexpr double kBlockedRelativeTol = 1e-12;
+
+// Property over 20 random stable systems whose sizes cover every kernel (fixed 8, 16, 32 and
+// dynamic; 1..5 outputs) and sample counts from 1 to 3000.
+TEST(AutonomousOutputPropagatorTest, MatchesSteppingOnRandomStableSystems) {
+  std::mt19937_64 rng(7);
+  std::uniform_int_distribution<int> size(1, 40), outputs(1, 5), samples(1, 3000);
+  AutonomousOutputPropagator propagator;  // reused across draws of different sizes
+  for (int draw = 0; draw < 20; ++draw) {
+    const Eigen::Index m = draw < 4 ? std::vector<int>{8, 16, 32, 37}[draw] : size(rng);
+    const Eigen::Index p = outputs(rng), N = samples(rng);
+    Eigen::MatrixXd Phi = Eigen::MatrixXd::Random(m, m);
+    const double radius = Phi.eigenvalues().cwiseAbs().maxCoeff();
+    Phi *= 0.999 / radius;  // spectral radius 0.999: slow decay, long transients
+    const Eigen::VectorXd w0 = Eigen::VectorXd::Random(m);
+    const Eigen::MatrixXd C = Eigen::MatrixXd::Random(p, m);
+    propagator.Run(Phi, w0, C, N);
+    const Eigen::MatrixXd expected = SteppedOutputs(Phi, w0, C, N);
+    const double scale = expected.cwiseAbs().maxCoeff();
+    for (Eigen::Index i = 0; i < p; ++i) {
+      ASSERT_EQ(propagator.output(i).size(), N);
+      EXPECT_LE((propagator.output(i) - expected.col(i)).cwiseAbs().maxCoeff(),
+                kBlockedRelativeTol * scale)
+          << "draw " << draw << " m " << m << " p " << p << " N " << N;
+    }
+  }
+}
+
+// Analytic: a defective (Jordan) block, the case a modal form cannot handle. The discrete
+// double integrator [1 1; 0 1] from w0 = [0; 1] gives y_k = k exactly (integers are exact in
+// floating point, so any reassociation must reproduce them bit for bit).
+TEST(AutonomousOutputPropagatorTest, DefectiveJordanBlockGivesExactRamp) {
+  Eigen::MatrixXd Phi(2, 2);
+  Phi << 1.0, 1.0, 0.0, 1.0;
+  AutonomousOutputPropagator propagator;
+  propagator.Run(Phi, Eigen::Vector2d(0.0, 1.0), Eigen::RowVector2d(1.0, 0.0), 1501);
+  for (Eigen::Index k = 0; k < 1501; ++k) EXPECT_EQ(propagator.output(0)[k], double(k));
+}
+
+// Analytic: a scalar decay a^k.
+TEST(AutonomousOutputPropagatorTest, ScalarDecayIsGeometric) {
+  const double a = 0.99;
+  AutonomousOutputPropagator propagator;
+  propagator.Run(Eigen::MatrixXd::Constant(1, 1, a), Eigen::VectorXd::Constant(1, 2.0),
+                 Eigen::MatrixXd::Constant(1, 1, 1.0), 700);
+  for (Eigen::Index k = 0; k < 700; ++k) {
+    EXPECT_NEAR(propagator.output(0)[k], 2.0 * std::pow(a, k), 1e-13 * 2.0);
+  }
+}
+
+TEST(AutonomousOutputPropagatorTest, RejectsInconsistentSizes) {
+  AutonomousOutputPropagator propagator;
+  EXPECT_THROW(propagator.Run(Eigen::MatrixXd::Identity(3, 2), Eigen::VectorXd::Zero(3),
+                              Eigen::MatrixXd::Zero(1, 3), 10),
+               ContractError);
+  EXPECT_THROW(propagator.Run(Eigen::MatrixXd::Identity(3, 3), Eigen::VectorXd::Zero(3),
+                              Eigen::MatrixXd::Zero(1, 3), 0),
+               ContractError);
 }
 
 }  // namespace

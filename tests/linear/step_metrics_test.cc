@@ -5,6 +5,8 @@
 #include <cmath>
 #include <functional>
 #include <numbers>
+#include <optional>
+#include <random>
 
 #include "core/input_error.h"
 #include "linear/simulation.h"
@@ -232,6 +234,97 @@ TEST(SteadyStateAmplitudeTest, HalfPeakToPeakAfterStartTime) {
   EXPECT_NEAR(SteadyStateAmplitude(t, x, 0.0), (10.4 - (-0.2)) / 2.0, 1e-12);
   EXPECT_THROW(SteadyStateAmplitude(t, x, 20.0), ContractError);
   EXPECT_THROW(SteadyStateAmplitude(t.head(3), x, 0.0), ContractError);
+}
+
+// Property: the streaming accumulator (which ComputeStepMetrics is built on) agrees bit for bit
+// with a direct, array-based transcription of the documented conventions (the implementation
+// before the accumulator existed), on 20 random responses with random targets of either sign,
+// random bands and non-uniform times, including responses that end outside the band.
+struct ReferenceMetrics {
+  std::optional<double> settling_abs, settling_rel, rise;
+  double peak = 0.0, peak_time = 0.0, overshoot = 0.0, undershoot = 0.0, sse = 0.0, peak_u = 0.0;
+};
+std::optional<double> ReferenceSettling(const Eigen::VectorXd& t, const Eigen::VectorXd& z,
+                                        double r, double band) {
+  const Eigen::Index N = z.size();
+  if (std::abs(z(N - 1) - r) > band) return std::nullopt;
+  Eigen::Index k = -1;
+  for (Eigen::Index j = N - 1; j >= 0; --j) {
+    if (std::abs(z(j) - r) > band) {
+      k = j;
+      break;
+    }
+  }
+  if (k < 0) return t(0);
+  const double e0 = z(k) - r, e1 = z(k + 1) - r;
+  const double edge = e0 > 0.0 ? band : -band;
+  return t(k) + (e0 - edge) / (e0 - e1) * (t(k + 1) - t(k));
+}
+std::optional<double> ReferenceCrossing(const Eigen::VectorXd& t, const Eigen::VectorXd& z,
+                                        double level) {
+  for (Eigen::Index k = 0; k < z.size(); ++k) {
+    if (z(k) >= level) {
+      if (k == 0) return t(0);
+      return t(k - 1) + (level - z(k - 1)) / (z(k) - z(k - 1)) * (t(k) - t(k - 1));
+    }
+  }
+  return std::nullopt;
+}
+
+TEST(StepMetricsAccumulatorTest, AgreesExactlyWithArrayReferenceOnRandomResponses) {
+  std::mt19937_64 rng(20261217);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (int draw = 0; draw < 20; ++draw) {
+    const Eigen::Index N = 2 + static_cast<Eigen::Index>(uniform(rng) * 400);
+    const double target = (uniform(rng) < 0.5 ? -1.0 : 1.0) * (0.1 + uniform(rng));
+    const double zeta = 0.05 + 0.9 * uniform(rng), wn = 5.0 + 40.0 * uniform(rng);
+    Eigen::VectorXd t(N), y(N), u(N);
+    double time = 0.0;
+    for (Eigen::Index k = 0; k < N; ++k) {
+      t(k) = time;
+      time += 1e-3 * (0.5 + uniform(rng));
+      const double wd = wn * std::sqrt(1.0 - zeta * zeta);
+      const double settle = 1.0 - std::exp(-zeta * wn * t(k)) * std::cos(wd * t(k));
+      // Some draws stop early (not settled), some get noise that re-enters the band.
+      y(k) = target * (settle + 0.01 * (uniform(rng) - 0.5));
+      u(k) = 10.0 * (uniform(rng) - 0.5);
+    }
+    StepMetricsOptions options;
+    options.absolute_band = 0.002 + 0.05 * uniform(rng);
+    options.relative_band = 0.01 + 0.1 * uniform(rng);
+    const StepMetrics m = ComputeStepMetrics(t, y, target, u, options);
+
+    const double sign = target > 0.0 ? 1.0 : -1.0, r = std::abs(target);
+    const Eigen::VectorXd z = sign * y;
+    Eigen::Index peak_index = 0;
+    const double peak = z.maxCoeff(&peak_index);
+    EXPECT_EQ(m.peak_value, sign * peak) << draw;
+    EXPECT_EQ(m.peak_time_s, t(peak_index)) << draw;
+    EXPECT_EQ(m.overshoot_fraction, std::max(0.0, (peak - r) / r)) << draw;
+    EXPECT_EQ(m.undershoot_fraction, std::max(0.0, -z.minCoeff()) / r) << draw;
+    EXPECT_EQ(m.steady_state_error, std::abs(y(N - 1) - target)) << draw;
+    EXPECT_EQ(m.peak_input, u.cwiseAbs().maxCoeff()) << draw;
+    EXPECT_EQ(m.settling_time_absolute_s, ReferenceSettling(t, z, r, options.absolute_band))
+        << draw;
+    EXPECT_EQ(m.settling_time_relative_s, ReferenceSettling(t, z, r, options.relative_band * r))
+        << draw;
+    const auto lo = ReferenceCrossing(t, z, options.rise_low * r);
+    const auto hi = ReferenceCrossing(t, z, options.rise_high * r);
+    EXPECT_EQ(m.rise_time_s.has_value(), lo.has_value() && hi.has_value()) << draw;
+    if (lo && hi) EXPECT_EQ(*m.rise_time_s, *hi - *lo) << draw;
+
+    StepMetricsAccumulator accumulator(target, options);
+    for (Eigen::Index k = 0; k < N; ++k) accumulator.Add(t(k), y(k), u(k));
+    const StepMetrics streamed = accumulator.Finish();
+    EXPECT_EQ(streamed.settling_time_absolute_s, m.settling_time_absolute_s) << draw;
+    EXPECT_EQ(streamed.peak_value, m.peak_value) << draw;
+  }
+}
+
+TEST(StepMetricsAccumulatorTest, FinishNeedsTwoSamples) {
+  StepMetricsAccumulator accumulator(1.0, StepMetricsOptions{});
+  accumulator.Add(0.0, 0.5, 0.0);
+  EXPECT_THROW(accumulator.Finish(), ContractError);
 }
 
 }  // namespace

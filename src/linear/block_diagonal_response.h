@@ -1,0 +1,65 @@
+// Frequency response of a single-input system in real block-diagonal coordinates, O(n) per
+// frequency: the fast exact evaluator behind margin refinement (many frequencies per design
+// on a fixed plant).
+//
+//   A = V T V^{-1},  T = blockdiag(T_1, ..., T_k)  (real; T_j quasi-upper-triangular),
+//   C (sI - A)^{-1} b = sum_j (C V)_j (sI - T_j)^{-1} (V^{-1} b)_j.
+//
+// Construction: real Schur form A = U T U' (orthogonal U), then the diagonal blocks of T are
+// decoupled greedily from the top by Sylvester equations T11 X - X T22 = -T12 (Bavely &
+// Stewart 1979, as in MATLAB's bdschur). A cluster whose coupling X would exceed
+// max_coupling (an ill-conditioned split: nearly equal or defective eigenvalues, e.g. the double
+// pole of a rigid body without friction) grows by the next diagonal block instead, so the
+// transformation V stays well conditioned (cond(V) bounded by the product of (1 + ||X||)) and a
+// defective eigenvalue simply stays inside a block. Blocks of size 1 and 2 are evaluated in
+// closed form, larger clusters by a small complex solve.
+#pragma once
+
+#include <Eigen/Dense>
+#include <complex>
+#include <vector>
+
+namespace frlq {
+
+struct BlockDiagonalResponseOptions {
+  /// Largest max-norm of a Sylvester coupling X accepted when splitting off a cluster. > 1.
+  /// Default 1e4: each accepted split costs at most ~4 digits in the worst case, and splits of
+  /// well-separated modes have ||X|| of order 1.
+  double max_coupling = 1e4;
+};
+
+class BlockDiagonalFrequencyResponse {
+ public:
+  /// A n × n (n >= 0), b n, C p × n (p >= 1). sample_time_s > 0: discrete system evaluated at
+  /// z = e^{jωT}; 0: continuous at s = jω. Throws ContractError on inconsistent sizes or
+  /// non-finite entries. If the block form fails its reconstruction check, one dense block (the
+  /// Schur form itself, orthogonal, always exact) is used.
+  BlockDiagonalFrequencyResponse(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                         const Eigen::Ref<const Eigen::VectorXd>& b,
+                         const Eigen::Ref<const Eigen::MatrixXd>& C, double sample_time_s,
+                         const BlockDiagonalResponseOptions& options = {});
+  BlockDiagonalFrequencyResponse() = default;
+
+  /// Output `output` at angular frequency omega_rad_s. Non-finite at an exact pole.
+  std::complex<double> Evaluate(double omega_rad_s, Eigen::Index output) const;
+  /// At an arbitrary complex point s (or z for a discrete system).
+  std::complex<double> EvaluateAt(std::complex<double> point, Eigen::Index output) const;
+
+  /// Sizes of the diagonal blocks (sum = n).
+  const std::vector<int>& block_sizes() const { return block_size_; }
+  /// Eigenvalues of A (from the Schur form), in block order.
+  const Eigen::VectorXcd& eigenvalues() const { return eigenvalues_; }
+  /// Upper bound on the condition number of V used by the coupling guard.
+  double condition_bound() const { return condition_bound_; }
+
+ private:
+  double sample_time_s_ = 0.0;
+  std::vector<int> block_size_, block_offset_;
+  Eigen::MatrixXd T_;    // block diagonal
+  Eigen::VectorXd b_;    // V^{-1} b
+  Eigen::MatrixXd C_;    // C V
+  Eigen::VectorXcd eigenvalues_;
+  double condition_bound_ = 1.0;
+};
+
+}  // namespace frlq
