@@ -94,13 +94,66 @@ int YamlView::line() const {
   return mark.line >= 0 ? mark.line + 1 : -1;
 }
 
+namespace {
+thread_local YamlKeyRecorder* g_key_recorder = nullptr;
+}  // namespace
+
+YamlKeyRecorder::YamlKeyRecorder() : previous_(g_key_recorder) { g_key_recorder = this; }
+YamlKeyRecorder::~YamlKeyRecorder() { g_key_recorder = previous_; }
+YamlKeyRecorder* YamlKeyRecorder::Active() { return g_key_recorder; }
+
+std::set<std::string> YamlKeyRecorder::KeysOf(const std::string& file) const {
+  const auto it = keys_.find(file);
+  return it == keys_.end() ? std::set<std::string>() : it->second;
+}
+
+// "a.b[3].c" -> "a.b[].c", with the segment after a map iterated by Entries() -> "<name>".
+std::string YamlKeyRecorder::Pattern(const std::string& file, const std::string& path) const {
+  const auto maps = name_maps_.find(file);
+  std::string pattern;
+  std::size_t i = 0;
+  while (i < path.size()) {
+    if (path[i] == '[') {
+      i = path.find(']', i);
+      i = i == std::string::npos ? path.size() : i + 1;
+      pattern += "[]";
+      continue;
+    }
+    if (path[i] == '.') ++i;
+    std::size_t end = i;
+    while (end < path.size() && path[end] != '.' && path[end] != '[') ++end;
+    const bool free_name = maps != name_maps_.end() && maps->second.count(pattern) > 0;
+    pattern += (pattern.empty() ? "" : ".") + (free_name ? std::string("<name>")
+                                                         : path.substr(i, end - i));
+    i = end;
+  }
+  return pattern;
+}
+
+void YamlKeyRecorder::RecordKey(const std::string& file, const std::string& parent_path,
+                                std::string_view key) {
+  const std::string parent = Pattern(file, parent_path);
+  const auto maps = name_maps_.find(file);
+  const bool free_name = maps != name_maps_.end() && maps->second.count(parent) > 0;
+  keys_[file].insert((parent.empty() ? "" : parent + ".") +
+                     (free_name ? std::string("<name>") : std::string(key)));
+}
+
+void YamlKeyRecorder::RecordNameMap(const std::string& file, const std::string& path) {
+  const std::string pattern = Pattern(file, path);
+  name_maps_[file].insert(pattern);
+  keys_[file].insert((pattern.empty() ? "" : pattern + ".") + "<name>");
+}
+
 bool YamlView::Has(std::string_view key) const {
+  if (g_key_recorder && node_.IsMap()) g_key_recorder->RecordKey(*file_, path_, key);
   return node_.IsMap() && node_[std::string(key)] && !node_[std::string(key)].IsNull();
 }
 
 YamlView YamlView::Required(std::string_view key) const {
   const std::string child_path = path_.empty() ? std::string(key) : path_ + "." + std::string(key);
   if (!node_.IsMap()) Fail("a mapping with key '" + std::string(key) + "'");
+  if (g_key_recorder) g_key_recorder->RecordKey(*file_, path_, key);
   YAML::Node child = node_[std::string(key)];
   if (!child || child.IsNull()) {
     throw InputError(*file_, child_path, "", "a value (required key)", line());
@@ -124,6 +177,7 @@ std::vector<YamlView> YamlView::Elements() const {
 
 std::vector<std::pair<std::string, YamlView>> YamlView::Entries() const {
   if (!node_.IsMap()) Fail("a mapping");
+  if (g_key_recorder) g_key_recorder->RecordNameMap(*file_, path_);
   std::vector<std::pair<std::string, YamlView>> out;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
     const std::string key = it->first.as<std::string>();
@@ -138,6 +192,9 @@ void YamlView::CheckKeys(std::initializer_list<std::string_view> allowed) const 
 
 void YamlView::CheckKeys(const std::vector<std::string>& allowed) const {
   if (!node_.IsMap()) Fail("a mapping");
+  if (g_key_recorder) {
+    for (const auto& a : allowed) g_key_recorder->RecordKey(*file_, path_, a);
+  }
   for (auto it = node_.begin(); it != node_.end(); ++it) {
     const std::string key = it->first.as<std::string>();
     bool known = false;

@@ -9,8 +9,10 @@
 #include <yaml-cpp/yaml.h>
 
 #include <initializer_list>
+#include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -18,6 +20,36 @@
 #include "core/input_error.h"
 
 namespace frlq {
+
+/// While alive, records on the constructing thread every key that loaders accept (CheckKeys)
+/// or look up (Has, Required, Optional, Get*) in the files they read, as key patterns: entries
+/// of a map iterated with Entries() (names the user chooses) become "<name>", sequence elements
+/// "[]" -- "parameters.<name>.value", "coordinates[].mass". docs/config_reference.md's drift
+/// test loads every shipped file with a recorder and compares the patterns with the doc's
+/// tables. Recorders nest (the innermost records); not for use across threads.
+class YamlKeyRecorder {
+ public:
+  YamlKeyRecorder();
+  ~YamlKeyRecorder();
+  YamlKeyRecorder(const YamlKeyRecorder&) = delete;
+  YamlKeyRecorder& operator=(const YamlKeyRecorder&) = delete;
+
+  /// Key patterns recorded per file (the file label the YamlView was loaded with).
+  const std::map<std::string, std::set<std::string>>& keys() const { return keys_; }
+  /// The patterns of one file (empty when none was recorded).
+  std::set<std::string> KeysOf(const std::string& file) const;
+
+  /// The active recorder of this thread, or nullptr (used by YamlView).
+  static YamlKeyRecorder* Active();
+  void RecordKey(const std::string& file, const std::string& parent_path, std::string_view key);
+  void RecordNameMap(const std::string& file, const std::string& path);
+
+ private:
+  std::string Pattern(const std::string& file, const std::string& path) const;
+  std::map<std::string, std::set<std::string>> keys_;
+  std::map<std::string, std::set<std::string>> name_maps_;  ///< per file, patterns of Entries()
+  YamlKeyRecorder* previous_ = nullptr;
+};
 
 class YamlView {
  public:
