@@ -14,6 +14,7 @@
 #include <string>
 
 #include "control/design_evaluator.h"
+#include "control/problem_settings.h"
 #include "control/frlq_synthesis.h"
 #include "model/problem.h"
 

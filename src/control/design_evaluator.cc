@@ -205,11 +205,6 @@ DesignEvaluation DesignEvaluator::Evaluate(const FrlqWeights& weights) const {
     return result;
   }
   result.K = synthesis.K;
-  const bool paper_structure =
-      weights.input.sections.size() == 1 &&
-      std::holds_alternative<FirstOrderWeightSection>(weights.input.sections[0]) &&
-      !weights.output.has_integral_action() && design_model_.num_states() == 2;
-  if (paper_structure) result.paper_gains = PaperTable2Gains(synthesis);
   Fill(result, synthesis.controller);
   return result;
 }
@@ -459,6 +454,17 @@ void DesignEvaluator::Fill(DesignEvaluation& result,
     result.margins = ComputeMarginsRefined(ws.omega.head(count), ws.loop_gain.head(count), exact,
                                            result.stability, options_.margins);
   }
+  // Margin minima of the spec: not computed counts as not met (no verdict on a requirement that
+  // was not checked).
+  if (spec_.phase_margin_deg_min) {
+    result.spec.phase_margin_ok =
+        result.margins && result.margins->phase_margin_deg >= *spec_.phase_margin_deg_min;
+  }
+  if (spec_.gain_margin_db_min) {
+    result.spec.gain_margin_ok =
+        result.margins && result.margins->gain_margin_db >= *spec_.gain_margin_db_min;
+  }
+  result.status = result.spec.met() ? EvaluationStatus::kSpecMet : EvaluationStatus::kSpecNotMet;
   // Literal pieces only (the poles and the spec flags are in the result already).
   if (result.spec.met()) {
     result.message = "spec met";
@@ -468,6 +474,8 @@ void DesignEvaluator::Fill(DesignEvaluation& result,
     if (!result.spec.overshoot_ok) result.message += " overshoot";
     if (!result.spec.steady_state_ok) result.message += " steady_state_error";
     if (!result.spec.command_limit_ok) result.message += " command_limit";
+    if (!result.spec.phase_margin_ok) result.message += " phase_margin";
+    if (!result.spec.gain_margin_ok) result.message += " gain_margin";
   }
 }
 

@@ -62,13 +62,15 @@ struct EvaluationOptions {
   ControllerDiscretization discretization = ControllerDiscretization::kZeroOrderHold;
   /// Step simulation horizon, s. > 0 and >= 2 samples. Default 1.5 s (3 × the 0.5 s spec).
   double horizon_s = 1.5;
-  /// Sinusoidal disturbance frequency, rad/s. > 0. Default 36 (the structure resonance).
-  double disturbance_frequency_rad_s = 36.0;
-  /// Amplitude of the sinusoid added to the position measurement, m. >= 0 (0 = not evaluated).
-  /// Default 10,000 counts at 20,000 counts per 0.5588 m.
-  double position_disturbance_amplitude_m = 10000.0 * 0.5588 / 20000.0;
+  /// Sinusoidal disturbance frequency, rad/s. > 0. The problem's disturbance tests set it
+  /// (WithProblemSettings, control/problem_settings.h); the default 1 rad/s is a placeholder
+  /// that only matters when an amplitude below is > 0.
+  double disturbance_frequency_rad_s = 1.0;
+  /// Amplitude of the sinusoid added to the position measurement, m. >= 0 (0 = not evaluated,
+  /// the default; the problem's position_measurement test sets it).
+  double position_disturbance_amplitude_m = 0.0;
   /// Amplitude of the sinusoid added to the command u, in command units. >= 0 (0 = not
-  /// evaluated). The paper gives it in encoder counts; see the CLI note for the conversion.
+  /// evaluated, the default; the problem's command test sets it).
   double forward_disturbance_amplitude = 0.0;
   /// Compute the margins at the plant input (costs one controller evaluation per grid point).
   bool compute_margins = true;
@@ -97,8 +99,13 @@ struct SpecCheck {
   bool overshoot_ok = false;     ///< overshoot <= spec.overshoot_fraction_max
   bool steady_state_ok = false;  ///< steady-state error <= spec.steady_state_error_max_m
   bool command_limit_ok = true;  ///< peak |u| <= spec.command_limit_v (true when no limit)
+  /// Margins at the plant input >= spec.phase_margin_deg_min / gain_margin_db_min (true when
+  /// the spec sets no minimum; false when it does and the margins were not computed).
+  bool phase_margin_ok = true;
+  bool gain_margin_ok = true;
   bool met() const {
-    return settled_in_time && overshoot_ok && steady_state_ok && command_limit_ok;
+    return settled_in_time && overshoot_ok && steady_state_ok && command_limit_ok &&
+           phase_margin_ok && gain_margin_ok;
   }
 };
 
@@ -111,9 +118,6 @@ struct DesignEvaluation {
   FrlqWeights weights;
   /// FRLQ: u = -K xa (augmented coordinates); PD: [Kp, Kd].
   Eigen::RowVectorXd K;
-  /// The paper's (eq. 9, Table 2) gains when the structure is the paper's (one first-order
-  /// section, 2-state design model, no integral action).
-  std::optional<PaperGains> paper_gains;
   PdGains pd;
   /// Continuous controller [reference, position, velocity] -> u (before sampling).
   StateSpace controller;
@@ -195,7 +199,7 @@ class DesignEvaluator {
 };
 
 /// A design model (states [position, velocity]) as an evaluation plant: outputs = all states,
-/// named after the states (e.g. carriage_position_m, carriage_velocity_m_s), input "command".
+/// named after the states (e.g. slide_position_m, slide_velocity_m_s), input "command".
 StateSpace MakeMeasuredDesignPlant(const StateSpace& design_model);
 
 }  // namespace frlq

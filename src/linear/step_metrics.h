@@ -8,7 +8,7 @@
 // - Settling time is the last time the response is outside the band, i.e. the first time after
 //   which it stays inside until the end of the horizon. If it is outside the band at the last
 //   sample, the status is kNotSettledWithinHorizon and no time is reported.
-// - Two bands: absolute (default 3.175 mm = 1/8 in, the IIBM spec) and relative (2 % of |x_ref|,
+// - Two bands: absolute (default 3.175 mm = 1/8 in, a typical axis spec) and relative (2 % of |x_ref|,
 //   MATLAB's stepinfo convention).
 // - Overshoot = max(0, (peak - x_ref)/x_ref) for a positive step (mirrored for a negative one).
 // - Steady-state error = |y(t_end) - x_ref|, the value at the last sample of the horizon.

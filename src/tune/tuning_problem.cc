@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 
+#include "control/problem_settings.h"
+#include "core/checked_conversion.h"
+#include "core/count_limits.h"
 #include "core/input_error.h"
 #include "model/parameter_overrides.h"
 #include "model/problem.h"
@@ -18,9 +22,9 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // points that the optimizer must first make feasible.
 constexpr double kEpigraphUpper = 4.0;
 
-std::string OffsetLabel(double offset) {
+std::string Number(double value) {
   char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "offset=%+.4g m", offset);
+  std::snprintf(buffer, sizeof buffer, "%.6g", value);
   return buffer;
 }
 
@@ -30,23 +34,25 @@ std::vector<TruthModel> BuildTruthModels(const TuningConfig& config) {
   Problem problem = LoadProblem(config.problem_directory, config.parameters_file);
   const MechanicalNetwork& network = problem.truth;
   Eigen::VectorXd nominal = network.nominal_parameters();
-  if (!config.parameter_overrides.empty()) {
-    nominal = ApplyParameterOverrides(network, config.parameter_overrides, nominal,
-                                      config.path + ": parameter_overrides");
+  if (!config.parameter_values.empty()) {
+    nominal = ApplyParameterOverrides(network, config.parameter_values, nominal,
+                                      config.path + ": parameter_values");
   }
   for (const auto& [name, sd] : config.models.parameter_relative_sd) {
     if (!network.HasParameter(name)) {
-      throw InputError(config.path, "models.parameter_samples.relative_sd." + name, name,
+      throw InputError(config.path, "models.samples.relative_sd." + name, name,
                        "a parameter of " + network.file());
     }
     (void)sd;
   }
-  if (!network.HasParameter("carriage_offset_m")) {
-    throw InputError(config.path, "models.carriage_offsets_m", "",
-                     "a model with a carriage_offset_m parameter (" + network.file() + ")");
+  std::vector<Eigen::Index> sweep_index;
+  for (const ParameterSweep& sweep : config.models.sweep) {
+    if (!network.HasParameter(sweep.name)) {
+      throw InputError(config.path, "models.sweep." + sweep.name, sweep.name,
+                       "a parameter of " + network.file());
+    }
+    sweep_index.push_back(network.ParameterIndex(sweep.name));
   }
-  const Eigen::Index offset_index = network.ParameterIndex("carriage_offset_m");
-  std::vector<TruthModel> models;
   // Parameter samples: log-normal, p = p0 * exp(sd * N(0,1)), drawn once in a fixed order from
   // the configured seed so that the same config gives the same set.
   std::mt19937_64 rng(config.models.parameter_sample_seed);
@@ -60,19 +66,35 @@ std::vector<TruthModel> BuildTruthModels(const TuningConfig& config) {
     }
     samples.push_back(p);
   }
-  for (double offset : config.models.carriage_offsets_m) {
+  // Cartesian product of the sweeps, the last varying fastest (an odometer over the indices).
+  std::size_t combinations = 1;
+  for (const ParameterSweep& sweep : config.models.sweep) combinations *= sweep.values.size();
+  std::vector<TruthModel> models;
+  for (std::size_t c = 0; c < combinations; ++c) {
+    std::vector<std::pair<std::string, double>> swept;
+    std::size_t rest = c;
+    for (std::size_t k = config.models.sweep.size(); k-- > 0;) {
+      const ParameterSweep& sweep = config.models.sweep[k];
+      swept.insert(swept.begin(), {sweep.name, sweep.values[rest % sweep.values.size()]});
+      rest /= sweep.values.size();
+    }
+    std::string label;
+    for (const auto& [name, value] : swept) {
+      label += (label.empty() ? "" : ", ") + name + "=" + Number(value);
+    }
     for (std::size_t s = 0; s < samples.size(); ++s) {
       Eigen::VectorXd p = samples[s];
-      p[offset_index] = offset;
+      for (std::size_t k = 0; k < swept.size(); ++k) p[sweep_index[k]] = swept[k].second;
       const std::string invalid = network.ValidateParameters(p);
       if (!invalid.empty()) {
-        throw InputError(config.path, "models", OffsetLabel(offset),
+        throw InputError(config.path, "models.sweep", label.empty() ? "nominal" : label,
                          "physical parameters (" + invalid + ")");
       }
       TruthModel m;
-      m.carriage_offset_m = offset;
+      m.swept_values = swept;
       m.parameter_sample = s == 0 ? -1 : static_cast<int>(s) - 1;
-      m.label = OffsetLabel(offset) + (s == 0 ? "" : ", sample " + std::to_string(s - 1));
+      m.label = label.empty() ? (s == 0 ? "nominal" : "sample " + std::to_string(s - 1))
+                              : label + (s == 0 ? "" : ", sample " + std::to_string(s - 1));
       m.plant = network.AssembleStateSpace(p);
       models.push_back(std::move(m));
     }
@@ -80,12 +102,11 @@ std::vector<TruthModel> BuildTruthModels(const TuningConfig& config) {
   return models;
 }
 
-EvaluationOptions MakeEvaluationOptions(const TuningConfig& config, const Spec& spec) {
-  const EvaluationSettings& s = config.evaluation;
-  EvaluationOptions o;
-  o.signals.position_output = s.position_output;
-  o.signals.velocity_output = s.velocity_output;
-  o.signals.performance_output = s.performance_output;
+EvaluationOptions MakeEvaluationOptions(const EvaluationSettings& s, const Spec& spec) {
+  EvaluationOptions o = WithProblemSettings(EvaluationOptions{}, spec);
+  if (!s.position_output.empty()) o.signals.position_output = s.position_output;
+  if (!s.velocity_output.empty()) o.signals.velocity_output = s.velocity_output;
+  if (!s.performance_output.empty()) o.signals.performance_output = s.performance_output;
   if (s.servo_rate_hz > 0.0) {
     o.implementation = ControllerImplementation::kSampledData;
     o.servo_rate_hz = s.servo_rate_hz;
@@ -97,9 +118,19 @@ EvaluationOptions MakeEvaluationOptions(const TuningConfig& config, const Spec& 
   o.discretization = s.discretization == "tustin" ? ControllerDiscretization::kTustin
                                                   : ControllerDiscretization::kZeroOrderHold;
   o.horizon_s = s.horizon_s;
-  o.disturbance_frequency_rad_s = s.disturbance_frequency_rad_s;
-  o.position_disturbance_amplitude_m = s.disturbance_amplitude_counts / spec.counts_per_metre;
-  o.forward_disturbance_amplitude = 0.0;
+  return o;
+}
+
+EvaluationOptions MakeEvaluationOptions(const TuningConfig& config, const Spec& spec) {
+  return MakeEvaluationOptions(config.evaluation, spec);
+}
+
+EvaluationOptions MakeDetailedEvaluationOptions(const EvaluationSettings& settings,
+                                                const Spec& spec) {
+  EvaluationOptions o = MakeEvaluationOptions(settings, spec);
+  o.compute_margins = true;
+  o.record_time_series = true;
+  o.record_poles = true;
   return o;
 }
 
@@ -107,33 +138,31 @@ TuningProblem::TuningProblem(const TuningConfig& config, const std::vector<Truth
                              const StateSpace& design_model, const Spec& spec_in)
     : config_(config), travel_m_(spec_in.travel_m) {
   Require(!models.empty(), "TuningProblem: no truth models");
-  Spec spec = spec_in;
-  // The constraints of the config may be stricter or looser than the problem's spec; the
-  // evaluator's SpecCheck uses the config's values so that "spec met" means what the run asked.
-  spec.settling_time_s = config.constraints.settling_time_s;
-  spec.settling_band_m = config.constraints.settling_band_m;
-  spec.overshoot_fraction_max = config.constraints.overshoot_fraction_max;
-  spec.steady_state_error_max_m = config.constraints.steady_state_error_max_m;
-  spec.command_limit_v = config.constraints.command_limit;
-
+  // The evaluators judge against the problem's spec itself (the verdict every command gives);
+  // the config's constraints, which may only be stricter, enter as the optimizer's rows g(x).
+  const Spec& spec = spec_in;
   EvaluationOptions fast = MakeEvaluationOptions(config, spec);
   const bool needs_margins = config.constraints.phase_margin_deg_min.has_value() ||
-                             config.constraints.gain_margin_db_min.has_value();
+                             config.constraints.gain_margin_db_min.has_value() ||
+                             spec.phase_margin_deg_min.has_value() ||
+                             spec.gain_margin_db_min.has_value();
   needs_series_ = config.formulation == ConstraintFormulation::kSampled ||
                   config.objective == TuningObjective::kTrackingError;
   fast.compute_margins = needs_margins;
   fast.record_time_series = needs_series_;
   fast.record_poles = false;
-  if (config.objective == TuningObjective::kForwardDisturbance) {
-    // One volt of command disturbance: the amplitude scales the response linearly, so the
-    // optimum does not depend on it; the reports state the paper-scale conversion.
-    fast.forward_disturbance_amplitude = 1.0;
+  // The disturbance objectives need the problem's test at that injection point.
+  if (config.objective == TuningObjective::kFeedbackDisturbance &&
+      !(fast.position_disturbance_amplitude_m > 0.0)) {
+    throw InputError(config.path, "objective", "feedback_disturbance",
+                     "a problem whose spec.yaml declares a position_measurement disturbance");
   }
-  detailed_options_ = fast;
-  detailed_options_.compute_margins = true;
-  detailed_options_.record_time_series = true;
-  detailed_options_.record_poles = true;
-  detailed_options_.forward_disturbance_amplitude = 1.0;
+  if (config.objective == TuningObjective::kForwardDisturbance &&
+      !(fast.forward_disturbance_amplitude > 0.0)) {
+    throw InputError(config.path, "objective", "forward_disturbance",
+                     "a problem whose spec.yaml declares a command disturbance");
+  }
+  detailed_options_ = MakeDetailedEvaluationOptions(config.evaluation, spec);
   design_model_ = design_model;
   spec_ = spec;
   for (const TruthModel& m : models) {
@@ -144,10 +173,12 @@ TuningProblem::TuningProblem(const TuningConfig& config, const std::vector<Truth
 
   if (config.formulation == ConstraintFormulation::kSampled) {
     const double dt = evaluators_.front()->sample_time_s();
-    sample_stride_ = std::max(
-        1, static_cast<int>(std::lround(config.constraints.constraint_sample_time_s / dt)));
-    const int num_samples =
-        static_cast<int>(std::floor(config.evaluation.horizon_s / dt + 1e-9)) + 1;
+    sample_stride_ = static_cast<int>(std::max<std::int64_t>(
+        1, CheckedInteger(std::round(config.constraints.constraint_sample_time_s / dt), 0,
+                          kMaxTimeSamples, "constraint_sample_time_s / dt")));
+    const int num_samples = static_cast<int>(
+        CheckedInteger(std::floor(config.evaluation.horizon_s / dt + 1e-9) + 1, 2, kMaxTimeSamples,
+                       "samples over evaluation.horizon_s"));
     num_sampled_ = (num_samples + sample_stride_ - 1) / sample_stride_;
     first_settled_sample_ = num_sampled_;
     for (int k = 0; k < num_sampled_; ++k) {

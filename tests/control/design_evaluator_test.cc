@@ -1,5 +1,6 @@
 // Tests of the fast design evaluator (control/design_evaluator.h).
 #include "control/design_evaluator.h"
+#include "control/problem_settings.h"
 
 #include <gtest/gtest.h>
 
@@ -108,7 +109,8 @@ TEST_F(DesignEvaluatorTest, EveryModeAndDefectivePlantMatchGenericPathAndExactMa
 
 TEST_F(DesignEvaluatorTest, DisturbanceAmplitudeEqualsSimulatedSteadyState) {
   const StateSpace truth = problem_->truth.AssembleStateSpace();
-  EvaluationOptions options;
+  // The problem's disturbance tests (spec.yaml), with a larger command amplitude.
+  EvaluationOptions options = WithProblemSettings(EvaluationOptions{}, problem_->spec);
   options.forward_disturbance_amplitude = 2.0;
   const DesignEvaluator evaluator(truth, problem_->DefaultDesignModel(), problem_->spec, options);
   const DesignEvaluation e = evaluator.EvaluatePd(40.0, 1.5);
@@ -123,7 +125,8 @@ TEST_F(DesignEvaluatorTest, DisturbanceAmplitudeEqualsSimulatedSteadyState) {
                                  ? options.position_disturbance_amplitude_m
                                  : options.forward_disturbance_amplitude;
     Eigen::MatrixXd inputs = Eigen::MatrixXd::Zero(4, N);
-    inputs.row(port) = SinusoidSamples(amplitude, 36.0, 0.0, T, N).transpose();
+    inputs.row(port) =
+        SinusoidSamples(amplitude, options.disturbance_frequency_rad_s, 0.0, T, N).transpose();
     const SimulationResult sim = SimulateInputSequence(loop.system, inputs, T);
     const double simulated =
         SteadyStateAmplitude(sim.time_s, sim.outputs.row(ClosedLoopPorts::kPosition), 6.0);
@@ -142,7 +145,8 @@ TEST_F(DesignEvaluatorTest, DisturbanceAmplitudeEqualsSimulatedSteadyState) {
 
 TEST_F(DesignEvaluatorTest, PdBaselineGoesThroughTheSameCode) {
   const StateSpace truth = problem_->truth.AssembleStateSpace();
-  const DesignEvaluator evaluator(truth, problem_->DefaultDesignModel(), problem_->spec);
+  const DesignEvaluator evaluator(truth, problem_->DefaultDesignModel(), problem_->spec,
+                                  WithProblemSettings(EvaluationOptions{}, problem_->spec));
   const DesignEvaluation pd = evaluator.EvaluatePd(40.0, 1.5);
   const DesignEvaluation generic =
       evaluator.EvaluateController(MakePdController({40.0, 1.5}), "pd");
@@ -157,7 +161,7 @@ TEST_F(DesignEvaluatorTest, PdBaselineGoesThroughTheSameCode) {
 TEST_F(DesignEvaluatorTest, SampledDesignModelLoopApproachesContinuous) {
   const StateSpace design = problem_->DefaultDesignModel();
   const StateSpace plant = MakeMeasuredDesignPlant(design);
-  EvaluationOptions sampled_options;
+  EvaluationOptions sampled_options = WithProblemSettings(EvaluationOptions{}, problem_->spec);
   sampled_options.servo_rate_hz = 5000.0;
   EvaluationOptions continuous_options = sampled_options;
   continuous_options.implementation = ControllerImplementation::kContinuous;
@@ -210,12 +214,11 @@ TEST_F(DesignEvaluatorTest, ConcurrentEvaluationsGiveIdenticalResults) {
   for (double peak : peaks) EXPECT_EQ(peak, reference.step.peak_value);
 }
 
-TEST_F(DesignEvaluatorTest, PaperDesignOnDesignModelHasPaperGainsAndIsStable) {
+TEST_F(DesignEvaluatorTest, PaperDesignOnDesignModelIsStable) {
   const StateSpace design = problem_->DefaultDesignModel();
   const DesignEvaluator evaluator(MakeMeasuredDesignPlant(design), design, problem_->spec);
   const DesignEvaluation e = evaluator.Evaluate(MakePaperWeights());
   ASSERT_TRUE(e.evaluated()) << e.message;
-  ASSERT_TRUE(e.paper_gains.has_value());
   ASSERT_TRUE(e.margins.has_value());
   EXPECT_EQ(e.margins->closed_loop_stability, LoopStability::kStable);
   // LQ loops broken at the plant input have at least 60° phase margin in continuous time (the
