@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "cli/commands.h"
+#include "cli/example_configs.h"
 #include "core/input_error.h"
 #include "core/provenance.h"
 
@@ -28,6 +29,19 @@ int main(int argc, char** argv) {
   AddIdentifyCommand(root, commands);
   AddRunCommand(root, commands);
   AddBatchCommand(root, commands);
+  AddInitCommand(root, commands);
+  // `frlq <command> --example-config`: a commented example that loads (cli/example_configs.h).
+  for (const auto& command : commands) {
+    const std::string example = ExampleConfig(command.app->get_name());
+    if (example.empty()) continue;
+    command.app->add_flag_callback(
+        "--example-config",
+        [example] {
+          std::cout << example;
+          throw CLI::Success();
+        },
+        "print a commented example config (it loads when run from the source tree root) and exit");
+  }
 
   try {
     root.parse(argc, argv);

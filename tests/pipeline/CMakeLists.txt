@@ -15,4 +15,13 @@ if(TARGET frlq::pipeline)
                    ${sample_html})
   set_tests_properties(pipeline_spec_report_browser_check PROPERTIES
     FIXTURES_REQUIRED spec_report_html LABELS browser TIMEOUT 600)
+
+  # The main job end to end on the second shipped problem (small budgets: the fast CI job of
+  # the same code that runs problems/iibm_axis1).
+  if(TARGET frlq)
+    add_test(NAME pipeline_run_two_mass_belt
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_problem_test.sh $<TARGET_FILE:frlq>
+                     ${PROJECT_SOURCE_DIR} two_mass_belt)
+    set_tests_properties(pipeline_run_two_mass_belt PROPERTIES TIMEOUT 600 LABELS end_to_end)
+  endif()
 endif()
