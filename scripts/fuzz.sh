@@ -16,8 +16,9 @@
 # shipped files listed in tests/fuzz/CMakeLists.txt and the regression corpus
 # tests/data/fuzz_regressions/<target>/ (the corpus grows over runs), runs each target at
 # nice 10, and prints a table: CPU seconds, executions, coverage, corpus size, findings.
-# Findings (crash-*, timeout-*, oom-*, leak-*) land in <build>/findings/<target>/: fix the
-# bug, then copy the input into tests/data/fuzz_regressions/<target>/ so that CTest replays it.
+# Findings (crash-*, timeout-*, oom-*, leak-*; slow-unit-* are listed but not counted) land in
+# <build>/findings/<target>/: fix the bug, then copy the input into
+# tests/data/fuzz_regressions/<target>/ so that CTest replays it.
 # Exit status 1 when any target has a finding.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -68,10 +69,12 @@ run_one() {
   nice -n 10 "$build/tests/fuzz/${t}_fuzzer" -max_total_time=$((50 * cpu_budget)) -timeout=20 \
     -rss_limit_mb=2560 -malloc_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$findings/" "$corpus" > "$log" 2>&1 &
-  local pid=$! used=0
+  local pid=$! used=0 now
   while kill -0 "$pid" 2> /dev/null; do
     sleep 2
-    used=$(awk -v hz="$ticks" '{printf "%d", ($14 + $15) / hz}' "/proc/$pid/stat" 2> /dev/null) || break
+    now=$(awk -v hz="$ticks" '{printf "%d", ($14 + $15) / hz}' "/proc/$pid/stat" 2> /dev/null) ||
+      break
+    used="$now"
     if ((used >= cpu_budget)); then
       echo "$used" > "$log.cpu"
       kill -INT "$pid" 2> /dev/null || true
@@ -86,13 +89,15 @@ run_one() {
   [[ -n "$execs" ]] || execs=$(grep -oE '^#[0-9]+' "$log" | tail -1 | tr -d '#' || true)
   cov=$(grep -oE '(cov|ft): [0-9]+' "$log" | tail -2 | tr '\n' ' ' || true)
   size=$(find "$corpus" -type f | wc -l)
-  found=$(find "$findings" -type f | wc -l)
+  # slow-unit-* (an input over 10 s of wall time) is not counted: on a loaded machine the wall
+  # time of a nice'd process says little; replay it to judge (real hangs are timeout-*).
+  found=$(find "$findings" -type f ! -name 'slow-unit-*' | wc -l)
   printf '%-20s %8s %12s %-20s %7s %8s\n' "$t" "${cpu:-?}" "${execs:-?}" "${cov:-?}" "$size" "$found"
 }
 
 printf '%-20s %8s %12s %-20s %7s %8s\n' target cpu_s executions coverage corpus findings
 pids=()
-summary="$build/fuzz_summary.txt"
+summary="$build/fuzz_summary.$$.txt"
 : > "$summary"
 for t in "${targets[@]}"; do
   run_one "$t" >> "$summary" &
