@@ -49,7 +49,9 @@ std::string Compose(const std::string& file, const std::string& location, const 
   } else if (!location.empty()) {
     out << " is missing or empty";
   }
-  out << ": expected " << expected;
+  // "file: expected a YAML file (no such file)", not "file: : expected ..." when the file
+  // itself is the problem.
+  out << (location.empty() && value.empty() ? "expected " : ": expected ") << expected;
   return out.str();
 }
 }  // namespace

@@ -6,7 +6,7 @@ if(TARGET frlq)
   if(FRLQ_PYTHON3)
     add_test(NAME cli_bad_input_corpus
              COMMAND ${FRLQ_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_corpus.py
-                     $<TARGET_FILE:frlq> --source ${PROJECT_SOURCE_DIR} --jobs 3
+                     $<TARGET_FILE:frlq> --source ${PROJECT_SOURCE_DIR} --jobs 3 --timeout 15
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(cli_bad_input_corpus PROPERTIES TIMEOUT 300 LABELS "cli")
   endif()

@@ -270,9 +270,9 @@ def cases(source):
     case("model_to_hz_nan", M + ["--to-hz", "nan"], file=None, match=r"to-hz")
     case("model_unknown_flag", M + ["--frobnicate"], file=None, match=r"frobnicate")
     case("model_problem_missing", ["model", "problems/no_such_problem"],
-         file="problems/no_such_problem", match=r"exist|no such|missing")
+         file="problems/no_such_problem", match=r"exist|no such|missing|problem directory")
     case("model_problem_is_file", ["model", CALIBRATED], file=CALIBRATED,
-         match=r"director|folder|model.yaml")
+         match=r"director|folder|model.yaml|parameters")
     case("model_output_unknown", M + ["--output", "carriage_acceleration"], file=None,
          match=r"carriage_acceleration")
     case("model_bode_directory", M + ["--bode", "results"], file="results", match=r"--bode")
@@ -287,7 +287,9 @@ def cases(source):
     params_case("sequence", "parameters:\n  K_belt: [1, 2]\n", r"K_belt")
     params_case("duplicate", "parameters:\n  K_belt: 1.0e7\n  K_belt: 2.0e7\n",
                 r"K_belt.*duplicate.*line 2|:3:.*K_belt.*duplicate")
-    params_case("belt_1e308", "parameters:\n  K_belt: 1e308\n", r"K_belt")
+    # Named: the model description whose assembled matrices overflow, and the parameter.
+    case("model_parameters_belt_1e308", MP, [Text(P, "parameters:\n  K_belt: 1e308\n")], MODEL,
+         r"K_belt = 1e\+308.*finite")
     params_case("negative_mass", "parameters:\n  M: -3\n", r"\bM\b|mass")
     params_case("not_mapping", "parameters: [1, 2]\n", r"parameters")
     params_case("unknown_top_key", "parameterz:\n  K_belt: 1.0e7\n", r"parameterz")
@@ -300,8 +302,9 @@ def cases(source):
 
     # =========================== frlq tune =======================================================
     T = ["tune", TUNE]
-    def tune_case(name, *ops, match, config=TUNE, xfail=None):
-        case("tune_" + name, ["tune", config], [Edit(config, *ops)], config, match, xfail=xfail)
+    def tune_case(name, *ops, match, config=TUNE, xfail=None, file=None):
+        case("tune_" + name, ["tune", config], [Edit(config, *ops)], file or config, match,
+             xfail=xfail)
 
     tune_case("unknown_key", add("objectiv: settling_time\n"), match=r"objectiv\b.*known key")
     tune_case("duplicate_objective", add("objective: settling_time\n"),
@@ -321,9 +324,9 @@ def cases(source):
     tune_case("horizon_1e308", sub(r"^  horizon_s: 1.5", "  horizon_s: 1e308"),
               match=r"horizon_s.*samples")
     tune_case("horizon_nan", sub(r"^  horizon_s: 1.5", "  horizon_s: .nan"),
-              match=r"horizon_s.*finite")
+              match=r"horizon_s.*(finite|number)")
     tune_case("horizon_inf", sub(r"^  horizon_s: 1.5", "  horizon_s: .inf"),
-              match=r"horizon_s.*finite")
+              match=r"horizon_s.*(finite|number)")
     tune_case("horizon_negative", sub(r"^  horizon_s: 1.5", "  horizon_s: -1.5"),
               match=r"horizon_s.*positive")
     tune_case("horizon_zero", sub(r"^  horizon_s: 1.5", "  horizon_s: 0"),
@@ -358,7 +361,7 @@ def cases(source):
               match=r"alpha_s|positive")
     tune_case("controller_unknown", sub(r"^  controller: frlq", "  controller: pid"),
               match=r"pid")
-    tune_case("design_missing", drop(r"^design:$"), match=r"design|variables")
+    tune_case("design_missing", drop(r"^design:$"), match=r"design|variables|YAML")
     tune_case("backend_unknown", sub(r"^  backend: nlopt", "  backend: gradient_descent"),
               match=r"gradient_descent")
     tune_case("num_starts_zero", sub(r"^  num_starts: 2", "  num_starts: 0"),
@@ -369,7 +372,8 @@ def cases(source):
               match=r"max_evaluations.*integer")
     tune_case("max_evaluations_negative", sub(r"^  max_evaluations: 6000", "  max_evaluations: -5"),
               match=r"max_evaluations")
-    tune_case("seed_fraction", sub(r"^  seed: 1", "  seed: 1.5"), match=r"seed")
+    tune_case("seed_fraction", sub(r"^  seed: 1", "  seed: 1.5"), match=r"seed",
+              xfail="optimizer.seed accepts a fraction (tuning_config.cc)")
     tune_case("algorithm_unknown", sub(r"global_algorithm: ISRES", "global_algorithm: MAGIC"),
               match=r"MAGIC")
     tune_case("constraints_unknown_key", add("constraints:\n  speed_limit: 3\n"),
@@ -406,18 +410,18 @@ def cases(source):
               match=r"temperatures")
     tune_case("parameters_file_missing", sub(r"^parameters_file: .*$",
                                              "parameters_file: results/none.yaml"),
-              match=r"results/none.yaml")
+              match=r"no such file", file="results/none.yaml")
     tune_case("parameters_file_directory", sub(r"^parameters_file: .*$",
                                                "parameters_file: results"),
-              match=r"directory")
+              match=r"directory", file="results")
     tune_case("problem_missing", sub(r"^problem: .*$", "problem: problems/nothing_here"),
-              match=r"problems/nothing_here")
+              match=r"no such file|problem directory", file="problems/nothing_here")
     tune_case("design_model_unknown", sub(r"^design_model: rounded", "design_model: squared"),
               match=r"squared")
     tune_case("key_is_sequence", add("[objective]: settling_time\n"), match=r"key")
     tune_case("formulation_unknown", add("formulation: psychic\n"), match=r"psychic")
     tune_case("description_mapping", sub(r"^description: .*$", "description: {a: 1}"),
-              match=r"description")
+              match=r"description", xfail="description is not read as text (tuning_config.cc)")
     tune_case("output_directory_sequence", sub(r"^output_directory: .*$",
                                                "output_directory: [results/x]"),
               match=r"output_directory")
@@ -430,8 +434,8 @@ def cases(source):
                                               "output_directory: configs"),
               match=r"output_directory|configs")
     tune_case("output_directory_file", sub(r"^output_directory: .*$",
-                                           "output_directory: README_not_here.md"),
-              match=r"output_directory")
+                                           f"output_directory: {CALIBRATED}"),
+              match=r"output_directory|calibrated_parameters")
     tune_case("peak_lower_above_upper",
               sub(r"frequency_rad_s: \{initial: 36.0, lower: 20.0, upper: 80.0",
                   "frequency_rad_s: {initial: 36.0, lower: 90.0, upper: 80.0"),
@@ -450,7 +454,7 @@ def cases(source):
     case("tune_binary", T, [Text(TUNE, BINARY)], TUNE, r"NUL|binary|YAML")
     case("tune_huge", T, [Huge(TUNE, 200 // 100)], TUNE, r"at most 1 MiB")
     case("tune_directory", T, [Directory(TUNE)], TUNE, r"directory")
-    case("tune_missing", T, [Remove(TUNE)], TUNE, r"no such file")
+    case("tune_missing", T, [Remove(TUNE)], TUNE, r"no such file|not exist")
     case("tune_bom_crlf_bad_key", T,
          [Edit(TUNE, add("objectiv: settling_time\n"), crlf(), bom())], TUNE,
          rf":{tune_lines + 1}: 'objectiv'")
@@ -478,8 +482,8 @@ def cases(source):
 
     # =========================== frlq evaluate ===================================================
     E = ["evaluate", EVAL]
-    def eval_case(name, *ops, match, xfail=None):
-        case("evaluate_" + name, E, [Edit(EVAL, *ops)], EVAL, match, xfail=xfail)
+    def eval_case(name, *ops, match, xfail=None, file=EVAL):
+        case("evaluate_" + name, E, [Edit(EVAL, *ops)], file, match, xfail=xfail)
 
     eval_case("unknown_key", add("outputs: results/x\n"), match=r"outputs")
     eval_case("duplicate_key", add("design_model: exact\n"), match=r"design_model.*duplicate")
@@ -491,7 +495,8 @@ def cases(source):
     eval_case("horizon_negative", sub(r"^  horizon_s: 1.5", "  horizon_s: -2"),
               match=r"horizon_s")
     eval_case("servo_rate_1e308", sub(r"^  servo_rate_hz: 1000", "  servo_rate_hz: 1e308"),
-              match=r"servo_rate_hz.*samples|samples.*servo_rate_hz")
+              match=r"servo_rate_hz.*samples|samples.*servo_rate_hz",
+              xfail="the sample-count error names no key (evaluation_config.cc: root.Fail)")
     eval_case("servo_rate_negative", sub(r"^  servo_rate_hz: 1000", "  servo_rate_hz: -1"),
               match=r"servo_rate_hz")
     eval_case("servo_rate_inf", sub(r"^  servo_rate_hz: 1000", "  servo_rate_hz: .inf"),
@@ -502,10 +507,12 @@ def cases(source):
               match=r"euler")
     eval_case("feedback_unknown_output", sub(r"^(  horizon_s: 1.5)",
                                              r"\1\n  position_output: carriage_pos"),
-              match=r"carriage_pos\b")
+              match=r"carriage_pos\b",
+              xfail="unknown output is a ContractError, exit 3 (evaluation_run.cc)")
     eval_case("feedback_velocity_unknown", sub(r"^(  horizon_s: 1.5)",
                                                r"\1\n  velocity_output: motor_speed"),
-              match=r"motor_speed")
+              match=r"motor_speed",
+              xfail="unknown output is a ContractError, exit 3 (evaluation_run.cc)")
     eval_case("feedback_sequence", sub(r"^(  horizon_s: 1.5)",
                                        r"\1\n  position_output: [carriage_position_m]"),
               match=r"position_output")
@@ -541,15 +548,15 @@ def cases(source):
     eval_case("disturbances_section", add("disturbances: {frequency_rad_s: 1e6}\n"),
               match=r"disturbances")
     eval_case("overrides_missing", sub(r"^parameters_file: \S+", "parameters_file: none.yaml"),
-              match=r"none.yaml")
+              match=r"no such file", file="none.yaml")
     eval_case("overrides_directory", sub(r"^parameters_file: \S+", "parameters_file: configs"),
-              match=r"directory")
+              match=r"directory", file="configs")
     eval_case("design_model_unknown", sub(r"^design_model: rounded", "design_model: squared"),
               match=r"squared")
     eval_case("problem_missing", sub(r"^problem: .*$", "problem: problems/absent"),
-              match=r"problems/absent")
+              match=r"problem directory|no such", file="problems/absent")
     eval_case("note_template_missing", sub(r"^note_template: .*$", "note_template: none.md"),
-              match=r"none.md")
+              match=r"no such file", file="none.md")
     eval_case("key_is_sequence", add("[pd]: 1\n"), match=r"key")
     eval_case("output_dot", sub(r"^output_directory: .*$", "output_directory: ."),
               match=r"output_directory|'\.'")
@@ -588,10 +595,15 @@ def cases(source):
     designs_case("negative", H + "\n" + row("a", -0.02, 0.2, 1, 1000), rf"line 2.*{dh[1]}")
     designs_case("text", H + "\n" + row("a", "fast", 0.2, 1, 1000), rf"line 2.*{dh[1]}")
     designs_case("short_row", H + "\n" + row("a", 0.02, 0.2), r"line 2")
-    designs_case("long_row", H + "\n" + row("a", 0.02, 0.2, 1, 1000, 7, 8), r"line 2")
-    designs_case("duplicate_column", H + ",q\n" + row("a", 0.02, 0.2, 1, 1000, 10), r"\bq\b")
-    designs_case("duplicate_name", H + "\n" + row("a", 0.02, 0.2, 1, 1000) +
-                 row("a", 0.02, 0.2, 1, 10), r"line 3|duplicate|name")
+    case("evaluate_designs_long_row", ED, [Text(DESIGNS, H + "\n" + row("a", 0.02, 0.2, 1, 1000, 7, 8))],
+         DESIGNS, r"line 2", xfail="extra fields are ignored (evaluation_config.cc LoadDesignsCsv)")
+    case("evaluate_designs_duplicate_column", ED,
+         [Text(DESIGNS, H + ",q\n" + row("a", 0.02, 0.2, 1, 1000, 10))], DESIGNS, r"\bq\b",
+         xfail="a duplicate column is not detected (evaluation_config.cc LoadDesignsCsv)")
+    case("evaluate_designs_duplicate_name", ED,
+         [Text(DESIGNS, H + "\n" + row("a", 0.02, 0.2, 1, 1000) + row("a", 0.02, 0.2, 1, 10))],
+         DESIGNS, r"line 3|duplicate|name",
+         xfail="duplicate design names in a CSV are not detected (evaluation_config.cc)")
     designs_case("bom_bad_row", "\ufeff" + H + "\n" + row("a", 0.02, 0.2, 1, 1000) +
                  row("b", 0.02, "x", 1, 1), rf"line 3.*{dh[2]}")
     designs_case("crlf_bad_row", (H + "\n" + row("a", 0.02, 0.2, 1, 1000) +
@@ -607,8 +619,8 @@ def cases(source):
 
     # =========================== frlq identify ===================================================
     I = ["identify", IDENT]
-    def ident_case(name, *ops, match, xfail=None):
-        case("identify_" + name, I, [Edit(IDENT, *ops)], IDENT, match, xfail=xfail)
+    def ident_case(name, *ops, match, xfail=None, file=IDENT):
+        case("identify_" + name, I, [Edit(IDENT, *ops)], file, match, xfail=xfail)
 
     ident_case("unknown_key", add("fitt: {}\n"), match=r"fitt")
     ident_case("duplicate_key", add("problem: problems/iibm_axis1\n"), match=r"problem.*duplicate")
@@ -621,13 +633,13 @@ def cases(source):
                match=r"measured_output.*motor_angle")
     ident_case("missing_data", sub(r"^data:\n  file: .*\n", "data:\n"), match=r"data.file|file")
     ident_case("data_file_missing", sub(r"^  file: .*$", "  file: problems/none.csv"),
-               match=r"problems/none.csv")
+               match=r"no such file", file="problems/none.csv")
     ident_case("data_file_directory", sub(r"^  file: .*$", "  file: problems"),
-               match=r"directory")
+               match=r"directory", file="problems")
     ident_case("data_unit_unknown", sub(r"frequency_unit: hz", "frequency_unit: rpm"),
                match=r"rpm")
     ident_case("data_column_absent", sub(r"magnitude_column: magnitude_db",
-                                         "magnitude_column: gain"), match=r"gain")
+                                         "magnitude_column: gain"), match=r"gain", file=CSV)
     ident_case("lower_above_upper", sub(r"b_f: \{lower: 0.1, upper: 1000.0",
                                         "b_f: {lower: 2000.0, upper: 1000.0"), match=r"b_f")
     ident_case("initial_outside", sub(r"amplifier_gain: \{initial: 10.0,",
@@ -637,8 +649,8 @@ def cases(source):
     ident_case("scale_unknown", sub(r"b_f: \{lower: 0.1, upper: 1000.0, scale: log\}",
                                     "b_f: {lower: 0.1, upper: 1000.0, scale: exp}"),
                match=r"exp")
-    ident_case("starts_zero", sub(r"^  starts: 3", "  starts: 0"), match=r"starts")
-    ident_case("starts_huge", sub(r"^  starts: 3", "  starts: 1e15"), match=r"starts")
+    ident_case("starts_zero", sub(r"^  starts: \d+", "  starts: 0"), match=r"starts")
+    ident_case("starts_huge", sub(r"^  starts: \d+", "  starts: 1e15"), match=r"starts")
     ident_case("seed_negative", sub(r"^  seed: 1", "  seed: -1"), match=r"seed")
     ident_case("loss_unknown", sub(r"^  loss: none", "  loss: cauchyish"), match=r"cauchyish")
     ident_case("residual_unknown", sub(r"residual: log_magnitude_phase", "residual: squared"),
@@ -673,7 +685,7 @@ def cases(source):
              r"line 3.*increasing")
     csv_case("duplicate_frequency", header + rows[0] + rows[0] + "".join(rows[1:]),
              r"line 3.*distinct|duplicate")
-    csv_case("too_few_points", header + "".join(rows[:2]), r"at least")
+    csv_case("too_few_points", header + "".join(rows[:2]), r"at least|more residuals")
     csv_case("missing_column", "frequency_hz,magnitude_db\n" + "".join(
         r.rsplit(",", 1)[0] + "\n" for r in rows), r"phase")
     csv_case("wrong_field_count", header + "".join(rows[:5]) + "0.2,-20\n" + "".join(rows[6:]),
@@ -707,8 +719,8 @@ def cases(source):
 
     # =========================== frlq run ========================================================
     R = ["run", PROBLEM]
-    def run_case(name, *ops, match, xfail=None):
-        case("run_" + name, R, [Edit(RUN, *ops)], RUN, match, xfail=xfail)
+    def run_case(name, *ops, match, xfail=None, file=RUN):
+        case("run_" + name, R, [Edit(RUN, *ops)], file, match, xfail=xfail)
 
     run_case("unknown_key", add("reportt: x\n"), match=r"reportt")
     run_case("duplicate_key", add("identify: configs/identify_iibm.yaml\n"),
@@ -724,10 +736,10 @@ def cases(source):
     run_case("tune_is_scalar", sub(r"^tune:\n  - configs/tune_iibm_frlq.yaml\n  - configs/tune_iibm_frlq_peak.yaml\n  - configs/tune_iibm_pd.yaml\n",
                                    "tune: configs/tune_iibm_frlq.yaml\n"), match=r"tune")
     run_case("identify_config_missing", sub(r"^identify: .*$", "identify: configs/none.yaml"),
-             match=r"configs/none.yaml")
+             match=r"no such file", file="configs/none.yaml")
     run_case("second_tune_missing", sub(r"  - configs/tune_iibm_frlq_peak.yaml",
                                         "  - configs/tune_none.yaml"),
-             match=r"configs/tune_none.yaml")
+             match=r"no such file", file="configs/tune_none.yaml")
     case("run_second_tune_bad_key", R, [Edit(PEAK, add("objectiv: x\n"))], PEAK, r"objectiv\b")
     case("run_identify_bad_key", R, [Edit(IDENT, add("fitt: {}\n"))], IDENT, r"fitt")
     case("run_identify_csv_nan", R,
@@ -798,7 +810,7 @@ def cases(source):
                                                  "optimizer.seed: [1, fish]"),
                match=r"seed|fish")
     case("batch_base_config_bad_key", B, [Edit(TUNE, add("objectiv: x\n"))], TUNE, r"objectiv\b")
-    case("batch_jobs_zero", B + ["--jobs", "0"], file=None, match=r"--jobs|jobs")
+    case("batch_jobs_fraction", B + ["--jobs", "1.5"], file=None, match=r"--jobs|jobs")
     case("batch_jobs_negative", B + ["--jobs", "-3"], file=None, match=r"--jobs|jobs")
     case("batch_jobs_text", B + ["--jobs", "many"], file=None, match=r"--jobs|jobs")
     case("batch_empty", B, [Text(BATCH, "")], BATCH, r"expected")

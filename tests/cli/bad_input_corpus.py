@@ -72,7 +72,12 @@ def run_case(case, frlq, template, keep, timeout):
     started = time.monotonic()
     try:
         shutil.copytree(template, work, dirs_exist_ok=True, symlinks=True)
-        case.prepare(work)
+        try:
+            case.prepare(work)
+        except (ValueError, OSError) as e:  # a shipped file changed under the case's mutation
+            reasons.append(f"case set-up failed: {e}")
+            return case, reasons, "", time.monotonic() - started, {
+                "clear": False, "wrong_exit": False, "results_changed": False}
         before = tree_state(work)
         argv = [frlq] + [a.replace("{work}", work) for a in case.argv]
         try:
