@@ -6,6 +6,8 @@
 #include <sstream>
 #include <variant>
 
+#include "core/checked_conversion.h"
+#include "core/count_limits.h"
 #include "core/input_error.h"
 #include "linear/discretization.h"
 #include "linear/frequency_response.h"
@@ -73,6 +75,11 @@ bool EvaluationOptions::IsValid(std::string* error) const {
   }
   if (!(horizon_s > 0.0 && std::isfinite(horizon_s) && horizon_s * servo_rate_hz >= 1.0)) {
     return fail("horizon_s", horizon_s, "must be finite and at least one servo period");
+  }
+  if (!(horizon_s * servo_rate_hz < static_cast<double>(kMaxTimeSamples))) {
+    return fail("horizon_s", horizon_s,
+                "times servo_rate_hz must be below " + std::to_string(kMaxTimeSamples) +
+                    " samples");
   }
   if (!(disturbance_frequency_rad_s > 0.0 && std::isfinite(disturbance_frequency_rad_s))) {
     return fail("disturbance_frequency_rad_s", disturbance_frequency_rad_s,
@@ -150,8 +157,8 @@ DesignEvaluator::DesignEvaluator(const StateSpace& plant, const StateSpace& desi
           "DesignEvaluator: the plant outputs used must have no feedthrough (D = 0)");
 
   sample_time_s_ = 1.0 / options_.servo_rate_hz;
-  num_samples_ =
-      static_cast<Eigen::Index>(std::floor(options_.horizon_s / sample_time_s_ + 1e-9)) + 1;
+  num_samples_ = CheckedInteger(std::floor(options_.horizon_s / sample_time_s_ + 1e-9) + 1, 2,
+                                kMaxTimeSamples, "DesignEvaluator: samples over horizon_s");
   metrics_options_.absolute_band = spec_.settling_band_m;
 
   // The plant as the loop sees it (ZOH at the servo period for the sampled-data loop,

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "core/checked_conversion.h"
+#include "core/count_limits.h"
 #include "core/input_error.h"
 #include "linear/discretization.h"
 
@@ -103,7 +105,8 @@ SimulationResult SimulateStep(const StateSpace& system, double amplitude, double
           "SimulateStep: t_final_s = " + std::to_string(t_final_s) + "; expected >= 0");
   // Number of whole periods in the horizon; the small allowance makes 1.5 / 0.001 give 1500
   // periods although the quotient is 1499.9999999999998 in floating point.
-  const auto periods = static_cast<Eigen::Index>(std::floor(t_final_s / sample_time_s + 1e-9));
+  const Eigen::Index periods = CheckedInteger(std::floor(t_final_s / sample_time_s + 1e-9), 0,
+                                              kMaxTimeSamples, "SimulateStep: periods");
   Eigen::MatrixXd inputs = Eigen::MatrixXd::Zero(system.num_inputs(), periods + 1);
   inputs.row(input).setConstant(amplitude);
   return SimulateInputSequence(system, inputs, sample_time_s, Eigen::VectorXd(), options);
