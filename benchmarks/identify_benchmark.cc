@@ -1,5 +1,8 @@
-// Speed of identification: one fit of the 13th-order IIBM model to a 300-point sweep (budget in
-// the issue: 100 ms on one core) and the evaluation of the model with Jets.
+// Speed of identification: one local fit of the 13th-order IIBM model to a 300-point sweep, the
+// DEFAULT global fit (issue 9: under 1 s median on one core) from Table 1 values, and the
+// evaluation of the model with Jets by the modal (one eigendecomposition per parameter set) and
+// the direct (one elimination per frequency) methods. The scipy comparison is
+// scripts/benchmark_identification_vs_scipy.sh.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -19,12 +22,13 @@ namespace {
 const std::vector<std::string> kFree = {"amplifier_gain", "b_m", "b_f", "L_a", "K_belt"};
 
 // Run from the repository root, or set FRLQ_SOURCE_DIR to it.
-NetworkFrequencyModel MakeModel() {
+NetworkFrequencyModel MakeModel(const std::vector<std::string>& free = kFree,
+                                EvaluationMethod method = EvaluationMethod::kDirectSolve) {
   const char* root = std::getenv("FRLQ_SOURCE_DIR");
   const std::string prefix = root ? std::string(root) + "/" : std::string();
   return NetworkFrequencyModel(
-      MechanicalNetwork::LoadFile(prefix + "problems/iibm_axis1/model.yaml"), kFree,
-      "motor_position_m");
+      MechanicalNetwork::LoadFile(prefix + "problems/iibm_axis1/model.yaml"), free,
+      "motor_position_m", Eigen::VectorXd(), method);
 }
 
 // 300 log-spaced points over 0.1-500 Hz of the model at perturbed parameters, 2 % noise.
@@ -69,8 +73,51 @@ void BM_FitIibm300Points(benchmark::State& state) {
 }
 BENCHMARK(BM_FitIibm300Points)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
+// The default fit: six parameters (structure stiffness K_b included) from Table 1 values, the
+// truth moved by -40..+40 % (a fixed draw), global stage on.
+void BM_GlobalFitIibm300Points(benchmark::State& state) {
+  const std::vector<std::string> free = {"amplifier_gain", "b_m", "b_f", "L_a", "K_belt", "K_b"};
+  const NetworkFrequencyModel model = MakeModel(free);
+  std::vector<double> omega;
+  for (int k = 0; k < 300; ++k) {
+    omega.push_back(2.0 * std::numbers::pi * 0.1 * std::pow(5000.0, k / 299.0));
+  }
+  const std::vector<double> truth = {1.3, 7.12e-3 * 0.7, 76.099 * 1.35, 14.6e-3 * 0.65,
+                                     1.544e7 * 1.25, 2.05e4 * 0.62};
+  const auto h = model.Evaluate(truth, omega);
+  std::mt19937_64 generator(3);
+  std::normal_distribution<double> normal(0.0, 0.02);
+  std::vector<std::complex<double>> response;
+  for (const auto& value : h) {
+    response.push_back(std::complex<double>(value.re, value.im) *
+                       std::complex<double>(1.0 + normal(generator), normal(generator)));
+  }
+  const FrequencyData data = MakeFrequencyData(omega, response);
+  const std::vector<FitParameter> specs = {
+      {"amplifier_gain", 1.0, 0.1, 1000.0, ParameterScale::kLog},
+      {"b_m", 7.12e-3, 7.12e-4, 0.3, ParameterScale::kLog},
+      {"b_f", 76.099, 0.1, 1000.0, ParameterScale::kLog},
+      {"L_a", 14.6e-3, 1e-4, 0.1, ParameterScale::kLog},
+      {"K_belt", 1.544e7, 1e6, 1e9, ParameterScale::kLog},
+      {"K_b", 2.05e4, 1e3, 1e6, ParameterScale::kLog}};
+  double worst = 0.0;
+  for (auto _ : state) {
+    const FrequencyFitResult result = FitFrequencyResponse(model, data, specs);
+    if (!result.ok()) state.SkipWithError("the default fit did not end ok");
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      worst = std::max(worst, std::abs(std::log(result.parameters[i].value / truth[i])) /
+                                  result.parameters[i].theta_sd);
+    }
+    benchmark::DoNotOptimize(result.parameters.data());
+  }
+  state.counters["worst_error_sd"] = worst;
+}
+BENCHMARK(BM_GlobalFitIibm300Points)->Unit(benchmark::kMillisecond);
+
 void BM_EvaluateIibmJets300Points(benchmark::State& state) {
-  const NetworkFrequencyModel model = MakeModel();
+  const NetworkFrequencyModel model =
+      MakeModel(kFree, state.range(0) ? EvaluationMethod::kModal : EvaluationMethod::kDirectSolve);
+  state.SetLabel(state.range(0) ? "modal" : "direct solve");
   std::vector<double> omega;
   for (int k = 0; k < 300; ++k) omega.push_back(0.6 * std::pow(5000.0, k / 299.0));
   std::vector<FitJet> p;
@@ -81,7 +128,7 @@ void BM_EvaluateIibmJets300Points(benchmark::State& state) {
     benchmark::DoNotOptimize(model.Evaluate(p, omega));
   }
 }
-BENCHMARK(BM_EvaluateIibmJets300Points)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EvaluateIibmJets300Points)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace frlq

@@ -13,9 +13,9 @@
 #    (14, 27, 34 rad/s in model.yaml); eq. (1) shows none, so the coupling must be weaker;
 #  - K_belt: free to show that the data (below the ~265 Hz belt resonance) cannot determine it.
 # Output: the PMAC's motor encoder (motor_position_m, carriage-equivalent metres).
-run_name: identify_iibm
+output_directory: results/identify_iibm
 problem: problems/iibm_axis1
-output: motor_position_m
+measured_output: motor_position_m
 data:
   file: problems/iibm_axis1/data/eq1_analyzer_0p1_6hz.csv
   frequency_column: frequency_hz
@@ -24,7 +24,7 @@ data:
   magnitude_unit: db
   phase_column: phase_deg
   phase_unit: deg
-parameters:
+free_parameters:
   amplifier_gain: {initial: 10.0, lower: 0.1, upper: 1000.0, scale: log}
   b_m: {lower: 7.12e-4, upper: 0.3, scale: log}
   b_f: {lower: 0.1, upper: 1000.0, scale: log}
@@ -33,10 +33,14 @@ parameters:
 fit:
   residual: log_magnitude_phase
   loss: none
-  starts: 3
+  starts: 1
   seed: 1
-  # The data are noise-free (derived from eq. (1)): a weak prior keeps parameters the data do
-  # not determine (K_belt) at their Table 1 values instead of drifting to a bound.
+  # The data are noise-free (derived from eq. (1), itself a 2nd-order fit to analyzer data whose
+  # noise is not published), so the noise level cannot be estimated from the residuals: declare
+  # an analyzer's repeatability, 1 % (0.087 dB, 0.57 deg), against which the model must explain
+  # the data. The prior acts only along the directions the data leave undetermined (K_belt),
+  # keeping them at their Table 1 values.
+  noise_level: 0.01
   prior_weight: 0.01
   minimum_rms_sensitivity: 1.0e-3
 calibration:

@@ -1,11 +1,13 @@
 // `frlq identify CONFIG.yaml`: fit named model parameters to frequency-response data and write
-// results/<run>/ (see identify/identification_config.h for the config and the files written).
-// Exit status 0 when the fit converged, 1 when it did not (the result is still written),
-// 2 for bad input (mapped in main.cc from InputError).
+// the result folder (see identify/identification_config.h for the config and the files written).
+// Exit status 0 when the optimizer converged AND the model explains the data with no parameter
+// at a bound (status ok); 1 otherwise (status no_convergence, fit_inadequate, at_bound or
+// failure; the result is still written); 2 for bad input (mapped in main.cc from InputError).
 #include <iostream>
 #include <memory>
 
 #include "cli/commands.h"
+#include "core/result_directory.h"
 #include "identify/identification_config.h"
 
 namespace frlq::cli {
@@ -17,13 +19,29 @@ void AddIdentifyCommand(CLI::App& root, std::vector<Command>& commands) {
   app->add_option("config", *config_path, "identification config (YAML)")->required();
   commands.push_back({app, [config_path] {
                         const IdentificationConfig config = LoadIdentificationConfig(*config_path);
+                        // Refuse a bad output path and lock it before any computation.
+                        const OutputLock output_lock = ReserveResultFolder(
+                            config.output_directory, {config.config_path, "output_directory"});
                         const IdentificationOutcome outcome =
                             RunIdentification(config, InvocationCommandLine());
                         std::cout << outcome.summary_text << "\nResults in "
                                   << outcome.result_directory << "/\n";
-                        if (!outcome.fit.converged()) {
+                        const FrequencyFitResult& fit = outcome.fit;
+                        if (!fit.converged()) {
                           std::cerr << "frlq identify: the fit did not converge ("
-                                    << outcome.fit.summary.message << ")\n";
+                                    << fit.summary.message << ")\n";
+                          return kExitResultFailed;
+                        }
+                        if (!fit.ok()) {
+                          std::cerr << "frlq identify: status " << ToString(fit.status);
+                          for (const auto& name : fit.at_bound_parameters) {
+                            std::cerr << (&name == &fit.at_bound_parameters.front()
+                                              ? " (at_bound: "
+                                              : ", ")
+                                      << name;
+                          }
+                          if (!fit.at_bound_parameters.empty()) std::cerr << ")";
+                          std::cerr << "; " << fit.adequacy.description << "\n";
                           return kExitResultFailed;
                         }
                         return kExitOk;

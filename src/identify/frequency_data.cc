@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/input_error.h"
+#include "core/input_file.h"
 #include "core/result_directory.h"
 
 namespace frlq {
@@ -110,15 +111,20 @@ ColumnPlan PlanColumns(const std::vector<std::string>& header, const FrequencyDa
     if (plan.frequency < 0) throw missing("a column named '" + format.frequency_column + "'");
     name = ToLower(format.frequency_column);
   } else {
-    plan.frequency = FindAnyColumn(header, {"omega_rad_s", "frequency_hz"}, &name);
+    plan.frequency = FindAnyColumn(header,
+                                   {"frequency_hz", "freq_hz", "f_hz", "hz", "omega_rad_s",
+                                    "frequency_rad_s", "w_rad_s", "omega"},
+                                   &name);
     if (plan.frequency < 0) {
-      throw missing("a frequency column (frequency_hz or omega_rad_s, or declare it)");
+      throw missing(
+          "a frequency column (frequency_hz, freq_hz, f_hz, hz, omega_rad_s, frequency_rad_s, "
+          "w_rad_s or omega; or declare frequency_column)");
     }
   }
   if (format.frequency_unit == FrequencyUnit::kAuto) {
-    if (name == "frequency_hz" || name.ends_with("_hz")) {
+    if (name == "hz" || name.ends_with("_hz")) {
       plan.frequency_in_hz = true;
-    } else if (name == "omega_rad_s" || name.ends_with("_rad_s")) {
+    } else if (name == "omega" || name.ends_with("_rad_s")) {
       plan.frequency_in_hz = false;
     } else {
       throw missing("the unit of frequency column '" + name +
@@ -130,16 +136,36 @@ ColumnPlan PlanColumns(const std::vector<std::string>& header, const FrequencyDa
 
   // Response.
   std::string real_name = format.real_column, imag_name = format.imag_column;
-  plan.real = real_name.empty() ? FindAnyColumn(header, {"real", "re"}, &real_name)
+  plan.real = real_name.empty() ? FindAnyColumn(header, {"real", "re", "real_part"}, &real_name)
                                 : FindColumn(header, real_name);
-  plan.imag = imag_name.empty() ? FindAnyColumn(header, {"imag", "im"}, &imag_name)
-                                : FindColumn(header, imag_name);
+  plan.imag = imag_name.empty()
+                  ? FindAnyColumn(header, {"imag", "im", "imaginary", "imag_part"}, &imag_name)
+                  : FindColumn(header, imag_name);
+  if (!format.real_column.empty() && plan.real < 0) {
+    throw missing("a column named '" + format.real_column + "'");
+  }
+  if (!format.imag_column.empty() && plan.imag < 0) {
+    throw missing("a column named '" + format.imag_column + "'");
+  }
   std::string magnitude_name = format.magnitude_column, phase_name = format.phase_column;
-  plan.magnitude = magnitude_name.empty()
-                       ? FindAnyColumn(header, {"magnitude_db", "magnitude"}, &magnitude_name)
-                       : FindColumn(header, magnitude_name);
-  plan.phase = phase_name.empty() ? FindAnyColumn(header, {"phase_deg", "phase_rad"}, &phase_name)
-                                  : FindColumn(header, phase_name);
+  plan.magnitude =
+      magnitude_name.empty()
+          ? FindAnyColumn(header,
+                          {"magnitude_db", "mag_db", "gain_db", "amplitude_db", "magnitude",
+                           "mag", "magnitude_abs", "mag_abs", "abs"},
+                          &magnitude_name)
+          : FindColumn(header, magnitude_name);
+  plan.phase = phase_name.empty()
+                   ? FindAnyColumn(header, {"phase_deg", "phase_rad", "phase_degrees",
+                                            "phase_radians"},
+                                   &phase_name)
+                   : FindColumn(header, phase_name);
+  if (!format.magnitude_column.empty() && plan.magnitude < 0) {
+    throw missing("a column named '" + format.magnitude_column + "'");
+  }
+  if (!format.phase_column.empty() && plan.phase < 0) {
+    throw missing("a column named '" + format.phase_column + "'");
+  }
   const bool have_complex = plan.real >= 0 && plan.imag >= 0;
   const bool have_polar = plan.magnitude >= 0 && plan.phase >= 0;
   switch (format.response_form) {
@@ -161,7 +187,22 @@ ColumnPlan PlanColumns(const std::vector<std::string>& header, const FrequencyDa
             "response columns: real and imag, or a magnitude (magnitude_db, magnitude) "
             "and a phase (phase_deg, phase_rad)");
       }
-      plan.complex_form = have_complex;
+      if (have_complex && have_polar) {
+        // Declared columns say which form is meant; otherwise the file is ambiguous (the two
+        // forms may disagree, e.g. rounded dB columns beside exact re/im).
+        const bool declared_polar =
+            !format.magnitude_column.empty() || !format.phase_column.empty();
+        const bool declared_complex = !format.real_column.empty() || !format.imag_column.empty();
+        if (declared_polar == declared_complex) {
+          throw missing(
+              "one response form, or a config that says which to use: the file has both "
+              "real/imag and magnitude/phase columns (set data.response_form: complex or "
+              "magnitude_phase)");
+        }
+        plan.complex_form = declared_complex;
+      } else {
+        plan.complex_form = have_complex;
+      }
       break;
   }
   if (!plan.complex_form) {
@@ -169,7 +210,7 @@ ColumnPlan PlanColumns(const std::vector<std::string>& header, const FrequencyDa
     if (format.magnitude_unit == MagnitudeUnit::kAuto) {
       if (m.ends_with("_db")) {
         plan.magnitude_in_db = true;
-      } else if (m == "magnitude" || m.ends_with("_abs")) {
+      } else if (m == "magnitude" || m == "mag" || m == "abs" || m.ends_with("_abs")) {
         plan.magnitude_in_db = false;
       } else {
         throw missing("the unit of magnitude column '" + m +
@@ -179,9 +220,9 @@ ColumnPlan PlanColumns(const std::vector<std::string>& header, const FrequencyDa
       plan.magnitude_in_db = format.magnitude_unit == MagnitudeUnit::kDecibel;
     }
     if (format.phase_unit == PhaseUnit::kAuto) {
-      if (p.ends_with("_deg")) {
+      if (p.ends_with("_deg") || p.ends_with("_degrees")) {
         plan.phase_in_degrees = true;
-      } else if (p.ends_with("_rad")) {
+      } else if (p.ends_with("_rad") || p.ends_with("_radians")) {
         plan.phase_in_degrees = false;
       } else {
         throw missing("the unit of phase column '" + p +
@@ -240,6 +281,36 @@ void CheckFrequencies(const std::vector<double>& omega, const std::vector<int>& 
   }
 }
 
+// A phase column in the wrong unit runs to garbage, so values the declared unit cannot hold are
+// an error: in radians, |phase| above kMaximumPhaseRad (1080 deg: a fully developed 12th-order
+// lag; values like -91 are degrees); in degrees, a column of 10 or more points that never leaves
+// +-pi although the response spans a decade (a radian column: a real response of that span
+// would move its phase by more than 3 degrees).
+constexpr double kMaximumPhaseRad = 6.0 * std::numbers::pi;
+void CheckPhaseUnit(const std::vector<double>& phase, const std::vector<int>& lines,
+                    const ColumnPlan& plan, const std::string& file) {
+  if (phase.empty()) return;
+  const std::string column = "column '" + plan.names[plan.phase] + "'";
+  std::size_t largest = 0;
+  for (std::size_t k = 0; k < phase.size(); ++k) {
+    if (std::abs(phase[k]) > std::abs(phase[largest])) largest = k;
+  }
+  std::ostringstream value;
+  value << phase[largest];
+  if (!plan.phase_in_degrees && std::abs(phase[largest]) > kMaximumPhaseRad) {
+    throw InputError(file, "line " + std::to_string(lines[largest]) + ", " + column, value.str(),
+                     "a phase in radians (|phase| <= 6 pi); the values look like degrees: "
+                     "declare phase_unit: deg",
+                     lines[largest]);
+  }
+  if (plan.phase_in_degrees && phase.size() >= 10 &&
+      std::abs(phase[largest]) <= std::numbers::pi) {
+    throw InputError(file, column, "all |phase| <= " + value.str() + " (<= pi)",
+                     "a phase in degrees; the values look like radians: declare phase_unit: rad",
+                     lines[largest]);
+  }
+}
+
 }  // namespace
 
 double CoherenceToWeight(double coherence, double maximum_weight) {
@@ -263,13 +334,13 @@ std::vector<double> UnwrapPhase(const std::vector<double>& phase_rad) {
 
 FrequencyData ParseFrequencyData(const std::string& text, const std::string& file_label,
                                  const FrequencyDataFormat& format) {
-  std::istringstream in(text);
+  std::istringstream in{std::string(WithoutByteOrderMark(text))};
   std::string raw;
   int line_number = 0;
   std::vector<std::string> header;
   int header_line = -1;
   ColumnPlan plan;
-  std::vector<double> omega, weights, phase;
+  std::vector<double> omega, weights, phase, raw_phase;
   std::vector<std::complex<double>> response;
   std::vector<int> lines;
   while (std::getline(in, raw)) {
@@ -316,6 +387,7 @@ FrequencyData ParseFrequencyData(const std::string& text, const std::string& fil
             fields[plan.magnitude], "a positive magnitude", line_number);
       }
       const double phase_value = number(plan.phase);
+      raw_phase.push_back(phase_value);
       const double phase_rad =
           plan.phase_in_degrees ? phase_value * std::numbers::pi / 180.0 : phase_value;
       value = std::polar(magnitude, phase_rad);
@@ -347,6 +419,7 @@ FrequencyData ParseFrequencyData(const std::string& text, const std::string& fil
     throw InputError(file_label, "header", "", "a header line naming the columns (file is empty)");
   }
   CheckFrequencies(omega, lines, file_label);
+  if (!plan.complex_form) CheckPhaseUnit(raw_phase, lines, plan, file_label);
   if (static_cast<int>(omega.size()) < format.minimum_points) {
     throw InputError(file_label, "data rows", std::to_string(omega.size()),
                      "at least " + std::to_string(format.minimum_points) + " data rows");
@@ -361,7 +434,7 @@ FrequencyData ParseFrequencyData(const std::string& text, const std::string& fil
 }
 
 FrequencyData ReadFrequencyData(const std::string& path, const FrequencyDataFormat& format) {
-  return ParseFrequencyData(ReadWholeFile(path), path, format);
+  return ParseFrequencyData(ReadInputFile(path, InputFileKind::kCsv), path, format);
 }
 
 FrequencyData MakeFrequencyData(std::vector<double> omega_rad_s,

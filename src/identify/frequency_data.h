@@ -2,12 +2,19 @@
 //
 // A frequency-response file is a CSV table with one header line naming its columns, optional
 // comment lines starting with '#', and one row per frequency point. The columns are found by name
-// (FrequencyDataFormat); by default the standard names are recognised:
-//   frequency:  frequency_hz (Hz) or omega_rad_s (rad/s)
-//   response:   real + imag (complex), or magnitude_db / magnitude (absolute) with
-//               phase_deg / phase_rad (wrapped or unwrapped; either is accepted)
+// (FrequencyDataFormat, case-insensitive); by default these names are recognised:
+//   frequency:  frequency_hz, freq_hz, f_hz, hz (Hz); omega_rad_s, frequency_rad_s, w_rad_s,
+//               omega (rad/s)
+//   response:   real, re, real_part + imag, im, imaginary, imag_part (complex), or a magnitude
+//               (magnitude_db, mag_db, gain_db, amplitude_db in dB; magnitude, mag, magnitude_abs,
+//               mag_abs, abs absolute) with a phase (phase_deg, phase_degrees in degrees;
+//               phase_rad, phase_radians in radians; wrapped or unwrapped)
 //   optional:   weight (multiplies the point's residuals, i.e. 1/sigma) or coherence (gamma^2 in
 //               (0, 1], converted to a weight, see CoherenceToWeight)
+// A file with both complex and magnitude/phase columns is refused unless the format says which
+// (response_form, or declared columns of one form only). A phase the declared unit cannot hold
+// is an error: radians beyond +-6 pi (degrees read as radians), or degrees that never leave
+// +-pi over 10 or more points (radians read as degrees).
 // Frequencies must be finite, positive and strictly increasing (no duplicates). Every violation
 // throws InputError naming the file, the line, the value and what was expected.
 #pragma once
@@ -21,8 +28,8 @@ namespace frlq {
 enum class FrequencyUnit { kAuto, kHertz, kRadiansPerSecond };
 enum class MagnitudeUnit { kAuto, kDecibel, kAbsolute };
 enum class PhaseUnit { kAuto, kDegree, kRadian };
-/// Which columns carry the response: kAuto prefers real/imag when both are present (they are
-/// exact, while dB/degree columns are often rounded), else magnitude/phase.
+/// Which columns carry the response: kAuto takes the form present, and refuses a file with both
+/// unless columns of only one form were declared.
 enum class ResponseForm { kAuto, kComplex, kMagnitudePhase };
 
 /// Where the columns are and what units they use. Empty names and kAuto mean "detect from the
@@ -57,7 +64,8 @@ struct FrequencyData {
 };
 
 /// Reads a frequency-response CSV. Throws InputError (file, line, value, expectation) for a
-/// missing file, missing or ambiguous columns, rows with the wrong number of fields, unparsable
+/// missing file, missing or ambiguous columns (both response forms), a phase implausible in its
+/// unit, rows with the wrong number of fields, unparsable
 /// or non-finite numbers, non-positive / duplicate / unsorted frequencies, non-positive
 /// magnitudes or weights, coherence outside (0, 1], and fewer than format.minimum_points rows.
 FrequencyData ReadFrequencyData(const std::string& path, const FrequencyDataFormat& format = {});

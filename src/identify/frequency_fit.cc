@@ -14,6 +14,7 @@
 #include <memory>
 #include <numbers>
 #include <random>
+#include <tuple>
 #include <sstream>
 
 #include "core/input_error.h"
@@ -188,10 +189,28 @@ std::string BandDescription(const FrequencyData& data) {
   if (data.size() == 0) return "";
   const double to_hz = 1.0 / (2.0 * std::numbers::pi);
   return FormatNumber(data.omega_rad_s.front() * to_hz, 3) + "-" +
-         FormatNumber(data.omega_rad_s.back() * to_hz, 3) + " Hz";
+         FormatNumber(data.omega_rad_s.back() * to_hz, 3) + " Hz (" +
+         FormatNumber(data.omega_rad_s.front(), 3) + "-" + FormatNumber(data.omega_rad_s.back(), 3) +
+         " rad/s)";
 }
 
 }  // namespace
+
+std::string ToString(FitStatus status) {
+  switch (status) {
+    case FitStatus::kOk:
+      return "ok";
+    case FitStatus::kFitInadequate:
+      return "fit_inadequate";
+    case FitStatus::kAtBound:
+      return "at_bound";
+    case FitStatus::kNoConvergence:
+      return "no_convergence";
+    case FitStatus::kFailure:
+      return "failure";
+  }
+  return "unknown";
+}
 
 std::string ToString(FitTermination termination) {
   switch (termination) {
@@ -235,6 +254,27 @@ bool FrequencyFitOptions::IsValid(std::string* error) const {
   if (!(prior_weight >= 0.0) || !std::isfinite(prior_weight)) {
     return fail("prior_weight", prior_weight, "finite and >= 0");
   }
+  if (!(global_scan_factor > 1.0) || !std::isfinite(global_scan_factor)) {
+    return fail("global_scan_factor", global_scan_factor, "finite and > 1");
+  }
+  if (!(global_scan_step >= 0.0)) return fail("global_scan_step", global_scan_step, ">= 0");
+  if (global_scan_max_points < 3) {
+    return fail("global_scan_max_points", global_scan_max_points, ">= 3");
+  }
+  if (global_scan_rounds < 1) return fail("global_scan_rounds", global_scan_rounds, ">= 1");
+  if (!(noise_level >= 0.0) || !std::isfinite(noise_level)) {
+    return fail("noise_level", noise_level, "finite and >= 0");
+  }
+  if (!(residual_floor > 0.0)) return fail("residual_floor", residual_floor, "> 0");
+  if (!(adequacy_threshold == 0.0 || adequacy_threshold > 1.0)) {
+    return fail("adequacy_threshold", adequacy_threshold, "0 (automatic) or > 1");
+  }
+  if (!(local_adequacy_threshold > std::max(adequacy_threshold, 1.0))) {
+    return fail("local_adequacy_threshold", local_adequacy_threshold,
+                "> adequacy_threshold (" + FormatNumber(adequacy_threshold) + ")");
+  }
+  if (adequacy_window < 3) return fail("adequacy_window", adequacy_window, ">= 3");
+  if (!(confirmation_step > 0.0)) return fail("confirmation_step", confirmation_step, "> 0");
   if (!(identifiability_component_threshold > 0.0 && identifiability_component_threshold < 1.0)) {
     return fail("identifiability_component_threshold", identifiability_component_threshold,
                 "in (0, 1)");
@@ -244,7 +284,7 @@ bool FrequencyFitOptions::IsValid(std::string* error) const {
 
 std::string FrequencyFitSummary::BriefReport() const {
   std::ostringstream out;
-  out << "Frequency fit: " << ToString(termination) << " (best of " << num_starts << " starts: #"
+  out << "Frequency fit: optimizer " << ToString(termination) << " (best of " << num_starts << " starts: #"
       << best_start << ", " << num_converged_starts << " converged), cost " << initial_cost
       << " -> " << final_cost << ", " << num_iterations << " iterations, "
       << FormatNumber(total_time_s * 1e3, 3) << " ms";
@@ -291,75 +331,66 @@ std::vector<PointResidual> CompareFrequencyResponse(const FrequencyResponseModel
   return points;
 }
 
-FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
-                                        const FrequencyData& data,
-                                        const std::vector<FitParameter>& parameters,
-                                        const FrequencyFitOptions& options) {
-  const auto start_time = std::chrono::steady_clock::now();
-  std::string error;
-  if (!options.IsValid(&error)) throw InputError("", "fit options", "", error);
-  const std::vector<std::string> names = model.ParameterNames();
-  const std::vector<FitParameter> specs = OrderParameters(names, parameters);
-  const int p = static_cast<int>(specs.size());
-  const int n_residuals = 2 * static_cast<int>(data.size());
-  if (p == 0) throw InputError("", "parameters", "", "at least one parameter to fit");
-  if (n_residuals <= p) {
-    throw InputError(
-        data.source_file, "data points", std::to_string(data.size()),
-        "more residuals (2 per point) than the " + std::to_string(p) + " fitted parameters");
-  }
-  std::vector<ParameterScale> scales;
-  for (const auto& s : specs) scales.push_back(s.scale);
+namespace {
 
-  // ---- Problem: theta (one block of p values), residual blocks over the data points ----
-  std::vector<double> theta(p);
-  for (int i = 0; i < p; ++i) theta[i] = ToTheta(specs[i].initial, specs[i].scale);
+// Everything one fit needs to build its Ceres problems.
+struct FitSetup {
+  const FrequencyResponseModel* model = nullptr;
+  const FrequencyData* data = nullptr;
+  std::vector<FitParameter> specs;
+  std::vector<ParameterScale> scales;
+  const FrequencyFitOptions* options = nullptr;
+  std::vector<double> lower, upper, theta0;
+  int p = 0;
+  int data_residuals = 0;  // 2 per point
+};
+
+// A Ceres problem over one parameter block `theta` (p values): the data residuals (with the
+// robust loss unless `without_loss`), optionally a prior A (theta - theta0), and the bounds.
+std::unique_ptr<ceres::Problem> MakeProblem(const FitSetup& setup, double* theta,
+                                            const Eigen::MatrixXd& prior, bool with_bounds,
+                                            RobustLoss loss) {
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
-  // The data residuals only, sharing theta: for the Jacobian and covariance (without prior).
-  ceres::Problem data_problem(problem_options);
-  std::vector<ceres::ResidualBlockId> data_blocks;
+  auto problem = std::make_unique<ceres::Problem>(problem_options);
+  const FrequencyData& data = *setup.data;
+  const FrequencyFitOptions& options = *setup.options;
   const auto add_group = [&](std::size_t first, std::size_t count) {
     std::vector<double> omega(data.omega_rad_s.begin() + first,
                               data.omega_rad_s.begin() + first + count);
     std::vector<std::complex<double>> inverse;
     for (std::size_t k = first; k < first + count; ++k) inverse.push_back(1.0 / data.response[k]);
     std::vector<double> weights(data.weights.begin() + first, data.weights.begin() + first + count);
-    auto* functor = new PointGroupCost(&model, scales, std::move(omega), std::move(inverse),
-                                       std::move(weights), options);
-    auto* copy = new PointGroupCost(*functor);
-    for (auto [target, f] : {std::pair{&problem, functor}, std::pair{&data_problem, copy}}) {
-      auto* cost = new ceres::DynamicAutoDiffCostFunction<PointGroupCost, kFitJetStride>(f);
-      cost->AddParameterBlock(p);
-      cost->SetNumResiduals(f->num_residuals());
-      ceres::LossFunction* loss = nullptr;
-      if (options.loss == RobustLoss::kHuber) loss = new ceres::HuberLoss(options.loss_scale);
-      if (options.loss == RobustLoss::kCauchy) loss = new ceres::CauchyLoss(options.loss_scale);
-      target->AddResidualBlock(cost, loss, theta.data());
-    }
+    auto* functor = new PointGroupCost(setup.model, setup.scales, std::move(omega),
+                                       std::move(inverse), std::move(weights), options);
+    auto* cost = new ceres::DynamicAutoDiffCostFunction<PointGroupCost, kFitJetStride>(functor);
+    cost->AddParameterBlock(setup.p);
+    cost->SetNumResiduals(functor->num_residuals());
+    ceres::LossFunction* loss_function = nullptr;
+    if (loss == RobustLoss::kHuber) loss_function = new ceres::HuberLoss(options.loss_scale);
+    if (loss == RobustLoss::kCauchy) loss_function = new ceres::CauchyLoss(options.loss_scale);
+    problem->AddResidualBlock(cost, loss_function, theta);
   };
-  if (options.loss == RobustLoss::kNone) {
+  if (loss == RobustLoss::kNone) {
     add_group(0, data.size());
   } else {
     for (std::size_t k = 0; k < data.size(); ++k) add_group(k, 1);
   }
-  if (options.prior_weight > 0.0) {
-    // theta_i - theta_i,initial, scaled: a zero-mean Gaussian prior of sd 1/prior_weight.
-    Eigen::VectorXd prior_mean(p);
-    for (int i = 0; i < p; ++i) prior_mean[i] = ToTheta(specs[i].initial, specs[i].scale);
-    const Eigen::MatrixXd prior_scale = options.prior_weight * Eigen::MatrixXd::Identity(p, p);
-    problem.AddResidualBlock(new ceres::NormalPrior(prior_scale, prior_mean), nullptr,
-                             theta.data());
+  if (prior.rows() > 0) {
+    Eigen::VectorXd mean(setup.p);
+    for (int i = 0; i < setup.p; ++i) mean[i] = setup.theta0[i];
+    problem->AddResidualBlock(new ceres::NormalPrior(prior, mean), nullptr, theta);
   }
-  std::vector<double> lower(p), upper(p);
-  for (int i = 0; i < p; ++i) {
-    lower[i] = LowerTheta(specs[i]);
-    upper[i] = UpperTheta(specs[i]);
-    if (std::isfinite(lower[i])) problem.SetParameterLowerBound(theta.data(), i, lower[i]);
-    if (std::isfinite(upper[i])) problem.SetParameterUpperBound(theta.data(), i, upper[i]);
+  if (with_bounds) {
+    for (int i = 0; i < setup.p; ++i) {
+      if (std::isfinite(setup.lower[i])) problem->SetParameterLowerBound(theta, i, setup.lower[i]);
+      if (std::isfinite(setup.upper[i])) problem->SetParameterUpperBound(theta, i, setup.upper[i]);
+    }
   }
+  return problem;
+}
 
+ceres::Solver::Options SolverOptions(const FrequencyFitOptions& options) {
   ceres::Solver::Options solver_options;
   solver_options.minimizer_type = ceres::TRUST_REGION;
   solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -371,115 +402,261 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
   solver_options.num_threads = 1;
   solver_options.logging_type = ceres::SILENT;
   solver_options.minimizer_progress_to_stdout = false;
+  return solver_options;
+}
 
-  // ---- Multi-start ----
-  std::mt19937_64 generator(options.seed);
-  FrequencyFitResult result;
-  FrequencyFitSummary& summary = result.summary;
-  summary.num_starts = options.num_starts;
-  std::vector<double> best_theta;
-  double best_cost = std::numeric_limits<double>::infinity();
-  bool best_converged = false;
-  ceres::Solver::Summary best_ceres;
-  for (int start = 0; start < options.num_starts; ++start) {
-    for (int i = 0; i < p; ++i) {
-      if (start == 0) {
-        theta[i] = ToTheta(specs[i].initial, specs[i].scale);
-        continue;
-      }
-      const double center = ToTheta(specs[i].initial, specs[i].scale);
-      const double spread = specs[i].scale == ParameterScale::kLog
-                                ? std::abs(std::log(options.start_spread))
-                                : options.start_spread;
-      const double lo = std::max(lower[i], center - spread);
-      const double hi = std::min(upper[i], center + spread);
-      theta[i] = std::uniform_real_distribution<double>(lo, hi)(generator);
-    }
-    ceres::Solver::Summary ceres_summary;
-    ceres::Solve(solver_options, &problem, &ceres_summary);
-    const bool usable = ceres_summary.IsSolutionUsable() && std::isfinite(ceres_summary.final_cost);
-    const bool converged = usable && ceres_summary.termination_type == ceres::CONVERGENCE;
-    if (converged) ++summary.num_converged_starts;
-    if (!usable) continue;
-    // A converged start beats any non-converged one; among equals the lower cost wins.
-    const bool better = (converged && !best_converged) ||
-                        (converged == best_converged && ceres_summary.final_cost < best_cost);
-    if (better) {
-      best_cost = ceres_summary.final_cost;
-      best_converged = converged;
-      best_theta = theta;
-      best_ceres = ceres_summary;
-      summary.best_start = start;
-    }
-  }
-  for (int i = 0; i < p; ++i) {
-    FittedParameter fp;
-    fp.name = specs[i].name;
-    fp.scale = specs[i].scale;
-    fp.initial = specs[i].initial;
-    fp.lower = specs[i].lower;
-    fp.upper = specs[i].upper;
-    result.parameters.push_back(fp);
-  }
-  result.band_description = BandDescription(data);
-  result.num_residuals = n_residuals;
-  if (best_theta.empty()) {
-    summary.termination = FitTermination::kFailure;
-    summary.message = "no start gave a usable solution (model non-finite or Ceres failure)";
-    summary.total_time_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
-    return result;
-  }
-  theta = best_theta;
-  summary.termination =
-      best_converged ? FitTermination::kConverged : FitTermination::kNoConvergence;
-  summary.message = best_ceres.message;
-  summary.num_iterations = static_cast<int>(best_ceres.iterations.size());
-  summary.initial_cost = best_ceres.initial_cost;
-  summary.final_cost = best_ceres.final_cost;
-  summary.ceres_brief_report = best_ceres.BriefReport();
-  summary.ceres_full_report = best_ceres.FullReport();
-
-  std::vector<double> values(p);
-  for (int i = 0; i < p; ++i) {
-    values[i] = FromTheta(theta[i], specs[i].scale);
-    result.parameters[i].value = values[i];
-    result.parameters[i].at_bound = NearBound(theta[i], lower[i], upper[i]);
-  }
-
-  // ---- Jacobian at the solution, residual variance, identifiability ----
+// Cost (Ceres units: half the sum of squares) at `values`, written into the block `theta`;
+// +infinity when the model cannot be evaluated there.
+double CostAt(ceres::Problem& problem, std::vector<double>& theta,
+              const std::vector<double>& values) {
+  theta = values;
   double cost = 0.0;
+  ceres::Problem::EvaluateOptions evaluate_options;
+  evaluate_options.num_threads = 1;
+  if (!problem.Evaluate(evaluate_options, &cost, nullptr, nullptr, nullptr)) {
+    return std::numeric_limits<double>::infinity();
+  }
+  return std::isfinite(cost) ? cost : std::numeric_limits<double>::infinity();
+}
+
+double MedianLogSpacing(const FrequencyData& data) {
+  std::vector<double> spacing;
+  for (std::size_t k = 1; k < data.size(); ++k) {
+    spacing.push_back(std::log(data.omega_rad_s[k] / data.omega_rad_s[k - 1]));
+  }
+  if (spacing.empty()) return 0.05;
+  std::nth_element(spacing.begin(), spacing.begin() + spacing.size() / 2, spacing.end());
+  return spacing[spacing.size() / 2];
+}
+
+// One Gauss-Seidel sweep of 1-D grid scans from `theta_start` (cost `cost_start`); returns the
+// improved point and its cost. A move needs a relative cost decrease of 1e-6: flat directions
+// (undetermined parameters) are not dragged around by rounding.
+std::pair<std::vector<double>, double> ScanSweep(const FitSetup& setup, ceres::Problem& problem,
+                                                 std::vector<double>& theta,
+                                                 std::vector<double> current, double cost,
+                                                 double log_step, int* evaluations) {
+  const FrequencyFitOptions& options = *setup.options;
+  for (int i = 0; i < setup.p; ++i) {
+    double lo, hi, step;
+    if (setup.scales[i] == ParameterScale::kLog) {
+      const double half = std::log(options.global_scan_factor);
+      lo = current[i] - half;
+      hi = current[i] + half;
+      step = std::max(log_step, 2.0 * half / options.global_scan_max_points);
+    } else {
+      const double half = (options.global_scan_factor - 1.0) * std::max(std::abs(current[i]), 1e-12);
+      lo = current[i] - half;
+      hi = current[i] + half;
+      step = 2.0 * half / std::min(100, options.global_scan_max_points);
+    }
+    lo = std::max(lo, setup.lower[i]);
+    hi = std::min(hi, setup.upper[i]);
+    double best_value = current[i];
+    double best_cost = cost;
+    std::vector<double> trial = current;
+    const int below = static_cast<int>(std::floor((current[i] - lo) / step));
+    const int above = static_cast<int>(std::floor((hi - current[i]) / step));
+    for (int k = -below; k <= above; ++k) {
+      if (k == 0) continue;
+      trial[i] = current[i] + k * step;
+      const double c = CostAt(problem, theta, trial);
+      ++*evaluations;
+      if (c < best_cost) {
+        best_cost = c;
+        best_value = trial[i];
+      }
+    }
+    // A move must gain at least one residual variance (0.5 s^2 in cost units, s^2 = 2 cost /
+    // (N - p)): the noise alone makes flat directions (undetermined parameters) wander.
+    const double significant =
+        std::max(1e-6 * cost, cost / std::max(1, setup.data_residuals - setup.p));
+    if (best_cost < cost - significant) {
+      current[i] = best_value;
+      cost = best_cost;
+    }
+  }
+  return {current, cost};
+}
+
+struct StageResult {
+  std::vector<double> theta;
+  ceres::Solver::Summary summary;
+  bool usable = false;
+  bool converged = false;
+  int rounds = 0;
+};
+
+// Polishes from `start`: LM, or the alternating global stage when enabled.
+StageResult SearchFrom(const FitSetup& setup, ceres::Problem& problem, std::vector<double>& theta,
+                       const std::vector<double>& start, int* evaluations) {
+  const FrequencyFitOptions& options = *setup.options;
+  const ceres::Solver::Options solver_options = SolverOptions(options);
+  StageResult out;
+  const double log_step = options.global_scan_step > 0.0 ? options.global_scan_step
+                                                         : 0.5 * MedianLogSpacing(*setup.data);
+  std::vector<double> current = start;
+  double current_cost = CostAt(problem, theta, current);
+  const int rounds =
+      options.global_search == GlobalSearch::kCoordinateScan ? options.global_scan_rounds : 0;
+  const auto polish = [&](const std::vector<double>& from) {
+    theta = from;
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver_options, &problem, &summary);
+    const bool usable = summary.IsSolutionUsable() && std::isfinite(summary.final_cost);
+    return std::tuple{theta, summary, usable};
+  };
+  if (rounds == 0) {
+    auto [t, summary, usable] = polish(current);
+    out.theta = t;
+    out.summary = summary;
+    out.usable = usable;
+    out.converged = usable && summary.termination_type == ceres::CONVERGENCE;
+    return out;
+  }
+  for (int round = 0; round < rounds; ++round) {
+    auto [scanned, scanned_cost] =
+        ScanSweep(setup, problem, theta, current, current_cost, log_step, evaluations);
+    if (round > 0 && !(scanned_cost < current_cost * (1.0 - 1e-6))) {
+      // No single-coordinate move helps. Other valleys of a parameter's profile may still be
+      // better once the others adapt: polish from the two best local minima of each profile
+      // within 3 sd (4.5 s^2 in cost units) of the current cost.
+      if (!out.usable || round + 1 >= rounds) break;
+      const double s2 = 2.0 * current_cost / std::max(1, setup.data_residuals - setup.p);
+      bool moved = false;
+      for (int i = 0; i < setup.p && !moved; ++i) {
+        if (setup.scales[i] != ParameterScale::kLog) continue;
+        const double half = std::log(options.global_scan_factor);
+        const double step = std::max(log_step, 2.0 * half / options.global_scan_max_points);
+        const int count = static_cast<int>(std::floor(half / step));
+        std::vector<std::pair<double, double>> profile;  // (theta_i, cost)
+        std::vector<double> trial = current;
+        for (int k = -count; k <= count; ++k) {
+          trial[i] = current[i] + k * step;
+          if (trial[i] < setup.lower[i] || trial[i] > setup.upper[i]) continue;
+          profile.emplace_back(trial[i], k == 0 ? current_cost : CostAt(problem, theta, trial));
+          if (k != 0) ++*evaluations;
+        }
+        std::vector<std::pair<double, double>> minima;  // (cost, theta_i)
+        for (std::size_t k = 1; k + 1 < profile.size(); ++k) {
+          if (std::abs(profile[k].first - current[i]) < 1.5 * step) continue;
+          if (profile[k].second < profile[k - 1].second &&
+              profile[k].second < profile[k + 1].second &&
+              profile[k].second < current_cost + 4.5 * s2) {
+            minima.emplace_back(profile[k].second, profile[k].first);
+          }
+        }
+        std::sort(minima.begin(), minima.end());
+        for (std::size_t m = 0; m < std::min<std::size_t>(2, minima.size()) && !moved; ++m) {
+          trial = current;
+          trial[i] = minima[m].second;
+          auto [t, summary, usable] = polish(trial);
+          if (usable && summary.final_cost < current_cost * (1.0 - 1e-9)) {
+            out.theta = t;
+            out.summary = summary;
+            out.converged = summary.termination_type == ceres::CONVERGENCE;
+            current = t;
+            current_cost = summary.final_cost;
+            moved = true;
+          }
+        }
+      }
+      ++out.rounds;
+      if (!moved) break;
+      continue;
+    }
+    auto [t, summary, usable] = polish(scanned);
+    ++out.rounds;
+    if (!usable) {
+      if (!out.usable) out.summary = summary;
+      break;
+    }
+    // The polish never ends above the scanned point (LM accepts only descents); a round that
+    // does not beat the previous polish still moves the scan's start (coordinate descent).
+    if (!out.usable || summary.final_cost < current_cost || round == 0) {
+      out.theta = t;
+      out.summary = summary;
+      out.usable = true;
+      out.converged = summary.termination_type == ceres::CONVERGENCE;
+      current = t;
+      current_cost = summary.final_cost;
+    } else if (scanned_cost < current_cost) {
+      current = scanned;
+      current_cost = scanned_cost;
+    }
+  }
+  return out;
+}
+
+// Weighted data residuals and their Jacobian in theta (robust loss applied, as Ceres sees them).
+struct Linearisation {
   std::vector<double> residuals;
+  Eigen::MatrixXd jacobian;
+  double cost = 0.0;
+};
+Linearisation Linearise(ceres::Problem& data_problem) {
+  Linearisation out;
   ceres::CRSMatrix crs;
-  data_problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, &residuals, nullptr, &crs);
-  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  data_problem.Evaluate(ceres::Problem::EvaluateOptions(), &out.cost, &out.residuals, nullptr,
+                        &crs);
+  out.jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
   for (int r = 0; r < crs.num_rows; ++r) {
     for (int idx = crs.rows[r]; idx < crs.rows[r + 1]; ++idx) {
-      jacobian(r, crs.cols[idx]) = crs.values[idx];
+      out.jacobian(r, crs.cols[idx]) = crs.values[idx];
     }
   }
-  double ssr = 0.0;
-  for (double r : residuals) ssr += r * r;
-  result.residual_variance = ssr / static_cast<double>(n_residuals - p);
-  const double s = std::sqrt(result.residual_variance);
+  return out;
+}
 
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(jacobian, Eigen::ComputeThinV);
+// Singular directions of J restricted to the free (not at-bound) parameters, embedded in the
+// full p space.
+struct DirectionAnalysis {
+  std::vector<IdentifiabilityDirection> directions;
+  Eigen::MatrixXd undetermined;  // p x k, unit columns
+  Eigen::MatrixXd covariance;    // p x p, s^2 (J'J)^+ over the free parameters
+  std::vector<bool> identifiable;
+};
+
+DirectionAnalysis AnalyseDirections(const FitSetup& setup, const Eigen::MatrixXd& jacobian,
+                                    double s, const std::vector<bool>& at_bound,
+                                    const std::string& band, ceres::Problem& data_problem,
+                                    std::vector<double>& theta, const std::vector<double>& fit) {
+  const FrequencyFitOptions& options = *setup.options;
+  const int p = setup.p;
+  std::vector<int> free;
+  for (int i = 0; i < p; ++i) {
+    if (!at_bound[i]) free.push_back(i);
+  }
+  DirectionAnalysis out;
+  out.identifiable.assign(p, false);
+  for (int i : free) out.identifiable[i] = true;
+  out.covariance = Eigen::MatrixXd::Zero(p, p);
+  out.undetermined = Eigen::MatrixXd::Zero(p, 0);
+  if (free.empty()) return out;
+  Eigen::MatrixXd J(jacobian.rows(), static_cast<Eigen::Index>(free.size()));
+  for (std::size_t c = 0; c < free.size(); ++c) J.col(c) = jacobian.col(free[c]);
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinV);
   const Eigen::VectorXd sigma = svd.singularValues();
   const Eigen::MatrixXd V = svd.matrixV();
   const double sigma_max = sigma.size() > 0 ? sigma(0) : 0.0;
   double weight_norm = 0.0;  // sqrt(sum of w_k^2): turns ||J v|| into an RMS per point
-  for (double w : data.weights) weight_norm += w * w;
+  for (double w : setup.data->weights) weight_norm += w * w;
   weight_norm = std::sqrt(weight_norm);
-  std::vector<bool> identifiable(p, true);
-  for (int i = 0; i < p; ++i) {
+  const double base_cost = CostAt(data_problem, theta, fit);
+  std::vector<Eigen::VectorXd> undetermined;
+  for (int i = 0; i < static_cast<int>(free.size()); ++i) {
     IdentifiabilityDirection d;
-    d.direction.resize(p);
+    d.direction.assign(p, 0.0);
     int largest = 0;
-    for (int j = 0; j < p; ++j) {
+    for (int j = 0; j < static_cast<int>(free.size()); ++j) {
       if (std::abs(V(j, i)) > std::abs(V(largest, i))) largest = j;
     }
     const double sign = V(largest, i) < 0.0 ? -1.0 : 1.0;
-    for (int j = 0; j < p; ++j) d.direction[j] = sign * V(j, i);
+    Eigen::VectorXd full = Eigen::VectorXd::Zero(p);
+    for (std::size_t j = 0; j < free.size(); ++j) {
+      d.direction[free[j]] = sign * V(j, i);
+      full[free[j]] = sign * V(j, i);
+    }
     d.singular_value = sigma(i);
     d.relative_singular_value = sigma_max > 0.0 ? sigma(i) / sigma_max : 0.0;
     d.sd = sigma(i) > 0.0 ? s / sigma(i) : std::numeric_limits<double>::infinity();
@@ -487,75 +664,523 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
     d.determined = d.relative_singular_value >= options.relative_singular_value_threshold &&
                    d.sd <= options.maximum_determined_sd &&
                    d.rms_sensitivity >= options.minimum_rms_sensitivity;
-    d.combination = CombinationName(d.direction, specs);
-    const double normalised_sd = d.sd / std::abs(V(largest, i));
+    std::string confirmation;
+    if (!d.determined) {
+      // Non-local confirmation: a finite step along the direction (both signs, within bounds).
+      // The direction stays undetermined when the RMS change of the weighted residuals per
+      // unit step stays below the sensitivity threshold and the step's sd-equivalent
+      // (sqrt(2 dcost) / s / step) stays above 1 / maximum_determined_sd.
+      double worst = 0.0;
+      for (double sign_step : {-1.0, 1.0}) {
+        std::vector<double> trial = fit;
+        for (int j = 0; j < p; ++j) {
+          trial[j] = std::clamp(fit[j] + sign_step * options.confirmation_step * full[j],
+                                setup.lower[j], setup.upper[j]);
+        }
+        const double c = CostAt(data_problem, theta, trial);
+        worst = std::max(worst, std::isfinite(c) ? c - base_cost : 1e300);
+      }
+      const double change = std::sqrt(2.0 * std::max(0.0, worst)) / options.confirmation_step;
+      const bool rms_ok = change / weight_norm < options.minimum_rms_sensitivity;
+      const bool sd_ok = change <= 0.0 || s / change > options.maximum_determined_sd;
+      if (!(rms_ok || sd_ok) && d.relative_singular_value >= options.relative_singular_value_threshold) {
+        // The finite step shows an effect the local analysis missed: determined after all,
+        // with the sd of the finite-difference sensitivity.
+        d.determined = true;
+        d.sd = s / change;
+        confirmation = " (a finite step of " + FormatNumber(options.confirmation_step, 2) +
+                       " shows it: determined non-locally)";
+      } else {
+        confirmation = "; confirmed by a finite step of " +
+                       FormatNumber(options.confirmation_step, 2) + " in theta";
+      }
+    }
+    d.combination = CombinationName(d.direction, setup.specs);
+    const double normalised_sd = d.sd / std::abs(d.direction[free[largest]]);
     if (d.determined) {
       d.description = d.combination + " determined (sd " +
-                      (specs[largest].scale == ParameterScale::kLog
+                      (setup.specs[free[largest]].scale == ParameterScale::kLog
                            ? FormatNumber(100.0 * normalised_sd, 3) + " % relative"
                            : FormatNumber(normalised_sd, 3)) +
-                      ")";
+                      ")" + confirmation;
     } else {
-      d.description = d.combination + " not determined by the data (" + result.band_description +
+      d.description = d.combination + " not determined by the data (" + band +
                       "; relative singular value " + FormatNumber(d.relative_singular_value, 3) +
-                      ", RMS sensitivity " + FormatNumber(d.rms_sensitivity, 3) + ")";
+                      ", RMS sensitivity " + FormatNumber(d.rms_sensitivity, 3) + confirmation +
+                      ")";
       for (int j = 0; j < p; ++j) {
         if (std::abs(d.direction[j]) > options.identifiability_component_threshold) {
-          identifiable[j] = false;
+          out.identifiable[j] = false;
+        }
+      }
+      undetermined.push_back(full);
+    }
+    if (d.relative_singular_value >= options.relative_singular_value_threshold && sigma(i) > 0.0) {
+      out.covariance += (s * s / (sigma(i) * sigma(i))) * full * full.transpose();
+    }
+    out.directions.push_back(d);
+  }
+  out.undetermined = Eigen::MatrixXd(p, static_cast<Eigen::Index>(undetermined.size()));
+  for (std::size_t k = 0; k < undetermined.size(); ++k) out.undetermined.col(k) = undetermined[k];
+  return out;
+}
+
+// For each undetermined direction that trades two or more parameters: the combination the data
+// fix, as a sum or a product (whichever changes the cost less along a finite step of its null
+// curve), with value and sd from the covariance over the determined directions.
+std::vector<DeterminedCombination> FindCombinations(const FitSetup& setup,
+                                                    const DirectionAnalysis& analysis,
+                                                    ceres::Problem& data_problem,
+                                                    std::vector<double>& theta,
+                                                    const std::vector<double>& fit) {
+  const FrequencyFitOptions& options = *setup.options;
+  const int p = setup.p;
+  std::vector<DeterminedCombination> out;
+  const double base_cost = CostAt(data_problem, theta, fit);
+  for (Eigen::Index k = 0; k < analysis.undetermined.cols(); ++k) {
+    const Eigen::VectorXd u = analysis.undetermined.col(k);
+    std::vector<int> members;
+    for (int j = 0; j < p; ++j) {
+      if (std::abs(u[j]) > options.identifiability_component_threshold &&
+          setup.scales[j] == ParameterScale::kLog) {
+        members.push_back(j);
+      }
+    }
+    if (members.size() < 2) continue;
+    // Product: theta moves along u (prod p_j^{c_j} with c ⊥ u restricted to the members is
+    // constant) — for two members c = (u_2, -u_1) up to scale. Sum: sum c_j p_j constant with
+    // c_j p_j u_j summing to zero; for two members c_2 / c_1 = -p_1 u_1 / (p_2 u_2).
+    // Both are evaluated for the first two members (the others follow u).
+    const int a = members[0], b = members[1];
+    const double pa = std::exp(fit[a]), pb = std::exp(fit[b]);
+    const double step = options.confirmation_step;
+    double product_change = 0.0, sum_change = 0.0;
+    const double ratio = -pa * u[a] / (pb * u[b]);  // c_b / c_a of the sum
+    for (double sign : {-1.0, 1.0}) {
+      std::vector<double> trial = fit;
+      for (int j : members) trial[j] = fit[j] + sign * step * u[j] / std::abs(u[a]);
+      const double cp = CostAt(data_problem, theta, trial);
+      product_change = std::max(product_change, std::isfinite(cp) ? cp - base_cost : 1e300);
+      if (ratio > 0.0) {
+        // Move p_a by the same factor, keep p_a + ratio * p_b (others as along u).
+        std::vector<double> sum_trial = trial;
+        const double new_pa = std::exp(trial[a]);
+        const double new_pb = (pa + ratio * pb - new_pa) / ratio;
+        if (new_pb > 0.0) {
+          sum_trial[b] = std::log(new_pb);
+          const double cs = CostAt(data_problem, theta, sum_trial);
+          sum_change = std::max(sum_change, std::isfinite(cs) ? cs - base_cost : 1e300);
+        } else {
+          sum_change = 1e300;
         }
       }
     }
-    result.directions.push_back(d);
+    DeterminedCombination combination;
+    combination.sum_cost_change = ratio > 0.0 ? sum_change : std::numeric_limits<double>::infinity();
+    combination.product_cost_change = product_change;
+    const bool sum_form = ratio > 0.0 && members.size() == 2 && sum_change < product_change;
+    Eigen::VectorXd gradient = Eigen::VectorXd::Zero(p);  // d combination / d theta
+    if (sum_form) {
+      combination.form = DeterminedCombination::Form::kSum;
+      combination.parameters = {setup.specs[a].name, setup.specs[b].name};
+      combination.coefficients = {1.0, ratio};
+      combination.value = pa + ratio * pb;
+      combination.expression = setup.specs[a].name + " + " + FormatNumber(ratio, 4) + "*" +
+                               setup.specs[b].name;
+      gradient[a] = pa;
+      gradient[b] = ratio * pb;
+    } else {
+      combination.form = DeterminedCombination::Form::kProduct;
+      // Exponents orthogonal to u within the first two members: (u_b, -u_a), largest 1.
+      double ea = u[b], eb = -u[a];
+      const double largest = std::max(std::abs(ea), std::abs(eb));
+      ea /= largest;
+      eb /= largest;
+      if (ea < 0.0 && eb < 0.0) {
+        ea = -ea;
+        eb = -eb;
+      }
+      combination.parameters = {setup.specs[a].name, setup.specs[b].name};
+      combination.coefficients = {ea, eb};
+      combination.value = std::pow(pa, ea) * std::pow(pb, eb);
+      combination.expression = setup.specs[a].name + "^" + FormatNumber(ea, 3) + " * " +
+                               setup.specs[b].name + "^" + FormatNumber(eb, 3);
+      gradient[a] = ea * combination.value;
+      gradient[b] = eb * combination.value;
+    }
+    // Covariance restricted to the determined directions: the combination is orthogonal to u.
+    Eigen::MatrixXd projector = Eigen::MatrixXd::Identity(p, p) -
+                                analysis.undetermined * analysis.undetermined.transpose();
+    const Eigen::MatrixXd covariance = projector * analysis.covariance * projector;
+    combination.sd = std::sqrt(std::max(0.0, gradient.dot(covariance * gradient)));
+    out.push_back(combination);
+  }
+  return out;
+}
+
+// Robust sd of white noise from successive differences: median |r_{k+1} - r_k| / (0.6745 sqrt 2).
+double SuccessiveDifferenceSd(const std::vector<double>& r) {
+  if (r.size() < 3) return 0.0;
+  std::vector<double> d;
+  for (std::size_t k = 1; k < r.size(); ++k) d.push_back(std::abs(r[k] - r[k - 1]));
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  return d[d.size() / 2] / (0.6745 * std::sqrt(2.0));
+}
+
+ModelAdequacy AssessAdequacy(const std::vector<PointResidual>& points,
+                             const FrequencyFitOptions& options) {
+  ModelAdequacy out;
+  const std::size_t n = points.size();
+  std::vector<double> rm(n), rp(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    rm[k] = points[k].weight * points[k].magnitude_error_db / (20.0 / std::log(10.0));
+    rp[k] = points[k].weight * points[k].phase_error_deg / kRadToDeg;
+  }
+  double sm, sp;
+  if (options.noise_level > 0.0) {
+    out.noise_estimated = false;
+    sm = sp = options.noise_level;
+  } else {
+    sm = SuccessiveDifferenceSd(rm);
+    sp = SuccessiveDifferenceSd(rp);
+    // Multiplicative noise has equal sd in ln|H| and arg H; allow a factor 3 between them but
+    // no more, so that a garbage component (e.g. a phase in the wrong unit) cannot declare
+    // itself noise.
+    const double smallest = std::min(sm, sp);
+    sm = std::min(sm, 3.0 * smallest);
+    sp = std::min(sp, 3.0 * smallest);
+  }
+  sm = std::max(sm, options.residual_floor);
+  sp = std::max(sp, options.residual_floor);
+  out.noise_level_magnitude = sm;
+  out.noise_level_phase = sp;
+  constexpr double kClip = 16.0;  // a 4-sigma residual
+  std::vector<double> zm(n), zp(n), clipped(n);
+  double total = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    zm[k] = (rm[k] / sm) * (rm[k] / sm);
+    zp[k] = (rp[k] / sp) * (rp[k] / sp);
+    clipped[k] = 0.5 * (std::min(zm[k], kClip) + std::min(zp[k], kClip));
+    total += clipped[k];
+  }
+  out.mean_square = n > 0 ? total / static_cast<double>(n) : 0.0;
+  const int window = std::min<int>(options.adequacy_window, static_cast<int>(n));
+  std::vector<bool> flagged(n, false);
+  for (int start = 0; window > 0 && start + window <= static_cast<int>(n); ++start) {
+    double sum = 0.0;
+    for (int k = start; k < start + window; ++k) sum += clipped[k];
+    const double mean = sum / window;
+    if (mean > out.worst_window_mean_square) {
+      out.worst_window_mean_square = mean;
+      out.worst_window_hz = points[start + window / 2].omega_rad_s / (2.0 * std::numbers::pi);
+    }
+    if (mean > options.local_adequacy_threshold) {
+      for (int k = start; k < start + window; ++k) {
+        if (clipped[k] > 1.0) flagged[k] = true;
+      }
+    }
+  }
+  out.mean_square_limit = options.adequacy_threshold > 0.0
+                              ? options.adequacy_threshold
+                              : 1.0 + 8.0 / std::sqrt(std::max<double>(1.0, n));
+  const bool globally_bad = out.mean_square > out.mean_square_limit;
+  if (globally_bad) {
+    // The windows above the global limit form the disagreement bands.
+    for (int start = 0; window > 0 && start + window <= static_cast<int>(n); ++start) {
+      double sum = 0.0;
+      for (int k = start; k < start + window; ++k) sum += clipped[k];
+      if (sum / window <= 2.0 * out.mean_square_limit) continue;
+      for (int k = start; k < start + window; ++k) {
+        if (clipped[k] > 1.0) flagged[k] = true;
+      }
+    }
+  }
+  out.adequate = !globally_bad && out.worst_window_mean_square <= options.local_adequacy_threshold;
+  // Bands: runs of flagged points, bridging gaps of up to 2 points.
+  std::size_t k = 0;
+  while (k < n) {
+    if (!flagged[k]) {
+      ++k;
+      continue;
+    }
+    std::size_t end = k;
+    std::size_t scan = k;
+    while (scan < n && scan <= end + 5) {
+      if (flagged[scan]) end = scan;
+      ++scan;
+    }
+    DisagreementBand band;
+    band.low_hz = points[k].omega_rad_s / (2.0 * std::numbers::pi);
+    band.high_hz = points[end].omega_rad_s / (2.0 * std::numbers::pi);
+    double db = 0.0, deg = 0.0, msm = 0.0, msp = 0.0;
+    for (std::size_t j = k; j <= end; ++j) {
+      db += points[j].magnitude_error_db * points[j].magnitude_error_db;
+      deg += points[j].phase_error_deg * points[j].phase_error_deg;
+      msm += zm[j];
+      msp += zp[j];
+    }
+    const double count = static_cast<double>(end - k + 1);
+    band.rms_magnitude_error_db = std::sqrt(db / count);
+    band.rms_phase_error_deg = std::sqrt(deg / count);
+    band.mean_square_magnitude = msm / count;
+    band.mean_square_phase = msp / count;
+    band.description =
+        FormatNumber(band.low_hz, 3) + "-" + FormatNumber(band.high_hz, 3) + " Hz (" +
+        FormatNumber(2.0 * std::numbers::pi * band.low_hz, 3) + "-" +
+        FormatNumber(2.0 * std::numbers::pi * band.high_hz, 3) + " rad/s): " +
+        (band.mean_square_magnitude >= band.mean_square_phase ? "mainly magnitude"
+                                                              : "mainly phase") +
+        ", " + FormatNumber(band.rms_magnitude_error_db, 3) + " dB and " +
+        FormatNumber(band.rms_phase_error_deg, 3) + " deg RMS (noise " +
+        FormatNumber(sm * 20.0 / std::log(10.0), 2) + " dB, " + FormatNumber(sp * kRadToDeg, 2) +
+        " deg)";
+    out.bands.push_back(band);
+    k = end + 1;
+  }
+  std::ostringstream text;
+  text << (out.adequate ? "the model explains the data" : "the model does NOT explain the data")
+       << ": residual mean square " << FormatNumber(out.mean_square, 3) << " x the noise (limit "
+       << FormatNumber(out.mean_square_limit, 3) << "), worst window "
+       << FormatNumber(out.worst_window_mean_square, 3) << " at "
+       << FormatNumber(out.worst_window_hz, 3) << " Hz (limit "
+       << FormatNumber(options.local_adequacy_threshold, 3) << "); noise "
+       << (out.noise_estimated ? "estimated from the residuals' successive differences"
+                               : "given (noise_level)")
+       << ": " << FormatNumber(sm * 20.0 / std::log(10.0), 3) << " dB, "
+       << FormatNumber(sp * kRadToDeg, 3) << " deg";
+  out.description = text.str();
+  return out;
+}
+
+}  // namespace
+
+FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
+                                        const FrequencyData& data,
+                                        const std::vector<FitParameter>& parameters,
+                                        const FrequencyFitOptions& options) {
+  const auto start_time = std::chrono::steady_clock::now();
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("", "fit options", "", error);
+  FitSetup setup;
+  setup.model = &model;
+  setup.data = &data;
+  setup.options = &options;
+  setup.specs = OrderParameters(model.ParameterNames(), parameters);
+  const int p = static_cast<int>(setup.specs.size());
+  setup.p = p;
+  const int n_residuals = 2 * static_cast<int>(data.size());
+  setup.data_residuals = n_residuals;
+  if (p == 0) throw InputError("", "parameters", "", "at least one parameter to fit");
+  if (n_residuals <= p) {
+    throw InputError(
+        data.source_file, "data points", std::to_string(data.size()),
+        "more residuals (2 per point) than the " + std::to_string(p) + " fitted parameters");
+  }
+  for (const auto& s : setup.specs) {
+    setup.scales.push_back(s.scale);
+    setup.lower.push_back(LowerTheta(s));
+    setup.upper.push_back(UpperTheta(s));
+    setup.theta0.push_back(ToTheta(s.initial, s.scale));
   }
 
-  // ---- Covariance: s^2 (J'J)^+ by ceres::Covariance (dense SVD pseudo-inverse) ----
-  ceres::Covariance::Options covariance_options;
-  covariance_options.algorithm_type = ceres::DENSE_SVD;
-  covariance_options.null_space_rank = -1;
-  covariance_options.min_reciprocal_condition_number =
-      options.relative_singular_value_threshold * options.relative_singular_value_threshold;
-  covariance_options.num_threads = 1;
-  ceres::Covariance covariance(covariance_options);
-  std::vector<std::pair<const double*, const double*>> blocks = {{theta.data(), theta.data()}};
-  Eigen::MatrixXd theta_covariance = Eigen::MatrixXd::Zero(p, p);
-  if (covariance.Compute(blocks, &data_problem)) {
-    std::vector<double> c(static_cast<std::size_t>(p) * p);
-    covariance.GetCovarianceBlock(theta.data(), theta.data(), c.data());
-    for (int i = 0; i < p; ++i) {
-      for (int j = 0; j < p; ++j) theta_covariance(i, j) = result.residual_variance * c[i * p + j];
+  std::vector<double> theta = setup.theta0;
+  const Eigen::MatrixXd no_prior(0, p);
+  const Eigen::MatrixXd weak_prior =
+      options.prior_weight > 0.0
+          ? Eigen::MatrixXd(options.prior_weight * Eigen::MatrixXd::Identity(p, p))
+          : no_prior;
+  std::unique_ptr<ceres::Problem> problem =
+      MakeProblem(setup, theta.data(), weak_prior, true, options.loss);
+  std::unique_ptr<ceres::Problem> data_problem =
+      MakeProblem(setup, theta.data(), no_prior, false, options.loss);
+
+  // ---- Starts, each with the global stage ----
+  std::mt19937_64 generator(options.seed);
+  FrequencyFitResult result;
+  FrequencyFitSummary& summary = result.summary;
+  summary.num_starts = options.num_starts;
+  StageResult best;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (int start = 0; start < options.num_starts; ++start) {
+    std::vector<double> from = setup.theta0;
+    if (start > 0) {
+      for (int i = 0; i < p; ++i) {
+        const double spread = setup.scales[i] == ParameterScale::kLog
+                                  ? std::abs(std::log(options.start_spread))
+                                  : options.start_spread;
+        const double lo = std::max(setup.lower[i], setup.theta0[i] - spread);
+        const double hi = std::min(setup.upper[i], setup.theta0[i] + spread);
+        from[i] = std::uniform_real_distribution<double>(lo, hi)(generator);
+      }
     }
-    summary.covariance_computed = true;
-    summary.covariance_message =
-        "ceres::Covariance DENSE_SVD, scaled by s^2 = " + FormatNumber(result.residual_variance);
-  } else {
-    summary.covariance_message = "ceres::Covariance failed; every parameter reported unknown";
-    std::fill(identifiable.begin(), identifiable.end(), false);
+    StageResult stage = SearchFrom(setup, *problem, theta, from, &result.num_cost_evaluations);
+    result.num_scan_rounds += stage.rounds;
+    if (stage.converged) ++summary.num_converged_starts;
+    if (!stage.usable) continue;
+    const bool better = (stage.converged && !best.converged) ||
+                        (stage.converged == best.converged && stage.summary.final_cost < best_cost);
+    if (better) {
+      best_cost = stage.summary.final_cost;
+      best = stage;
+      summary.best_start = start;
+    }
   }
+  for (int i = 0; i < p; ++i) {
+    FittedParameter fp;
+    fp.name = setup.specs[i].name;
+    fp.scale = setup.specs[i].scale;
+    fp.initial = setup.specs[i].initial;
+    fp.lower = setup.specs[i].lower;
+    fp.upper = setup.specs[i].upper;
+    result.parameters.push_back(fp);
+  }
+  result.band_description = BandDescription(data);
+  result.num_residuals = n_residuals;
+  const auto finish = [&] {
+    summary.total_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+  };
+  if (!best.usable) {
+    summary.termination = FitTermination::kFailure;
+    summary.message = "no start gave a usable solution (model non-finite or Ceres failure)";
+    result.status = FitStatus::kFailure;
+    finish();
+    return result;
+  }
+  std::vector<double> fit = best.theta;
+  ceres::Solver::Summary final_ceres = best.summary;
+
+  const auto at_bounds = [&](const std::vector<double>& t) {
+    std::vector<bool> out(p);
+    for (int i = 0; i < p; ++i) out[i] = NearBound(t[i], setup.lower[i], setup.upper[i]);
+    return out;
+  };
+  const auto residual_sd = [&](const Linearisation& lin) {
+    double ssr = 0.0;
+    for (double r : lin.residuals) ssr += r * r;
+    const double variance = ssr / static_cast<double>(n_residuals - p);
+    return std::max(std::sqrt(variance), options.residual_floor);
+  };
+
+  // ---- Identifiability at the search result; null-space prior polish ----
+  theta = fit;
+  Linearisation lin = Linearise(*data_problem);
+  std::vector<bool> bound = at_bounds(fit);
+  DirectionAnalysis analysis = AnalyseDirections(setup, lin.jacobian, residual_sd(lin), bound,
+                                                 result.band_description, *data_problem, theta,
+                                                 fit);
+  if (options.prior_weight > 0.0) {
+    // Always re-polish without the search's full-rank prior: with no undetermined direction
+    // the data alone decide (an empty prior).
+    const Eigen::MatrixXd prior =
+        analysis.undetermined.cols() > 0
+            ? Eigen::MatrixXd(options.prior_weight * analysis.undetermined.transpose())
+            : Eigen::MatrixXd(0, p);
+    theta = fit;
+    std::unique_ptr<ceres::Problem> prior_problem =
+        MakeProblem(setup, theta.data(), prior, true, options.loss);
+    ceres::Solver::Summary prior_summary;
+    ceres::Solve(SolverOptions(options), prior_problem.get(), &prior_summary);
+    if (prior_summary.IsSolutionUsable() && std::isfinite(prior_summary.final_cost)) {
+      fit = theta;
+      final_ceres = prior_summary;
+      if (prior_summary.termination_type != ceres::CONVERGENCE) best.converged = false;
+      theta = fit;
+      lin = Linearise(*data_problem);
+      bound = at_bounds(fit);
+      analysis = AnalyseDirections(setup, lin.jacobian, residual_sd(lin), bound,
+                                   result.band_description, *data_problem, theta, fit);
+    }
+  }
+  summary.termination =
+      best.converged ? FitTermination::kConverged : FitTermination::kNoConvergence;
+  summary.message = final_ceres.message;
+  summary.num_iterations = static_cast<int>(final_ceres.iterations.size());
+  summary.initial_cost = best.summary.initial_cost;
+  summary.final_cost = final_ceres.final_cost;
+  summary.ceres_brief_report = final_ceres.BriefReport();
+  summary.ceres_full_report = final_ceres.FullReport();
+
+  std::vector<double> values(p);
+  for (int i = 0; i < p; ++i) {
+    values[i] = FromTheta(fit[i], setup.scales[i]);
+    result.parameters[i].value = values[i];
+    result.parameters[i].at_bound = bound[i];
+    if (bound[i]) result.at_bound_parameters.push_back(setup.specs[i].name);
+  }
+  double ssr = 0.0;
+  for (double r : lin.residuals) ssr += r * r;
+  result.residual_variance = ssr / static_cast<double>(n_residuals - p);
+  result.directions = analysis.directions;
+  result.combinations = FindCombinations(setup, analysis, *data_problem, theta, fit);
+  summary.covariance_computed = true;
+  summary.covariance_message = "dense SVD pseudo-inverse of the data Jacobian, scaled by s^2 = " +
+                               FormatNumber(std::pow(residual_sd(lin), 2)) +
+                               (residual_sd(lin) > std::sqrt(result.residual_variance)
+                                    ? " (the residual floor)"
+                                    : "");
   result.correlation.assign(p, std::vector<double>(p, std::nan("")));
+  const double s_final = residual_sd(lin);
+  const double fit_cost = CostAt(*data_problem, theta, fit);
+  const double profile_step = options.global_scan_step > 0.0 ? options.global_scan_step
+                                                             : 0.5 * MedianLogSpacing(data);
   for (int i = 0; i < p; ++i) {
     FittedParameter& fp = result.parameters[i];
-    fp.identifiable = identifiable[i];
+    fp.identifiable = analysis.identifiable[i] && !bound[i];
     if (!fp.identifiable) continue;
-    fp.theta_sd = std::sqrt(std::max(0.0, theta_covariance(i, i)));
+    fp.local_theta_sd = std::sqrt(std::max(0.0, analysis.covariance(i, i)));
+    // Non-local check: grid points along theta_i (others fixed) within one residual variance
+    // of the fit's cost (0.5 s^2 in Ceres cost units), a factor global_scan_factor either side.
+    const double half = setup.scales[i] == ParameterScale::kLog
+                            ? std::log(options.global_scan_factor)
+                            : (options.global_scan_factor - 1.0) *
+                                  std::max(std::abs(fit[i]), 1e-12);
+    const double step = setup.scales[i] == ParameterScale::kLog
+                            ? std::max(profile_step, 2.0 * half / options.global_scan_max_points)
+                            : 2.0 * half / std::min(100, options.global_scan_max_points);
+    std::vector<double> trial = fit;
+    double width = 0.0;
+    for (int k = 1; k * step <= half; ++k) {
+      for (const double sign : {-1.0, 1.0}) {
+        trial[i] = fit[i] + sign * k * step;
+        if (trial[i] < setup.lower[i] || trial[i] > setup.upper[i]) continue;
+        const double c = CostAt(*data_problem, theta, trial);
+        ++result.num_cost_evaluations;
+        if (c - fit_cost <= 0.5 * s_final * s_final) width = std::max(width, k * step);
+      }
+    }
+    trial[i] = fit[i];
+    fp.profile_theta_sd = width;
+    fp.theta_sd = std::max(fp.local_theta_sd, width);
     fp.sd = fp.scale == ParameterScale::kLog ? fp.value * fp.theta_sd : fp.theta_sd;
   }
   for (int i = 0; i < p; ++i) {
     for (int j = 0; j < p; ++j) {
-      if (!identifiable[i] || !identifiable[j]) continue;
-      const double denominator = std::sqrt(theta_covariance(i, i) * theta_covariance(j, j));
-      result.correlation[i][j] = denominator > 0.0 ? theta_covariance(i, j) / denominator : 0.0;
+      if (!result.parameters[i].identifiable || !result.parameters[j].identifiable) continue;
+      const double denominator =
+          std::sqrt(analysis.covariance(i, i) * analysis.covariance(j, j));
+      result.correlation[i][j] = denominator > 0.0 ? analysis.covariance(i, j) / denominator : 0.0;
     }
   }
 
-  // ---- Fit quality ----
+  // ---- Fit quality and verdicts ----
   result.points = CompareFrequencyResponse(model, data, values);
   const ResidualStatistics quality = SummarizeResiduals(result.points);
   result.rms_magnitude_error_db = quality.rms_magnitude_error_db;
   result.rms_phase_error_deg = quality.rms_phase_error_deg;
   result.max_abs_magnitude_error_db = quality.max_abs_magnitude_error_db;
   result.max_abs_phase_error_deg = quality.max_abs_phase_error_deg;
-  summary.total_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+  result.adequacy = AssessAdequacy(result.points, options);
+  if (!result.converged()) {
+    result.status = FitStatus::kNoConvergence;
+  } else if (!result.adequacy.adequate) {
+    result.status = FitStatus::kFitInadequate;
+  } else if (!result.at_bound_parameters.empty()) {
+    result.status = FitStatus::kAtBound;
+  } else {
+    result.status = FitStatus::kOk;
+  }
+  finish();
   return result;
 }
 

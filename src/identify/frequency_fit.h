@@ -1,5 +1,5 @@
-// Fitting named model parameters to frequency-response data, with uncertainty and
-// identifiability analysis.
+// Fitting named model parameters to frequency-response data, with uncertainty, identifiability
+// analysis and a goodness-of-fit verdict.
 //
 // Given data H_k at omega_k (FrequencyData) and a model H(j omega; p) (FrequencyResponseModel),
 // FitFrequencyResponse minimises
@@ -13,9 +13,30 @@
 // Positive parameters are searched in theta = ln p (ParameterScale::kLog): steps are relative,
 // and identifiability directions read as products/ratios of powers of parameters.
 //
-// After the fit, the Jacobian J of the weighted residuals with respect to theta gives
-//   - the covariance s^2 (J'J)^+ (ceres::Covariance, DENSE_SVD pseudo-inverse), with
-//     s^2 = SSR / (N - p) the residual variance (N residuals, p free parameters);
+// Global stage (GlobalSearch::kCoordinateScan, the default). Lightly damped mechanical modes
+// (damping ratios ~1e-3 and below) are narrower than the spacing of the measured points, so the
+// cost as a function of a stiffness or mass is a row of narrow valleys, one per position of each
+// mode between two data points; Levenberg-Marquardt converges only from inside the right valley
+// (a few percent). The fit therefore alternates
+//   (1) a 1-D global scan of the SAME cost along each parameter in turn (Gauss-Seidel order),
+//       over a factor `global_scan_factor` either side of the current value, with a grid step of
+//       half the median log-spacing of the data frequencies (a mode's frequency moves by one
+//       point spacing when a stiffness or mass moves by two: every valley gets >= 2 samples);
+//   (2) a Levenberg-Marquardt polish from the scanned point,
+// until a round no longer lowers the cost by a residual variance; then each parameter's profile
+// is searched for other valleys within 3 sd, and the polish is tried from the two best. Why this and not NLopt's global algorithms or peak
+// matching: the valleys are ~0.05 wide in ln p; DIRECT/CRS/MLSL would need thousands of
+// evaluations per dimension to land in one in 6-D, whereas the cost is nearly separable across
+// parameters that act on different modes (a gain shifts every point equally; each stiffness
+// moves its own modes), so 1-D scans (~100 evaluations each, ~50 us per evaluation in doubles)
+// find each valley directly, and the polish then fixes the couplings. Peak matching would need
+// the modes visible as peaks, which a sparse sweep of modes narrower than its spacing does not
+// show. Multi-start (num_starts > 1) is still available on top.
+//
+// After the fit, the Jacobian J of the weighted residuals with respect to theta (parameters at a
+// bound removed: they are reported `at_bound`, never "determined") gives
+//   - the covariance s^2 (J'J)^+ (dense SVD pseudo-inverse), with s^2 = max(SSR / (N - p),
+//     residual_floor^2) the residual variance (N residuals, p free parameters);
 //   - the identifiability directions: right singular vectors v_i of J with singular value
 //     sigma_i; a direction with sigma_i / sigma_max below a threshold, whose combination
 //     theta'v_i would have a standard deviation above a threshold, or whose RMS effect on the
@@ -23,6 +44,26 @@
 //     s^2 ~ 0 makes every sd look tight), is "not determined by the data". A parameter with a
 //     significant component in such a direction is reported as not identifiable, with standard
 //     deviation +infinity: the pseudo-inverse alone would give it a spuriously small one.
+//     Each undetermined direction is confirmed by a finite (non-local) step along it: when a
+//     step of `confirmation_step` in theta changes the response by more than the criteria allow,
+//     the direction is reported as determined after all (the local analysis was misleading).
+//   - determined combinations (DeterminedCombination): when an undetermined direction trades two
+//     or more parameters, the combination the data do fix is reported as a sum (when the
+//     parameters add, e.g. reflected inertias J_m + m r^2) or a product of powers, whichever stays
+//     constant along the finite step with the smaller change of the cost, with value and sd.
+//
+// Priors (prior_weight > 0) act ONLY along the undetermined directions: after the search, the
+// fit is polished again with the residual prior_weight * U'(theta - theta_initial), U the
+// undetermined directions, so undetermined parameters return to their initial values without
+// moving any combination the data determine (a full-rank prior would bias them).
+//
+// Two verdicts are kept apart (FitStatus): the optimizer converged (FitTermination), and the
+// model explains the data (ModelAdequacy): the residuals are compared with the noise level,
+// given (noise_level) or estimated robustly from successive differences of the residuals (white
+// noise differs from point to point, a model error is smooth in frequency); a clipped mean
+// square of normalised residuals above `adequacy_threshold` (default 1 + 8/sqrt(N)), or above
+// `local_adequacy_threshold` in any window of `adequacy_window` neighbouring points (structure
+// near a resonance), makes the fit kFitInadequate, with the disagreeing bands listed. A parameter at a bound makes it kAtBound.
 #pragma once
 
 #include <cstdint>
@@ -51,6 +92,11 @@ struct FitParameter {
 
 enum class ResidualType { kLogMagnitudePhase, kRelativeComplex };
 enum class RobustLoss { kNone, kHuber, kCauchy };
+/// Global stage before (and between) the Levenberg-Marquardt polishes (see the file comment).
+enum class GlobalSearch {
+  kNone,            ///< local fits from the starts only
+  kCoordinateScan,  ///< alternating 1-D scans of the cost and polishes (default)
+};
 
 struct FrequencyFitOptions {
   ResidualType residual_type = ResidualType::kLogMagnitudePhase;
@@ -93,12 +139,51 @@ struct FrequencyFitOptions {
   /// repeatability). This criterion does not depend on the residual level, so it also works
   /// for noise-free or model-mismatch data where s^2 ~ 0 makes every sd look tight. Range >= 0.
   double minimum_rms_sensitivity = 1e-3;
-  /// Weight of a weak prior residual prior_weight * (theta_i - theta_i,initial) per parameter
-  /// (0: none). It keeps directions the data do not determine at their initial (prior) values
-  /// instead of letting them drift to arbitrary values or bounds; keep it small (1e-3) so that
-  /// it does not bias determined parameters. The identifiability analysis and the covariance use
-  /// the data residuals only. Range >= 0.
-  double prior_weight = 0.0;
+  /// Weight of the prior residual prior_weight * U'(theta - theta_initial), U the directions the
+  /// data leave undetermined (only those: it cannot bias a determined combination). It keeps such
+  /// directions at their initial (prior) values instead of letting them drift to arbitrary values
+  /// or bounds. During the search a full-rank prior of the same weight regularises the flat
+  /// directions; it is replaced by the null-space prior for the final polish, from which the
+  /// determined directions return to where the data alone put them. The
+  /// identifiability analysis and the covariance use the data residuals only. Range >= 0.
+  double prior_weight = 1e-2;
+
+  GlobalSearch global_search = GlobalSearch::kCoordinateScan;
+  /// Range of each 1-D scan: a factor either side of the current value (kLog), or
+  /// +-(factor - 1)|value| (kLinear), clipped to the bounds. 2 covers +-40 % errors of the start
+  /// with margin; the polish and the next round reach further. Range > 1.
+  double global_scan_factor = 2.0;
+  /// Grid step of the scans in theta; 0: half the median ln(omega_{k+1}/omega_k) of the data
+  /// (resolves the valley of a mode whose frequency goes as p^(+-1/2)). Range >= 0.
+  double global_scan_step = 0.0;
+  int global_scan_max_points = 400;  ///< per scan (caps the step for dense data); range >= 3
+  int global_scan_rounds = 6;        ///< scan + polish rounds at most; range >= 1
+
+  /// Standard deviation of the weighted residuals expected from measurement noise (for unit
+  /// weights: relative, 0.01 = 0.087 dB / 0.57 deg). 0: estimate it from the residuals
+  /// (successive differences, see ModelAdequacy). Give it for data whose noise is not white
+  /// (smoothed or averaged analyzer data) or for noise-free derived data. Range >= 0.
+  double noise_level = 0.0;
+  /// Floor of the residual standard deviation used for the covariance and the adequacy test
+  /// (weighted units; for unit weights 1e-5 = 8.7e-5 dB / 5.7e-4 deg): below any analyzer's
+  /// resolution, above the rounding of data files written with >= 7 significant digits. On
+  /// noise-free data it keeps the reported sd from collapsing to rounding noise. Range > 0.
+  double residual_floor = 1e-5;
+  /// The fit is inadequate when the mean of min(z^2, 16) over the N points (z^2 averaged over
+  /// magnitude and phase) exceeds this, z the residual over the noise level. White noise gives
+  /// 1 with a standard error of ~1.6/sqrt(N) (including the noise estimate's own scatter);
+  /// 0 means 1 + 8/sqrt(N), about 5 standard errors (1.46 for 300 points, 1.89 for 80).
+  /// Range 0 or > 1.
+  double adequacy_threshold = 0.0;
+  /// ... or when that mean over any window of `adequacy_window` neighbouring points exceeds
+  /// this (a structured misfit near a resonance; one clipped outlier adds at most 16/window).
+  /// Range > adequacy_threshold.
+  double local_adequacy_threshold = 6.0;
+  int adequacy_window = 9;  ///< points per window; range >= 3
+  /// Finite step (in theta) along each undetermined direction for the non-local confirmation,
+  /// and along the null curves of the sum / product forms of combinations. 0.5 is a factor 1.65.
+  /// Range > 0.
+  double confirmation_step = 0.5;
 
   bool IsValid(std::string* error) const;
 };
@@ -116,8 +201,55 @@ struct FittedParameter {
   /// Standard deviation of p (linearised: p * theta_sd for kLog); +infinity when not
   /// identifiable.
   double sd = std::numeric_limits<double>::infinity();
+  /// Half-width (in theta) of the set of grid points of a 1-D scan through the fit (the global
+  /// stage's grid, other parameters fixed) whose cost is within one residual variance of the
+  /// fit's: the non-local check of the uncertainty. A lightly damped model's cost is a row of
+  /// narrow valleys; when several valleys are equally good within the noise, this exceeds the
+  /// local (curvature) sd, and theta_sd = max(local, profile) is reported.
+  double profile_theta_sd = 0.0;
+  double local_theta_sd = std::numeric_limits<double>::infinity();  ///< from the covariance
   bool identifiable = false;
-  bool at_bound = false;  ///< within 1e-6 (relative in theta) of a bound: sd is not reliable
+  /// Within 1e-6 (relative in theta) of a bound: excluded from the identifiability analysis
+  /// (never "determined"), sd +infinity.
+  bool at_bound = false;
+};
+
+/// A combination of parameters the data determine although its members are not (see the file
+/// comment): "J_m + 0.0026*M" (form kSum: coefficients c_i, value sum c_i p_i) or
+/// "K_a^1 * K_b^1" (kProduct: exponents c_i, value prod p_i^c_i).
+struct DeterminedCombination {
+  enum class Form { kSum, kProduct };
+  Form form = Form::kProduct;
+  std::vector<std::string> parameters;
+  std::vector<double> coefficients;  ///< sum: first coefficient 1; product: largest exponent 1
+  std::string expression;
+  double value = 0.0;
+  double sd = 0.0;  ///< linearised, over the determined directions
+  /// Cost increase (Ceres cost units) along the finite step of the sum and the product null
+  /// curves: the smaller one chose the form.
+  double sum_cost_change = 0.0, product_cost_change = 0.0;
+};
+
+/// A band where model and data disagree beyond the noise.
+struct DisagreementBand {
+  double low_hz = 0.0, high_hz = 0.0;
+  double rms_magnitude_error_db = 0.0, rms_phase_error_deg = 0.0;
+  double mean_square_magnitude = 0.0, mean_square_phase = 0.0;  ///< of z, unclipped
+  std::string description;  ///< "2.1-2.6 Hz (13-16 rad/s): magnitude 1.2 dB RMS, ..."
+};
+
+/// Does the model explain the data? (see the file comment)
+struct ModelAdequacy {
+  bool adequate = false;
+  bool noise_estimated = true;        ///< false when FrequencyFitOptions::noise_level was given
+  double noise_level_magnitude = 0.0;  ///< sd of the weighted ln|.| residual used (>= floor)
+  double noise_level_phase = 0.0;      ///< sd of the weighted phase residual used (rad, >= floor)
+  double mean_square = 0.0;            ///< mean of min(z^2, 16) over all residuals
+  double mean_square_limit = 0.0;      ///< the adequacy_threshold applied
+  double worst_window_mean_square = 0.0;
+  double worst_window_hz = 0.0;  ///< centre of the worst window
+  std::vector<DisagreementBand> bands;
+  std::string description;
 };
 
 /// A right singular vector of the weighted Jacobian (in theta-space).
@@ -148,6 +280,16 @@ struct PointResidual {
   double data_magnitude_db = 0.0, data_phase_deg = 0.0;    ///< data phase unwrapped
   double model_magnitude_db = 0.0, model_phase_deg = 0.0;  ///< data phase + error
 };
+
+/// The overall verdict: both the optimizer and the model have to be right.
+enum class FitStatus {
+  kOk,             ///< converged, the model explains the data, no parameter at a bound
+  kFitInadequate,  ///< converged, but the residual is far above the noise (ModelAdequacy)
+  kAtBound,        ///< converged and adequate, but parameters sit at bounds (at_bound_parameters)
+  kNoConvergence,  ///< the optimizer stopped on a budget
+  kFailure,        ///< numerical failure
+};
+std::string ToString(FitStatus status);
 
 enum class FitTermination {
   kConverged,      ///< Ceres converged (CONVERGENCE) from the best start
@@ -188,9 +330,18 @@ struct FrequencyFitResult {
   double rms_phase_error_deg = 0.0;
   double max_abs_magnitude_error_db = 0.0;
   double max_abs_phase_error_deg = 0.0;
-  std::string band_description;  ///< "0.1-6 Hz"
+  std::string band_description;  ///< "0.1-6 Hz (0.628-37.7 rad/s)"
 
+  FitStatus status = FitStatus::kFailure;
+  std::vector<std::string> at_bound_parameters;
+  ModelAdequacy adequacy;
+  std::vector<DeterminedCombination> combinations;
+  int num_scan_rounds = 0;        ///< global-stage rounds run
+  int num_cost_evaluations = 0;   ///< by the scans (double evaluations of the cost)
+
+  /// The optimizer's verdict only (see status for the overall one).
   bool converged() const { return summary.termination == FitTermination::kConverged; }
+  bool ok() const { return status == FitStatus::kOk; }
   /// Fitted values by name, in model order.
   std::vector<std::pair<std::string, double>> Values() const;
 };

@@ -1,5 +1,6 @@
 #include "identify/identification_config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -7,9 +8,12 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "core/input_error.h"
+#include "core/input_file.h"
 #include "core/provenance.h"
 #include "core/result_directory.h"
 #include "core/yaml_view.h"
@@ -65,7 +69,10 @@ void ParseDataFormat(const YamlView& data, FrequencyDataFormat* format) {
 void ParseFitOptions(const YamlView& fit, FrequencyFitOptions* options) {
   fit.CheckKeys({"residual", "phase_weight", "loss", "loss_scale", "starts", "start_spread", "seed",
                  "max_iterations", "prior_weight", "relative_singular_value_threshold",
-                 "maximum_determined_sd", "minimum_rms_sensitivity"});
+                 "maximum_determined_sd", "minimum_rms_sensitivity", "global_search",
+                 "global_scan_factor", "global_scan_step", "global_scan_rounds", "noise_level",
+                 "residual_floor", "adequacy_threshold", "local_adequacy_threshold",
+                 "adequacy_window", "confirmation_step"});
   if (const auto residual = fit.Optional("residual")) {
     options->residual_type =
         residual->AsChoice({"log_magnitude_phase", "relative_complex"}) == "log_magnitude_phase"
@@ -100,6 +107,59 @@ void ParseFitOptions(const YamlView& fit, FrequencyFitOptions* options) {
   if (const auto v = fit.Optional("minimum_rms_sensitivity")) {
     options->minimum_rms_sensitivity = v->AsNonNegativeDouble();
   }
+  if (const auto v = fit.Optional("global_search")) {
+    options->global_search = v->AsChoice({"coordinate_scan", "none"}) == "none"
+                                 ? GlobalSearch::kNone
+                                 : GlobalSearch::kCoordinateScan;
+  }
+  if (const auto v = fit.Optional("global_scan_factor")) {
+    options->global_scan_factor = v->AsPositiveDouble();
+    if (!(options->global_scan_factor > 1.0)) v->Fail("a number > 1");
+  }
+  if (const auto v = fit.Optional("global_scan_step")) {
+    options->global_scan_step = v->AsNonNegativeDouble();
+  }
+  if (const auto v = fit.Optional("global_scan_rounds")) {
+    options->global_scan_rounds = v->AsInt();
+    if (options->global_scan_rounds < 1) v->Fail("an integer >= 1");
+  }
+  if (const auto v = fit.Optional("noise_level")) options->noise_level = v->AsNonNegativeDouble();
+  options->residual_floor = fit.GetPositiveDouble("residual_floor", options->residual_floor);
+  if (const auto v = fit.Optional("adequacy_threshold")) {
+    options->adequacy_threshold = v->AsNonNegativeDouble();
+    if (!(options->adequacy_threshold == 0.0 || options->adequacy_threshold > 1.0)) {
+      v->Fail("0 (automatic: 1 + 8/sqrt(points)) or a number > 1");
+    }
+  }
+  if (const auto v = fit.Optional("local_adequacy_threshold")) {
+    options->local_adequacy_threshold = v->AsPositiveDouble();
+    if (!(options->local_adequacy_threshold > std::max(options->adequacy_threshold, 1.0))) {
+      v->Fail("a number > adequacy_threshold (" + Number(options->adequacy_threshold) + ")");
+    }
+  }
+  if (const auto v = fit.Optional("adequacy_window")) {
+    options->adequacy_window = v->AsInt();
+    if (options->adequacy_window < 3) v->Fail("an integer >= 3");
+  }
+  options->confirmation_step =
+      fit.GetPositiveDouble("confirmation_step", options->confirmation_step);
+}
+
+// The value of key `name`, or of its deprecated spelling `old_name` with a warning on stderr;
+// both given is an error.
+std::optional<YamlView> RenamedKey(const YamlView& root, const std::string& name,
+                                   const std::string& old_name) {
+  const auto current = root.Optional(name);
+  const auto old = root.Optional(old_name);
+  if (current && old) {
+    old->Fail("only one of '" + name + "' and its deprecated spelling '" + old_name + "'");
+  }
+  if (old) {
+    std::cerr << "warning: " << root.file() << ": key '" << old_name
+              << "' is deprecated; use '" << name << "'\n";
+    return old;
+  }
+  return current;
 }
 
 std::string ScaleName(ParameterScale scale) {
@@ -110,13 +170,27 @@ std::string FormatSummary(const IdentificationConfig& config, const Identificati
                           const FrequencyData& data) {
   const FrequencyFitResult& fit = out.fit;
   std::ostringstream s;
-  s << "frlq identify: " << config.run_name << "\n";
-  s << "model:   " << config.ModelPath() << " (output " << config.output_name << ")\n";
+  s << "frlq identify: " << config.output_directory << "\n";
+  s << "model:   " << config.ModelPath() << " (measured output " << config.output_name << ")\n";
   s << "data:    " << config.data_file << " (" << data.size() << " points, " << fit.band_description
     << ")\n";
-  s << "status:  " << ToString(fit.summary.termination) << "\n";
-  s << fit.summary.BriefReport() << "\n\n";
-  s << "Fitted parameters (sd: 1 standard deviation, linearised; rel: sd of ln p)\n";
+  s << "status:  " << ToString(fit.status);
+  if (!fit.at_bound_parameters.empty()) {
+    s << " (at_bound: [";
+    for (std::size_t i = 0; i < fit.at_bound_parameters.size(); ++i) {
+      s << (i ? ", " : "") << fit.at_bound_parameters[i];
+    }
+    s << "])";
+  }
+  s << "\n";
+  s << "  optimizer: " << ToString(fit.summary.termination) << "\n";
+  s << "  model:     " << fit.adequacy.description << "\n";
+  for (const auto& band : fit.adequacy.bands) s << "    disagree at " << band.description << "\n";
+  s << fit.summary.BriefReport() << "\n";
+  s << "global stage: " << fit.num_scan_rounds << " scan rounds, " << fit.num_cost_evaluations
+    << " cost evaluations\n";
+  for (const auto& warning : out.warnings) s << "WARNING: " << warning << "\n";
+  s << "\nFitted parameters (sd: 1 standard deviation, linearised; rel: sd of ln p)\n";
   s << std::left << std::setw(18) << "name" << std::setw(14) << "value" << std::setw(14) << "sd"
     << std::setw(10) << "rel sd" << std::setw(14) << "initial"
     << "notes\n";
@@ -126,11 +200,19 @@ std::string FormatSummary(const IdentificationConfig& config, const Identificati
       << (p.identifiable && p.scale == ParameterScale::kLog ? Number(100 * p.theta_sd, 3) + "%"
                                                             : "-")
       << std::setw(14) << Number(p.initial, 6)
-      << (p.identifiable ? "" : "NOT IDENTIFIABLE from these data; ")
-      << (p.at_bound ? "at a bound (sd unreliable)" : "") << "\n";
+      << (p.at_bound ? "AT A BOUND (excluded from the identifiability analysis)"
+                     : (p.identifiable ? "" : "NOT IDENTIFIABLE from these data"))
+      << "\n";
   }
   s << "\nIdentifiability (singular directions of the weighted Jacobian in theta = ln p):\n";
   for (const auto& d : fit.directions) s << "  - " << d.description << "\n";
+  if (!fit.combinations.empty()) {
+    s << "Determined combinations of undetermined parameters:\n";
+    for (const auto& c : fit.combinations) {
+      s << "  - " << c.expression << " = " << Number(c.value, 6) << " (sd " << Number(c.sd, 3)
+        << ", " << (c.form == DeterminedCombination::Form::kSum ? "sum" : "product") << ")\n";
+    }
+  }
   s << "\nFit quality (fitted parameters):\n";
   s << "  RMS error " << Number(fit.rms_magnitude_error_db, 4) << " dB, "
     << Number(fit.rms_phase_error_deg, 4) << " deg; max |error| "
@@ -138,9 +220,10 @@ std::string FormatSummary(const IdentificationConfig& config, const Identificati
     << Number(fit.max_abs_phase_error_deg, 4) << " deg\n";
   s << "  residual variance s^2 = " << Number(fit.residual_variance, 4) << " (" << fit.num_residuals
     << " residuals, " << fit.parameters.size() << " parameters)\n";
-  s << "\nCalibrated model written to calibrated_parameters.yaml (non-identifiable parameters: "
-    << (config.unidentifiable == UnidentifiablePolicy::kInitial ? "initial values"
-                                                                : "fitted values")
+  s << "\nCalibrated model written to calibrated_parameters.yaml ("
+    << (config.unidentifiable == UnidentifiablePolicy::kInitial
+            ? "undetermined directions moved back to the initial values"
+            : "fitted values")
     << "):\n";
   for (const auto& [name, value] : out.calibrated)
     s << "  " << name << ": " << Number(value, 8) << "\n";
@@ -172,22 +255,37 @@ std::string IdentificationConfig::ModelPath() const {
 
 IdentificationConfig ParseIdentificationConfig(const std::string& text, const std::string& label) {
   const YamlView root = YamlView::LoadString(text, label);
-  root.CheckKeys({"run_name", "output_directory", "problem", "model_file", "base_parameters",
-                  "output", "data", "parameters", "fit", "calibration"});
+  root.CheckKeys({"output_directory", "problem", "model_file", "base_parameters",
+                  "measured_output", "data", "free_parameters", "fit", "calibration",
+                  // deprecated spellings
+                  "run_name", "output", "parameters"});
   IdentificationConfig config;
   config.config_path = label;
   config.config_text = text;
-  const YamlView run_name = root.Required("run_name");
-  config.run_name = run_name.AsString();
-  if (config.run_name.empty() || config.run_name.find('/') != std::string::npos ||
-      config.run_name == "." || config.run_name == "..") {
-    run_name.Fail("a plain directory name (no '/')");
+  if (const auto run_name = root.Optional("run_name")) {
+    // Old form: output_directory was the parent of <run_name>.
+    std::cerr << "warning: " << label
+              << ": key 'run_name' is deprecated; use 'output_directory' (the result folder)\n";
+    const std::string name = run_name->AsString();
+    if (name.empty() || name.find('/') != std::string::npos || name == "." || name == "..") {
+      run_name->Fail("a plain directory name (no '/')");
+    }
+    config.output_directory =
+        (std::filesystem::path(root.GetString("output_directory", "results")) / name).string();
+  } else {
+    const YamlView directory = root.Required("output_directory");
+    config.output_directory = directory.AsString();
+    if (config.output_directory.empty() || config.output_directory == "." ||
+        config.output_directory == "/") {
+      directory.Fail("a result folder path (e.g. results/identify_my_axis)");
+    }
   }
-  config.output_directory = root.GetString("output_directory", config.output_directory);
   config.problem_directory = root.Required("problem").AsString();
   config.model_file = root.GetString("model_file", config.model_file);
   config.base_parameters_file = root.GetString("base_parameters", "");
-  config.output_name = root.Required("output").AsString();
+  const auto measured = RenamedKey(root, "measured_output", "output");
+  if (!measured) root.Required("measured_output");  // throws naming the missing key
+  config.output_name = measured->AsString();
 
   const YamlView data = root.Required("data");
   data.CheckKeys({"file", "band_hz", "frequency_column", "frequency_unit", "response_form",
@@ -204,7 +302,9 @@ IdentificationConfig ParseIdentificationConfig(const std::string& text, const st
     config.band_max_hz = values[1];
   }
 
-  const YamlView parameters = root.Required("parameters");
+  const auto free_parameters = RenamedKey(root, "free_parameters", "parameters");
+  if (!free_parameters) root.Required("free_parameters");
+  const YamlView parameters = *free_parameters;
   for (const auto& [name, spec] : parameters.Entries()) {
     spec.CheckKeys({"initial", "lower", "upper", "scale"});
     FitParameter p;
@@ -244,7 +344,7 @@ IdentificationConfig ParseIdentificationConfig(const std::string& text, const st
 }
 
 IdentificationConfig LoadIdentificationConfig(const std::string& path) {
-  return ParseIdentificationConfig(ReadWholeFile(path), path);
+  return ParseIdentificationConfig(ReadInputFile(path, InputFileKind::kConfig), path);
 }
 
 IdentificationOutcome RunIdentification(const IdentificationConfig& config,
@@ -254,8 +354,27 @@ IdentificationOutcome RunIdentification(const IdentificationConfig& config,
   if (!config.base_parameters_file.empty()) {
     base = ApplyParameterOverrides(network, config.base_parameters_file);
   }
+  // Names in this config are checked here, so that a typo is blamed on the config and its key,
+  // not on the model description that lacks the name.
+  const auto join = [](const std::vector<std::string>& items) {
+    std::string list;
+    for (const auto& item : items) list += (list.empty() ? "" : ", ") + item;
+    return list;
+  };
+  const std::vector<std::string> outputs = network.output_names();
+  if (std::find(outputs.begin(), outputs.end(), config.output_name) == outputs.end()) {
+    throw InputError(config.config_path, "measured_output", config.output_name,
+                     "an output of " + config.ModelPath() + " (one of: " + join(outputs) + ")");
+  }
   std::vector<std::string> names;
-  for (const auto& p : config.parameters) names.push_back(p.name);
+  for (const auto& p : config.parameters) {
+    if (!network.HasParameter(p.name)) {
+      throw InputError(config.config_path, "free_parameters." + p.name, p.name,
+                       "a parameter of " + config.ModelPath() + " (one of: " +
+                           join(network.parameter_names()) + ")");
+    }
+    names.push_back(p.name);
+  }
   const NetworkFrequencyModel model(network, names, config.output_name, base);
   std::vector<FitParameter> specs = config.parameters;
   const std::vector<double> base_values = model.BaseFreeValues();
@@ -276,36 +395,130 @@ IdentificationOutcome RunIdentification(const IdentificationConfig& config,
 
   IdentificationOutcome out;
   out.fit = FitFrequencyResponse(model, data, specs, config.fit);
-  std::vector<double> written(specs.size());
-  for (std::size_t i = 0; i < specs.size(); ++i) {
-    const FittedParameter& p = out.fit.parameters[i];
-    written[i] = (!p.identifiable && config.unidentifiable == UnidentifiablePolicy::kInitial)
-                     ? specs[i].initial
-                     : p.value;
-    out.calibrated.emplace_back(p.name, written[i]);
+  const int num_free = static_cast<int>(specs.size());
+  std::vector<double> fitted(num_free);
+  for (int i = 0; i < num_free; ++i) fitted[i] = out.fit.parameters[i].value;
+  // Calibration: with kInitial, the undetermined directions U (unit vectors in theta) are moved
+  // back to the initial values, theta_w = theta + U U'(theta_0 - theta): every determined
+  // combination (orthogonal to U) keeps its fitted value. The written model is checked against
+  // the data; if it is worse than the fit (a nonlinear combination such as a sum), the fitted
+  // values are written instead.
+  std::vector<double> written = fitted;
+  if (config.unidentifiable == UnidentifiablePolicy::kInitial) {
+    Eigen::VectorXd delta(num_free);
+    const auto theta_of = [&](int i, double v) {
+      return specs[i].scale == ParameterScale::kLog ? std::log(v) : v;
+    };
+    for (int i = 0; i < num_free; ++i) delta[i] = theta_of(i, specs[i].initial) - theta_of(i, fitted[i]);
+    Eigen::VectorXd move = Eigen::VectorXd::Zero(num_free);
+    for (const auto& d : out.fit.directions) {
+      if (d.determined) continue;
+      const Eigen::Map<const Eigen::VectorXd> u(d.direction.data(), num_free);
+      move += u * u.dot(delta);
+    }
+    for (int i = 0; i < num_free; ++i) {
+      if (out.fit.parameters[i].at_bound) continue;
+      const double t = theta_of(i, fitted[i]) + move[i];
+      double v = specs[i].scale == ParameterScale::kLog ? std::exp(t) : t;
+      written[i] = std::clamp(v, specs[i].lower, specs[i].upper);
+    }
   }
   out.calibrated_points = CompareFrequencyResponse(model, data, written);
-  const ResidualStatistics quality = SummarizeResiduals(out.calibrated_points);
+  ResidualStatistics quality = SummarizeResiduals(out.calibrated_points);
+  const ResidualStatistics fit_quality = SummarizeResiduals(out.fit.points);
+  // "As well as the fit": within 1 % of the fit's RMS errors plus 1e-3 dB / 1e-2 deg.
+  if (quality.rms_magnitude_error_db > 1.01 * fit_quality.rms_magnitude_error_db + 1e-3 ||
+      quality.rms_phase_error_deg > 1.01 * fit_quality.rms_phase_error_deg + 1e-2) {
+    out.warnings.push_back(
+        "moving the undetermined directions back to the initial values changed the response "
+        "(RMS " + Number(quality.rms_magnitude_error_db, 3) + " dB vs the fit's " +
+        Number(fit_quality.rms_magnitude_error_db, 3) +
+        " dB); calibrated_parameters.yaml holds the fitted values instead");
+    written = fitted;
+    out.calibrated_points = out.fit.points;
+    quality = fit_quality;
+  }
+  for (int i = 0; i < num_free; ++i) out.calibrated.emplace_back(out.fit.parameters[i].name, written[i]);
   out.calibrated_rms_magnitude_error_db = quality.rms_magnitude_error_db;
   out.calibrated_rms_phase_error_deg = quality.rms_phase_error_deg;
   out.calibrated_max_abs_magnitude_error_db = quality.max_abs_magnitude_error_db;
   out.calibrated_max_abs_phase_error_deg = quality.max_abs_phase_error_deg;
+  // A factor near 2 pi or (2 pi)^2 between a fitted inertia / mass / stiffness and its start
+  // suggests Hz given as rad/s (or the reverse) somewhere in the data or the model.
+  for (int i = 0; i < num_free; ++i) {
+    const ModelParameter& mp = network.parameters()[network.ParameterIndex(specs[i].name)];
+    const bool physical = mp.unit.find("kg") != std::string::npos ||
+                          mp.unit.find("N/m") != std::string::npos ||
+                          mp.unit.find("N*m/rad") != std::string::npos;
+    if (!physical || !(fitted[i] > 0.0) || !(specs[i].initial > 0.0)) continue;
+    const double factor = std::abs(std::log(fitted[i] / specs[i].initial));
+    for (const double suspicious : {kTwoPi, kTwoPi * kTwoPi}) {
+      if (std::abs(factor - std::log(suspicious)) < 0.1) {
+        out.warnings.push_back(specs[i].name + " (" + mp.unit + ") moved by a factor " +
+                               Number(std::exp(factor), 4) + " from its start, near " +
+                               (suspicious == kTwoPi ? "2 pi" : "(2 pi)^2") +
+                               ": check that frequencies in Hz and rad/s are not confused");
+      }
+    }
+  }
 
   // ---- Result directory ----
   Provenance provenance = Provenance::Now(command_line, config.config_path, config.config_text);
   provenance.seeds = {config.fit.seed};
-  const std::filesystem::path final_path =
-      std::filesystem::path(config.output_directory) / config.run_name;
+  const std::filesystem::path final_path = std::filesystem::path(config.output_directory);
   ResultDirectory directory(final_path);
   out.summary_text = FormatSummary(config, out, data);
 
   nlohmann::json json;
-  json["run_name"] = config.run_name;
-  json["status"] = ToString(out.fit.summary.termination);
+  json["output_directory"] = config.output_directory;
+  json["status"] = ToString(out.fit.status);
+  json["at_bound"] = out.fit.at_bound_parameters;
   json["converged"] = out.fit.converged();
+  json["optimizer_termination"] = ToString(out.fit.summary.termination);
+  {
+    const ModelAdequacy& a = out.fit.adequacy;
+    nlohmann::json bands = nlohmann::json::array();
+    for (const auto& band : a.bands) {
+      bands.push_back({{"low_hz", band.low_hz},
+                       {"high_hz", band.high_hz},
+                       {"rms_magnitude_error_db", band.rms_magnitude_error_db},
+                       {"rms_phase_error_deg", band.rms_phase_error_deg},
+                       {"mean_square_magnitude", band.mean_square_magnitude},
+                       {"mean_square_phase", band.mean_square_phase},
+                       {"description", band.description}});
+    }
+    json["model_adequacy"] = {{"adequate", a.adequate},
+                              {"noise_estimated", a.noise_estimated},
+                              {"noise_level_magnitude", a.noise_level_magnitude},
+                              {"noise_level_phase_rad", a.noise_level_phase},
+                              {"mean_square", a.mean_square},
+                              {"mean_square_limit", a.mean_square_limit},
+                              {"worst_window_mean_square", a.worst_window_mean_square},
+                              {"worst_window_hz", a.worst_window_hz},
+                              {"disagreement_bands", bands},
+                              {"description", a.description}};
+  }
+  json["warnings"] = out.warnings;
+  json["global_stage"] = {{"scan_rounds", out.fit.num_scan_rounds},
+                          {"cost_evaluations", out.fit.num_cost_evaluations}};
+  {
+    nlohmann::json combinations = nlohmann::json::array();
+    for (const auto& c : out.fit.combinations) {
+      combinations.push_back(
+          {{"form", c.form == DeterminedCombination::Form::kSum ? "sum" : "product"},
+           {"parameters", c.parameters},
+           {"coefficients", c.coefficients},
+           {"expression", c.expression},
+           {"value", c.value},
+           {"sd", JsonNumber(c.sd)},
+           {"sum_cost_change", JsonNumber(c.sum_cost_change)},
+           {"product_cost_change", JsonNumber(c.product_cost_change)}});
+    }
+    json["determined_combinations"] = combinations;
+  }
   json["model_file"] = config.ModelPath();
   json["base_parameters"] = config.base_parameters_file;
-  json["output"] = config.output_name;
+  json["measured_output"] = config.output_name;
   json["data_file"] = config.data_file;
   json["num_points"] = data.size();
   json["band"] = out.fit.band_description;
@@ -317,6 +530,8 @@ IdentificationOutcome RunIdentification(const IdentificationConfig& config,
          {"sd", JsonNumber(p.sd)},
          {"relative_sd", JsonNumber(p.scale == ParameterScale::kLog ? p.theta_sd : std::nan(""))},
          {"theta_sd", JsonNumber(p.theta_sd)},
+         {"local_theta_sd", JsonNumber(p.local_theta_sd)},
+         {"profile_theta_sd", JsonNumber(p.profile_theta_sd)},
          {"identifiable", p.identifiable},
          {"at_bound", p.at_bound},
          {"initial", p.initial},
@@ -375,14 +590,17 @@ IdentificationOutcome RunIdentification(const IdentificationConfig& config,
   json["provenance"] = provenance.ToJson();
 
   std::map<std::string, double> overrides(out.calibrated.begin(), out.calibrated.end());
-  std::string header = "Calibrated by frlq identify (" + config.config_path + ", run " +
-                       config.run_name + ", status " + ToString(summary.termination) + ") from " +
-                       config.data_file + ".";
+  std::string header = "Calibrated by frlq identify (" + config.config_path + ", status " +
+                       ToString(out.fit.status) + ") from " + config.data_file + ".";
   for (const auto& p : out.fit.parameters) {
-    if (!p.identifiable) {
-      header += "\n" + p.name + " is not identifiable from these data; written at its " +
-                (config.unidentifiable == UnidentifiablePolicy::kInitial ? "initial" : "fitted") +
-                " value.";
+    if (p.at_bound) {
+      header += "\n" + p.name + " is at a bound of its search range.";
+    } else if (!p.identifiable) {
+      header += "\n" + p.name + " is not identifiable from these data; written " +
+                (config.unidentifiable == UnidentifiablePolicy::kInitial
+                     ? "moved back towards its initial value along the undetermined directions"
+                     : "at its fitted value") +
+                " (determined combinations kept).";
     }
   }
   if (!config.base_parameters_file.empty()) {

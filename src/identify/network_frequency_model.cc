@@ -88,12 +88,98 @@ std::vector<Complex<T>> SolveDynamicStiffness(const SecondOrderModel<T>& model,
   return out;
 }
 
+double ValuePart(double x) { return x; }
+double ValuePart(const FitJet& x) { return x.a; }
+double DerivativePart(double, int) { return 0.0; }
+double DerivativePart(const FitJet& x, int k) { return x.v[k]; }
+
+// The first-order system of one output, x = [q; q'; i] (motor) or [q; q'] (force input):
+//   M q'' + C q' + K q = Kt b i (motor) or b u;   L i' = -R i - Ke b'q' + g u;   y = P q + V q'
+// and its derivatives along the Jet directions (none for doubles). M^-1 and its derivative
+// d(M^-1) = -M^-1 dM M^-1 are formed from the value part.
+template <typename T>
+LinearSensitivityModel StateSpaceSensitivity(const SecondOrderModel<T>& model, int output) {
+  const Eigen::Index n = model.num_coordinates();
+  const Eigen::Index ns = 2 * n + (model.has_motor() ? 1 : 0);
+  constexpr int kDirections = std::is_same_v<T, double> ? 0 : kFitJetStride;
+  // part(x, -1) = value, part(x, k) = derivative k.
+  const auto part = [](const T& x, int k) { return k < 0 ? ValuePart(x) : DerivativePart(x, k); };
+  const auto matrix_part = [&](const auto& m, int k) {
+    Eigen::MatrixXd out(m.rows(), m.cols());
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      for (Eigen::Index j = 0; j < m.cols(); ++j) out(i, j) = part(m(i, j), k);
+    }
+    return out;
+  };
+  const Eigen::MatrixXd M0 = matrix_part(model.M, -1);
+  const Eigen::MatrixXd Minv0 = M0.inverse();
+  // Builds A, B, C for component k (-1: value; k >= 0: derivative, by the product rule).
+  const auto build = [&](int k, Eigen::MatrixXd* A, Eigen::VectorXd* B, Eigen::RowVectorXd* C) {
+    const Eigen::MatrixXd K0 = matrix_part(model.K, -1), C0 = matrix_part(model.C, -1);
+    const Eigen::VectorXd b0 = matrix_part(model.b, -1);
+    Eigen::MatrixXd Minv = Minv0, dMinv = Eigen::MatrixXd::Zero(n, n);
+    if (k >= 0) dMinv = -Minv0 * matrix_part(model.M, k) * Minv0;
+    // d(X Y) = dX Y + X dY with X = M^-1.
+    const auto product = [&](const Eigen::MatrixXd& Y0, const Eigen::MatrixXd& dY) {
+      return k < 0 ? Eigen::MatrixXd(Minv * Y0) : Eigen::MatrixXd(dMinv * Y0 + Minv * dY);
+    };
+    const Eigen::MatrixXd dK = k < 0 ? K0 : matrix_part(model.K, k);
+    const Eigen::MatrixXd dC = k < 0 ? C0 : matrix_part(model.C, k);
+    const Eigen::MatrixXd db = k < 0 ? Eigen::MatrixXd(b0) : matrix_part(model.b, k);
+    *A = Eigen::MatrixXd::Zero(ns, ns);
+    *B = Eigen::VectorXd::Zero(ns);
+    *C = Eigen::RowVectorXd::Zero(ns);
+    if (k < 0) A->block(0, n, n, n) = Eigen::MatrixXd::Identity(n, n);
+    A->block(n, 0, n, n) = -product(K0, dK);
+    A->block(n, n, n, n) = -product(C0, dC);
+    const Eigen::VectorXd Minvb = product(b0, db);
+    if (model.has_motor()) {
+      // Products of scalars: value or first-order derivative of a*b/c etc. via Jets directly.
+      const T kt_b_scale = model.torque_n_m_a;
+      const T inv_L = T(1.0) / model.inductance_h;
+      const T r_over_l = model.resistance_ohm * inv_L;
+      const T ke_over_l = model.back_emf_v_s_rad * inv_L;
+      const T g_over_l = model.amplifier_gain * inv_L;
+      const double kt = part(kt_b_scale, -1);
+      const double dkt = k < 0 ? 0.0 : part(kt_b_scale, k);
+      A->block(n, 2 * n, n, 1) = k < 0 ? Eigen::MatrixXd(kt * Minvb)
+                                       : Eigen::MatrixXd(dkt * (Minv0 * b0) + kt * Minvb);
+      (*A)(2 * n, 2 * n) = -part(r_over_l, k);
+      const double kel = part(ke_over_l, -1);
+      const double dkel = k < 0 ? 0.0 : part(ke_over_l, k);
+      const Eigen::VectorXd back = k < 0 ? Eigen::VectorXd(kel * b0)
+                                         : Eigen::VectorXd(dkel * b0 + kel * db);
+      A->block(2 * n, n, 1, n) = -back.transpose();
+      (*B)(2 * n) = part(g_over_l, k);
+    } else {
+      B->segment(n, n) = Minvb;
+    }
+    for (Eigen::Index j = 0; j < n; ++j) {
+      (*C)(j) = part(model.output_position(output, j), k);
+      (*C)(n + j) = part(model.output_velocity(output, j), k);
+    }
+  };
+  LinearSensitivityModel out;
+  build(-1, &out.A, &out.B, &out.C);
+  for (int k = 0; k < kDirections; ++k) {
+    Eigen::MatrixXd A;
+    Eigen::VectorXd B;
+    Eigen::RowVectorXd C;
+    build(k, &A, &B, &C);
+    out.dA.push_back(A);
+    out.dB.push_back(B);
+    out.dC.push_back(C);
+  }
+  return out;
+}
+
 }  // namespace
 
 NetworkFrequencyModel::NetworkFrequencyModel(MechanicalNetwork network,
                                              std::vector<std::string> free_parameters,
                                              const std::string& output_name,
-                                             Eigen::VectorXd base_parameters)
+                                             Eigen::VectorXd base_parameters,
+                                             EvaluationMethod method)
     : network_(std::move(network)),
       free_parameters_(std::move(free_parameters)),
       base_(std::move(base_parameters)),
@@ -119,6 +205,7 @@ NetworkFrequencyModel::NetworkFrequencyModel(MechanicalNetwork network,
                      "an output of the model (" + list + ")");
   }
   output_ = static_cast<int>(it - outputs.begin());
+  method_ = method;
 }
 
 namespace {
@@ -127,7 +214,8 @@ bool SameValue(const FitJet& a, const FitJet& b) { return a.a == b.a && a.v == b
 }  // namespace
 
 template <typename T>
-const SecondOrderModel<T>& NetworkFrequencyModel::Assemble(const std::vector<T>& parameters) const {
+NetworkFrequencyModel::AssemblyCache<T>& NetworkFrequencyModel::Assemble(
+    const std::vector<T>& parameters) const {
   AssemblyCache<T>& cache = [this]() -> AssemblyCache<T>& {
     if constexpr (std::is_same_v<T, double>) {
       return double_cache_;
@@ -139,14 +227,16 @@ const SecondOrderModel<T>& NetworkFrequencyModel::Assemble(const std::vector<T>&
   for (std::size_t i = 0; same && i < parameters.size(); ++i) {
     same = SameValue(cache.parameters[i], parameters[i]);
   }
-  if (same) return cache.model;
+  if (same) return cache;
   Eigen::Matrix<T, Eigen::Dynamic, 1> p(base_.size());
   for (Eigen::Index i = 0; i < base_.size(); ++i) p[i] = T(base_[i]);
   for (std::size_t i = 0; i < free_indices_.size(); ++i) p[free_indices_[i]] = parameters[i];
   cache.model = network_.AssembleSecondOrder<T>(p);
   cache.parameters = parameters;
   cache.valid = true;
-  return cache.model;
+  cache.modal.reset();
+  cache.modal_tried = false;
+  return cache;
 }
 
 template <typename T>
@@ -155,7 +245,58 @@ std::vector<Complex<T>> NetworkFrequencyModel::EvaluateTemplate(
   Require(parameters.size() == free_indices_.size(),
           "NetworkFrequencyModel: " + std::to_string(parameters.size()) + " values for " +
               std::to_string(free_indices_.size()) + " free parameters");
-  return SolveDynamicStiffness<T>(Assemble(parameters), omega_rad_s, output_);
+  AssemblyCache<T>& cache = Assemble(parameters);
+  if (method_ == EvaluationMethod::kModal) {
+    for (const double w : omega_rad_s) {
+      Require(w > 0.0, "NetworkFrequencyModel: frequencies must be > 0 rad/s");
+    }
+    if (!cache.modal_tried) {
+      cache.modal_tried = true;
+      auto modal = std::make_shared<const ModalFrequencyResponse>(
+          StateSpaceSensitivity(cache.model, output_));
+      if (modal->valid()) cache.modal = std::move(modal);
+    }
+    if (cache.modal) {
+      // Frequencies where the modal sum would cancel are solved directly and spliced in.
+      const std::vector<bool> accurate = cache.modal->Accurate(omega_rad_s);
+      std::vector<double> direct_omega;
+      for (std::size_t k = 0; k < omega_rad_s.size(); ++k) {
+        if (!accurate[k]) direct_omega.push_back(omega_rad_s[k]);
+      }
+      if (direct_omega.size() == omega_rad_s.size()) {
+        return SolveDynamicStiffness<T>(cache.model, omega_rad_s, output_);
+      }
+      const std::vector<Complex<T>> direct =
+          direct_omega.empty() ? std::vector<Complex<T>>()
+                               : SolveDynamicStiffness<T>(cache.model, direct_omega, output_);
+      std::vector<Complex<T>> out;
+      out.reserve(omega_rad_s.size());
+      std::size_t next_direct = 0;
+      if constexpr (std::is_same_v<T, double>) {
+        const auto r = cache.modal->Response(omega_rad_s);
+        for (std::size_t k = 0; k < omega_rad_s.size(); ++k) {
+          out.push_back(accurate[k] ? Complex<double>{r[k].real(), r[k].imag()}
+                                    : direct[next_direct++]);
+        }
+      } else {
+        const auto r = cache.modal->ResponseAndDerivatives(omega_rad_s);
+        for (std::size_t k = 0; k < omega_rad_s.size(); ++k) {
+          if (!accurate[k]) {
+            out.push_back(direct[next_direct++]);
+            continue;
+          }
+          FitJet re(r.value[k].real()), im(r.value[k].imag());
+          for (int d = 0; d < kFitJetStride; ++d) {
+            re.v[d] = r.derivative[k][d].real();
+            im.v[d] = r.derivative[k][d].imag();
+          }
+          out.push_back({re, im});
+        }
+      }
+      return out;
+    }
+  }
+  return SolveDynamicStiffness<T>(cache.model, omega_rad_s, output_);
 }
 
 std::vector<Complex<double>> NetworkFrequencyModel::Evaluate(

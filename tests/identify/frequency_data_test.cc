@@ -58,19 +58,78 @@ TEST(FrequencyDataTest, ReadsRadiansPerSecondAbsoluteRadians) {
   EXPECT_EQ(data.weights[0], 4.0);
 }
 
-TEST(FrequencyDataTest, PrefersComplexColumnsWhenBothFormsPresent) {
-  // The dB column is deliberately inconsistent: auto mode must take real/imag.
-  const FrequencyData data = ParseFrequencyData(
-      "frequency_hz,omega_rad_s,magnitude_db,phase_deg,real,imag\n1,6.283185307,99,0,3,4\n2,"
-      "12.56637061,99,0,1,1\n",
-      "c.csv");
+TEST(FrequencyDataTest, BothFormsPresentNeedTheConfigToSayWhich) {
+  // The dB column is deliberately inconsistent with real/imag: which one is meant must be said.
+  const std::string text =
+      "frequency_hz,omega_rad_s,magnitude_db,phase_deg,real,imag\n1,6.283185307,20,0,3,4\n2,"
+      "12.56637061,20,0,1,1\n";
+  ExpectInputError(text, 1, "both real/imag and magnitude/phase");
+  FrequencyDataFormat complex;
+  complex.response_form = ResponseForm::kComplex;
+  const FrequencyData data = ParseFrequencyData(text, "c.csv", complex);
   EXPECT_NEAR(data.response[0].real(), 3.0, kParseTolerance);
   EXPECT_NEAR(data.response[0].imag(), 4.0, kParseTolerance);
   FrequencyDataFormat polar;
   polar.response_form = ResponseForm::kMagnitudePhase;
-  const FrequencyData forced = ParseFrequencyData(
-      "frequency_hz,magnitude_db,phase_deg,real,imag\n1,20,0,3,4\n2,20,0,1,1\n", "c.csv", polar);
+  const FrequencyData forced = ParseFrequencyData(text, "c.csv", polar);
   EXPECT_NEAR(forced.response[0].real(), 10.0, kParseTolerance);
+  // Declaring the columns of one form is saying which.
+  FrequencyDataFormat declared;
+  declared.magnitude_column = "magnitude_db";
+  declared.phase_column = "phase_deg";
+  EXPECT_NEAR(ParseFrequencyData(text, "c.csv", declared).response[0].real(), 10.0,
+              kParseTolerance);
+}
+
+TEST(FrequencyDataTest, CommonColumnNamesAreRecognised) {
+  // What analyzers and scripts write: each header pair must parse to the same two points
+  // (1 Hz: 20 dB, -90 deg; 2 Hz: 0 dB, -180 deg).
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"freq_hz,mag_db,phase_deg", "1,20,-90\n2,0,-180\n"},
+      {"f_hz,gain_db,phase_deg", "1,20,-90\n2,0,-180\n"},
+      {"frequency_hz,magnitude_db,phase_rad", "1,20,-1.5707963268\n2,0,-3.1415926536\n"},
+      {"omega_rad_s,mag_db,phase_deg", "6.2831853072,20,-90\n12.566370614,0,-180\n"},
+      {"frequency_hz,re,im", "1,0,-10\n2,-1,0\n"},
+      {"hz,mag,phase_degrees", "1,10,-90\n2,1,-180\n"},
+  };
+  for (const auto& [header, rows] : cases) {
+    const FrequencyData data = ParseFrequencyData(header + "\n" + rows, "names.csv");
+    ASSERT_EQ(data.size(), 2u) << header;
+    EXPECT_NEAR(data.omega_rad_s[0], 2.0 * std::numbers::pi, 1e-8) << header;
+    EXPECT_NEAR(std::abs(data.response[0]), 10.0, 1e-8) << header;
+    EXPECT_NEAR(data.phase_unwrapped_rad[0], -std::numbers::pi / 2, 1e-8) << header;
+    EXPECT_NEAR(std::abs(data.response[1]), 1.0, 1e-8) << header;
+  }
+}
+
+TEST(FrequencyDataTest, PhaseOutsideTheDeclaredUnitIsAnError) {
+  std::string degrees = "frequency_hz,magnitude_db,phase_deg\n";
+  std::string radians = "frequency_hz,magnitude_db,phase_rad\n";
+  for (int k = 1; k <= 12; ++k) {
+    const double phase_deg = -91.0 - 6.0 * k;  // -97..-163 deg: < pi in radians
+    degrees += std::to_string(k) + ",0," + std::to_string(phase_deg) + "\n";
+    radians += std::to_string(k) + ",0," + std::to_string(phase_deg * std::numbers::pi / 180) +
+               "\n";
+  }
+  EXPECT_NO_THROW(ParseFrequencyData(degrees, "deg.csv"));
+  EXPECT_NO_THROW(ParseFrequencyData(radians, "rad.csv"));
+  FrequencyDataFormat say_radians;
+  say_radians.phase_unit = PhaseUnit::kRadian;
+  FrequencyDataFormat say_degrees;
+  say_degrees.phase_unit = PhaseUnit::kDegree;
+  try {
+    ParseFrequencyData(degrees, "deg.csv", say_radians);
+    ADD_FAILURE() << "degrees read as radians accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("look like degrees"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("deg.csv"), std::string::npos) << e.what();
+  }
+  try {
+    ParseFrequencyData(radians, "rad.csv", say_degrees);
+    ADD_FAILURE() << "radians read as degrees accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("look like radians"), std::string::npos) << e.what();
+  }
 }
 
 TEST(FrequencyDataTest, DeclaredColumnsAndUnits) {

@@ -96,8 +96,9 @@ TEST(FrequencyFitTest, NoisyFitIsWithinThreeSigmaAndCovarianceMatchesClosedForm)
     JtJ += rows.transpose() * rows;
   }
   const Eigen::Matrix2d covariance = result.residual_variance * JtJ.inverse();
-  EXPECT_NEAR(K.theta_sd / std::sqrt(covariance(0, 0)), 1.0, kCovarianceRelativeTolerance);
-  EXPECT_NEAR(a.theta_sd / std::sqrt(covariance(1, 1)), 1.0, kCovarianceRelativeTolerance);
+  EXPECT_NEAR(K.local_theta_sd / std::sqrt(covariance(0, 0)), 1.0, kCovarianceRelativeTolerance);
+  EXPECT_NEAR(a.local_theta_sd / std::sqrt(covariance(1, 1)), 1.0, kCovarianceRelativeTolerance);
+  EXPECT_GE(K.theta_sd, K.local_theta_sd);
   const double correlation = covariance(0, 1) / std::sqrt(covariance(0, 0) * covariance(1, 1));
   EXPECT_NEAR(result.correlation[0][1], correlation, 1e-6);
   // Residual variance estimates the noise: 2 % per component.
@@ -259,6 +260,36 @@ TEST(FrequencyFitTest, BoundActiveIsFlagged) {
   EXPECT_TRUE(Find(result, "a").at_bound);
   EXPECT_NEAR(Find(result, "a").value, 20.0, 1e-6);
   EXPECT_FALSE(Find(result, "K").at_bound);
+  // The bound parameter is reported as such and is never "determined"; the status says so
+  // (here the pinned pole also leaves a misfit far above the noise-free data's floor).
+  EXPECT_FALSE(Find(result, "a").identifiable);
+  EXPECT_EQ(result.at_bound_parameters, std::vector<std::string>{"a"});
+  EXPECT_NE(result.status, FitStatus::kOk);
+}
+
+TEST(FrequencyFitTest, VerdictsKeepConvergenceAndAdequacyApart) {
+  // Correct model, 2 % noise: converged and adequate.
+  const TemplatedFrequencyResponseModel<IntegratorWithPoleModel> model{{}};
+  const FrequencyData noisy = MakeData(IntegratorWithPoleModel{}, {kEq1Gain, kEq1Pole},
+                                       LogSpacedOmega(0.1, 20, 120), 0.02, 11);
+  const FrequencyFitResult good = FitFrequencyResponse(model, noisy, IntegratorSpecs());
+  EXPECT_EQ(good.status, FitStatus::kOk) << good.adequacy.description;
+  EXPECT_TRUE(good.adequacy.adequate);
+  EXPECT_TRUE(good.adequacy.noise_estimated);
+  // The estimated noise is the 2 % of the data (0.17 dB), within 25 %.
+  EXPECT_NEAR(good.adequacy.noise_level_magnitude / 0.02, 1.0, 0.25);
+  // Wrong model (a mass-spring-damper's data fitted by the integrator-with-pole): the optimizer
+  // converges, the model does not explain the data, and the band of disagreement is named.
+  const FrequencyData resonant = MakeData(MassSpringDamperModel{}, {1.0, 0.4, 400.0},
+                                          LogSpacedOmega(0.1, 20, 120), 0.02, 12);
+  const FrequencyFitResult bad = FitFrequencyResponse(model, resonant, IntegratorSpecs());
+  EXPECT_TRUE(bad.converged());
+  EXPECT_EQ(bad.status, FitStatus::kFitInadequate) << bad.adequacy.description;
+  EXPECT_FALSE(bad.adequacy.bands.empty());
+  // A declared noise level far above the residual makes the same misfit acceptable.
+  FrequencyFitOptions tolerant;
+  tolerant.noise_level = 10.0;
+  EXPECT_TRUE(FitFrequencyResponse(model, resonant, IntegratorSpecs(), tolerant).adequacy.adequate);
 }
 
 struct NotANumberModel {

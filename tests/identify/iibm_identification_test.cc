@@ -144,8 +144,8 @@ TEST(IibmIdentificationTest, SyntheticSweepRecoversTruthWithinThreeSigma) {
 
 TEST(IdentificationConfigTest, ErrorsNameFileLineAndKey) {
   const std::string base =
-      "run_name: r\nproblem: p\noutput: y\ndata: {file: d.csv}\n"
-      "parameters:\n  b_f: {lower: 1, upper: 10}\n";
+      "output_directory: results/r\nproblem: p\nmeasured_output: y\ndata: {file: d.csv}\n"
+      "free_parameters:\n  b_f: {lower: 1, upper: 10}\n";
   EXPECT_NO_THROW(ParseIdentificationConfig(base, "c.yaml"));
   try {
     ParseIdentificationConfig(base + "fits: {}\n", "c.yaml");
@@ -156,8 +156,9 @@ TEST(IdentificationConfigTest, ErrorsNameFileLineAndKey) {
   }
   EXPECT_THROW(ParseIdentificationConfig(base + "fit: {loss: square}\n", "c.yaml"), InputError);
   EXPECT_THROW(ParseIdentificationConfig(base + "fit: {starts: 0}\n", "c.yaml"), InputError);
-  EXPECT_THROW(ParseIdentificationConfig("run_name: r\nproblem: p\noutput: y\ndata: {file: d.csv}\n"
-                                         "parameters:\n  b_f: {lower: 10, upper: 1}\n",
+  EXPECT_THROW(ParseIdentificationConfig("output_directory: r\nproblem: p\nmeasured_output: y\n"
+                                         "data: {file: d.csv}\n"
+                                         "free_parameters:\n  b_f: {lower: 10, upper: 1}\n",
                                          "c.yaml"),
                InputError);
   EXPECT_THROW(
@@ -165,10 +166,35 @@ TEST(IdentificationConfigTest, ErrorsNameFileLineAndKey) {
                                 "parameters:\n  b_f: {lower: 1, upper: 10}\n",
                                 "c.yaml"),
       InputError);
-  EXPECT_THROW(ParseIdentificationConfig("run_name: r\nproblem: p\noutput: y\ndata: {file: d.csv}\n"
-                                         "parameters:\n  b_f: {lower: 0, upper: 10}\n",
+  EXPECT_THROW(ParseIdentificationConfig("output_directory: r\nproblem: p\nmeasured_output: y\n"
+                                         "data: {file: d.csv}\n"
+                                         "free_parameters:\n  b_f: {lower: 0, upper: 10}\n",
                                          "c.yaml"),
                InputError);  // log scale needs a positive lower bound
+  // Both the new key and its deprecated spelling: ambiguous.
+  EXPECT_THROW(ParseIdentificationConfig(base + "output: z\n", "c.yaml"), InputError);
+  EXPECT_THROW(ParseIdentificationConfig(base + "fit: {global_scan_factor: 1}\n", "c.yaml"),
+               InputError);
+  EXPECT_THROW(ParseIdentificationConfig(base + "fit: {global_search: simplex}\n", "c.yaml"),
+               InputError);
+}
+
+TEST(IdentificationConfigTest, DeprecatedKeysStillWorkWithAWarning) {
+  ::testing::internal::CaptureStderr();
+  const IdentificationConfig config = ParseIdentificationConfig(
+      "run_name: r\nproblem: p\noutput: y\ndata: {file: d.csv}\n"
+      "parameters:\n  b_f: {lower: 1, upper: 10}\nfit: {noise_level: 0.01}\n",
+      "old.yaml");
+  const std::string warnings = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(config.output_directory, "results/r");
+  EXPECT_EQ(config.output_name, "y");
+  ASSERT_EQ(config.parameters.size(), 1u);
+  EXPECT_EQ(config.fit.noise_level, 0.01);
+  for (const char* expected : {"warning: old.yaml: key 'run_name' is deprecated",
+                               "key 'output' is deprecated; use 'measured_output'",
+                               "key 'parameters' is deprecated; use 'free_parameters'"}) {
+    EXPECT_NE(warnings.find(expected), std::string::npos) << warnings;
+  }
 }
 
 }  // namespace
