@@ -71,9 +71,16 @@ if(FRLQ_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CMake
   add_subdirectory(benchmarks)
 endif()
 
-# ---- Install / export so that others can find_package(frlq) ----
+# ---- Install / export so that others can find_package(frlq [COMPONENTS ...]) ----
+# Every area installed its own export file (frlq_add_library); the package config loads the
+# requested components and their dependencies only.
 include(CMakePackageConfigHelpers)
-install(EXPORT frlqTargets NAMESPACE frlq:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/frlq)
+get_property(FRLQ_INSTALLED_COMPONENTS GLOBAL PROPERTY FRLQ_AREAS)
+if(FRLQ_WITH_MPI AND MPI_CXX_FOUND)
+  set(FRLQ_BATCH_WITH_MPI TRUE)
+else()
+  set(FRLQ_BATCH_WITH_MPI FALSE)
+endif()
 configure_package_config_file(cmake/frlqConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/frlqConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/frlq)
@@ -82,3 +89,4 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/frlqConfigVersion.c
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/frlqConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/frlqConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/frlq)
+message(STATUS "frlq package components: ${FRLQ_INSTALLED_COMPONENTS} (batch MPI: ${FRLQ_BATCH_WITH_MPI})")

@@ -1,20 +1,42 @@
-# frlq_add_library(<area> SOURCES ... [PUBLIC_LINKS ...] [PRIVATE_LINKS ...])
-# Defines target frlq_<area> with alias frlq::<area>, warnings on, installed and exported.
+# frlq_add_library(<area> SOURCES ... [PUBLIC_LINKS ...] [PRIVATE_LINKS ...]
+#                   [INTERNAL_HEADERS ...])
+# Defines target frlq_<area> with alias frlq::<area>, warnings on, installed and exported as the
+# package component <area> (its own export file frlq-<area>-targets.cmake, so that a consumer of
+# one component needs only that component's dependencies; see cmake/frlqConfig.cmake.in).
+# Public headers install under include/frlq/<area>/; INTERNAL_HEADERS (file names relative to the
+# area folder) are not installed. Installed consumers may write either
+# #include "frlq/control/riccati.h" or, as the sources do, #include "control/riccati.h".
 function(frlq_add_library area)
-  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_LINKS;PRIVATE_LINKS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_LINKS;PRIVATE_LINKS;INTERNAL_HEADERS" ${ARGN})
   add_library(frlq_${area} ${ARG_SOURCES})
   add_library(frlq::${area} ALIAS frlq_${area})
   set_target_properties(frlq_${area} PROPERTIES EXPORT_NAME ${area} OUTPUT_NAME frlq_${area})
   target_include_directories(frlq_${area} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/frlq>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(frlq_${area} PUBLIC ${ARG_PUBLIC_LINKS} PRIVATE ${ARG_PRIVATE_LINKS})
   frlq_set_warnings(frlq_${area})
-  install(TARGETS frlq_${area} EXPORT frlqTargets
+  if(FRLQ_NATIVE AND FRLQ_COMPILER_HAS_MARCH_NATIVE)
+    # Eigen's fixed-size types change alignment with the vector ISA: a consumer compiled without
+    # the library's -march=native would see other object layouts (heap corruption). The flag is
+    # therefore part of the installed interface; configure with -DFRLQ_NATIVE=OFF for a package
+    # that consumers build with their own flags.
+    target_compile_options(frlq_${area} INTERFACE $<INSTALL_INTERFACE:-march=native>)
+  endif()
+  install(TARGETS frlq_${area} EXPORT frlq_${area}_targets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${area}
-          FILES_MATCHING PATTERN "*.h")
+  install(EXPORT frlq_${area}_targets NAMESPACE frlq:: FILE frlq-${area}-targets.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/frlq)
+  file(GLOB headers RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
+       ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
+  if(ARG_INTERNAL_HEADERS)
+    list(REMOVE_ITEM headers ${ARG_INTERNAL_HEADERS})
+  endif()
+  list(TRANSFORM headers PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+  install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/frlq/${area})
+  set_property(GLOBAL APPEND PROPERTY FRLQ_AREAS ${area})
 endfunction()
 
 function(frlq_set_warnings target)

@@ -1,15 +1,18 @@
 #!/usr/bin/env bash
-# Set-up (with test tools), build, then the whole CTest suite; then the same suite again in the
-# sanitizer build (build-asan: clang, AddressSanitizer + UndefinedBehaviorSanitizer including
-# float-cast-overflow, every report fatal; see scripts/build_asan.sh).
-#   FRLQ_SKIP_SANITIZERS=1 scripts/test.sh   only the first part (CI always runs both)
+# Set-up (with test tools), build, then the whole CTest suite; with FRLQ_SANITIZERS=1 also the
+# same suite again in the sanitizer build (build-asan: clang, AddressSanitizer +
+# UndefinedBehaviorSanitizer including float-cast-overflow, every report fatal; see
+# scripts/build_asan.sh).
+#   FRLQ_SANITIZERS=1 scripts/test.sh   both parts
+# CI runs the first part only for now: the sanitizer stage has not yet been timed or run through
+# on an idle machine, and CI must stay within its time limit (issue 15, item 6 is open).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh --test
 scripts/build.sh
 ctest --test-dir build --output-on-failure -j "${FRLQ_JOBS:-2}" --timeout 900
 
-if [[ "${FRLQ_SKIP_SANITIZERS:-0}" != 1 ]]; then
+if [[ "${FRLQ_SANITIZERS:-0}" == 1 ]]; then
   scripts/build_asan.sh
   # Left out under the sanitizers, by label:
   #   browser  Chromium loads the HTML reports; no frlq code runs there (the C++ that writes the

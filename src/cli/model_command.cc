@@ -1,13 +1,16 @@
-// `frlq model <problem_dir>`: a control engineer's summary of a problem's truth model (states,
-// parameters, element values, modes, low-frequency gain against the design models), and
-// optionally its frequency response as CSV.
+// `frlq model <problem_dir | model.yaml>`: a control engineer's summary of a problem's truth
+// model or of a bare model file (states, parameters, element values, modes, low-frequency gain;
+// for a problem also against its design models, and its spec), and optionally its frequency
+// response as CSV.
 #include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
 #include <numbers>
 #include <sstream>
 
 #include "cli/commands.h"
+#include "core/count_limits.h"
 #include "core/input_error.h"
 #include "core/result_directory.h"
 #include "linear/frequency_response.h"
@@ -18,10 +21,14 @@
 namespace frlq::cli {
 namespace {
 
+// First line of a --bode CSV; an existing --bode file is replaced only when it starts with it.
+constexpr const char* kBodeHeader = "frequency_hz,omega_rad_s,magnitude_db,phase_deg,real,imag\n";
+
 struct ModelCommandOptions {
   std::string problem_directory;
   std::string parameters_path;
   std::string bode_path;
+  bool bode_given = false;  ///< --bode on the command line (even with an empty path)
   std::string output;  ///< empty = the spec's performance output (spec.yaml signals)
   double from_hz = 0.01;
   double to_hz = 1000.0;
@@ -59,21 +66,42 @@ std::string DescribeSecondOrderDesign(const StateSpace& design) {
 }
 
 int RunModelCommand(const ModelCommandOptions& options) {
-  if (!(options.from_hz > 0.0) || !(options.to_hz > options.from_hz)) {
+  if (!(options.from_hz > 0.0) || !(options.to_hz > options.from_hz) ||
+      !std::isfinite(options.to_hz)) {
     throw InputError("", "--from-hz/--to-hz",
                      Format("%g", options.from_hz) + ".." + Format("%g", options.to_hz),
                      "0 < from-hz < to-hz");
   }
-  if (options.points < 2) {
-    throw InputError("", "--points", std::to_string(options.points), "at least 2 points");
+  if (options.points < 2 || options.points > kMaxFrequencyPoints) {
+    throw InputError("", "--points", std::to_string(options.points),
+                     "an integer in [2, " + std::to_string(kMaxFrequencyPoints) + "]");
   }
-  const Problem problem = LoadProblem(options.problem_directory, options.parameters_path);
+  // Refuse a bad --bode path (a folder, README.md, ...) and lock it before any computation.
+  OutputLock bode_lock;
+  if (!options.bode_path.empty() || options.bode_given) {
+    bode_lock = ReserveResultFile(options.bode_path, {"command line", "--bode"}, kBodeHeader);
+  }
+  // A bare model file (docs/model_format.md) is summarized alone; a problem directory adds its
+  // design models and spec.
+  const bool bare_model = std::filesystem::is_regular_file(options.problem_directory);
+  Problem problem;
+  if (bare_model) {
+    problem.truth = MechanicalNetwork::LoadFile(options.problem_directory);
+    if (!options.parameters_path.empty()) {
+      ApplyParameterOverridesInPlace(problem.truth, options.parameters_path);
+    }
+  } else {
+    problem = LoadProblem(options.problem_directory, options.parameters_path);
+  }
   const MechanicalNetwork& network = problem.truth;
   const Eigen::VectorXd p = network.nominal_parameters();
   const StateSpace system = network.AssembleStateSpace(p);
   const SecondOrderModel<double> model = network.AssembleSecondOrder<double>(p);
+  const std::vector<std::string> model_outputs = network.output_names();
   const std::string output_name =
-      options.output.empty() ? problem.spec.signals.performance_output : options.output;
+      !options.output.empty() ? options.output
+      : bare_model            ? (model_outputs.empty() ? std::string() : model_outputs.front())
+                              : problem.spec.signals.performance_output;
   Eigen::Index output = -1;
   for (Eigen::Index k = 0; k < system.num_outputs(); ++k) {
     if (system.output_names[static_cast<std::size_t>(k)] == output_name) output = k;
@@ -87,7 +115,11 @@ int RunModelCommand(const ModelCommandOptions& options) {
 
   std::ostringstream out;
   char line[512];
-  out << "Problem " << problem.directory << "\n";
+  if (bare_model) {
+    out << "Model " << options.problem_directory << " (a bare model file: no design models, no spec)\n";
+  } else {
+    out << "Problem " << problem.directory << "\n";
+  }
   out << "  truth model: " << network.file() << " (" << network.name() << "), "
       << system.num_states() << " states, " << system.num_inputs() << " input, "
       << system.num_outputs() << " outputs\n";
@@ -150,7 +182,7 @@ int RunModelCommand(const ModelCommandOptions& options) {
     out << "\n";
   }
 
-  out << "\nDesign models:\n";
+  if (!bare_model) out << "\nDesign models:\n";
   for (const auto& [name, design] : problem.design_models) {
     const auto description = problem.design_model_descriptions.find(name);
     out << "  " << name << (name == problem.default_design_model ? " (default)" : "") << ": "
@@ -161,7 +193,7 @@ int RunModelCommand(const ModelCommandOptions& options) {
         << "  C = " << design.C.format(format) << "\n";
   }
   const Spec& spec = problem.spec;
-  out << "\nSpec: travel " << spec.travel_m << " m, settle within " << spec.settling_time_s
+  if (!bare_model) out << "\nSpec: travel " << spec.travel_m << " m, settle within " << spec.settling_time_s
       << " s into +/- " << spec.settling_band_m
       << " m, overshoot <= " << 100.0 * spec.overshoot_fraction_max
       << " %, steady-state error <= " << spec.steady_state_error_max_m << " m, command limit "
@@ -175,7 +207,7 @@ int RunModelCommand(const ModelCommandOptions& options) {
     const Eigen::VectorXcd response = FrequencyResponse(system, omega, output, 0);
     const BodeData bode = Bode(system, omega, output, 0);
     std::ostringstream csv;
-    csv << "frequency_hz,omega_rad_s,magnitude_db,phase_deg,real,imag\n";
+    csv << kBodeHeader;
     for (Eigen::Index k = 0; k < hz.size(); ++k) {
       char row[256];
       std::snprintf(row, sizeof(row), "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n", hz[k], omega[k],
@@ -198,11 +230,12 @@ void AddModelCommand(CLI::App& root, std::vector<Command>& commands) {
   CLI::App* app = root.add_subcommand(
       "model", "Summarize a problem's truth model: states, parameters, modes, low-frequency gain");
   app->add_option("problem_dir", options->problem_directory,
-                  "problem directory (model.yaml, design_model.yaml, spec.yaml)")
+                  "problem directory (model.yaml, design_model.yaml, spec.yaml), or a bare "
+                  "model file (docs/model_format.md)")
       ->required();
   app->add_option("--parameters", options->parameters_path,
                   "parameter override file (YAML: parameters: {name: value})");
-  app->add_option("--bode", options->bode_path,
+  CLI::Option* bode = app->add_option("--bode", options->bode_path,
                   "write the frequency response to this CSV (frequency_hz, omega_rad_s, "
                   "magnitude_db, phase_deg, real, imag)");
   app->add_option("--output", options->output,
@@ -214,7 +247,10 @@ void AddModelCommand(CLI::App& root, std::vector<Command>& commands) {
       ->capture_default_str();
   app->add_option("--points", options->points, "number of log-spaced points of --bode")
       ->capture_default_str();
-  commands.push_back({app, [options] { return RunModelCommand(*options); }});
+  commands.push_back({app, [options, bode] {
+                        options->bode_given = bode->count() > 0;
+                        return RunModelCommand(*options);
+                      }});
 }
 
 }  // namespace frlq::cli

@@ -348,15 +348,24 @@ void DesignEvaluator::Fill(DesignEvaluation& result,
       Eigen::EigenSolver<Eigen::MatrixXd>(F.topLeftCorner(n + nc, n + nc), false).eigenvalues();
   const PoleStability classification =
       Classify(poles, sampled, options_.closed_loop.stability_tolerance);
+  std::string hidden_modes_note;
   result.stability = classification.stability;
   result.spectral_abscissa = classification.spectral_abscissa;
   if (options_.record_poles) result.closed_loop_poles = poles;
   if (classification.stability != LoopStability::kStable) {
-    result.status = EvaluationStatus::kUnstable;
-    result.message = "closed loop " +
-                     ClassifyPoles(poles, sampled ? T : 0.0, options_.closed_loop.stability_tolerance)
-                         .message;
-    return;
+    // Poles on or beyond the boundary: a mode the loop can neither move nor see (e.g. a free
+    // base whose position is a closed-loop pole at 0) leaves the input-output responses bounded
+    // and is reported, not refused (issue 11, item 8). Only this slow path pays for the Kalman
+    // decomposition of the whole loop.
+    const ClosedLoop loop = CloseLoop(plant_, controller, options_.signals, options_.closed_loop);
+    result.stability = loop.stability;
+    result.spectral_abscissa = loop.spectral_abscissa;
+    if (!loop.is_input_output_stable()) {
+      result.status = EvaluationStatus::kUnstable;
+      result.message = "closed loop " + loop.message;
+      return;
+    }
+    hidden_modes_note = "; closed loop " + loop.message;
   }
 
   // ---- step response ----
@@ -484,6 +493,7 @@ void DesignEvaluator::Fill(DesignEvaluation& result,
     if (!result.spec.phase_margin_ok) result.message += " phase_margin";
     if (!result.spec.gain_margin_ok) result.message += " gain_margin";
   }
+  result.message += hidden_modes_note;
 }
 
 }  // namespace frlq

@@ -18,6 +18,8 @@
 #include <Eigen/Dense>
 #include <string>
 
+#include "core/input_error.h"  // ContractError (thrown by solution())
+
 namespace frlq {
 
 enum class RiccatiStatus {

@@ -2,5 +2,6 @@
 # CONFIGURE_DEPENDS re-runs the glob on every build.
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 if(sources)
-  frlq_add_library(tune SOURCES ${sources} PUBLIC_LINKS frlq::control NLopt::nlopt PkgConfig::IPOPT)
+  frlq_add_library(tune SOURCES ${sources} PUBLIC_LINKS frlq::control NLopt::nlopt PkgConfig::IPOPT
+                   INTERNAL_HEADERS optimizer_evaluator.h)
 endif()

@@ -11,6 +11,7 @@
 #include "control/margins.h"
 #include "linear/simulation.h"
 #include "linear/step_metrics.h"
+#include "model/mechanical_network.h"
 #include "testing/iibm.h"
 
 namespace frlq {
@@ -227,6 +228,32 @@ TEST_F(DesignEvaluatorTest, PaperDesignOnDesignModelIsStable) {
   // Measured: the paper design overshoots by about 2.2 % on the rounded design model sampled at
   // 1 kHz (the paper reports none on the 13th-order model); it stays within the 5 % spec.
   EXPECT_LT(e.step.overshoot_fraction, problem_->spec.overshoot_fraction_max);
+}
+
+// Issue 11, item 8: the structure as the paper prints it (not tied to ground) has a closed-loop
+// pole at 0 that the loop neither moves nor sees. The evaluator reports it and evaluates the
+// design (metrics, verdict) instead of refusing it as unstable; in both controller modes.
+TEST_F(DesignEvaluatorTest, FreeFloatingStructureIsEvaluatedWithHiddenModeReported) {
+  const StateSpace plant =
+      MechanicalNetwork::LoadFile(testing::IibmProblemFile("model_free_structure.yaml"))
+          .AssembleStateSpace();
+  for (const ControllerImplementation implementation :
+       {ControllerImplementation::kSampledData, ControllerImplementation::kContinuous}) {
+    SCOPED_TRACE(ToString(implementation));
+    EvaluationOptions options;
+    options.implementation = implementation;
+    options.signals.position_output = "carriage_position_m";
+    options.signals.velocity_output = "carriage_velocity_m_s";
+    options.signals.performance_output = "carriage_position_m";
+    options.compute_margins = false;
+    const DesignEvaluator evaluator(plant, problem_->DefaultDesignModel(), problem_->spec,
+                                    options);
+    const DesignEvaluation e = evaluator.EvaluatePd(30.0, 1.0);
+    ASSERT_TRUE(e.evaluated()) << e.message;
+    EXPECT_EQ(e.stability, LoopStability::kStableWithHiddenModes) << e.message;
+    EXPECT_NE(e.message.find("hidden"), std::string::npos) << e.message;
+    EXPECT_TRUE(std::isfinite(e.step.overshoot_fraction));
+  }
 }
 
 }  // namespace

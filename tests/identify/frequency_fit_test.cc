@@ -144,7 +144,9 @@ TEST(FrequencyFitTest, ProductOfGainsIsDeterminedButNotTheFactors) {
   for (const auto& d : result.directions) {
     if (!d.determined) {
       ++undetermined;
-      named_ratio = named_ratio || d.combination == "k_a^1 * k_b^-1";
+      // The direction's overall sign is arbitrary: either orientation names the ratio.
+      named_ratio = named_ratio || d.combination == "k_a^1 * k_b^-1" ||
+                    d.combination == "k_a^-1 * k_b^1";
       EXPECT_NE(d.description.find("not determined"), std::string::npos);
     } else {
       // Determined directions move k_a and k_b together (they enter only as a product).

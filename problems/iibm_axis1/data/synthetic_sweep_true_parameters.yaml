@@ -10,3 +10,4 @@ parameters:
   b_f: 60.0
   L_a: 0.0125
   K_belt: 1.3e7
+  K_b: 2.05e4      # = Table 1 (unchanged; listed so that a fit of K_b can be checked)

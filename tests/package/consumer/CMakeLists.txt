@@ -1,0 +1,35 @@
+# A small outside project that consumes an installed frlq (tests/package/package_test.sh).
+#   cmake -S consumer -B b -DCMAKE_PREFIX_PATH=<prefix> -DFRLQ_COMPONENT=<component|all>
+# FRLQ_COMPONENT=missing_quiet asks QUIET for a component that does not exist and expects
+# frlq_FOUND false with a reason, not a configure error.
+cmake_minimum_required(VERSION 3.22)
+project(frlq_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+set(FRLQ_COMPONENT "control" CACHE STRING "component to consume")
+
+if(FRLQ_COMPONENT STREQUAL "missing_quiet")
+  find_package(frlq 0.1 QUIET COMPONENTS no_such_component)
+  if(frlq_FOUND)
+    message(FATAL_ERROR "frlq_FOUND is true for a component that does not exist")
+  endif()
+  message(STATUS "frlq not found as expected: ${frlq_NOT_FOUND_MESSAGE}")
+  return()
+elseif(FRLQ_COMPONENT STREQUAL "all")
+  find_package(frlq 0.1 REQUIRED)
+  set(link_targets frlq::control frlq::identify frlq::tune frlq::batch frlq::pipeline)
+else()
+  find_package(frlq 0.1 REQUIRED COMPONENTS ${FRLQ_COMPONENT})
+  set(link_targets frlq::${FRLQ_COMPONENT})
+  # A consumer of one component must not have pulled in the heavy dependencies of others.
+  if(FRLQ_COMPONENT STREQUAL "control")
+    foreach(heavy Ceres::ceres NLopt::nlopt PkgConfig::IPOPT frlq::tune frlq::identify)
+      if(TARGET ${heavy})
+        message(FATAL_ERROR "find_package(frlq COMPONENTS control) defined ${heavy}")
+      endif()
+    endforeach()
+  endif()
+endif()
+string(TOUPPER "${FRLQ_COMPONENT}" component_upper)
+add_executable(consumer main.cc)
+target_compile_definitions(consumer PRIVATE FRLQ_CONSUMER_${component_upper})
+target_link_libraries(consumer PRIVATE ${link_targets})
