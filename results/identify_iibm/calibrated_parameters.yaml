@@ -1,8 +1,10 @@
-# Calibrated by frlq identify (configs/identify_iibm.yaml, run identify_iibm, status converged) from problems/iibm_axis1/data/eq1_analyzer_0p1_6hz.csv.
-# K_belt is not identifiable from these data; written at its initial value.
+# Calibrated by frlq identify (configs/identify_iibm.yaml, status at_bound) from problems/iibm_axis1/data/eq1_analyzer_0p1_6hz.csv.
+# b_f is not identifiable from these data; written moved back towards its initial value along the undetermined directions (determined combinations kept).
+# L_a is at a bound of its search range.
+# K_belt is not identifiable from these data; written moved back towards its initial value along the undetermined directions (determined combinations kept).
 parameters:
-  K_belt: 15440000
-  L_a: 0.00043233224684418014
-  amplifier_gain: 16.830673858611586
-  b_f: 13.173656535280136
-  b_m: 0.071569788494277461
+  K_belt: 15400585.458877798
+  L_a: 9.9999999999999974e-06
+  amplifier_gain: 16.79776597749909
+  b_f: 0.10757372494843956
+  b_m: 0.074458608747283495

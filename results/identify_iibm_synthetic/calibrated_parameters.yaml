@@ -1,7 +1,8 @@
-# Calibrated by frlq identify (configs/identify_iibm_synthetic.yaml, run identify_iibm_synthetic, status converged) from problems/iibm_axis1/data/synthetic_sweep_0p1_500hz.csv.
+# Calibrated by frlq identify (configs/identify_iibm_synthetic.yaml, status ok) from problems/iibm_axis1/data/synthetic_sweep_0p1_500hz.csv.
 parameters:
-  K_belt: 13003450.905208265
-  L_a: 0.01255134596999055
-  amplifier_gain: 16.0565341780746
-  b_f: 61.461332931236846
-  b_m: 0.049364361936473859
+  K_b: 20198.362440932029
+  K_belt: 13003449.144684246
+  L_a: 0.01254855335173974
+  amplifier_gain: 16.052792288550062
+  b_f: 61.683351420948014
+  b_m: 0.049262990037486867

@@ -6,7 +6,7 @@
 description: tuned first-order FRLQ (NLopt ISRES + COBYLA)
 output_directory: results/tune_iibm_frlq
 problem: problems/iibm_axis1
-parameters: results/identify_iibm/calibrated_parameters.yaml
+parameters_file: results/identify_iibm/calibrated_parameters.yaml
 design_model: rounded
 design:
   controller: frlq
@@ -16,19 +16,15 @@ design:
     q: {initial: 1000.0, lower: 1.0, upper: 1.0e7, scale: log}
     r: {value: 1.0}   # only q/r^2 matters for the gain: r stays fixed
 models:
-  carriage_offsets_m: [-0.2794, 0.0, 0.2794]   # ends and centre of the 0.5588 m travel
+  sweep:
+    carriage_offset_m: [-0.2794, 0.0, 0.2794]   # ends and centre of the 0.5588 m travel
 evaluation:
   horizon_s: 1.5
   servo_rate_hz: 1000       # sampled-data controller (PMAC servo interrupt), ZOH plant
   discretization: zoh
 objective: feedback_disturbance
-constraints:
-  settling_time_s: spec
-  overshoot_fraction_max: spec
-  steady_state_error_max_m: spec
-  command_limit_v: 10.0     # ASSUMPTION: the PMAC's +/-10 V DAC range (the paper gives none)
-  phase_margin_deg_min: 30.0
-  gain_margin_db_min: 6.0
+# Limits: problems/iibm_axis1/spec.yaml (settling, band, overshoot, error, the 10 V command
+# limit and the 30 deg / 6 dB margin minima); a number here may only tighten one.
 optimizer:
   backend: nlopt
   seed: 1

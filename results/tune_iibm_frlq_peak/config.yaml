@@ -4,7 +4,7 @@
 description: tuned FRLQ with first-order + peak weight (NLopt ISRES + COBYLA)
 output_directory: results/tune_iibm_frlq_peak
 problem: problems/iibm_axis1
-parameters: results/identify_iibm/calibrated_parameters.yaml
+parameters_file: results/identify_iibm/calibrated_parameters.yaml
 design_model: rounded
 design:
   controller: frlq
@@ -19,19 +19,15 @@ design:
       gain: {initial: 3.0, lower: 1.1, upper: 100.0, scale: log}
       denominator_damping: {initial: 0.2, lower: 0.02, upper: 1.0, scale: log}
 models:
-  carriage_offsets_m: [-0.2794, 0.0, 0.2794]
+  sweep:
+    carriage_offset_m: [-0.2794, 0.0, 0.2794]
 evaluation:
   horizon_s: 1.5
   servo_rate_hz: 1000
   discretization: zoh
 objective: feedback_disturbance
-constraints:
-  settling_time_s: spec
-  overshoot_fraction_max: spec
-  steady_state_error_max_m: spec
-  command_limit_v: 10.0
-  phase_margin_deg_min: 30.0
-  gain_margin_db_min: 6.0
+# Limits: problems/iibm_axis1/spec.yaml (settling, band, overshoot, error, the 10 V command
+# limit and the 30 deg / 6 dB margin minima); a number here may only tighten one.
 optimizer:
   backend: nlopt
   seed: 1

@@ -3,7 +3,7 @@
 description: tuned PD baseline (NLopt ISRES + COBYLA)
 output_directory: results/tune_iibm_pd
 problem: problems/iibm_axis1
-parameters: results/identify_iibm/calibrated_parameters.yaml
+parameters_file: results/identify_iibm/calibrated_parameters.yaml
 design_model: rounded
 design:
   controller: pd
@@ -11,19 +11,15 @@ design:
     kp_per_m: {initial: 30.0, lower: 1.0, upper: 2000.0, scale: log}
     kd_per_m_s: {initial: 1.0, lower: 0.01, upper: 100.0, scale: log}
 models:
-  carriage_offsets_m: [-0.2794, 0.0, 0.2794]
+  sweep:
+    carriage_offset_m: [-0.2794, 0.0, 0.2794]
 evaluation:
   horizon_s: 1.5
   servo_rate_hz: 1000
   discretization: zoh
 objective: feedback_disturbance
-constraints:
-  settling_time_s: spec
-  overshoot_fraction_max: spec
-  steady_state_error_max_m: spec
-  command_limit_v: 10.0
-  phase_margin_deg_min: 30.0
-  gain_margin_db_min: 6.0
+# Limits: problems/iibm_axis1/spec.yaml (settling, band, overshoot, error, the 10 V command
+# limit and the 30 deg / 6 dB margin minima); a number here may only tighten one.
 optimizer:
   backend: nlopt
   seed: 1
