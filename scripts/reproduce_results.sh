@@ -8,6 +8,7 @@
 #   tune_iibm_pd/              tuned PD baseline
 #   paper_reproduction/        the paper's Table 2 design and a PD on every model
 #   run_iibm_axis1/            the main job's spec-compliance report
+#   batch_stroke_sweep/        12 tune jobs over carriage position x weight order x seed
 # Exit status 0 even when a design misses the spec (the results say so); 2 on bad input.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -28,3 +29,4 @@ for c in tune_iibm_frlq tune_iibm_frlq_ipopt tune_iibm_frlq_peak tune_iibm_pd; d
 done
 run evaluate configs/paper_table2.yaml --designs configs/paper_designs.csv
 run run problems/iibm_axis1
+run batch configs/batch_stroke_sweep.yaml
