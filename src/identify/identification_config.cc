@@ -470,6 +470,9 @@ IdentificationOutcome RunIdentification(const IdentificationConfig& config,
   out.summary_text = FormatSummary(config, out, data);
 
   nlohmann::json json;
+  // One schema per concept (docs/results.md), as for evaluation, tuning and run results.
+  json["schema"] = "frlq.identification_result";
+  json["schema_version"] = kIdentificationResultSchemaVersion;
   json["output_directory"] = config.output_directory;
   json["status"] = ToString(out.fit.status);
   json["at_bound"] = out.fit.at_bound_parameters;

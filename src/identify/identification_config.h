@@ -47,6 +47,10 @@
 
 namespace frlq {
 
+/// Version of fit.json's layout ("schema": "frlq.identification_result"); raised on any change
+/// that a reader could notice (docs/results.md).
+inline constexpr int kIdentificationResultSchemaVersion = 1;
+
 enum class UnidentifiablePolicy { kInitial, kFitted };
 
 struct IdentificationConfig {

@@ -1,6 +1,7 @@
 // Acceptance tests of identification on the IIBM axis-1 model (issue: frequency-response
 // identification). They run the shipped configs, so the data files and configs are tested too.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -110,6 +111,13 @@ TEST(IibmIdentificationTest, CalibrationAgainstEq1) {
                            "provenance.json"}) {
     EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out.result_directory) / file))
         << file;
+  }
+  // One schema per concept: fit.json names its schema and version (docs/results.md).
+  {
+    std::ifstream fit_file(std::filesystem::path(out.result_directory) / "fit.json");
+    const nlohmann::json fit_json = nlohmann::json::parse(fit_file);
+    EXPECT_EQ(fit_json.at("schema"), "frlq.identification_result");
+    EXPECT_EQ(fit_json.at("schema_version"), kIdentificationResultSchemaVersion);
   }
   const MechanicalNetwork network = MechanicalNetwork::LoadFile(config.ModelPath());
   const auto overrides = LoadParameterOverrides(

@@ -22,11 +22,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A parameter file that brings the raw model to eq. (1)'s velocity constant, so that some
-// designs meet the spec and some do not (problems/iibm_axis1/README.md).
+// A parameter file that brings the raw model to eq. (1) (the values of
+// results/identify_iibm/calibrated_parameters.yaml as regenerated at commit 9df67ac, rounded to
+// 4 digits), so that some designs meet the spec and some do not.
 std::string GainFile() {
   const fs::path path = fs::temp_directory_path() / "frlq_evaluation_run_test_gain.yaml";
-  std::ofstream(path) << "parameters:\n  amplifier_gain: 12.9\n";
+  std::ofstream(path) << "parameters:\n  amplifier_gain: 16.80\n  b_m: 0.07446\n"
+                         "  b_f: 0.1076\n  L_a: 1.0e-5\n";
   return path.string();
 }
 
@@ -131,10 +133,15 @@ TEST(VerdictTest, EvaluateTuneRunAndBatchAgreeOnEveryDesign) {
   std::uniform_real_distribution<double> log_alpha(std::log(0.002), std::log(0.006));
   std::uniform_real_distribution<double> log_ratio(std::log(15.0), std::log(40.0));
   std::uniform_real_distribution<double> log_q(std::log(500.0), std::log(5000.0));
-  std::string designs = "  - {name: paper, alpha_s: 0.02, beta_s: 0.2, r: 1, q: 1000}\n";
-  std::vector<EvaluationDesign> drawn = {{"paper", 0.02, 0.2, 1.0, 1000.0}};
+  // Besides the paper's weights, the tuned first-order design of results/tune_iibm_frlq (9df67ac),
+  // which meets the spec on this model: both verdicts occur.
+  std::string designs =
+      "  - {name: paper, alpha_s: 0.02, beta_s: 0.2, r: 1, q: 1000}\n"
+      "  - {name: tuned, alpha_s: 0.005933, beta_s: 0.07815, r: 1, q: 882.5}\n";
+  std::vector<EvaluationDesign> drawn = {{"paper", 0.02, 0.2, 1.0, 1000.0},
+                                         {"tuned", 0.005933, 0.07815, 1.0, 882.5}};
   constexpr int kDesigns = 8;
-  for (int i = 1; i < kDesigns; ++i) {
+  for (int i = 2; i < kDesigns; ++i) {
     EvaluationDesign d{"d" + std::to_string(i), std::exp(log_alpha(rng)), 0.0, 1.0,
                        std::exp(log_q(rng))};
     d.beta_s = d.alpha_s * std::exp(log_ratio(rng));
@@ -200,10 +207,8 @@ TEST(VerdictTest, EvaluateTuneRunAndBatchAgreeOnEveryDesign) {
     EXPECT_EQ(batch_verdict, evaluate_verdict) << d.name;
     met += evaluate_verdict ? 1 : 0;
   }
-  // The paper's weights settle too slowly: the "not met" verdict occurs. TODO(issue 11): the
-  // draws meet the spec on none of the designs so far (measured: 0 of 8 with the margin minima
-  // and the 10 V limit of spec.yaml); a draw region that also yields "met" verdicts would test
-  // the agreement on both sides.
+  // Both verdicts occur: the paper's weights settle too slowly, the tuned design meets the spec.
+  EXPECT_GE(met, 1);
   EXPECT_LT(met, kDesigns);
 }
 
