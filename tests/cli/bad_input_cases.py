@@ -472,13 +472,13 @@ def cases(source):
     case("tune_no_config_argument", ["tune"], file=None, match=r"config|required")
     case("tune_unknown_flag", T + ["--turbo"], file=None, match=r"turbo")
     case("tune_calibrated_parameters_nan", T,
-         [Edit(CALIBRATED, sub(r"K_belt: 15440000", "K_belt: .nan"))], CALIBRATED,
+         [Edit(CALIBRATED, sub(r"K_belt: [0-9.e+]+", "K_belt: .nan"))], CALIBRATED,
          r"K_belt")
     case("tune_calibrated_parameters_unknown", T,
-         [Edit(CALIBRATED, sub(r"K_belt: 15440000", "K_beltt: 15440000"))], CALIBRATED,
+         [Edit(CALIBRATED, sub(r"K_belt: ([0-9.e+]+)", r"K_beltt: \1"))], CALIBRATED,
          r"K_beltt")
     case("tune_calibrated_parameters_1e308", T,
-         [Edit(CALIBRATED, sub(r"K_belt: 15440000", "K_belt: 1e308"))], None, r"K_belt")
+         [Edit(CALIBRATED, sub(r"K_belt: [0-9.e+]+", "K_belt: 1e308"))], None, r"K_belt")
 
     # =========================== frlq evaluate ===================================================
     E = ["evaluate", EVAL]
@@ -567,9 +567,9 @@ def cases(source):
     case("evaluate_output_flag_input_file", E + ["--output", MODEL], file=MODEL,
          match=r"--output|model.yaml")
     case("evaluate_overrides_1e308", E,
-         [Edit(CALIBRATED, sub(r"K_belt: 15440000", "K_belt: 1e308"))], None, r"K_belt")
+         [Edit(CALIBRATED, sub(r"K_belt: [0-9.e+]+", "K_belt: 1e308"))], None, r"K_belt")
     case("evaluate_overrides_unknown", E,
-         [Edit(CALIBRATED, sub(r"K_belt: 15440000", "K_beltt: 15440000"))], CALIBRATED,
+         [Edit(CALIBRATED, sub(r"K_belt: ([0-9.e+]+)", r"K_beltt: \1"))], CALIBRATED,
          r"K_beltt")
     case("evaluate_empty", E, [Text(EVAL, "")], EVAL, r"expected")
     case("evaluate_binary", E, [Text(EVAL, BINARY)], EVAL, r"NUL|binary|YAML")
