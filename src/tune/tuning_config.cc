@@ -16,8 +16,6 @@ namespace {
 // Largest models.parameter_samples.count: each sample is one more truth model evaluated at every
 // optimizer step (the shipped configs use none; 1000 is already a day of tuning).
 constexpr int kMaxParameterSamples = 1000;
-// The deprecated one-parameter sweep key, accepted for one release (docs/config_reference.md).
-constexpr const char* kDeprecatedSweepKey = "carriage_offsets_m";  // frlq-grep-allow: deprecated alias
 }  // namespace
 
 const char* ToString(TuningObjective objective) {
@@ -161,7 +159,26 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
   config.design = DesignSpace::FromYaml(root.Required("design"));
 
   if (auto models = root.Optional("models")) {
-    models->CheckKeys({"sweep", "samples", kDeprecatedSweepKey, "parameter_samples"});
+    // The first, one-parameter spelling of a sweep ("<name>s_m: [...]" sweeping "<name>_m") was
+    // deprecated for one release and is now removed; say how to write it rather than only
+    // "unknown key", since old configs carry it.
+    // (The raw node is scanned, not Entries(): the key recorder must not see models as a map of
+    // free names.)
+    if (models->IsMap()) {
+      for (const auto& entry : models->node()) {
+        if (!entry.first.IsScalar()) continue;  // CheckKeys below names it
+        const std::string key = entry.first.Scalar();
+        const bool known = key == "sweep" || key == "samples" || key == "parameter_samples";
+        if (!known && key.size() > 3 && key.compare(key.size() - 3, 3, "s_m") == 0) {
+          std::string parameter = key;
+          parameter.erase(parameter.size() - 3, 1);  // "...s_m" -> "..._m"
+          models->Required(key).Fail("no longer accepted: the one-parameter sweep '" + key +
+                     "' is written 'sweep: {" + parameter + ": [...]}' (models.sweep." +
+                     parameter + ")");
+        }
+      }
+    }
+    models->CheckKeys({"sweep", "samples", "parameter_samples"});
     if (auto sweep = models->Optional("sweep")) {
       if (!sweep->IsMap()) sweep->Fail("a map of parameter name -> list of values");
       for (const auto& [name, values] : sweep->Entries()) {
@@ -169,22 +186,6 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
         if (entry.values.empty()) values.Fail("at least one value");
         config.models.sweep.push_back(std::move(entry));
       }
-    }
-    if (models->Has(kDeprecatedSweepKey)) {
-      // The first, one-parameter spelling of a sweep: the key is the parameter's name in the
-      // plural ("<name>s_m" sweeps "<name>_m").
-      const YamlView old = models->Required(kDeprecatedSweepKey);
-      if (models->Has("sweep")) {
-        old.Fail(std::string("only one of 'sweep' and its deprecated form '") +
-                 kDeprecatedSweepKey + "'");
-      }
-      std::string parameter = kDeprecatedSweepKey;
-      parameter.erase(parameter.size() - 3, 1);  // "...s_m" -> "..._m"
-      WarnDeprecatedKey(file_label, std::string("models.") + kDeprecatedSweepKey,
-                        "models.sweep." + parameter);
-      ParameterSweep entry{parameter, old.AsDoubleVector()};
-      if (entry.values.empty()) old.Fail("at least one value");
-      config.models.sweep.push_back(std::move(entry));
     }
     if (auto samples = OptionalRenamed(*models, "samples", "parameter_samples")) {
       samples->CheckKeys({"count", "seed", "relative_sd"});

@@ -4,8 +4,7 @@
 # problems/iibm_axis1 (e.g. paper_reproduction_note.md) or configs/.
 #
 # Usage: problem_neutral_sources_test.sh SOURCE_DIR
-# Fails (exit 1) listing every offending line. A line may opt out only with the marker
-# "frlq-grep-allow: <reason>" (used once, for a deprecated config alias kept for one release).
+# Fails (exit 1) listing every offending line. No line may opt out.
 set -u
 src="${1:?usage: $0 SOURCE_DIR}/src"
 [ -d "$src" ] || { echo "no such directory: $src" >&2; exit 2; }
@@ -24,7 +23,7 @@ status=0
 for entry in "${patterns[@]}"; do
   pattern="${entry%|*}"
   flags="${entry##*|}"
-  hits=$(grep -rnE $flags -e "$pattern" "$src" | grep -v 'frlq-grep-allow:' || true)
+  hits=$(grep -rnE $flags -e "$pattern" "$src" || true)
   if [ -n "$hits" ]; then
     echo "src/ names a problem or the paper (pattern '$pattern'):"
     echo "$hits"

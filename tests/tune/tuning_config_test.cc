@@ -121,7 +121,7 @@ design:
   variables:
     kp_per_m: {initial: 30.0, lower: 1.0, upper: 2000.0, scale: log}
     kd_per_m_s: {initial: 1.0, lower: 0.01, upper: 100.0, scale: log}
-models: {carriage_offsets_m: [-0.1, 0.1], parameter_samples: {count: 1, relative_sd: {b_f: 0.1}}}
+models: {sweep: {carriage_offset_m: [-0.1, 0.1]}, parameter_samples: {count: 1, relative_sd: {b_f: 0.1}}}
 objective: feedback_disturbance
 optimizer: {backend: nlopt}
 )";
@@ -136,17 +136,21 @@ optimizer: {backend: nlopt}
                           "'parameter_values'"),
             std::string::npos)
       << warnings;
-  EXPECT_NE(warnings.find("'models.carriage_offsets_m' is deprecated; use "
-                          "'models.sweep.carriage_offset_m'"),
-            std::string::npos)
-      << warnings;
   EXPECT_NE(warnings.find("'models.parameter_samples' is deprecated; use 'models.samples'"),
             std::string::npos)
       << warnings;
-  // Both spellings at once: which was meant is unknowable.
-  EXPECT_THROW(LoadTuningConfigString(
-                   Config("models: {sweep: {b_f: [1.0]}, carriage_offsets_m: [0.0]}"), "t.yaml"),
-               InputError);
+  // The one-parameter sweep spelling of the first release ("<name>s_m: [...]") is removed; the
+  // error says how to write it now, for any parameter name.
+  for (const std::string name : {"carriage_offset", "pulley_radius"}) {
+    try {
+      (void)LoadTuningConfigString(Config("models: {" + name + "s_m: [0.0]}"), "t.yaml");
+      ADD_FAILURE() << name << ": accepted";
+    } catch (const InputError& e) {
+      const std::string message = e.what();
+      EXPECT_NE(message.find("t.yaml"), std::string::npos) << message;
+      EXPECT_NE(message.find("models.sweep." + name + "_m"), std::string::npos) << message;
+    }
+  }
 }
 
 TEST(TuningConstraintsTest, TheSpecIsTheSourceAndConfigsMayOnlyTighten) {
