@@ -8,7 +8,7 @@ packages=(build-essential cmake pkg-config git
           libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev libceres-dev
           libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
           libgtest-dev libgmock-dev libbenchmark-dev
-          libopenmpi-dev openmpi-bin libjs-chart.js)
+          libopenmpi-dev openmpi-bin libjs-chart.js libfftw3-dev)
 if [[ "${1:-}" == "--test" ]]; then
   packages+=(python3-numpy python3-scipy python3-mpmath chromium
             clang libclang-rt-14-dev)  # sanitizer build and libFuzzer (scripts/build_asan.sh)
