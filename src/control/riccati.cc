@@ -27,6 +27,32 @@
 //  7. Checks: closed-loop poles strictly in the left half-plane with the imaginary-axis margin,
 //     X positive semidefinite, relative residual below tolerance.
 //
+//  8. Fallback when the Schur solution is inaccurate (its gain does not stabilize, or X is not
+//     finite): the Schur step is repeated WITHOUT balancing (for data whose balancing factors D
+//     span many decades, the scaled subspace can be worse than the plain one); a stabilizing
+//     result is then refined by Newton as above, which converges from any stabilizing gain.
+//     Newton from the Schur gain is also the accuracy fallback for an X that is stabilizing but
+//     inaccurate (the stiff 13-state chain with weight 1e10 needs it).
+//  9. Only when no stabilizing iterate exists is the problem diagnosed (PBH tests on the
+//     balanced, norm-scaled blocks, see the header): a mode on/outside the boundary that fails
+//     a test is a property of the problem (kNoStabilizingSolution naming it); if all pass, Q >= 0
+//     guarantees a stabilizing solution exists, so the failure is numerical (kIllConditioned).
+// 10. Assessment: one more complex Schur form of the final closed loop gives the next Newton
+//     correction Omega^{-1}(Res) (its size is the first-order forward error) and Omega^{-1}(I),
+//     whose norm is ||Omega^{-1}|| exactly because Omega^{-1} is a positive map (Russo-Dye), so
+//     the SB02RD-type condition estimate costs two triangular solves.
+//
+// DARE (same steps with the unit circle for the axis): with A_r, Q_r, G as in 1, the stable
+// deflating subspace of L - zM, L = [A_r 0; -Q_r I], M = [I G; 0 A_r'], is the graph of X
+// (L[I; X] = M[I; X](I + GX)^{-1}A_r). Eigen has no QZ with reordering, so the pencil is
+// Cayley-transformed to the matrix (L + sM)^{-1}(L - sM), s = +-1 whichever factor is better
+// conditioned (a pencil eigenvalue near -s makes L + sM nearly singular; both +1 and -1 cannot
+// be near unless two eigenvalues are on the unit circle). This maps |z| < 1 onto Re < 0 with the
+// same invariant subspace, so steps 3-5 apply unchanged, and it does not need A invertible
+// (z = 0 maps to -s). The loss of accuracy from the inversion is repaired by Hewer's discrete
+// Newton iteration D - A_k'D A_k = Res(X_k) (Stein equations, Bartels-Stewart on the complex
+// Schur form), quadratically convergent from any stabilizing gain.
+//
 // Decision (documented in the header too): a problem with an unstable mode of A_r that Q_r does
 // not see, (Q_r, A_r) not detectable, HAS a stabilizing solution of the CARE, but it is not the
 // LQ optimum (leaving the mode alone costs nothing) and not the unique PSD solution. The issue asks
@@ -56,8 +82,12 @@ constexpr double kSymmetryTolerance = 1e-10;
 // deficient), so rounding leaves eigenvalues of order eps·||Q||; 1e-10 relative leaves a margin
 // of about 1e5 over that and still catches a genuinely indefinite Q_r.
 constexpr double kPsdTolerance = 1e-10;
-// R with reciprocal condition below this cannot be inverted to useful accuracy.
+// R with reciprocal condition below this cannot be inverted to useful accuracy. Measured on the
+// equilibrated R~ = S R S, S = diag(R_ii^-1/2) (an input scaling u = S v, which Cholesky is
+// insensitive to): a diagonal R with entries 1e-7 and 1e6 (DAREX 2.2) is exactly invertible.
 constexpr double kMinRcondR = 1e3 * kEps;
+// See gain_error_estimate: the floor of the gain scale relative to ||(R [+ B'XB])^-1 B'|| ||X||.
+constexpr double kGainScaleFloor = 1e-3;
 // A Hamiltonian eigenvalue whose real part is below this multiple of eps·||H~||_1 cannot be
 // told from the imaginary axis by a backward-stable eigensolver, whatever the relative tolerance.
 constexpr double kAxisRoundoffFactor = 100.0;
@@ -189,32 +219,69 @@ void ReorderStableFirst(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U) {
   }
 }
 
-// Bartels-Stewart for A'Y + Y A = -C with A real Hurwitz and C real symmetric. With the complex
-// Schur form A = U T U^H the equation becomes T^H Z + Z T = F, F = -U^H C U, Z = U^H Y U, solved
-// column by column: (T^H + t_jj I) z_j = f_j - sum_{k<j} z_k t_kj, a lower triangular system.
-// Returns false when some conj(t_ii) + t_jj vanishes (A not Hurwitz to working precision).
-bool SolveLyapunovComplexSchur(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C,
-                               Eigen::MatrixXd& Y) {
-  const int n = static_cast<int>(A.rows());
-  Eigen::ComplexSchur<Eigen::MatrixXcd> schur(A.cast<Complex>());
-  if (schur.info() != Eigen::Success) return false;
-  const Eigen::MatrixXcd& T = schur.matrixT();
-  const Eigen::MatrixXcd& U = schur.matrixU();
-  Eigen::MatrixXcd Z = -(U.adjoint() * C * U);
-  const double scale = std::max(T.cwiseAbs().maxCoeff(), std::numeric_limits<double>::min());
+// Complex Schur form of a closed-loop matrix, shared by the Lyapunov/Stein solves of one step.
+struct ClosedLoopSchur {
+  Eigen::MatrixXcd T, U;
+  double scale = 0.0;
+  bool ok = false;
+};
+
+ClosedLoopSchur ComputeClosedLoopSchur(const Eigen::MatrixXd& Ac) {
+  ClosedLoopSchur s;
+  Eigen::ComplexSchur<Eigen::MatrixXcd> schur(Ac.cast<Complex>());
+  if (schur.info() != Eigen::Success) return s;
+  s.T = schur.matrixT();
+  s.U = schur.matrixU();
+  s.scale = std::max(s.T.cwiseAbs().maxCoeff(), std::numeric_limits<double>::min());
+  s.ok = true;
+  return s;
+}
+
+// Bartels-Stewart for Ac'Y + Y Ac = -C (continuous) with Ac = U T U^H: T^H Z + Z T = F,
+// F = -U^H C U, Z = U^H Y U, column by column: (T^H + t_jj I) z_j = f_j - sum_{k<j} z_k t_kj.
+// Discrete (Stein) Y - Ac'Y Ac = C: Z - T^H Z T = F, F = U^H C U, column by column:
+// (I - t_jj T^H) z_j = f_j + T^H sum_{k<j} z_k t_kj. Both are lower triangular systems.
+// Returns false when a pivot vanishes (Ac not stable to working precision).
+bool SolveClosedLoopEquation(const ClosedLoopSchur& s, const Eigen::MatrixXd& C, bool discrete,
+                             Eigen::MatrixXd& Y) {
+  if (!s.ok) return false;
+  const Eigen::MatrixXcd& T = s.T;
+  const Eigen::MatrixXcd& U = s.U;
+  const int n = static_cast<int>(T.rows());
+  Eigen::MatrixXcd Z = U.adjoint() * C * U;
+  if (!discrete) Z = -Z;
+  Eigen::VectorXcd carry(n);
   for (int j = 0; j < n; ++j) {
-    for (int k = 0; k < j; ++k) Z.col(j) -= Z.col(k) * T(k, j);
-    for (int i = 0; i < n; ++i) {
-      Complex sum = Z(i, j);
-      for (int l = 0; l < i; ++l) sum -= std::conj(T(l, i)) * Z(l, j);
-      const Complex pivot = std::conj(T(i, i)) + T(j, j);
-      if (std::abs(pivot) <= kEps * scale) return false;
-      Z(i, j) = sum / pivot;
+    if (discrete) {
+      carry.setZero();
+      for (int k = 0; k < j; ++k) carry += Z.col(k) * T(k, j);
+      // f_j + T^H carry, T^H lower triangular
+      for (int i = 0; i < n; ++i) {
+        Complex sum = 0.0;
+        for (int l = 0; l <= i; ++l) sum += std::conj(T(l, i)) * carry(l);
+        Z(i, j) += sum;
+      }
+      for (int i = 0; i < n; ++i) {
+        Complex sum = Z(i, j);
+        for (int l = 0; l < i; ++l) sum += T(j, j) * std::conj(T(l, i)) * Z(l, j);
+        const Complex pivot = 1.0 - T(j, j) * std::conj(T(i, i));
+        if (std::abs(pivot) <= kEps) return false;
+        Z(i, j) = sum / pivot;
+      }
+    } else {
+      for (int k = 0; k < j; ++k) Z.col(j) -= Z.col(k) * T(k, j);
+      for (int i = 0; i < n; ++i) {
+        Complex sum = Z(i, j);
+        for (int l = 0; l < i; ++l) sum -= std::conj(T(l, i)) * Z(l, j);
+        const Complex pivot = std::conj(T(i, i)) + T(j, j);
+        if (std::abs(pivot) <= kEps * s.scale) return false;
+        Z(i, j) = sum / pivot;
+      }
     }
   }
   Y = (U * Z * U.adjoint()).real();
   Y = 0.5 * (Y + Y.transpose()).eval();
-  return true;
+  return Y.allFinite();
 }
 
 struct ResidualParts {
@@ -222,21 +289,669 @@ struct ResidualParts {
   double relative = 0.0;
 };
 
-// Res = A'X + XA - (XB + N) K + Q with K = R^{-1}(B'X + N'), in the original (not reduced) data so
-// that the reported residual does not hide the rounding of the cross-term elimination.
-ResidualParts ComputeResidual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                              const Eigen::MatrixXd& Q, const Eigen::MatrixXd& N,
-                              const Eigen::MatrixXd& X, const Eigen::MatrixXd& K,
+// The problem in the original data (the reported residual does not hide the rounding of the
+// cross-term elimination) plus the reduced blocks used by the Schur step.
+struct Problem {
+  bool discrete = false;
+  Eigen::MatrixXd A, B, Q, N;  // Q symmetrized; N zero when absent
+  Eigen::LLT<Eigen::MatrixXd> r_factor;
+  Eigen::MatrixXd R;
+  Eigen::MatrixXd Ar, Qr, G;  // A - BR^-1N', Q - NR^-1N', BR^-1B'
+  bool has_cross_term = false;
+};
+
+// Gain for X: CARE K = R^-1(B'X + N'); DARE K = (R + B'XB)^-1 (B'XA + N').
+bool Gain(const Problem& p, const Eigen::MatrixXd& X, Eigen::MatrixXd& K) {
+  if (!p.discrete) {
+    K = p.r_factor.solve(p.B.transpose() * X + p.N.transpose());
+    return K.allFinite();
+  }
+  const Eigen::MatrixXd XB = X * p.B;
+  Eigen::MatrixXd S = p.R + p.B.transpose() * XB;
+  S = 0.5 * (S + S.transpose()).eval();
+  Eigen::LDLT<Eigen::MatrixXd> factor(S);
+  if (factor.info() != Eigen::Success) return false;
+  K = factor.solve(XB.transpose() * p.A + p.N.transpose());
+  return K.allFinite();
+}
+
+// CARE: Res = A'X + XA - (XB + N) K + Q. DARE: Res = A'XA - (A'XB + N) K + Q - X.
+ResidualParts ComputeResidual(const Problem& p, const Eigen::MatrixXd& X, const Eigen::MatrixXd& K,
                               Eigen::MatrixXd& residual) {
-  const Eigen::MatrixXd XA = X * A;
-  const Eigen::MatrixXd quadratic = (X * B + N) * K;
-  residual = XA + XA.transpose() - quadratic + Q;
-  residual = 0.5 * (residual + residual.transpose()).eval();
   ResidualParts parts;
+  double denominator = 0.0;
+  if (!p.discrete) {
+    const Eigen::MatrixXd XA = X * p.A;
+    const Eigen::MatrixXd quadratic = (X * p.B + p.N) * K;
+    residual = XA + XA.transpose() - quadratic + p.Q;
+    denominator = p.Q.norm() + 2.0 * XA.norm() + quadratic.norm();
+  } else {
+    const Eigen::MatrixXd XA = X * p.A;
+    const Eigen::MatrixXd AXA = p.A.transpose() * XA;
+    const Eigen::MatrixXd quadratic = (XA.transpose() * p.B + p.N) * K;
+    residual = AXA - quadratic + p.Q - X;
+    denominator = X.norm() + AXA.norm() + quadratic.norm() + p.Q.norm();
+  }
+  residual = 0.5 * (residual + residual.transpose()).eval();
   parts.norm = residual.norm();
-  const double denominator = Q.norm() + 2.0 * XA.norm() + quadratic.norm();
   parts.relative = denominator > 0.0 ? parts.norm / denominator : parts.norm;
   return parts;
+}
+
+// Largest "instability" of a closed-loop pole: Re p (continuous) or |p| - 1 (discrete), compared
+// with the margin tolerance * max(1, |p|) (continuous) or tolerance (discrete).
+bool PoleIsStable(Complex p, bool discrete, double tolerance) {
+  if (discrete) return std::abs(p) < 1.0 - tolerance;
+  return p.real() < -AxisThreshold(p, tolerance, 0.0);
+}
+
+std::string BoundaryName(bool discrete) {
+  return discrete ? "unit circle" : "imaginary axis";
+}
+
+// Scale-invariant PBH diagnosis on the balanced blocks (see the header). Returns the cause of
+// the refusal, or an empty string when every mode on/outside the stability boundary passes
+// both tests (then the failure is numerical).
+std::string DiagnoseByPbh(const Problem& p, const Eigen::VectorXd& d, const RiccatiOptions& o,
+                          bool* property) {
+  const Eigen::Index n = p.A.rows();
+  const Eigen::MatrixXd A_s = d.cwiseInverse().asDiagonal() * p.Ar * d.asDiagonal();
+  const Eigen::MatrixXd G_s = d.cwiseInverse().asDiagonal() * p.G * d.cwiseInverse().asDiagonal();
+  const Eigen::MatrixXd Q_s = d.asDiagonal() * p.Qr * d.asDiagonal();
+  const double a_norm = std::max(A_s.norm(), std::numeric_limits<double>::min());
+  const double g_norm = G_s.norm(), q_norm = Q_s.norm();
+  Eigen::ComplexEigenSolver<Eigen::MatrixXd> eigen(A_s, /*computeEigenvectors=*/false);
+  *property = false;
+  if (eigen.info() != Eigen::Success) return "";
+  const char* a_name = p.has_cross_term ? "A - B R^-1 N'" : "A";
+  std::string detect_failure;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Complex lambda = eigen.eigenvalues()(i);
+    const bool on_boundary =
+        p.discrete ? std::abs(std::abs(lambda) - 1.0) <= o.imaginary_axis_tolerance * 10.0 + 1e-9
+                   : std::abs(lambda.real()) <= std::max(o.imaginary_axis_tolerance * 10.0, 1e-9) *
+                                                    std::max(1.0, std::abs(lambda));
+    const bool unstable = p.discrete ? std::abs(lambda) >= 1.0 : lambda.real() >= 0.0;
+    if (!on_boundary && !unstable) continue;
+    const double reference = a_norm + std::abs(lambda);
+    Eigen::MatrixXcd shifted = A_s.cast<Complex>();
+    shifted.diagonal().array() -= lambda;
+    // Controllability: [A~ - lambda I, G~ ||A~||/||G~||] has full row rank.
+    Eigen::MatrixXcd ctrb(n, 2 * n);
+    ctrb.leftCols(n) = shifted;
+    ctrb.rightCols(n) = g_norm > 0.0 ? (G_s * (a_norm / g_norm)).cast<Complex>().eval()
+                                     : Eigen::MatrixXcd::Zero(n, n);
+    const double sigma_c = Eigen::JacobiSVD<Eigen::MatrixXcd>(ctrb).singularValues()(n - 1);
+    if (sigma_c <= o.pbh_tolerance * reference) {
+      *property = true;
+      return "not stabilizable: mode " + Num(lambda) + " of " + a_name + " is " +
+             (on_boundary ? "on the " + BoundaryName(p.discrete) : "unstable") +
+             " and uncontrollable (PBH: sigma_min[A - lambda I, B] = " + Num(sigma_c) +
+             " <= " + Num(o.pbh_tolerance) + " x " + Num(reference) + ", balanced and scaled)";
+    }
+    if (on_boundary && detect_failure.empty()) {
+      Eigen::MatrixXcd obsv(2 * n, n);
+      obsv.topRows(n) = shifted;
+      obsv.bottomRows(n) = q_norm > 0.0 ? (Q_s * (a_norm / q_norm)).cast<Complex>().eval()
+                                        : Eigen::MatrixXcd::Zero(n, n);
+      const double sigma_o = Eigen::JacobiSVD<Eigen::MatrixXcd>(obsv).singularValues()(n - 1);
+      if (sigma_o <= o.pbh_tolerance * reference) {
+        detect_failure = "not detectable: mode " + Num(lambda) + " of " + a_name + " on the " +
+                         BoundaryName(p.discrete) +
+                         " is unobservable from Q (PBH: sigma_min[A - lambda I; Q] = " +
+                         Num(sigma_o) + " <= " + Num(o.pbh_tolerance) + " x " + Num(reference) +
+                         ", balanced and scaled)";
+      }
+    }
+  }
+  if (!detect_failure.empty()) *property = true;
+  return detect_failure;
+}
+
+struct CoreResult {
+  RiccatiStatus status = RiccatiStatus::kInvalidInput;
+  std::string message;
+  RiccatiSolution solution;
+};
+
+// Validates the input and fills the Problem; returns an empty message on success.
+std::string Prepare(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                    const Eigen::Ref<const Eigen::MatrixXd>& B,
+                    const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                    const Eigen::Ref<const Eigen::MatrixXd>& R,
+                    const Eigen::Ref<const Eigen::MatrixXd>& N_in, bool allow_indefinite_q,
+                    Problem& p) {
+  const Eigen::Index n = A.rows(), m = B.cols();
+  if (n == 0 || A.cols() != n) return "A is " + Shape(A) + ": expected a non-empty square matrix";
+  if (B.rows() != n || m == 0) {
+    return "B is " + Shape(B) + ": expected " + std::to_string(n) + "xm with m >= 1";
+  }
+  if (Q.rows() != n || Q.cols() != n) {
+    return "Q is " + Shape(Q) + ": expected " + std::to_string(n) + "x" + std::to_string(n);
+  }
+  if (R.rows() != m || R.cols() != m) {
+    return "R is " + Shape(R) + ": expected " + std::to_string(m) + "x" + std::to_string(m);
+  }
+  p.has_cross_term = N_in.size() != 0;
+  if (p.has_cross_term && (N_in.rows() != n || N_in.cols() != m)) {
+    return "N is " + Shape(N_in) + ": expected " + std::to_string(n) + "x" + std::to_string(m) +
+           " or empty (no cross term)";
+  }
+  struct Named {
+    const char* name;
+    const Eigen::Ref<const Eigen::MatrixXd>* matrix;
+  };
+  for (const Named& item :
+       {Named{"A", &A}, Named{"B", &B}, Named{"Q", &Q}, Named{"R", &R}, Named{"N", &N_in}}) {
+    if (!item.matrix->allFinite()) {
+      return std::string(item.name) + " has a non-finite entry (NaN or Inf)";
+    }
+  }
+  const double q_asymmetry = (Q - Q.transpose()).cwiseAbs().maxCoeff();
+  if (q_asymmetry > kSymmetryTolerance * std::max(1.0, Q.cwiseAbs().maxCoeff())) {
+    return "Q is not symmetric: max |Q - Q'| = " + Num(q_asymmetry) + " exceeds " +
+           Num(kSymmetryTolerance) + " relative";
+  }
+  const double r_asymmetry = (R - R.transpose()).cwiseAbs().maxCoeff();
+  if (r_asymmetry > kSymmetryTolerance * std::max(1.0, R.cwiseAbs().maxCoeff())) {
+    return "R is not symmetric: max |R - R'| = " + Num(r_asymmetry) + " exceeds " +
+           Num(kSymmetryTolerance) + " relative";
+  }
+  p.R = 0.5 * (R + R.transpose());
+  p.r_factor.compute(p.R);
+  double r_equilibrated_rcond = 0.0;
+  if (p.r_factor.info() == Eigen::Success && (p.R.diagonal().array() > 0.0).all()) {
+    const Eigen::VectorXd s_inv = p.R.diagonal().cwiseSqrt().cwiseInverse();
+    const Eigen::MatrixXd R_eq = s_inv.asDiagonal() * p.R * s_inv.asDiagonal();
+    Eigen::LLT<Eigen::MatrixXd> eq_factor(R_eq);
+    if (eq_factor.info() == Eigen::Success) r_equilibrated_rcond = eq_factor.rcond();
+  }
+  if (p.r_factor.info() != Eigen::Success || !(r_equilibrated_rcond > kMinRcondR)) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> r_eigen(p.R, Eigen::EigenvaluesOnly);
+    return "R is not positive definite: eigenvalues in [" +
+           Num(r_eigen.eigenvalues().minCoeff()) + ", " + Num(r_eigen.eigenvalues().maxCoeff()) +
+           "], expected all > 0 with reciprocal condition (after diagonal equilibration) above " +
+           Num(kMinRcondR);
+  }
+  p.A = A;
+  p.B = B;
+  p.Q = 0.5 * (Q + Q.transpose());
+  p.N = p.has_cross_term ? Eigen::MatrixXd(N_in) : Eigen::MatrixXd::Zero(n, m);
+  const Eigen::MatrixXd Rinv_Bt = p.r_factor.solve(B.transpose());
+  p.G = B * Rinv_Bt;
+  p.G = 0.5 * (p.G + p.G.transpose()).eval();
+  p.Ar = p.A;
+  p.Qr = p.Q;
+  if (p.has_cross_term) {
+    const Eigen::MatrixXd Rinv_Nt = p.r_factor.solve(p.N.transpose());
+    p.Ar.noalias() -= B * Rinv_Nt;
+    p.Qr.noalias() -= p.N * Rinv_Nt;
+    p.Qr = 0.5 * (p.Qr + p.Qr.transpose()).eval();
+  }
+  if (!allow_indefinite_q) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> qr_eigen(p.Qr, Eigen::EigenvaluesOnly);
+    const double qr_min = qr_eigen.eigenvalues().minCoeff();
+    const double q_scale =
+        std::max(p.Q.cwiseAbs().maxCoeff(), qr_eigen.eigenvalues().cwiseAbs().maxCoeff());
+    if (qr_min < -kPsdTolerance * q_scale) {
+      return std::string(p.has_cross_term ? "Q - N R^-1 N'" : "Q") +
+             " is not positive semidefinite: minimum eigenvalue " + Num(qr_min) + " below -" +
+             Num(kPsdTolerance) + " x " + Num(q_scale) +
+             " (set RiccatiOptions::allow_indefinite_q for a general, non-LQ equation)";
+    }
+  }
+  return "";
+}
+
+// The 2n x 2n matrix whose stable invariant subspace is the graph of X:
+// CARE the Hamiltonian [Ar, -G; -Qr, -Ar'];
+// DARE the Cayley transform (L + sM)^-1 (L - sM) of the symplectic pencil L - zM,
+// L = [Ar, 0; -Qr, I], M = [I, G; 0, Ar'], with s = +1 or -1, whichever gives the better
+// conditioned L + sM: z -> s(z - s)/(z + s)... maps |z| < 1 to Re < 0 for both signs, and
+// L [I; X] = M [I; X] (I + GX)^-1 Ar shows the deflating subspace is the graph of X.
+bool BuildSubspaceMatrix(const Problem& p, Eigen::MatrixXd& H, std::string* error) {
+  const Eigen::Index n = p.A.rows();
+  H.resize(2 * n, 2 * n);
+  if (!p.discrete) {
+    H.topLeftCorner(n, n) = p.Ar;
+    H.topRightCorner(n, n) = -p.G;
+    H.bottomLeftCorner(n, n) = -p.Qr;
+    H.bottomRightCorner(n, n) = -p.Ar.transpose();
+    return true;
+  }
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(2 * n, 2 * n), M = L;
+  L.topLeftCorner(n, n) = p.Ar;
+  L.bottomLeftCorner(n, n) = -p.Qr;
+  L.bottomRightCorner(n, n).setIdentity();
+  M.topLeftCorner(n, n).setIdentity();
+  M.topRightCorner(n, n) = p.G;
+  M.bottomRightCorner(n, n) = p.Ar.transpose();
+  Eigen::PartialPivLU<Eigen::MatrixXd> plus(L + M), minus(L - M);
+  const double rc_plus = plus.rcond(), rc_minus = minus.rcond();
+  // Only an exactly singular pair is refused here: rcond is not scale invariant (DAREX 2.3 with
+  // entries 1e8 has rcond ~ 1e-16 and is fine); inaccuracy is caught by the checks downstream.
+  if (!(std::max(rc_plus, rc_minus) > 0.0)) {
+    *error = "symplectic pencil has eigenvalues at both +1 and -1 (on the unit circle): "
+             "reciprocal conditions of L + M and L - M are " + Num(rc_plus) + " and " +
+             Num(rc_minus);
+    return false;
+  }
+  // s = +1: (L + M)^-1 (L - M), eigenvalue (z - 1)/(z + 1).
+  // s = -1: (L - M)^-1 (L + M), eigenvalue (z + 1)/(z - 1). Both send |z| < 1 to Re < 0.
+  if (rc_plus >= rc_minus) {
+    H = plus.solve(L - M);
+  } else {
+    H = minus.solve(L + M);
+  }
+  if (!H.allFinite()) {
+    *error = "Cayley transform of the symplectic pencil is not finite (L + M and L - M singular "
+             "to working precision: pencil eigenvalues at +1 and -1, on the unit circle)";
+    return false;
+  }
+  return true;
+}
+
+// One Schur attempt: X from the stable invariant subspace of H (balanced when `balance`).
+// Returns an empty string on success (X finite), else the reason; sets *property when the
+// reason is a property of the spectrum (eigenvalues on the boundary / wrong count).
+std::string SchurSolve(const Problem& p, const RiccatiOptions& o, bool balance,
+                       Eigen::MatrixXd& X, Eigen::VectorXd& d, bool* on_boundary) {
+  const Eigen::Index n = p.A.rows(), n2 = 2 * n;
+  *on_boundary = false;
+  d = Eigen::VectorXd::Ones(n);
+  Eigen::MatrixXd H;
+  std::string error;
+  if (!BuildSubspaceMatrix(p, H, &error)) {
+    *on_boundary = true;
+    return error;
+  }
+  d = Eigen::VectorXd::Ones(n);
+  if (balance) d = BalanceHamiltonian(H, static_cast<int>(n));
+  const double h_norm = H.cwiseAbs().colwise().sum().maxCoeff();
+  const double roundoff = kAxisRoundoffFactor * kEps * h_norm;
+  Eigen::RealSchur<Eigen::MatrixXd> schur(H);
+  if (schur.info() != Eigen::Success) return "Schur (QR) iteration did not converge";
+  Eigen::MatrixXcd T, U;
+  RealToComplexSchur(schur.matrixT(), schur.matrixU(), T, U);
+  int stable_count = 0;
+  for (Eigen::Index k = 0; k < n2; ++k) {
+    const Complex lambda = T(k, k);
+    const double threshold = AxisThreshold(lambda, o.imaginary_axis_tolerance, roundoff);
+    if (std::abs(lambda.real()) <= threshold) {
+      *on_boundary = true;
+      return std::string(p.discrete ? "Cayley-transformed symplectic pencil" : "Hamiltonian") +
+             " eigenvalue " + Num(lambda) + " within " + Num(threshold) + " of the imaginary axis" +
+             (p.discrete ? " (pencil eigenvalue on the unit circle)" : "");
+    }
+    if (lambda.real() < 0.0) ++stable_count;
+  }
+  if (stable_count != n) {
+    *on_boundary = true;
+    return std::to_string(stable_count) + " stable eigenvalues, expected " + std::to_string(n) +
+           " (loss of Hamiltonian symmetry)";
+  }
+  ReorderStableFirst(T, U);
+  Eigen::PartialPivLU<Eigen::MatrixXcd> u11_factor(U.topLeftCorner(n, n).transpose());
+  const double u11_rcond = u11_factor.rcond();
+  if (!(u11_rcond * o.max_subspace_condition >= 1.0)) {
+    return "stable invariant subspace is not a graph: condition of U11 about " +
+           Num(1.0 / u11_rcond) + " exceeds " + Num(o.max_subspace_condition);
+  }
+  X = u11_factor.solve(U.bottomLeftCorner(n, n).transpose()).transpose().real();
+  X = d.cwiseInverse().asDiagonal() * X * d.cwiseInverse().asDiagonal();
+  X = 0.5 * (X + X.transpose()).eval();
+  if (!X.allFinite()) return "X = U21 U11^-1 is not finite (U11 singular)";
+  return "";
+}
+
+struct Iterate {
+  Eigen::MatrixXd X, K, residual;
+  ResidualParts parts;
+  Eigen::VectorXcd poles;
+  bool stable = false;
+  int steps = 0;
+};
+
+bool EvaluateIterate(const Problem& p, const RiccatiOptions& o, Iterate& it) {
+  if (!it.X.allFinite() || !Gain(p, it.X, it.K)) return false;
+  Eigen::EigenSolver<Eigen::MatrixXd> eigen(p.A - p.B * it.K, /*computeEigenvectors=*/false);
+  if (eigen.info() != Eigen::Success) return false;
+  it.poles = eigen.eigenvalues();
+  it.stable = true;
+  for (Eigen::Index i = 0; i < it.poles.size(); ++i) {
+    if (!PoleIsStable(it.poles(i), p.discrete, o.imaginary_axis_tolerance)) it.stable = false;
+  }
+  it.parts = ComputeResidual(p, it.X, it.K, it.residual);
+  return true;
+}
+
+// Newton-Kleinman (CARE) / Hewer (DARE) in correction form from a stabilizing iterate:
+// Ac'D + D Ac = -Res (CARE) or D - Ac'D Ac = Res (DARE), X <- X + D. Returns the iterate with the
+// smallest residual. The equations are solved in the balanced coordinates x = D x~ (see the
+// assessment in SolveCore). Far from the solution (relative residual above kFarResidual) the
+// residual of Newton's iterates need not decrease -- in exact arithmetic X decreases
+// monotonically from any stabilizing start, the residual only near the end -- so up to
+// kMaxNonMonotoneSteps steps that do not reduce it are accepted there; near the solution a step
+// without progress ends the refinement (rounding floor reached).
+constexpr double kFarResidual = 1e-6;
+constexpr int kMaxNonMonotoneSteps = 40;
+void Refine(const Problem& p, const RiccatiOptions& o, const Eigen::VectorXd& d, int max_steps,
+            Iterate& it) {
+  const Eigen::VectorXd d_inv = d.cwiseInverse();
+  Iterate best = it, current = it;
+  int non_monotone = 0;
+  while (current.parts.relative > o.relative_residual_tolerance && current.steps < max_steps) {
+    const ClosedLoopSchur schur =
+        ComputeClosedLoopSchur(d_inv.asDiagonal() * (p.A - p.B * current.K) * d.asDiagonal());
+    Eigen::MatrixXd delta;
+    if (!SolveClosedLoopEquation(schur, d.asDiagonal() * current.residual * d.asDiagonal(),
+                                 p.discrete, delta)) {
+      break;
+    }
+    delta = d_inv.asDiagonal() * delta * d_inv.asDiagonal();
+    Iterate next;
+    next.X = current.X + delta;
+    next.steps = current.steps + 1;
+    best.steps = next.steps;
+    if (!EvaluateIterate(p, o, next) || !next.stable) break;
+    if (!(next.parts.norm < current.parts.norm)) {
+      if (current.parts.relative <= kFarResidual || ++non_monotone > kMaxNonMonotoneSteps) break;
+    }
+    current = std::move(next);
+    if (current.parts.norm < best.parts.norm) best = current;
+    best.steps = current.steps;
+  }
+  it = std::move(best);
+}
+
+// A stabilizing gain for the CARE without the Riccati solution (Bass's method on the unstable
+// part; e.g. Sima 1996, sec. 4.3), the start of Newton-Kleinman when the Schur solution is not
+// stabilizing. A_r = U T U^H with the modes of Re >= -margin last; the left invariant subspace of
+// those modes has a real orthonormal basis W (n x k), W'A_r = F W'. With beta > ||F||_F,
+// (F + beta I) is anti-stable and P from (F + beta I) P + P (F + beta I)' = 2 W'GW is positive
+// definite when the modes are controllable; K_k = R^-1 B'W P^-1 puts the eigenvalues of
+// F - W'B K_k on Re = -beta, the other modes of A_r are untouched, so K = K_k W' + R^-1 N'
+// stabilizes A - BK. Returns false when no such gain was found (then the problem is diagnosed).
+bool BassStabilizingGain(const Problem& p, const RiccatiOptions& o, Eigen::MatrixXd& K) {
+  const Eigen::Index n = p.A.rows();
+  const double a_norm = std::max(p.Ar.norm(), std::numeric_limits<double>::min());
+  const double margin = std::max(o.imaginary_axis_tolerance, 1e-8) * a_norm;
+  Eigen::ComplexSchur<Eigen::MatrixXcd> schur(
+      (p.Ar + margin * Eigen::MatrixXd::Identity(n, n)).cast<Complex>());
+  if (schur.info() != Eigen::Success) return false;
+  Eigen::MatrixXcd T = schur.matrixT(), U = schur.matrixU();
+  ReorderStableFirst(T, U);
+  Eigen::Index stable = 0;
+  while (stable < n && T(stable, stable).real() < 0.0) ++stable;
+  const Eigen::Index k = n - stable;
+  const Eigen::MatrixXd Rinv_Nt = p.r_factor.solve(p.N.transpose());
+  if (k == 0) {
+    K = Rinv_Nt;
+    return true;
+  }
+  Eigen::MatrixXd span(n, 2 * k);
+  span.leftCols(k) = U.rightCols(k).real();
+  span.rightCols(k) = U.rightCols(k).imag();
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(span, Eigen::ComputeThinU);
+  const Eigen::MatrixXd W = svd.matrixU().leftCols(k);
+  const Eigen::MatrixXd F = W.transpose() * p.Ar * W;
+  const double beta = F.norm() + margin;
+  const Eigen::MatrixXd shifted = -(F + beta * Eigen::MatrixXd::Identity(k, k)).transpose();
+  Eigen::MatrixXd P;
+  if (!SolveClosedLoopEquation(ComputeClosedLoopSchur(shifted), 2.0 * W.transpose() * p.G * W,
+                               /*discrete=*/false, P)) {
+    return false;
+  }
+  Eigen::LLT<Eigen::MatrixXd> p_factor(P);
+  if (p_factor.info() != Eigen::Success) return false;
+  const Eigen::MatrixXd Kk = p.r_factor.solve((p_factor.solve(W.transpose() * p.B)).transpose());
+  K = Kk * W.transpose() + Rinv_Nt;
+  return K.allFinite();
+}
+
+// X of a stabilizing gain K (CARE): (A - BK)'X + X(A - BK) + Q - NK - K'N' + K'RK = 0.
+bool CostOfGain(const Problem& p, const Eigen::VectorXd& d, const Eigen::MatrixXd& K,
+                Eigen::MatrixXd& X) {
+  const Eigen::MatrixXd C =
+      p.Q - p.N * K - K.transpose() * p.N.transpose() + K.transpose() * p.R * K;
+  const Eigen::VectorXd d_inv = d.cwiseInverse();
+  const ClosedLoopSchur schur =
+      ComputeClosedLoopSchur(d_inv.asDiagonal() * (p.A - p.B * K) * d.asDiagonal());
+  if (!SolveClosedLoopEquation(schur, d.asDiagonal() * C * d.asDiagonal(), false, X)) return false;
+  X = d_inv.asDiagonal() * X * d_inv.asDiagonal();
+  return X.allFinite();
+}
+
+// Newton steps allowed after the Bass restart: from a far start Newton needs about
+// log2(||X0|| / ||X||) + 6 steps; 60 covers starts 1e15 too large.
+constexpr int kMaxRestartNewtonSteps = 60;
+
+CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
+  CoreResult out;
+  const Eigen::Index n = p.A.rows();
+  auto fail = [&](RiccatiStatus status, std::string text) {
+    out.status = status;
+    out.message = std::move(text);
+    return out;
+  };
+
+  // ---- Detectability of (Q_r, A_r) on unstable modes (refused by design, see header) ----
+  // On the state-scaled blocks from the balancing of the subspace matrix: invariant under state
+  // scaling, and the tolerance is relative to the balanced ||Q~||.
+  Eigen::MatrixXd X;
+  Eigen::VectorXd d;
+  bool on_boundary = false;
+  std::string schur_error = SchurSolve(p, o, o.scale_hamiltonian, X, d, &on_boundary);
+  if (!o.allow_indefinite_q) {
+    const Eigen::MatrixXd A_s = d.cwiseInverse().asDiagonal() * p.Ar * d.asDiagonal();
+    const Eigen::MatrixXd Q_s = d.asDiagonal() * p.Qr * d.asDiagonal();
+    const double q_norm = Q_s.cwiseAbs().colwise().sum().maxCoeff();
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> q_eigen(Q_s, Eigen::EigenvaluesOnly);
+    if (q_eigen.eigenvalues().minCoeff() <= o.detectability_tolerance * q_norm) {
+      Eigen::ComplexEigenSolver<Eigen::MatrixXd> a_eigen(A_s, /*computeEigenvectors=*/true);
+      if (a_eigen.info() == Eigen::Success) {
+        for (Eigen::Index i = 0; i < n; ++i) {
+          const Complex lambda = a_eigen.eigenvalues()(i);
+          const bool unstable = p.discrete ? std::abs(lambda) >= 1.0 - o.imaginary_axis_tolerance
+                                           : lambda.real() >= -AxisThreshold(
+                                                                  lambda,
+                                                                  o.imaginary_axis_tolerance,
+                                                                  0.0);
+          if (!unstable) continue;
+          const Eigen::VectorXcd v = a_eigen.eigenvectors().col(i).normalized();
+          const double seen = (Q_s.cast<Complex>() * v).norm();
+          if (seen <= o.detectability_tolerance * q_norm) {
+            return fail(RiccatiStatus::kNoStabilizingSolution,
+                        "(Q, A) not detectable: mode " + Num(lambda) + " of " +
+                            std::string(p.has_cross_term ? "A - B R^-1 N'" : "A") +
+                            (p.discrete ? " is not inside the unit circle"
+                                        : " is not in the open left half-plane") +
+                            " and ||Q v|| = " + Num(seen) + " <= " +
+                            Num(o.detectability_tolerance) + " x ||Q|| = " + Num(q_norm) +
+                            " (after scaling; the stabilizing solution would not be the LQ "
+                            "optimum)");
+          }
+        }
+      }
+    }
+  }
+
+  // ---- Schur solution, fallback to the unbalanced Schur step ----
+  Iterate best;
+  std::string method = "schur";
+  if (schur_error.empty()) {
+    best.X = X;
+    if (!EvaluateIterate(p, o, best)) best.stable = false;
+  }
+  if ((!schur_error.empty() || !best.stable) && o.scale_hamiltonian && !on_boundary) {
+    Eigen::VectorXd d_plain;
+    bool boundary_plain = false;
+    Eigen::MatrixXd X_plain;
+    const std::string error_plain = SchurSolve(p, o, false, X_plain, d_plain, &boundary_plain);
+    if (error_plain.empty()) {
+      Iterate alt;
+      alt.X = X_plain;
+      if (EvaluateIterate(p, o, alt) && alt.stable) {
+        best = std::move(alt);
+        method = "schur-unbalanced";
+        schur_error.clear();
+      }
+    }
+  }
+  // ---- Newton-Kleinman restart from a stabilizing gain (CARE) ----
+  // When the Schur X does not stabilize, or Newton from it stalls above the tolerance (an
+  // inaccurate subspace of a badly conditioned Hamiltonian), Newton is restarted from Bass's
+  // stabilizing gain and the better of the two results is kept.
+  if (schur_error.empty() && best.stable) Refine(p, o, d, o.max_refinement_steps, best);
+  const bool schur_ok = schur_error.empty() && best.stable &&
+                        best.parts.relative <= o.relative_residual_tolerance;
+  if (!schur_ok && !p.discrete && !on_boundary && o.max_refinement_steps > 0) {
+    Iterate restart;
+    if (BassStabilizingGain(p, o, restart.K) && CostOfGain(p, d, restart.K, restart.X) &&
+        EvaluateIterate(p, o, restart) && restart.stable) {
+      Refine(p, o, d, std::max(o.max_refinement_steps, kMaxRestartNewtonSteps), restart);
+      const bool better = !(schur_error.empty() && best.stable) ||
+                          restart.parts.relative < best.parts.relative;
+      if (better) {
+        best = std::move(restart);
+        method = "newton-restart";
+        schur_error.clear();
+      }
+    }
+  }
+  if (!schur_error.empty() || !best.stable) {
+    bool property = false;
+    const std::string cause = DiagnoseByPbh(p, d, o, &property);
+    if (property) return fail(RiccatiStatus::kNoStabilizingSolution, cause);
+    if (on_boundary && o.allow_indefinite_q) {
+      // With an indefinite Q, boundary eigenvalues are possible for a stabilizable and
+      // detectable problem: a property of the problem.
+      return fail(RiccatiStatus::kNoStabilizingSolution,
+                  schur_error + ": no stabilizing solution (every mode on or outside the " +
+                      BoundaryName(p.discrete) + " is controllable and observable; with an "
+                      "indefinite Q the eigenvalues can lie on the " + BoundaryName(p.discrete) +
+                      ")");
+    }
+    if (on_boundary) {
+      // Q >= 0, (A, B) stabilizable and (Q, A) detectable imply no eigenvalue on the boundary
+      // (e.g. Lancaster & Rodman 1995, Thm. 8.3.2): seeing one within tolerance is numerical.
+      return fail(RiccatiStatus::kIllConditioned,
+                  "numerical failure (ill-conditioned): " + schur_error +
+                      ", yet every mode on or outside the " + BoundaryName(p.discrete) +
+                      " passes the PBH stabilizability and detectability tests, so a stabilizing "
+                      "solution exists but is too close to the boundary to be resolved in double "
+                      "precision (lower RiccatiOptions::imaginary_axis_tolerance to try)");
+    }
+    std::string why = !schur_error.empty() ? schur_error : std::string();
+    if (why.empty()) {
+      for (Eigen::Index i = 0; i < best.poles.size(); ++i) {
+        if (!PoleIsStable(best.poles(i), p.discrete, o.imaginary_axis_tolerance)) {
+          why = "closed-loop pole " + Num(best.poles(i)) + " of A - BK from the Schur solution "
+                "is not " + (p.discrete ? "inside the unit circle" : "in the open left half-plane");
+          break;
+        }
+      }
+    }
+    return fail(RiccatiStatus::kIllConditioned,
+                "numerical failure (inaccurate invariant subspace): " + why +
+                    "; the problem passes the stabilizability and detectability (PBH) tests, so "
+                    "a stabilizing solution should exist but the Schur method could not resolve "
+                    "it");
+  }
+
+
+  // ---- Assessment: condition and forward error estimates from the final closed loop ----
+  // Computed in the balanced state coordinates x = D x~ (Ac~ = D^-1 Ac D): the Lyapunov/Stein
+  // operator commutes with the congruence, Omega~^-1(D C D) = D Omega^-1(C) D, so the results are
+  // the same matrices, but a closed loop whose entries span 16 decades (badly scaled data) has a
+  // Schur form whose small pivots are lost against the large ones when left unscaled.
+  const Eigen::VectorXd d_inv = d.cwiseInverse();
+  const ClosedLoopSchur schur =
+      ComputeClosedLoopSchur(d_inv.asDiagonal() * (p.A - p.B * best.K) * d.asDiagonal());
+  Eigen::MatrixXd correction, Y;
+  const bool solved_correction = SolveClosedLoopEquation(
+      schur, d.asDiagonal() * best.residual * d.asDiagonal(), p.discrete, correction);
+  const Eigen::MatrixXd d_squared = d.cwiseAbs2().asDiagonal();
+  const bool solved_identity = SolveClosedLoopEquation(schur, d_squared, p.discrete, Y);
+  if (solved_correction) correction = d_inv.asDiagonal() * correction * d_inv.asDiagonal();
+  if (solved_identity) Y = d_inv.asDiagonal() * Y * d_inv.asDiagonal();
+  const double x_norm = std::max(best.X.norm(), std::numeric_limits<double>::min());
+  double theta = solved_identity ? Y.norm() : std::numeric_limits<double>::infinity();
+  const double a_norm = p.A.norm(), g_norm = p.G.norm(), q_norm = p.Q.norm();
+  const double numerator =
+      p.discrete ? q_norm + a_norm * a_norm * x_norm + a_norm * a_norm * g_norm * x_norm * x_norm
+                 : q_norm + 2.0 * a_norm * x_norm + g_norm * x_norm * x_norm;
+  const double condition = std::max(1.0, theta * numerator / x_norm);
+  // The next Newton correction, computed from the rounded residual, already contains the
+  // rounding floor; the norm-based cond * eps is far too pessimistic to add (measured: 1e13 and
+  // more on stiff chains whose X is accurate to 1e-12).
+  const double forward_error =
+      solved_correction ? correction.norm() / x_norm : std::numeric_limits<double>::infinity();
+  // First-order error of the gain from the same correction dX: CARE dK = R^-1 B' dX; DARE
+  // dK = (R + B'XB)^-1 B' dX (A - BK). K is often far better conditioned than X (CAREX 2.8 at
+  // eps = 1e-6: X error 4e-4, K error 3e-10, both predicted), and K is what a design uses.
+  double gain_error = std::numeric_limits<double>::infinity();
+  if (solved_correction) {
+    Eigen::MatrixXd dK;
+    double natural_scale = 0.0;  // size of the map X -> K times ||X||
+    if (!p.discrete) {
+      const Eigen::MatrixXd map = p.r_factor.solve(p.B.transpose());
+      dK = map * correction;
+      natural_scale = map.norm() * x_norm;
+    } else {
+      Eigen::MatrixXd S = p.R + p.B.transpose() * best.X * p.B;
+      S = 0.5 * (S + S.transpose()).eval();
+      const Eigen::MatrixXd map = S.ldlt().solve(p.B.transpose());
+      const Eigen::MatrixXd closed_loop = p.A - p.B * best.K;
+      dK = map * correction * closed_loop;
+      natural_scale = map.norm() * x_norm * closed_loop.norm();
+    }
+    // A gain far below its natural scale (DAREX 4.1: K = 0 exactly, computed as 1e-18) has no
+    // meaningful relative error; it is measured against kGainScaleFloor times that scale.
+    const double k_scale = std::max(best.K.norm(), kGainScaleFloor * natural_scale);
+    gain_error = k_scale > 0.0 ? dK.norm() / k_scale : 0.0;
+    if (!std::isfinite(gain_error)) gain_error = std::numeric_limits<double>::infinity();
+  }
+
+  out.solution.X = best.X;
+  out.solution.K = best.K;
+  out.solution.closed_loop_poles = best.poles;
+  out.solution.residual_norm = best.parts.norm;
+  out.solution.relative_residual = best.parts.relative;
+  out.solution.refinement_steps = best.steps;
+  out.solution.condition_estimate = condition;
+  out.solution.forward_error_estimate = forward_error;
+  out.solution.gain_error_estimate = gain_error;
+  out.solution.inverse_separation = theta;
+  out.solution.method = method;
+
+  if (!o.allow_indefinite_q) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> x_eigen(best.X, Eigen::EigenvaluesOnly);
+    const double x_min = x_eigen.eigenvalues().minCoeff();
+    const double x_max = x_eigen.eigenvalues().cwiseAbs().maxCoeff();
+    if (x_min < -kPsdTolerance * std::max(x_max, std::numeric_limits<double>::min())) {
+      return fail(RiccatiStatus::kIllConditioned,
+                  "numerical failure: X is not positive semidefinite (minimum eigenvalue " +
+                      Num(x_min) + " below -" + Num(kPsdTolerance) + " x ||X|| = " + Num(x_max) +
+                      "), impossible for the stabilizing solution of an LQ problem");
+    }
+  }
+  if (best.parts.relative > o.relative_residual_tolerance) {
+    return fail(RiccatiStatus::kNotConverged,
+                "relative residual " + Num(best.parts.relative) + " above tolerance " +
+                    Num(o.relative_residual_tolerance) + " after " + std::to_string(best.steps) +
+                    (p.discrete ? " Hewer (discrete Newton) steps" : " Newton-Kleinman steps") +
+                    " (condition estimate " + Num(condition) + ")");
+  }
+  if (!(gain_error <= o.max_forward_error_estimate)) {
+    return fail(RiccatiStatus::kIllConditioned,
+                "numerical failure: ill-conditioned equation, estimated relative error of K " +
+                    Num(gain_error) + " above " + Num(o.max_forward_error_estimate) +
+                    " (of X: " + Num(forward_error) + ")" +
+                    " (condition estimate " + Num(condition) + ", 1/sep = " + Num(theta) + ")");
+  }
+  out.status = RiccatiStatus::kSuccess;
+  return out;
 }
 
 }  // namespace
@@ -251,6 +966,8 @@ const char* ToString(RiccatiStatus status) {
       return "no stabilizing solution";
     case RiccatiStatus::kNotConverged:
       return "not converged";
+    case RiccatiStatus::kIllConditioned:
+      return "ill-conditioned (numerical failure)";
   }
   return "unknown";
 }
@@ -280,6 +997,14 @@ bool RiccatiOptions::IsValid(std::string* error) const {
     return fail("RiccatiOptions::detectability_tolerance = " + Num(detectability_tolerance) +
                 ": expected a value in (0, 1)");
   }
+  if (!(pbh_tolerance > 0.0 && pbh_tolerance < 1.0)) {
+    return fail("RiccatiOptions::pbh_tolerance = " + Num(pbh_tolerance) +
+                ": expected a value in (0, 1)");
+  }
+  if (!(max_forward_error_estimate > 0.0 && max_forward_error_estimate <= 1.0)) {
+    return fail("RiccatiOptions::max_forward_error_estimate = " +
+                Num(max_forward_error_estimate) + ": expected a value in (0, 1]");
+  }
   if (error != nullptr) error->clear();
   return true;
 }
@@ -300,267 +1025,19 @@ const RiccatiSolution& ContinuousRiccatiSolver::solution() const {
 ContinuousRiccatiSolver& ContinuousRiccatiSolver::compute(
     const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
     const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
-    const Eigen::Ref<const Eigen::MatrixXd>& N_in) {
-  auto fail = [&](RiccatiStatus status, std::string text) -> ContinuousRiccatiSolver& {
-    status_ = status;
-    message_ = std::move(text);
+    const Eigen::Ref<const Eigen::MatrixXd>& N) {
+  Problem p;
+  p.discrete = false;
+  std::string error = Prepare(A, B, Q, R, N, options_.allow_indefinite_q, p);
+  if (!error.empty()) {
+    status_ = RiccatiStatus::kInvalidInput;
+    message_ = std::move(error);
     return *this;
-  };
-  status_ = RiccatiStatus::kInvalidInput;
-  solution_.refinement_steps = 0;
-
-  // ---- Shapes and finiteness ----
-  const Eigen::Index n = A.rows(), m = B.cols();
-  if (n == 0 || A.cols() != n) {
-    return fail(RiccatiStatus::kInvalidInput,
-                "A is " + Shape(A) + ": expected a non-empty square matrix");
   }
-  if (B.rows() != n || m == 0) {
-    return fail(RiccatiStatus::kInvalidInput,
-                "B is " + Shape(B) + ": expected " + std::to_string(n) + "xm with m >= 1");
-  }
-  if (Q.rows() != n || Q.cols() != n) {
-    return fail(RiccatiStatus::kInvalidInput,
-                "Q is " + Shape(Q) + ": expected " + std::to_string(n) + "x" + std::to_string(n));
-  }
-  if (R.rows() != m || R.cols() != m) {
-    return fail(RiccatiStatus::kInvalidInput,
-                "R is " + Shape(R) + ": expected " + std::to_string(m) + "x" + std::to_string(m));
-  }
-  const bool has_cross_term = N_in.size() != 0;
-  if (has_cross_term && (N_in.rows() != n || N_in.cols() != m)) {
-    return fail(RiccatiStatus::kInvalidInput, "N is " + Shape(N_in) + ": expected " +
-                                                  std::to_string(n) + "x" + std::to_string(m) +
-                                                  " or empty (no cross term)");
-  }
-  struct Named {
-    const char* name;
-    const Eigen::Ref<const Eigen::MatrixXd>* matrix;
-  };
-  for (const Named& item :
-       {Named{"A", &A}, Named{"B", &B}, Named{"Q", &Q}, Named{"R", &R}, Named{"N", &N_in}}) {
-    if (!item.matrix->allFinite()) {
-      return fail(RiccatiStatus::kInvalidInput,
-                  std::string(item.name) + " has a non-finite entry (NaN or Inf)");
-    }
-  }
-  const double q_asymmetry = (Q - Q.transpose()).cwiseAbs().maxCoeff();
-  if (q_asymmetry > kSymmetryTolerance * std::max(1.0, Q.cwiseAbs().maxCoeff())) {
-    return fail(RiccatiStatus::kInvalidInput,
-                "Q is not symmetric: max |Q - Q'| = " + Num(q_asymmetry) + " exceeds " +
-                    Num(kSymmetryTolerance) + " relative");
-  }
-  const double r_asymmetry = (R - R.transpose()).cwiseAbs().maxCoeff();
-  if (r_asymmetry > kSymmetryTolerance * std::max(1.0, R.cwiseAbs().maxCoeff())) {
-    return fail(RiccatiStatus::kInvalidInput,
-                "R is not symmetric: max |R - R'| = " + Num(r_asymmetry) + " exceeds " +
-                    Num(kSymmetryTolerance) + " relative");
-  }
-
-  // ---- R positive definite ----
-  const Eigen::MatrixXd Rs = 0.5 * (R + R.transpose());
-  Eigen::LLT<Eigen::MatrixXd> r_factor(Rs);
-  if (r_factor.info() != Eigen::Success || !(r_factor.rcond() > kMinRcondR)) {
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> r_eigen(Rs, Eigen::EigenvaluesOnly);
-    return fail(RiccatiStatus::kInvalidInput,
-                "R is not positive definite: eigenvalues in [" +
-                    Num(r_eigen.eigenvalues().minCoeff()) + ", " +
-                    Num(r_eigen.eigenvalues().maxCoeff()) +
-                    "], expected all > 0 with reciprocal condition above " + Num(kMinRcondR));
-  }
-
-  // ---- Cross-term elimination ----
-  const Eigen::MatrixXd N = has_cross_term ? Eigen::MatrixXd(N_in) : Eigen::MatrixXd::Zero(n, m);
-  const Eigen::MatrixXd Qs = 0.5 * (Q + Q.transpose());
-  const Eigen::MatrixXd Rinv_Bt = r_factor.solve(B.transpose());  // m×n
-  Eigen::MatrixXd G = B * Rinv_Bt;
-  G = 0.5 * (G + G.transpose()).eval();
-  Eigen::MatrixXd Ar = A;
-  Eigen::MatrixXd Qr = Qs;
-  if (has_cross_term) {
-    const Eigen::MatrixXd Rinv_Nt = r_factor.solve(N.transpose());  // m×n
-    Ar.noalias() -= B * Rinv_Nt;
-    Qr.noalias() -= N * Rinv_Nt;
-    Qr = 0.5 * (Qr + Qr.transpose()).eval();
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> qr_eigen(Qr, Eigen::EigenvaluesOnly);
-  const double qr_min = qr_eigen.eigenvalues().minCoeff();
-  const double qr_norm = qr_eigen.eigenvalues().cwiseAbs().maxCoeff();
-  const double q_scale = std::max(Qs.cwiseAbs().maxCoeff(), qr_norm);
-  if (qr_min < -kPsdTolerance * q_scale) {
-    return fail(RiccatiStatus::kInvalidInput,
-                std::string(has_cross_term ? "Q - N R^-1 N'" : "Q") +
-                    " is not positive semidefinite: minimum eigenvalue " + Num(qr_min) +
-                    " below -" + Num(kPsdTolerance) + " x " + Num(q_scale));
-  }
-
-  // ---- Scaled Hamiltonian and its ordered complex Schur form ----
-  const Eigen::Index n2 = 2 * n;
-  Eigen::MatrixXd H(n2, n2);
-  H.topLeftCorner(n, n) = Ar;
-  H.topRightCorner(n, n) = -G;
-  H.bottomLeftCorner(n, n) = -Qr;
-  H.bottomRightCorner(n, n) = -Ar.transpose();
-  Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
-  if (options_.scale_hamiltonian) d = BalanceHamiltonian(H, static_cast<int>(n));
-  const double h_norm = H.cwiseAbs().colwise().sum().maxCoeff();
-  const double roundoff = kAxisRoundoffFactor * kEps * h_norm;
-
-  // ---- Detectability of (Q_r, A_r) on modes in the closed right half-plane ----
-  // Tested on the balanced blocks A~ = D^-1 A_r D, Q~ = D Q_r D: detectability is invariant under
-  // the state scaling, but the norms that define "zero" are only meaningful once scaled.
-  if (qr_min <= options_.detectability_tolerance * qr_norm) {
-    const Eigen::MatrixXd A_scaled = H.topLeftCorner(n, n);
-    const Eigen::MatrixXd Q_scaled = -H.bottomLeftCorner(n, n);
-    const double q_scaled_norm = Q_scaled.cwiseAbs().colwise().sum().maxCoeff();
-    Eigen::ComplexEigenSolver<Eigen::MatrixXd> a_eigen(A_scaled, /*computeEigenvectors=*/true);
-    if (a_eigen.info() == Eigen::Success) {
-      for (Eigen::Index i = 0; i < n; ++i) {
-        const Complex lambda = a_eigen.eigenvalues()(i);
-        if (lambda.real() < -AxisThreshold(lambda, options_.imaginary_axis_tolerance, roundoff)) {
-          continue;  // stable mode: need not be observed
-        }
-        const Eigen::VectorXcd v = a_eigen.eigenvectors().col(i).normalized();
-        const double seen = (Q_scaled.cast<Complex>() * v).norm();
-        if (seen <= options_.detectability_tolerance * q_scaled_norm) {
-          return fail(RiccatiStatus::kNoStabilizingSolution,
-                      "(Q, A) not detectable: mode " + Num(lambda) + " of " +
-                          std::string(has_cross_term ? "A - B R^-1 N'" : "A") +
-                          " is not in the open left half-plane and ||Q v|| = " + Num(seen) +
-                          " <= " + Num(options_.detectability_tolerance) +
-                          " x ||Q|| = " + Num(q_scaled_norm) +
-                          " (after scaling; the CARE's stabilizing solution would not be the LQ "
-                          "optimum)");
-        }
-      }
-    }
-  }
-
-  Eigen::RealSchur<Eigen::MatrixXd> schur(H);
-  if (schur.info() != Eigen::Success) {
-    return fail(RiccatiStatus::kNotConverged,
-                "Schur (QR) iteration on the Hamiltonian did not converge");
-  }
-  Eigen::MatrixXcd T, U;
-  RealToComplexSchur(schur.matrixT(), schur.matrixU(), T, U);
-  int stable_count = 0;
-  for (Eigen::Index k = 0; k < n2; ++k) {
-    const Complex lambda = T(k, k);
-    const double threshold = AxisThreshold(lambda, options_.imaginary_axis_tolerance, roundoff);
-    if (std::abs(lambda.real()) <= threshold) {
-      return fail(RiccatiStatus::kNoStabilizingSolution,
-                  "Hamiltonian eigenvalue " + Num(lambda) + " within " + Num(threshold) +
-                      " of the imaginary axis: (A,B) not stabilizable or (Q,A) not detectable "
-                      "on that mode");
-    }
-    if (lambda.real() < 0.0) ++stable_count;
-  }
-  if (stable_count != n) {
-    return fail(RiccatiStatus::kNoStabilizingSolution,
-                "Hamiltonian has " + std::to_string(stable_count) +
-                    " stable eigenvalues, expected " + std::to_string(n) +
-                    " (loss of Hamiltonian symmetry)");
-  }
-  ReorderStableFirst(T, U);
-
-  // ---- X = U21 U11^{-1} (in scaled coordinates), from U11' X' = U21' ----
-  Eigen::PartialPivLU<Eigen::MatrixXcd> u11_factor(U.topLeftCorner(n, n).transpose());
-  const double u11_rcond = u11_factor.rcond();
-  if (!(u11_rcond * options_.max_subspace_condition >= 1.0)) {
-    return fail(RiccatiStatus::kNoStabilizingSolution,
-                "stable invariant subspace of the Hamiltonian is not a graph: condition of U11 "
-                "about " +
-                    Num(1.0 / u11_rcond) + " exceeds " + Num(options_.max_subspace_condition) +
-                    " ((A,B) not stabilizable or X unbounded)");
-  }
-  Eigen::MatrixXd X = u11_factor.solve(U.bottomLeftCorner(n, n).transpose()).transpose().real();
-  X = d.cwiseInverse().asDiagonal() * X * d.cwiseInverse().asDiagonal();
-  X = 0.5 * (X + X.transpose()).eval();
-
-  if (!X.allFinite()) {
-    return fail(RiccatiStatus::kNoStabilizingSolution,
-                "X = U21 U11^-1 is not finite: U11 is singular, the stable invariant subspace "
-                "of the Hamiltonian is not a graph ((A,B) not stabilizable)");
-  }
-
-  // ---- Closed-loop stability (Newton-Kleinman needs a stabilizing start), residual ----
-  const Eigen::MatrixXd A_full = A, B_full = B, Q_full = Qs;
-  Eigen::MatrixXd K = r_factor.solve(B.transpose() * X + N.transpose());
-  Eigen::VectorXcd poles;
-  auto closed_loop_is_stable = [&]() -> bool {
-    Eigen::EigenSolver<Eigen::MatrixXd> closed_loop_eigen(A_full - B_full * K,
-                                                          /*computeEigenvectors=*/false);
-    if (closed_loop_eigen.info() != Eigen::Success) {
-      fail(RiccatiStatus::kNotConverged, "eigenvalues of A - BK did not converge");
-      return false;
-    }
-    poles = closed_loop_eigen.eigenvalues();
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const Complex p = poles(i);
-      const double threshold = AxisThreshold(p, options_.imaginary_axis_tolerance, 0.0);
-      if (!(p.real() < -threshold)) {
-        fail(RiccatiStatus::kNoStabilizingSolution,
-             "closed-loop pole " + Num(p) + " of A - BK is not in the open left half-plane " +
-                 (std::abs(p.real()) <= threshold
-                      ? "(on the imaginary axis within " + Num(threshold) + ")"
-                      : "(margin " + Num(threshold) + ")") +
-                 ": a mode on or right of the imaginary axis is not stabilizable by (A,B)");
-        return false;
-      }
-    }
-    return true;
-  };
-  if (!closed_loop_is_stable()) return *this;
-  Eigen::MatrixXd residual;
-  ResidualParts parts = ComputeResidual(A_full, B_full, Q_full, N, X, K, residual);
-
-  // ---- Newton-Kleinman refinement ----
-  int steps = 0;
-  bool refined = false;
-  while (parts.relative > options_.relative_residual_tolerance &&
-         steps < options_.max_refinement_steps) {
-    const Eigen::MatrixXd closed_loop = A_full - B_full * K;
-    Eigen::MatrixXd delta;
-    if (!SolveLyapunovComplexSchur(closed_loop, residual, delta)) break;
-    const Eigen::MatrixXd X_next = X + delta;
-    const Eigen::MatrixXd K_next = r_factor.solve(B.transpose() * X_next + N.transpose());
-    Eigen::MatrixXd residual_next;
-    const ResidualParts next =
-        ComputeResidual(A_full, B_full, Q_full, N, X_next, K_next, residual_next);
-    ++steps;
-    if (!(next.norm < parts.norm)) break;  // no progress: keep the better iterate
-    X = X_next;
-    K = K_next;
-    residual.swap(residual_next);
-    parts = next;
-    refined = true;
-  }
-  if (refined && !closed_loop_is_stable()) return *this;
-
-  // ---- X >= 0 ----
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> x_eigen(X, Eigen::EigenvaluesOnly);
-  const double x_min = x_eigen.eigenvalues().minCoeff();
-  const double x_norm = x_eigen.eigenvalues().cwiseAbs().maxCoeff();
-  if (x_min < -kPsdTolerance * std::max(x_norm, std::numeric_limits<double>::min())) {
-    return fail(RiccatiStatus::kNoStabilizingSolution,
-                "X is not positive semidefinite: minimum eigenvalue " + Num(x_min) + " below -" +
-                    Num(kPsdTolerance) + " x ||X|| = " + Num(x_norm));
-  }
-
-  solution_.X = std::move(X);
-  solution_.K = std::move(K);
-  solution_.closed_loop_poles = poles;
-  solution_.residual_norm = parts.norm;
-  solution_.relative_residual = parts.relative;
-  solution_.refinement_steps = steps;
-  if (parts.relative > options_.relative_residual_tolerance) {
-    return fail(RiccatiStatus::kNotConverged,
-                "relative residual " + Num(parts.relative) + " above tolerance " +
-                    Num(options_.relative_residual_tolerance) + " after " + std::to_string(steps) +
-                    " Newton-Kleinman steps");
-  }
-  status_ = RiccatiStatus::kSuccess;
-  message_.clear();
+  CoreResult result = SolveCore(p, options_);
+  status_ = result.status;
+  message_ = std::move(result.message);
+  solution_ = std::move(result.solution);
   return *this;
 }
 
@@ -574,6 +1051,52 @@ RiccatiSolution SolveContinuousRiccati(const Eigen::Ref<const Eigen::MatrixXd>& 
   solver.compute(A, B, Q, R, N);
   if (solver.info() != RiccatiStatus::kSuccess) {
     throw std::runtime_error(std::string("SolveContinuousRiccati: ") + ToString(solver.info()) +
+                             ": " + solver.message());
+  }
+  return solver.solution();
+}
+
+DiscreteRiccatiSolver::DiscreteRiccatiSolver(const RiccatiOptions& options) : options_(options) {
+  std::string error;
+  Require(options_.IsValid(&error), error);
+}
+
+const RiccatiSolution& DiscreteRiccatiSolver::solution() const {
+  Require(status_ == RiccatiStatus::kSuccess,
+          std::string("DiscreteRiccatiSolver::solution() called with status '") +
+              ToString(status_) + "': " + message_);
+  return solution_;
+}
+
+DiscreteRiccatiSolver& DiscreteRiccatiSolver::compute(
+    const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+    const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
+    const Eigen::Ref<const Eigen::MatrixXd>& N) {
+  Problem p;
+  p.discrete = true;
+  std::string error = Prepare(A, B, Q, R, N, options_.allow_indefinite_q, p);
+  if (!error.empty()) {
+    status_ = RiccatiStatus::kInvalidInput;
+    message_ = std::move(error);
+    return *this;
+  }
+  CoreResult result = SolveCore(p, options_);
+  status_ = result.status;
+  message_ = std::move(result.message);
+  solution_ = std::move(result.solution);
+  return *this;
+}
+
+RiccatiSolution SolveDiscreteRiccati(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& B,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& R,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& N,
+                                     const RiccatiOptions& options) {
+  DiscreteRiccatiSolver solver(options);
+  solver.compute(A, B, Q, R, N);
+  if (solver.info() != RiccatiStatus::kSuccess) {
+    throw std::runtime_error(std::string("SolveDiscreteRiccati: ") + ToString(solver.info()) +
                              ": " + solver.message());
   }
   return solver.solution();

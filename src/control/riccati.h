@@ -13,6 +13,43 @@
 // It never returns a matrix silently when there is no stabilizing solution: Hamiltonian
 // eigenvalues on or near the imaginary axis, unstabilizable or undetectable modes, an indefinite
 // Q - N R^{-1} N', or a residual that refinement cannot bring down all give a non-success status.
+//
+// The discrete-time equation (DARE, for direct digital design at the sampling rate)
+//
+//   X = A'XA - (A'XB + N)(R + B'XB)^{-1}(B'XA + N') + Q,   K = (R + B'XB)^{-1}(B'XA + N')
+//
+// minimizes sum x'Qx + 2x'Nu + u'Ru for x+ = Ax + Bu, u = -Kx; DiscreteRiccatiSolver has the same
+// interface, statuses and guarantees (unit circle in place of the imaginary axis).
+//
+// Method and guarantees (details in riccati.cc):
+//  * Schur method on the symplectically balanced Hamiltonian (CARE) or on the Cayley transform
+//    (L + sM)^{-1}(L - sM), s = +-1 whichever is better conditioned, of the symplectic pencil
+//    L - zM (DARE; Cayley maps the unit disc to the left half-plane, so the same ordered Schur
+//    code applies and no QZ with reordering is needed; A may be singular).
+//  * Refinement: Newton-Kleinman (CARE, Lyapunov steps) / Hewer (DARE, Stein steps) from the
+//    Schur gain, which also repairs a Schur solution that is inaccurate. Fallback when the
+//    Schur solution does not give a stabilizing gain: the Schur step is repeated on the
+//    unbalanced Hamiltonian (balancing can hurt when D spreads over many decades); if that
+//    fails too, or Newton from the Schur X stalls above the residual tolerance, Newton-Kleinman
+//    is restarted from a stabilizing gain made by Bass's method on the unstable modes (CARE;
+//    Newton converges from any stabilizing gain, so this is the path that does not depend on
+//    the accuracy of the invariant subspace) and the better result is kept (method
+//    "newton-restart"). Only when no stabilizing iterate exists is the problem diagnosed.
+//    Chosen over SLICOT (libslicot-dev) to keep the control layer's only dependency Eigen.
+//  * Diagnosis of a refusal by scale-invariant PBH tests on the balanced data: for each
+//    eigenvalue of A - BR^{-1}N' on or outside the stability boundary, the smallest singular
+//    value of [A~ - lambda I, G~/||G~|| ||A~||] (stabilizability) and of
+//    [A~ - lambda I; Q~/||Q~|| ||A~||] (detectability), relative to ||A~|| + |lambda|. A property of
+//    the problem (kNoStabilizingSolution: "not stabilizable", "not detectable", eigenvalues on the
+//    imaginary axis / unit circle) is told apart from a numerical failure (kIllConditioned).
+//  * Condition estimate (as SLICOT SB02RD's sep-based estimate): theta = ||Omega^{-1}||_2 of the
+//    closed-loop Lyapunov (Stein) operator, exact for this positive operator as
+//    ||Omega^{-1}(I)||_2 (one extra triangular solve), and
+//      cond = theta (||Q|| + 2||A|| ||X|| + ||G|| ||X||^2) / ||X||          (CARE, Byers 1985)
+//      cond = theta (||Q|| + ||A||^2 ||X|| + ||A||^2 ||G|| ||X||^2) / ||X|| (DARE)
+//    (Frobenius norms: an upper estimate) and the first-order forward error, the size of the
+//    next Newton correction ||Omega^{-1}(Res)|| / ||X||, which is what forward_error_estimate
+//    reports and what max_forward_error_estimate limits.
 #pragma once
 
 #include <Eigen/Dense>
@@ -28,6 +65,10 @@ enum class RiccatiStatus {
   kNoStabilizingSolution,  ///< Hamiltonian has eigenvalues on/near the imaginary axis, or the
                            ///< stable invariant subspace is not a graph (X1 singular)
   kNotConverged,           ///< residual above tolerance after refinement
+  /// Numerical failure, not a property of the problem: a stabilizing solution appears to exist
+  /// (the PBH tests pass) but it could not be computed to the required accuracy (inaccurate
+  /// subspace, forward error estimate above RiccatiOptions::max_forward_error_estimate).
+  kIllConditioned,
 };
 const char* ToString(RiccatiStatus status);
 
@@ -56,8 +97,27 @@ struct RiccatiOptions {
   /// imaginary_axis_tolerance) is undetectable when ||(Q - NR^-1N') v|| <= this times
   /// ||Q - NR^-1N'||_2 (v unit) -> kNoStabilizingSolution. Such a problem does have a stabilizing
   /// CARE solution, but it is not the LQ optimum (the unseen mode costs nothing uncontrolled), so
-  /// it is refused by design. Range (0, 1). Default 1e-10.
-  double detectability_tolerance = 1e-10;
+  /// it is refused by design. Relative to the BALANCED Q (state scaling does not change it) and
+  /// only a few hundred ulps above rounding: a mode seen by an eigenvalue of Q twelve decades
+  /// below ||Q|| (ratio 1e-12) is detectable. (The former default 1e-10 refused such Q.)
+  /// Range (0, 1). Default 1e-13.
+  double detectability_tolerance = 1e-13;
+  /// Tolerance of the PBH rank tests that name the cause of a refusal: a mode lambda is
+  /// uncontrollable (unobservable) when sigma_min of the scaled PBH matrix is below this times
+  /// (||A~|| + |lambda|). Used only to diagnose, never to refuse a problem the Schur path solved.
+  /// Range (0, 1). Default 1e-8 (square root of eps: the accuracy to which a singular value of a
+  /// matrix perturbed by rounding can be resolved near a multiple eigenvalue).
+  double pbh_tolerance = 1e-8;
+  /// A solution whose first-order relative error estimate of the GAIN (gain_error_estimate)
+  /// exceeds this is refused as kIllConditioned instead of being returned. The gain, not X, is
+  /// tested because K is what a design uses and is often far better conditioned than X (CAREX 2.8
+  /// at eps = 1e-6: X error 4e-4, K error 3e-10). Range (0, 1]. Default 1e-6.
+  double max_forward_error_estimate = 1e-6;
+  /// General (not LQ) Riccati equation: accept an indefinite Q - N R^-1 N' (H-infinity type
+  /// equations such as CAREX 2.5) and return the stabilizing solution if it exists; X need not
+  /// be positive semidefinite and no detectability test is made. Default false (LQ contract:
+  /// Q - N R^-1 N' >= 0, X >= 0).
+  bool allow_indefinite_q = false;
 
   bool IsValid(std::string* error) const;
 };
@@ -68,7 +128,23 @@ struct RiccatiSolution {
   Eigen::VectorXcd closed_loop_poles;  ///< eigenvalues of A - BK
   double residual_norm = 0.0;          ///< ||A'X + XA - (XB+N)R^{-1}(B'X+N') + Q||_F
   double relative_residual = 0.0;      ///< as in RiccatiOptions::relative_residual_tolerance
-  int refinement_steps = 0;            ///< Newton-Kleinman steps taken
+  int refinement_steps = 0;            ///< Newton-Kleinman (Hewer) steps taken
+  /// Relative condition number estimate of X (see the header comment); >= 1.
+  double condition_estimate = 0.0;
+  /// Estimated relative error ||X - X_exact||_F / ||X||_F: the size of the next Newton
+  /// correction ||Omega^{-1}(Res)||_F / ||X||_F (first order; includes the rounding of Res).
+  double forward_error_estimate = 0.0;
+  /// Estimated relative error ||K - K_exact||_F / ||K||_F, first order from the same correction
+  /// dX (CARE dK = R^-1 B' dX; DARE dK = (R + B'XB)^-1 B' dX (A - BK)), relative to
+  /// max(||K||_F, 1e-3 ||M||_F ||X||_F) with M the map X -> K (R^-1 B', or (R + B'XB)^-1 B' times
+  /// ||A - BK||), so a gain that is zero to rounding (DAREX 4.1) is not "100% wrong".
+  /// Compared with RiccatiOptions::max_forward_error_estimate.
+  double gain_error_estimate = 0.0;
+  /// theta = ||Omega^{-1}||_2 for the closed-loop Lyapunov (Stein) operator Omega; 1/theta is
+  /// the separation sep(A_c', -A_c) (discrete: sep of the Stein operator).
+  double inverse_separation = 0.0;
+  /// How the solution was obtained: "schur", "schur-unbalanced" (fallback) or "newton-restart".
+  std::string method;
 };
 
 class ContinuousRiccatiSolver {
@@ -98,6 +174,44 @@ class ContinuousRiccatiSolver {
 /// Drake-style convenience: the solution, or throws std::runtime_error with the solver's
 /// message when the status is not kSuccess.
 RiccatiSolution SolveContinuousRiccati(
+    const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+    const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
+    const Eigen::Ref<const Eigen::MatrixXd>& N = Eigen::MatrixXd(),
+    const RiccatiOptions& options = {});
+
+/// Discrete-time algebraic Riccati equation (see the header comment). Shapes as for the CARE;
+/// R must be symmetric positive definite (DARE problems with singular R, solvable when
+/// R + B'XB > 0, need the extended pencil and are refused as kInvalidInput). The options are
+/// those of the CARE with the unit circle for the imaginary axis: eigenvalues with
+/// ||z| - 1| <= imaginary_axis_tolerance max(1, |z|) count as on the circle, closed-loop poles
+/// must satisfy |p| < 1 - imaginary_axis_tolerance. residual and relative_residual refer to
+///   Res = A'XA - (A'XB + N) K + Q - X,
+///   relative = ||Res||_F / (||X||_F + ||A'XA||_F + ||(A'XB + N) K||_F + ||Q||_F).
+class DiscreteRiccatiSolver {
+ public:
+  explicit DiscreteRiccatiSolver(const RiccatiOptions& options = {});
+
+  /// Solves; N may be an empty matrix (taken as zero). Returns *this.
+  DiscreteRiccatiSolver& compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                 const Eigen::Ref<const Eigen::MatrixXd>& B,
+                                 const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                                 const Eigen::Ref<const Eigen::MatrixXd>& R,
+                                 const Eigen::Ref<const Eigen::MatrixXd>& N = Eigen::MatrixXd());
+
+  RiccatiStatus info() const { return status_; }
+  const std::string& message() const { return message_; }
+  /// The solution; throws ContractError unless info() == kSuccess.
+  const RiccatiSolution& solution() const;
+
+ private:
+  RiccatiOptions options_;
+  RiccatiStatus status_ = RiccatiStatus::kInvalidInput;
+  std::string message_ = "compute() not called";
+  RiccatiSolution solution_;
+};
+
+/// The DARE solution, or throws std::runtime_error with the solver's message.
+RiccatiSolution SolveDiscreteRiccati(
     const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
     const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
     const Eigen::Ref<const Eigen::MatrixXd>& N = Eigen::MatrixXd(),

@@ -255,12 +255,15 @@ TEST(RiccatiReference, BadlyScaledMatchesExactScaling) {
 // Asked: 1e-6 relative, i.e. the conditioning bound with a factor of ~25 margin.
 TEST(RiccatiReference, CarexIllConditionedMatchesScipy) { CheckFamily("carex", 1e-6); }
 
+// CAREX 2.8 at eps = 1e-6: Hamiltonian eigenvalues 5e-13 from the axis. A stabilizing solution
+// exists (the PBH tests pass), so the default refusal is a numerical one (kIllConditioned), not
+// "no stabilizing solution".
 TEST(RiccatiCarex, NearAxisExampleRefusedByDefaultSolvedWithSmallerTolerance) {
   const double eps = 1e-6;
   MatrixXd A(4, 4);
   A << -eps, 1, 0, 0, -1, -eps, 0, 0, 0, 0, eps, 1, 0, 0, -1, eps;
   const MatrixXd B = MatrixXd::Ones(4, 1), Q = MatrixXd::Ones(4, 4), R = MatrixXd::Ones(1, 1);
-  ExpectRefusal(RiccatiStatus::kNoStabilizingSolution, "imaginary axis", A, B, Q, R);
+  ExpectRefusal(RiccatiStatus::kIllConditioned, "imaginary axis", A, B, Q, R);
   RiccatiOptions options;
   options.imaginary_axis_tolerance = 1e-14;
   const RiccatiSolution s = SolveOrFail(A, B, Q, R, MatrixXd(), options);

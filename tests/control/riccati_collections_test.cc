@@ -37,7 +37,11 @@ using Eigen::MatrixXd;
 // its smallest eigenvalue is 1e-16 relative, i.e. singular to working precision, and the
 // unstable mode is seen only through it. CAREX 2.8 at eps = 1e-8: the unstable pair 1e-8 +- i
 // is controllable with sigma_min[A - lambda I, B] = 1.4e-8, at the PBH tolerance.
-const std::set<std::string> kKnownFalseClaims = {"carex2.6_eps1e+08", "carex2.8_eps1e-08"};
+// DAREX 2.5 at tau = 1e12: A(1,1) = 1 - 1e-12 and B(1) = 1e-12, i.e. a mode 1e-12 inside the
+// unit circle reached through an input gain of 1e-12; numerically it is a mode on the circle, and
+// sigma_min[A - lambda I; Q] = 1.3e-9 falls below the PBH tolerance.
+const std::set<std::string> kKnownFalseClaims = {"carex2.6_eps1e+08", "carex2.8_eps1e-08",
+                                                 "darex2.5_1e+12"};
 
 // The accuracy requirement on the gain, relative Frobenius norm.
 constexpr double kGainTolerance = 1e-8;
@@ -106,7 +110,10 @@ void ExpectProperties(bool discrete, const RiccatiSolution& s, const MatrixXd& A
     EXPECT_LT(cl.eigenvalues().real().maxCoeff(), 0.0);
   }
   EXPECT_GE(s.condition_estimate, 1.0);
-  EXPECT_GT(s.forward_error_estimate, 0.0);
+  // The estimates are sizes of the next Newton correction: exactly 0 when the residual rounds to
+  // 0 (DAREX 2.3, closed-form-like data), never negative or NaN.
+  EXPECT_GE(s.forward_error_estimate, 0.0);
+  EXPECT_GE(s.gain_error_estimate, 0.0);
 }
 
 // Solves every case of a collection, checks K against the reference and prints a summary.
@@ -162,9 +169,12 @@ void CheckCollection(const std::string& file, bool discrete, int minimum_solved)
     }
     worst_x = std::max(worst_x, x_error);
     // The estimate should bound the actual error within a modest factor (first-order bound).
-    worst_estimate_ratio = std::max(worst_estimate_ratio, x_error / s.forward_error_estimate);
-    std::printf("  %-26s n=%3d  K err %.1e  X err %.1e  est %.1e  cond %.1e  steps %d  %s%s\n",
-                name.c_str(), static_cast<int>(A.rows()), k_check, x_error,
+    if (s.forward_error_estimate > 0.0) {
+      worst_estimate_ratio = std::max(worst_estimate_ratio, x_error / s.forward_error_estimate);
+    }
+    std::printf("  %-26s n=%3d  K err %.1e (est %.1e)  X err %.1e (est %.1e)  cond %.1e  "
+                "steps %d  %s%s\n",
+                name.c_str(), static_cast<int>(A.rows()), k_check, s.gain_error_estimate, x_error,
                 s.forward_error_estimate, s.condition_estimate, s.refinement_steps,
                 s.method.c_str(), indefinite ? "  (allow_indefinite_q)" : "");
   }
@@ -177,18 +187,18 @@ void CheckCollection(const std::string& file, bool discrete, int minimum_solved)
   EXPECT_GE(solved, minimum_solved) << "regression: fewer cases solved than when recorded";
 }
 
-TEST(RiccatiCollections, CarexDefaultAndExtremeParameters) { CheckCollection("carex_mp.json", false, 26); }
+TEST(RiccatiCollections, CarexDefaultAndExtremeParameters) { CheckCollection("carex_mp.json", false, 36); }
 
-TEST(RiccatiCollections, StiffLightlyDampedChains) { CheckCollection("chains_mp.json", false, 0); }
+TEST(RiccatiCollections, StiffLightlyDampedChains) { CheckCollection("chains_mp.json", false, 20); }
 
 TEST(RiccatiCollections, WeightsOverTwelveDecadesContinuous) {
-  CheckCollection("wide_spectrum_mp.json", false, 5);
+  CheckCollection("wide_spectrum_mp.json", false, 6);
 }
 
-TEST(RiccatiCollections, DarexDefaultAndExtremeParameters) { CheckCollection("darex_mp.json", true, 0); }
+TEST(RiccatiCollections, DarexDefaultAndExtremeParameters) { CheckCollection("darex_mp.json", true, 18); }
 
 TEST(RiccatiCollections, WeightsOverTwelveDecadesDiscrete) {
-  CheckCollection("wide_spectrum_dare_mp.json", true, 0);
+  CheckCollection("wide_spectrum_dare_mp.json", true, 8);
 }
 
 // Problems without a stabilizing solution: the message must name the cause known by
@@ -265,7 +275,10 @@ TEST(DiscreteRiccati, RandomProblemsProperties) {
     const MatrixXd K = S.ldlt().solve(B.transpose() * s.X * A + N.transpose());
     EXPECT_LE((K - s.K).norm(), 1e-10 * std::max(1.0, K.norm()));
     const MatrixXd res = A.transpose() * s.X * A - (A.transpose() * s.X * B + N) * K + Q - s.X;
-    EXPECT_LE(res.norm() / (s.X.norm() + Q.norm()), 1e-12);
+    // The solver's own tolerance is 1e-10 relative to a larger denominator (it includes ||A'XA||
+    // and the quadratic term); relative to ||X|| + ||Q|| the measured worst over the draws is
+    // 1.0e-12, so 1e-11 leaves a factor of 10.
+    EXPECT_LE(res.norm() / (s.X.norm() + Q.norm()), 1e-11);
     ExpectProperties(true, s, A, B);
     Eigen::SelfAdjointEigenSolver<MatrixXd> x_eigen(s.X);
     EXPECT_GE(x_eigen.eigenvalues().minCoeff(), -1e-12 * s.X.norm());
