@@ -4,7 +4,7 @@ add_library(frlq::testing ALIAS frlq_testing)
 target_include_directories(frlq_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(frlq_testing INTERFACE frlq::core)
 
-foreach(area core linear model control tune identify frf report pipeline batch cli package fuzz docs)
+foreach(area core linear model control tune identify frf report pipeline export batch cli package fuzz docs)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -133,6 +133,9 @@ NonlinearSimulationResult SimulateNonlinearLoop(
   const Eigen::RowVectorXd cz = plant.C.row(ports.performance_output);
 
   const Eigen::Index nc = controller.num_states();
+  Require(options.anti_windup != AntiWindup::kBackCalculation ||
+              options.back_calculation_gain.size() == nc,
+          "SimulateNonlinearLoop: back_calculation_gain must have one entry per controller state");
   Eigen::VectorXd x = Eigen::VectorXd::Zero(n), xc = Eigen::VectorXd::Zero(nc);
   NonlinearSimulationResult result;
   result.time_s.resize(N);
@@ -157,8 +160,9 @@ NonlinearSimulationResult SimulateNonlinearLoop(
     }
     previous_measured = measured;
     const Eigen::Vector3d w(reference_m, measured, velocity);
-    const double u_raw = (controller.C * xc + controller.D * w)(0) +
-                         (forward_disturbance.size() ? forward_disturbance[k] : 0.0);
+    const double u_controller = (controller.C * xc + controller.D * w)(0);
+    const double u_raw =
+        u_controller + (forward_disturbance.size() ? forward_disturbance[k] : 0.0);
     const double u = std::clamp(u_raw, -options.command_limit, options.command_limit);
     if (u != u_raw) ++result.saturated_samples;
     result.time_s[k] = k * T;
@@ -166,7 +170,12 @@ NonlinearSimulationResult SimulateNonlinearLoop(
     result.measured_position_m[k] = measured;
     result.command[k] = u;
     result.friction_force_n[k] = friction_force(x);
-    if (nc) xc = (controller.A * xc + controller.B * w).eval();
+    if (nc && options.anti_windup == AntiWindup::kNone) {
+      xc = (controller.A * xc + controller.B * w).eval();
+    } else if (nc) {
+      xc = NextControllerState(controller, options.anti_windup, options.back_calculation_gain, xc,
+                               w, u_controller, options.command_limit);
+    }
     for (int s = 0; s < m; ++s) {
       const double F = friction_force(x);
       x = (Phi * x + gamma_u * u + gamma_f * F).eval();

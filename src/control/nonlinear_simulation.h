@@ -11,6 +11,9 @@
 //                                     difference of the quantized position
 //   controller (discrete, period T)   xc+ = Ac xc + Bc [r; y_p; y_v],  u = Cc xc + Dc [r; y_p; y_v]
 //   actuator                          u_sat = clamp(u + d_u, -limit, limit), held over [t_k, t_k+1)
+//   anti-windup (options.anti_windup, control/anti_windup.h) replaces the controller update
+//   when the controller's own command u is beyond the limit: clamping holds xc, back-calculation
+//   adds L (clamp(u) - u); the disturbance d_u is not the controller's and does not enter it
 //
 // DECISION, friction model: smooth (tanh) Coulomb friction, not stick-slip. It is a continuous
 // right-hand side (no event detection, no switching between stuck and sliding sets), and for
@@ -32,6 +35,7 @@
 #include <limits>
 #include <string>
 
+#include "control/anti_windup.h"
 #include "control/closed_loop.h"
 #include "linear/state_space.h"
 #include "model/mechanical_network.h"
@@ -76,6 +80,12 @@ struct NonlinearSimulationOptions {
   int substeps = 10;
   /// Simulated time, s. > 0.
   double horizon_s = 1.5;
+  /// Anti-windup of the controller states when |u| > command_limit (control/anti_windup.h).
+  /// Default none: the linear law with the command clipped.
+  AntiWindup anti_windup = AntiWindup::kNone;
+  /// L of kBackCalculation (BackCalculationGain), one entry per controller state; ignored
+  /// otherwise.
+  Eigen::VectorXd back_calculation_gain;
 
   /// Also checks the friction step condition h κ F_c / v_s < 1 for a plant with `num_states`
   /// states and sample period T (pass T = 0 to skip that check).
