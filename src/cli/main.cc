@@ -31,8 +31,6 @@ int main(int argc, char** argv) {
   AddBatchCommand(root, commands);
   AddInitCommand(root, commands);
   AddExportCommand(root, commands);
-  AddExciteCommand(root, commands);
-  AddFrfCommand(root, commands);
   // `frlq <command> --example-config`: a commented example that loads (cli/example_configs.h).
   for (const auto& command : commands) {
     const std::string example = ExampleConfig(command.app->get_name());
