@@ -70,6 +70,8 @@ endif()
 if(FRLQ_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CMakeLists.txt)
   add_subdirectory(benchmarks)
 endif()
+# Optional Python module (python/CMakeLists.txt prints whether it is built and why not).
+add_subdirectory(python)
 
 # ---- Install / export so that others can find_package(frlq [COMPONENTS ...]) ----
 # Every area installed its own export file (frlq_add_library); the package config loads the

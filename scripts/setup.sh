@@ -8,9 +8,11 @@ packages=(build-essential cmake pkg-config git
           libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev libceres-dev
           libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
           libgtest-dev libgmock-dev libbenchmark-dev
-          libopenmpi-dev openmpi-bin libjs-chart.js libfftw3-dev)
+          libopenmpi-dev openmpi-bin libjs-chart.js libfftw3-dev
+          pybind11-dev python3-dev python3-numpy)  # the optional Python module (python/)
 if [[ "${1:-}" == "--test" ]]; then
   packages+=(python3-numpy python3-scipy python3-mpmath chromium
+            python3-pytest python3-matplotlib  # Python module tests, examples/python
             clang libclang-rt-14-dev)  # sanitizer build and libFuzzer (scripts/build_asan.sh)
 fi
 
