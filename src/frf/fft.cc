@@ -44,4 +44,31 @@ void RealFft::Transform(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Vecto
   std::memcpy(static_cast<void*>(out.data()), out_, sizeof(std::complex<double>) * num_bins());
 }
 
+InverseRealFft::InverseRealFft(int n) : n_(n) {
+  Require(n >= 2, "InverseRealFft: length " + std::to_string(n) + " < 2");
+  std::lock_guard<std::mutex> lock(PlannerMutex());
+  out_ = fftw_alloc_real(static_cast<std::size_t>(n));
+  auto* in = fftw_alloc_complex(static_cast<std::size_t>(n / 2 + 1));
+  in_ = in;
+  Require(out_ != nullptr && in != nullptr, "InverseRealFft: out of memory");
+  plan_ = fftw_plan_dft_c2r_1d(n, in, out_, FFTW_ESTIMATE);
+  Require(plan_ != nullptr, "InverseRealFft: FFTW could not plan length " + std::to_string(n));
+}
+
+InverseRealFft::~InverseRealFft() {
+  std::lock_guard<std::mutex> lock(PlannerMutex());
+  if (plan_) fftw_destroy_plan(static_cast<fftw_plan>(plan_));
+  fftw_free(in_);
+  fftw_free(out_);
+}
+
+void InverseRealFft::Transform(const Eigen::Ref<const Eigen::VectorXcd>& bins, Eigen::VectorXd& out) {
+  Require(bins.size() == n_ / 2 + 1, "InverseRealFft::Transform: wrong number of bins");
+  // c2r overwrites its input, so the bins are copied in for every call.
+  std::memcpy(in_, static_cast<const void*>(bins.data()), sizeof(std::complex<double>) * bins.size());
+  fftw_execute(static_cast<fftw_plan>(plan_));
+  out.resize(n_);
+  for (int i = 0; i < n_; ++i) out[i] = out_[i] / n_;
+}
+
 }  // namespace frlq::frf

@@ -32,4 +32,24 @@ class RealFft {
   void* plan_ = nullptr;  // fftw_plan
 };
 
+/// The inverse of RealFft: from n/2 + 1 bins to n real samples, x_t = (1/n) sum_k X_k
+/// exp(2 pi i k t / n) over the full Hermitian spectrum (numpy.fft.irfft's convention).
+class InverseRealFft {
+ public:
+  explicit InverseRealFft(int n);
+  ~InverseRealFft();
+  InverseRealFft(const InverseRealFft&) = delete;
+  InverseRealFft& operator=(const InverseRealFft&) = delete;
+
+  int size() const { return n_; }
+  /// `bins` has n/2 + 1 entries; `out` is resized to n.
+  void Transform(const Eigen::Ref<const Eigen::VectorXcd>& bins, Eigen::VectorXd& out);
+
+ private:
+  int n_;
+  double* out_ = nullptr;
+  void* in_ = nullptr;    // fftw_complex*
+  void* plan_ = nullptr;  // fftw_plan
+};
+
 }  // namespace frlq::frf

@@ -358,4 +358,22 @@ FrfEstimate EstimateFrfPeriodic(const std::vector<PeriodicRecord>& records,
   return e;
 }
 
+FrfEstimate RemoveZeroOrderHold(FrfEstimate e, double fs) {
+  Require(fs > 0.0, "RemoveZeroOrderHold: sample rate > 0");
+  const double pi = std::acos(-1.0);
+  for (Eigen::Index i = 0; i < e.size(); ++i) {
+    const double x = pi * e.frequency_hz[i] / fs;  // w T / 2
+    const Complex hold = std::polar(std::sin(x) / x, -x);
+    e.response[i] /= hold;
+    const double scale = 1.0 / std::abs(hold);
+    e.sd[i] *= scale;
+    e.ci_radius[i] *= scale;
+    if (e.noise_sd.size() == e.size()) {
+      e.noise_sd[i] *= scale;
+      e.nonlinear_sd[i] *= scale;
+    }
+  }
+  return e;
+}
+
 }  // namespace frlq::frf

@@ -129,4 +129,12 @@ struct PeriodicOptions {
 FrfEstimate EstimateFrfPeriodic(const std::vector<PeriodicRecord>& records,
                                 const PeriodicOptions& options);
 
+/// Divides the estimate (and its sd and disc radius, by the modulus) by the zero-order hold's
+/// response at sample rate fs, (1 - exp(-i w T)) / (i w T) = exp(-i w T / 2) sinc(f T): what
+/// turns the FRF of a plant sampled behind a DAC into an estimate of the continuous plant's
+/// G(i w). Exact up to aliasing: the neglected terms are G(i (w - k w_s)), relative size about
+/// (f / (fs - f))^(r+1) for a plant rolling off as f^-r, so keep f well below fs / 2 (1.5e-4 at
+/// f = fs / 20 for r = 2).
+FrfEstimate RemoveZeroOrderHold(FrfEstimate estimate, double sample_rate_hz);
+
 }  // namespace frlq::frf
