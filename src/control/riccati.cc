@@ -726,6 +726,10 @@ bool CostOfGain(const Problem& p, const Eigen::VectorXd& d, const Eigen::MatrixX
 // log2(||X0|| / ||X||) + 6 steps; 60 covers starts 1e15 too large.
 constexpr int kMaxRestartNewtonSteps = 60;
 
+// Boundary threshold of the near-axis retry (RiccatiOptions::resolve_near_axis): a few ulps; the
+// rounding threshold 100 eps ||H~|| of AxisThreshold still applies.
+constexpr double kNearAxisTolerance = 4 * kEps;
+
 CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
   CoreResult out;
   const Eigen::Index n = p.A.rows();
@@ -835,6 +839,18 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
     if (on_boundary) {
       // Q >= 0, (A, B) stabilizable and (Q, A) detectable imply no eigenvalue on the boundary
       // (e.g. Lancaster & Rodman 1995, Thm. 8.3.2): seeing one within tolerance is numerical.
+      // A stabilizing solution therefore exists; with resolve_near_axis it is computed with the
+      // boundary threshold at the rounding level only and returned if it passes every check
+      // (residual, stable loop, X >= 0, gain error estimate), which is what guards accuracy.
+      if (o.resolve_near_axis && o.imaginary_axis_tolerance > kNearAxisTolerance) {
+        RiccatiOptions near = o;
+        near.imaginary_axis_tolerance = kNearAxisTolerance;
+        CoreResult retry = SolveCore(p, near);
+        if (retry.status == RiccatiStatus::kSuccess) {
+          retry.solution.method += "-near-axis";
+          return retry;
+        }
+      }
       return fail(RiccatiStatus::kIllConditioned,
                   "numerical failure (ill-conditioned): " + schur_error +
                       ", yet every mode on or outside the " + BoundaryName(p.discrete) +

@@ -118,6 +118,14 @@ struct RiccatiOptions {
   /// be positive semidefinite and no detectability test is made. Default false (LQ contract:
   /// Q - N R^-1 N' >= 0, X >= 0).
   bool allow_indefinite_q = false;
+  /// When eigenvalues within imaginary_axis_tolerance of the boundary are seen but the PBH
+  /// tests show the problem stabilizable and detectable (so, with Q - NR^-1N' >= 0, a
+  /// stabilizing solution exists), solve again with the boundary threshold at the rounding level
+  /// (4 eps, and 100 eps ||H~||) and return that solution if it passes every check, the gain
+  /// error estimate included (method gets the suffix "-near-axis"); otherwise kIllConditioned.
+  /// CAREX 2.8 at eps = 1e-6 (eigenvalues 5e-13 from the axis) is solved so to K error 3e-10.
+  /// false: refuse such problems as kIllConditioned. Default true.
+  bool resolve_near_axis = true;
 
   bool IsValid(std::string* error) const;
 };

@@ -187,7 +187,7 @@ void CheckCollection(const std::string& file, bool discrete, int minimum_solved)
   EXPECT_GE(solved, minimum_solved) << "regression: fewer cases solved than when recorded";
 }
 
-TEST(RiccatiCollections, CarexDefaultAndExtremeParameters) { CheckCollection("carex_mp.json", false, 36); }
+TEST(RiccatiCollections, CarexDefaultAndExtremeParameters) { CheckCollection("carex_mp.json", false, 38); }
 
 TEST(RiccatiCollections, StiffLightlyDampedChains) { CheckCollection("chains_mp.json", false, 20); }
 

@@ -249,25 +249,49 @@ TEST(RiccatiReference, BadlyScaledMatchesExactScaling) {
 // CAREX ill-conditioned examples, agreement with scipy limited by conditioning:
 //  - near-axis example: Hamiltonian eigenvalues at about +-eps^2/2 +- i, so X's sensitivity grows
 //    like 2/eps^2; at eps = 1e-4 that is 2e8 x eps_machine ~ 4e-8 for either solver (measured
-//    3e-8 apart). eps = 1e-6 puts them at 5e-13, inside the default axis tolerance: refused
-//    (see RiccatiCarex.NearAxisExampleRefusedByDefault).
+//    3e-8 apart). eps = 1e-6 puts them at 5e-13, inside the default axis tolerance (see
+//    RiccatiCarex.NearAxisExampleRefusedByDefaultSolvedWithSmallerTolerance).
 //  - stiff example (entries to 1e6): scipy's X has relative residual up to 1.5e-11.
 // Asked: 1e-6 relative, i.e. the conditioning bound with a factor of ~25 margin.
 TEST(RiccatiReference, CarexIllConditionedMatchesScipy) { CheckFamily("carex", 1e-6); }
 
 // CAREX 2.8 at eps = 1e-6: Hamiltonian eigenvalues 5e-13 from the axis. A stabilizing solution
-// exists (the PBH tests pass), so the default refusal is a numerical one (kIllConditioned), not
-// "no stabilizing solution".
+// exists (the PBH tests pass), so a refusal may only be a numerical one (kIllConditioned), never
+// "no stabilizing solution". Changed for issue 12 ("never refuse a solvable problem"): this test
+// used to expect the default options to refuse; now the default retries near the axis
+// (RiccatiOptions::resolve_near_axis) and returns K accurate to the 60-digit reference (mpmath,
+// tests/data/riccati/carex_mp.json, case carex2.8_eps1e-06; measured 2.9e-10, its own estimate
+// 3.1e-10), while X (condition 2e13) is only accurate to ~4e-4 -- which forward_error_estimate
+// says. The old behaviour stays available with resolve_near_axis = false.
 TEST(RiccatiCarex, NearAxisExampleRefusedByDefaultSolvedWithSmallerTolerance) {
   const double eps = 1e-6;
   MatrixXd A(4, 4);
   A << -eps, 1, 0, 0, -1, -eps, 0, 0, 0, 0, eps, 1, 0, 0, -1, eps;
   const MatrixXd B = MatrixXd::Ones(4, 1), Q = MatrixXd::Ones(4, 4), R = MatrixXd::Ones(1, 1);
-  ExpectRefusal(RiccatiStatus::kIllConditioned, "imaginary axis", A, B, Q, R);
+  MatrixXd K_reference(1, 4);
+  K_reference << 0.9999990000015, 0.9999989999995, 1.0000010000015, 1.0000009999995;
+  constexpr double kGainTolerance = 1e-8;  // the issue's requirement
+
+  RiccatiOptions strict;
+  strict.resolve_near_axis = false;
+  ContinuousRiccatiSolver refusing(strict);
+  refusing.compute(A, B, Q, R);
+  EXPECT_EQ(refusing.info(), RiccatiStatus::kIllConditioned) << refusing.message();
+  EXPECT_NE(refusing.message().find("imaginary axis"), std::string::npos) << refusing.message();
+  EXPECT_THROW(refusing.solution(), ContractError);
+
+  const RiccatiSolution by_default = SolveOrFail(A, B, Q, R);
+  ExpectValidSolution(by_default, A, B, Q, R, MatrixXd());
+  EXPECT_LE(RelativeError(by_default.K, K_reference), kGainTolerance);
+  EXPECT_LE(by_default.gain_error_estimate, 1e-8);
+  EXPECT_GE(by_default.forward_error_estimate, 1e-5);  // X is ill-conditioned and says so
+  EXPECT_NE(by_default.method.find("near-axis"), std::string::npos) << by_default.method;
+
   RiccatiOptions options;
   options.imaginary_axis_tolerance = 1e-14;
   const RiccatiSolution s = SolveOrFail(A, B, Q, R, MatrixXd(), options);
   ExpectValidSolution(s, A, B, Q, R, MatrixXd());
+  EXPECT_LE(RelativeError(s.K, K_reference), kGainTolerance);
 }
 
 // ---------------------------------------------------------------- refusals
