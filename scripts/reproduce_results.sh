@@ -8,6 +8,8 @@
 #   tune_iibm_pd/              tuned PD baseline
 #   paper_reproduction/        the paper's Table 2 design and a PD on every model
 #   run_iibm_axis1/            the main job's spec-compliance report
+#   export_tune_iibm_frlq/     the tuned first-order design as C99 (double, float, 16-bit fixed
+#                              point), coefficients, Octave/python-control scripts, export.json
 #   batch_stroke_sweep/        12 tune jobs over carriage position x weight order x seed
 # Exit status 0 even when a design misses the spec (the results say so); 2 on bad input.
 set -uo pipefail
@@ -29,4 +31,5 @@ for c in tune_iibm_frlq tune_iibm_frlq_ipopt tune_iibm_frlq_peak tune_iibm_pd; d
 done
 run evaluate configs/paper_table2.yaml --designs configs/paper_designs.csv
 run run problems/iibm_axis1
+run export results/tune_iibm_frlq --output results/export_tune_iibm_frlq --quiet
 run batch configs/batch_stroke_sweep.yaml

@@ -24,7 +24,9 @@
 #include "core/result_directory.h"
 #include "export/design_files.h"
 #include "export/quantization_analysis.h"
+#include "model/problem.h"
 #include "model/spec.h"
+#include "pipeline/evaluation_config.h"
 #include "tune/result_json.h"
 #include "tune/tuning_config.h"
 #include "tune/tuning_problem.h"
@@ -128,10 +130,33 @@ AnalysisContext LoadContext(const std::filesystem::path& folder) {
     c.horizon_s = config.evaluation.horizon_s;
     c.command_limit = config.constraints.command_limit ? config.constraints.command_limit
                                                        : c.spec.command_limit_v;
+    if (config.nonlinear.enabled) c.config_anti_windup = config.nonlinear.anti_windup;
+    if (config.nonlinear.enabled && config.nonlinear.command_limit) c.command_limit = config.nonlinear.command_limit;
     c.available = !c.models.empty();
     if (!c.available) c.reason = "the config gives no truth model";
+    return c;
   } catch (const InputError& e) {
     c.reason = std::string("config.yaml is not a tuning config this build can load: ") + e.what();
+  }
+  // An evaluation config: the truth model, with the parameters file when it has one.
+  try {
+    const std::string text = ReadInputFile(config_path, InputFileKind::kConfig);
+    const EvaluationConfig config = LoadEvaluationConfigString(text, config_path.string());
+    const Problem problem = LoadProblem(config.problem_directory, config.parameters_file);
+    c.spec = problem.spec;
+    TruthModel model;
+    model.label = config.parameters_file.empty() ? "truth" : "truth_calibrated";
+    model.plant = problem.truth.AssembleStateSpace();
+    c.models.push_back(model);
+    c.signals = MakeEvaluationOptions(config.evaluation, c.spec).signals;
+    c.horizon_s = config.evaluation.horizon_s;
+    c.command_limit = c.spec.command_limit_v;
+    if (config.nonlinear.enabled) c.config_anti_windup = config.nonlinear.anti_windup;
+    if (config.nonlinear.enabled && config.nonlinear.command_limit) c.command_limit = config.nonlinear.command_limit;
+    c.available = true;
+    c.reason.clear();
+  } catch (const InputError& e) {
+    c.reason += std::string("; nor an evaluation config: ") + e.what();
   }
   return c;
 }

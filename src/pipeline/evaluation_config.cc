@@ -119,7 +119,7 @@ EvaluationConfig LoadEvaluationConfigString(const std::string& text,
   root.CheckKeys({"description", "output_directory", "output", "problem", "parameters_file",
                   "parameter_overrides", "design_model", "evaluation", "controller",
                   "simulation", "feedback", "disturbances", "margins", "pd", "designs",
-                  "designs_file", "note_template", "disturbance_simulation_s"});
+                  "designs_file", "note_template", "disturbance_simulation_s", "nonlinear"});
   EvaluationConfig config;
   config.path = file_label;
   config.text = text;
@@ -181,6 +181,7 @@ EvaluationConfig LoadEvaluationConfigString(const std::string& text,
     root.Fail("at most " + std::to_string(kMaxTimeSamples) +
               " samples per response (horizon_s or disturbance_simulation_s / sample period)");
   }
+  if (auto n = root.Optional("nonlinear")) config.nonlinear = LoadNonlinearVerificationSettings(*n);
   return config;
 }
 

@@ -77,6 +77,8 @@ struct EvaluationConfig {
   std::string note_template;  ///< may be empty
   /// Length of the simulated step with the feedback disturbance, s. > 0. Default 3 s.
   double disturbance_simulation_s = 3.0;
+  /// `nonlinear` section: nonlinear verification of every design (tune/nonlinear_verification.h).
+  NonlinearVerificationSettings nonlinear;
 };
 
 /// Loads and validates. Throws InputError naming file, key and value.

@@ -15,6 +15,7 @@
 #include "linear/simulation.h"
 #include "model/modes.h"
 #include "model/problem.h"
+#include "pipeline/nonlinear_evaluation_result.h"
 #include "tune/tuning_problem.h"
 
 namespace frlq {
@@ -374,6 +375,9 @@ void WriteEvaluationResults(const EvaluationConfig& config, const EvaluationOutc
     note = FillTemplate(ReadInputFile(config.note_template, InputFileKind::kConfig), result,
                         config.note_template);
   }
+  if (config.nonlinear.enabled) {
+    result["nonlinear_verification"] = NonlinearVerificationOfEvaluation(config, outcome);
+  }
   result["provenance"] = provenance.ToJson();
 
   std::ostringstream series;
@@ -420,6 +424,7 @@ void WriteEvaluationResults(const EvaluationConfig& config, const EvaluationOutc
 
   ResultDirectory out(config.output_directory);
   out.Write("result.json", result.dump(2) + "\n");
+  out.Write("controller.json", EvaluationControllersJson(config, outcome).dump(2) + "\n");
   out.Write("metrics.csv", outcome.MetricsCsv());
   out.Write("step_responses.csv", series.str());
   if (!outcome.disturbance_position_counts.empty()) {

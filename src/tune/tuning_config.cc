@@ -141,7 +141,7 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
   root.CheckKeys({"output_directory", "problem", "parameters_file", "parameter_values",
                   "parameters", "parameter_overrides", "design_model", "design", "models",
                   "evaluation", "objective", "constraints", "formulation", "optimizer",
-                  "description"});
+                  "description", "nonlinear"});
   TuningConfig config;
   config.path = file_label;
   config.text = text;
@@ -315,6 +315,7 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
       root.Required("formulation").Fail("formulation: sampled with the Ipopt backend");
     }
   }
+  if (auto n = root.Optional("nonlinear")) config.nonlinear = LoadNonlinearVerificationSettings(*n);
   return config;
 }
 

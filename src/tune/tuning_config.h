@@ -36,6 +36,7 @@
 
 #include "core/yaml_view.h"
 #include "tune/design_space.h"
+#include "tune/nonlinear_verification.h"
 #include "tune/optimizer_options.h"
 
 namespace frlq {
@@ -143,6 +144,8 @@ struct TuningConfig {
   OptimizerOptions optimizer;
   NLoptOptions nlopt;
   IpoptOptions ipopt;
+  /// `nonlinear` section: verification of the best design (tune/nonlinear_verification.h).
+  NonlinearVerificationSettings nonlinear;
 };
 
 /// Loads and validates; every constraint is resolved against the problem's spec.yaml (absent

@@ -9,6 +9,7 @@
 #include "core/input_error.h"
 #include "core/result_directory.h"
 #include "model/problem.h"
+#include "tune/nonlinear_tuning_result.h"
 #include "tune/optimizer.h"
 #include "tune/result_json.h"
 
@@ -254,6 +255,10 @@ void WriteTuningResults(const TuningConfig& config, const TuningOutcome& outcome
                         const Provenance& provenance) {
   ResultDirectory directory(config.output_directory);
   nlohmann::json result = outcome.ToJson(config);
+  if (config.nonlinear.enabled) {
+    result["nonlinear_verification"] =
+        NonlinearVerificationOfTuning(config, outcome.models, outcome.evaluations);
+  }
   result["provenance"] = provenance.ToJson();
   directory.Write("result.json", result.dump(2) + "\n");
   nlohmann::json controllers = nlohmann::json::array();
