@@ -90,12 +90,14 @@ RiccatiOptions MakeRiccatiOptions(const py::kwargs& kwargs) {
       o.max_forward_error_estimate = py::cast<double>(value);
     } else if (key == "allow_indefinite_q") {
       o.allow_indefinite_q = py::cast<bool>(value);
+    } else if (key == "resolve_near_axis") {
+      o.resolve_near_axis = py::cast<bool>(value);
     } else {
       throw InputError("", "RiccatiOptions." + key, "", "a RiccatiOptions field "
                        "(imaginary_axis_tolerance, max_refinement_steps, "
                        "relative_residual_tolerance, scale_hamiltonian, max_subspace_condition, "
                        "detectability_tolerance, pbh_tolerance, max_forward_error_estimate, "
-                       "allow_indefinite_q)");
+                       "allow_indefinite_q, resolve_near_axis)");
     }
   }
   std::string error;

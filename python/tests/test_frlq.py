@@ -126,6 +126,16 @@ def test_riccati_refusals_are_exceptions_with_the_cause():
         frlq.solve_dare(-np.eye(1), np.eye(1), np.eye(1), -np.eye(1))
     with pytest.raises(ValueError, match="imaginary_axis_tolerance"):
         frlq.solve_care(-np.eye(1), np.eye(1), np.eye(1), np.eye(1), imaginary_axis_tolerance=0.0)
+    # CAREX 2.8 at eps = 1e-6 (eigenvalues 5e-13 from the axis): solved by default, refused as
+    # a numerical failure on request.
+    e = 1e-6
+    A = np.array([[-e, 1, 0, 0], [-1, -e, 0, 0], [0, 0, e, 1], [0, 0, -1, e]])
+    K_ref = np.array([[0.9999990000015, 0.9999989999995, 1.0000010000015, 1.0000009999995]])
+    s = frlq.solve_care(A, np.ones((4, 1)), np.ones((4, 4)), np.eye(1))
+    assert rel(s["K"], K_ref) <= GAIN_TOL and s["method"].endswith("near-axis")
+    with pytest.raises(frlq.RiccatiError, match="imaginary axis") as info:
+        frlq.solve_care(A, np.ones((4, 1)), np.ones((4, 4)), np.eye(1), resolve_near_axis=False)
+    assert info.value.status == "ill-conditioned (numerical failure)"
     with pytest.raises(frlq.InputError, match="RiccatiOptions.no_such_option"):
         frlq.solve_care(-np.eye(1), np.eye(1), np.eye(1), np.eye(1), no_such_option=1)
 
