@@ -1,5 +1,6 @@
 add_executable(frlq main.cc model_command.cc evaluate_command.cc tune_command.cc
                identify_command.cc run_command.cc batch_command.cc init_command.cc
+               excite_command.cc frf_command.cc
                example_configs.cc export_command.cc)
 if(TARGET MPI::MPI_CXX)
   # libmpi must precede Ipopt's sequential MUMPS on the link line: libmumps_common_seq exports a
@@ -14,7 +15,7 @@ if(TARGET MPI::MPI_CXX)
   endif()
 endif()
 target_link_libraries(frlq PRIVATE frlq::core CLI11::CLI11)
-foreach(area linear model control tune identify report pipeline export batch)
+foreach(area linear model control tune identify frf report pipeline export batch)
   if(TARGET frlq::${area})
     target_link_libraries(frlq PRIVATE frlq::${area})
   endif()

@@ -38,6 +38,8 @@ void AddIdentifyCommand(CLI::App& root, std::vector<Command>& commands);
 void AddRunCommand(CLI::App& root, std::vector<Command>& commands);
 void AddBatchCommand(CLI::App& root, std::vector<Command>& commands);
 void AddInitCommand(CLI::App& root, std::vector<Command>& commands);
+void AddExciteCommand(CLI::App& root, std::vector<Command>& commands);
+void AddFrfCommand(CLI::App& root, std::vector<Command>& commands);
 void AddExportCommand(CLI::App& root, std::vector<Command>& commands);
 
 }  // namespace frlq::cli

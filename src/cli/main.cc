@@ -30,6 +30,8 @@ int main(int argc, char** argv) {
   AddRunCommand(root, commands);
   AddBatchCommand(root, commands);
   AddInitCommand(root, commands);
+  AddExciteCommand(root, commands);
+  AddFrfCommand(root, commands);
   AddExportCommand(root, commands);
   // `frlq <command> --example-config`: a commented example that loads (cli/example_configs.h).
   for (const auto& command : commands) {

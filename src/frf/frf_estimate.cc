@@ -130,7 +130,8 @@ FrfEstimate FromSpectra(const CrossSpectra& spectra, FrfEstimator estimator,
     }
     bins.push_back(static_cast<int>(k));
   }
-  if (e.dropped_bins > 0) e.status = FrfStatus::kNoExcitation;
+  // Bins without excitation (a periodic or band-limited signal analysed by Welch) carry no
+  // estimate; they are counted, not an error.
   Resize(e, static_cast<Eigen::Index>(bins.size()));
   const double quantile = n > 1.0 ? FisherTwoQuantile(e.degrees_of_freedom, 1.0 - options.confidence_level)
                                   : std::numeric_limits<double>::infinity();

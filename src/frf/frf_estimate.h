@@ -48,7 +48,9 @@ const char* ToString(FrfEstimator estimator);
 
 enum class FrfStatus {
   kOk,
-  kNoExcitation,  ///< some bins had no input power (or excitation) and were dropped
+  /// Periodic: some bins declared excited had no input at all and were dropped. (Welch bins
+  /// without input power are dropped and counted in dropped_bins without this status.)
+  kNoExcitation,
 };
 const char* ToString(FrfStatus status);
 

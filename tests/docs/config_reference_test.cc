@@ -22,6 +22,8 @@
 #include "batch/batch_spec.h"
 #include "cli/example_configs.h"
 #include "core/yaml_view.h"
+#include "frf/excite_config.h"
+#include "frf/frf_config.h"
 #include "identify/identification_config.h"
 #include "model/design_model.h"
 #include "model/mechanical_network.h"
@@ -58,6 +60,8 @@ std::vector<FileKind> Kinds() {
          (void)LoadMainJobConfig(f, "problems/" + problem);
        }},
       {"batch", [](const std::string& f) { (void)batch::LoadBatchSpec(f); }},
+      {"excite", [](const std::string& f) { (void)frf::LoadExciteConfig(f); }},
+      {"frf", [](const std::string& f) { (void)frf::LoadFrfConfig(f); }},
   };
 }
 
@@ -80,6 +84,8 @@ std::string KindOf(const fs::path& file) {
   if (starts("tune_") || starts("bench_tune_")) return "tune";
   if (starts("run_")) return "run";
   if (starts("batch_")) return "batch";
+  if (starts("excite_")) return "excite";
+  if (starts("frf_")) return "frf";
   if (starts("paper_table2") || starts("evaluate_")) return "evaluate";
   return "";
 }

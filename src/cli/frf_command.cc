@@ -1,0 +1,36 @@
+// `frlq frf CONFIG.yaml`: estimate a frequency response (H1, H2, closed-loop indirect, or exact
+// per-period) with coherence and confidence discs from logged time series, and write frf.csv in
+// the form `frlq identify` reads (see frf/frf_config.h). Exit status 0; 1 when some bins had no
+// excitation and were dropped (status no_excitation_at_some_bins; the result is written); 2 for
+// bad input.
+#include <iostream>
+#include <memory>
+
+#include "cli/commands.h"
+#include "core/result_directory.h"
+#include "frf/frf_config.h"
+
+namespace frlq::cli {
+
+void AddFrfCommand(CLI::App& root, std::vector<Command>& commands) {
+  CLI::App* app = root.add_subcommand(
+      "frf", "estimate a frequency response with coherence and confidence intervals from time logs");
+  auto config_path = std::make_shared<std::string>();
+  app->add_option("config", *config_path, "frf config (YAML)")->required();
+  commands.push_back({app, [config_path] {
+                        const frf::FrfConfig config = frf::LoadFrfConfig(*config_path);
+                        const OutputLock output_lock = ReserveResultFolder(
+                            config.output_directory, {config.config_path, "output_directory"});
+                        const frf::FrfOutcome outcome = frf::RunFrf(config, InvocationCommandLine());
+                        std::cout << outcome.summary_text << "Results in " << outcome.result_directory
+                                  << "/\n";
+                        if (outcome.estimate.status != frf::FrfStatus::kOk) {
+                          std::cerr << "frlq frf: status " << frf::ToString(outcome.estimate.status)
+                                    << "\n";
+                          return kExitResultFailed;
+                        }
+                        return kExitOk;
+                      }});
+}
+
+}  // namespace frlq::cli
