@@ -2,6 +2,8 @@
 # Regenerates every canonical result under results/ from the shipped problem and configs:
 #   identify_iibm/             calibrated 13th-order model (Ceres fit to the eq. (1) data)
 #   identify_iibm_synthetic/   fit to the synthetic wide-band sweep (known parameters)
+#   excite_iibm_closed_loop/, frf_iibm_closed_loop[_welch]/, identify_iibm_from_frf/
+#                              simulated closed-loop FRF experiment -> FRF -> identification
 #   tune_iibm_frlq/            tuned first-order FRLQ (NLopt)
 #   tune_iibm_frlq_ipopt/      the same problem with Ipopt (sampled-response constraints)
 #   tune_iibm_frlq_peak/       tuned FRLQ with a first-order + peak weight
@@ -26,6 +28,11 @@ run() {
 }
 run identify configs/identify_iibm.yaml
 run identify configs/identify_iibm_synthetic.yaml
+# excite -> frf -> identify on a simulated closed-loop log of the IIBM axis (issue 14, docs/frf.md)
+run excite configs/excite_iibm_closed_loop.yaml
+run frf configs/frf_iibm_closed_loop.yaml
+run frf configs/frf_iibm_closed_loop_welch.yaml
+run identify configs/identify_iibm_from_frf.yaml
 for c in tune_iibm_frlq tune_iibm_frlq_ipopt tune_iibm_frlq_peak tune_iibm_pd; do
   run tune "configs/$c.yaml" --quiet
 done
