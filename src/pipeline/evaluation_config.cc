@@ -120,6 +120,8 @@ EvaluationConfig LoadEvaluationConfigString(const std::string& text,
                   "parameter_overrides", "design_model", "evaluation", "controller",
                   "simulation", "feedback", "disturbances", "margins", "pd", "designs",
                   "designs_file", "note_template", "disturbance_simulation_s", "nonlinear"});
+  // Free text for the reader; still text, not a structure that was meant as a key.
+  if (auto description = root.Optional("description")) (void)description->AsString();
   EvaluationConfig config;
   config.path = file_label;
   config.text = text;
@@ -178,8 +180,19 @@ EvaluationConfig LoadEvaluationConfigString(const std::string& text,
   if (!IntegerInRange(
           std::floor(std::max(s.horizon_s, config.disturbance_simulation_s) / step_s) + 1, 2,
           kMaxTimeSamples)) {
-    root.Fail("at most " + std::to_string(kMaxTimeSamples) +
-              " samples per response (horizon_s or disturbance_simulation_s / sample period)");
+    // Name the two keys whose quotient is the count, with their values: either may be the typo.
+    const bool disturbance_longer = config.disturbance_simulation_s > s.horizon_s;
+    const std::string length_key =
+        disturbance_longer ? "disturbance_simulation_s" : "evaluation.horizon_s";
+    const double length_s = disturbance_longer ? config.disturbance_simulation_s : s.horizon_s;
+    const std::string step_key =
+        s.servo_rate_hz > 0.0 ? "evaluation.servo_rate_hz" : "evaluation.sample_time_s";
+    const double step_value = s.servo_rate_hz > 0.0 ? s.servo_rate_hz : s.sample_time_s;
+    std::ostringstream value;
+    value << length_s << " s, " << step_value << (s.servo_rate_hz > 0.0 ? " Hz" : " s");
+    throw InputError(root.file(), length_key + " with " + step_key, value.str(),
+                     "at most " + std::to_string(kMaxTimeSamples) +
+                         " samples per simulated response (length / sample period)");
   }
   if (auto n = root.Optional("nonlinear")) config.nonlinear = LoadNonlinearVerificationSettings(*n);
   return config;
@@ -214,7 +227,15 @@ std::vector<EvaluationDesign> LoadDesignsCsv(const std::string& path) {
     }
     bool known = false;
     for (int k = 0; k < 5; ++k) {
-      if (cell == names[k]) column[k] = c, known = true;
+      if (cell != names[k]) continue;
+      if (column[k] >= 0) {
+        // Which of two columns of the same name was meant is unknowable.
+        throw InputError(path, "line 1, column " + std::to_string(c + 1), cell,
+                         "each column once (also column " + std::to_string(column[k] + 1) + ")",
+                         1);
+      }
+      column[k] = c;
+      known = true;
     }
     if (!known) {
       throw InputError(path, "line 1, column " + std::to_string(c + 1), cell,
@@ -232,6 +253,13 @@ std::vector<EvaluationDesign> LoadDesignsCsv(const std::string& path) {
     ++line_number;
     if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
     const std::vector<std::string> cells = split(line);
+    if (cells.size() > header.size()) {
+      // A field beyond the header is a shifted or mistyped row, never something to ignore.
+      throw InputError(path, "line " + std::to_string(line_number), line.substr(0, 80),
+                       std::to_string(header.size()) + " fields as in the header, got " +
+                           std::to_string(cells.size()),
+                       line_number);
+    }
     EvaluationDesign e;
     double* targets[4] = {&e.alpha_s, &e.beta_s, &e.r, &e.q};
     for (int k = 1; k < 5; ++k) {
@@ -252,6 +280,13 @@ std::vector<EvaluationDesign> LoadDesignsCsv(const std::string& path) {
     e.name = column[0] >= 0 && column[0] < static_cast<int>(cells.size())
                  ? cells[static_cast<std::size_t>(column[0])]
                  : "row_" + std::to_string(line_number);
+    // Designs are reported and written by name: two of one name would overwrite each other.
+    for (const EvaluationDesign& earlier : designs) {
+      if (earlier.name == e.name) {
+        throw InputError(path, "line " + std::to_string(line_number) + ", column name", e.name,
+                         "a design name not used on an earlier line", line_number);
+      }
+    }
     designs.push_back(e);
   }
   if (designs.empty()) throw InputError(path, "", "", "at least one design row");

@@ -124,6 +124,30 @@ EvaluationOutcome RunEvaluation(const EvaluationConfig& config,
 
   // The same options every command builds (tune, run): same design, same model, same verdict.
   const EvaluationOptions options = MakeDetailedEvaluationOptions(config.evaluation, spec);
+  // Every named feedback signal must be an output of every model judged: a wrong name is the
+  // user's input (exit 2, naming the key), found before any computation.
+  const std::pair<const char*, const std::string*> named_signals[] = {
+      {"evaluation.position_output", &options.signals.position_output},
+      {"evaluation.velocity_output", &options.signals.velocity_output},
+      {"evaluation.performance_output", &options.signals.performance_output}};
+  for (const EvaluatedModel& m : outcome.models) {
+    for (const auto& [key, output] : named_signals) {
+      if (output->empty()) continue;
+      bool found = false;
+      std::string known;
+      for (const std::string& name : m.plant.output_names) {
+        found = found || name == *output;
+        known += (known.empty() ? "" : ", ") + name;
+      }
+      if (!found) {
+        throw InputError(config.path, key, *output,
+                         "an output of the " + m.name + " model (" + m.description +
+                             "): one of " + known +
+                             " (the default names are " + problem.directory +
+                             "/spec.yaml's signals)");
+      }
+    }
+  }
   bool any_failure = false;
   outcome.spec_met = true;
   for (EvaluatedModel& m : outcome.models) {

@@ -28,6 +28,8 @@ MainJobConfig LoadMainJobConfig(const std::string& path, const std::string& prob
   const YamlView root = YamlView::LoadString(config.text, path);
   root.CheckKeys({"output_directory", "identify", "identify_acceptance", "tune", "labels",
                   "reference_designs", "paper_design", "description"});
+  // Free text for the reader; still text, not a structure that was meant as a key.
+  if (auto description = root.Optional("description")) (void)description->AsString();
   config.problem_directory = problem_directory;
   config.output_directory = root.Required("output_directory").AsString();
   config.identify_config = root.Required("identify").AsString();

@@ -94,8 +94,11 @@ void ReadOptimizer(const YamlView& node, TuningConfig& config) {
   config.backend = node.Required("backend").AsChoice({"nlopt", "ipopt"});
   OptimizerOptions& o = config.optimizer;
   if (node.Has("seed")) {
-    const double seed = node.Required("seed").AsNonNegativeDouble();
-    o.seed = static_cast<std::uint64_t>(seed);
+    // A seed is an integer; 1.5 would silently become 1 (and 1e300 an undefined cast).
+    const std::optional<std::int64_t> seed =
+        IntegerInRange(node.Required("seed").AsNonNegativeDouble(), 0, std::int64_t{1} << 53);
+    if (!seed) node.Required("seed").Fail("an integer in [0, 2^53]");
+    o.seed = static_cast<std::uint64_t>(*seed);
   }
   o.num_starts = node.GetInt("num_starts", o.num_starts);
   if (node.Has("max_evaluations")) o.max_evaluations = node.Required("max_evaluations").AsInt();
@@ -142,6 +145,8 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
                   "parameters", "parameter_overrides", "design_model", "design", "models",
                   "evaluation", "objective", "constraints", "formulation", "optimizer",
                   "description", "nonlinear"});
+  // Free text for the reader; still text, not a structure that was meant as a key.
+  if (auto description = root.Optional("description")) (void)description->AsString();
   TuningConfig config;
   config.path = file_label;
   config.text = text;
@@ -159,26 +164,35 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
   config.design = DesignSpace::FromYaml(root.Required("design"));
 
   if (auto models = root.Optional("models")) {
-    // The first, one-parameter spelling of a sweep ("<name>s_m: [...]" sweeping "<name>_m") was
-    // deprecated for one release and is now removed; say how to write it rather than only
-    // "unknown key", since old configs carry it.
-    // (The raw node is scanned, not Entries(): the key recorder must not see models as a map of
-    // free names.)
+    // The first release's one-parameter sweep, "<name>s_m: [...]" sweeping parameter
+    // "<name>_m", is deprecated: accepted for one release with a warning, for any parameter
+    // name. The raw node is scanned, not Entries() (the key recorder must not see `models` as a
+    // map of free names); the recorder gets the pattern the doc lists.
+    if (YamlKeyRecorder* recorder = YamlKeyRecorder::Active()) {
+      recorder->RecordKey(models->file(), models->path(), "<name>s_m");
+    }
+    std::vector<std::string> allowed = {"sweep", "samples", "parameter_samples"};
+    std::vector<ParameterSweep> deprecated_sweeps;
     if (models->IsMap()) {
       for (const auto& entry : models->node()) {
         if (!entry.first.IsScalar()) continue;  // CheckKeys below names it
         const std::string key = entry.first.Scalar();
         const bool known = key == "sweep" || key == "samples" || key == "parameter_samples";
-        if (!known && key.size() > 3 && key.compare(key.size() - 3, 3, "s_m") == 0) {
-          std::string parameter = key;
-          parameter.erase(parameter.size() - 3, 1);  // "...s_m" -> "..._m"
-          models->Required(key).Fail("no longer accepted: the one-parameter sweep '" + key +
-                     "' is written 'sweep: {" + parameter + ": [...]}' (models.sweep." +
-                     parameter + ")");
+        if (known || key.size() <= 3 || key.compare(key.size() - 3, 3, "s_m") != 0) continue;
+        std::string parameter = key;
+        parameter.erase(parameter.size() - 3, 1);  // "...s_m" -> "..._m"
+        const YamlView old = models->Required(key);
+        if (models->Has("sweep")) {
+          old.Fail("only one of 'sweep' and its deprecated form '" + key + "'");
         }
+        WarnDeprecatedKey(file_label, "models." + key, "models.sweep." + parameter);
+        ParameterSweep sweep_entry{parameter, old.AsDoubleVector()};
+        if (sweep_entry.values.empty()) old.Fail("at least one value");
+        deprecated_sweeps.push_back(std::move(sweep_entry));
+        allowed.push_back(key);
       }
     }
-    models->CheckKeys({"sweep", "samples", "parameter_samples"});
+    models->CheckKeys(allowed);
     if (auto sweep = models->Optional("sweep")) {
       if (!sweep->IsMap()) sweep->Fail("a map of parameter name -> list of values");
       for (const auto& [name, values] : sweep->Entries()) {
@@ -187,6 +201,7 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
         config.models.sweep.push_back(std::move(entry));
       }
     }
+    for (ParameterSweep& entry : deprecated_sweeps) config.models.sweep.push_back(std::move(entry));
     if (auto samples = OptionalRenamed(*models, "samples", "parameter_samples")) {
       samples->CheckKeys({"count", "seed", "relative_sd"});
       config.models.parameter_sample_count = samples->GetInt("count", 0);

@@ -372,8 +372,7 @@ def cases(source):
               match=r"max_evaluations.*integer")
     tune_case("max_evaluations_negative", sub(r"^  max_evaluations: 6000", "  max_evaluations: -5"),
               match=r"max_evaluations")
-    tune_case("seed_fraction", sub(r"^  seed: 1", "  seed: 1.5"), match=r"seed",
-              xfail="optimizer.seed accepts a fraction (tuning_config.cc)")
+    tune_case("seed_fraction", sub(r"^  seed: 1", "  seed: 1.5"), match=r"seed")
     tune_case("algorithm_unknown", sub(r"global_algorithm: ISRES", "global_algorithm: MAGIC"),
               match=r"MAGIC")
     tune_case("constraints_unknown_key", add("constraints:\n  speed_limit: 3\n"),
@@ -421,7 +420,7 @@ def cases(source):
     tune_case("key_is_sequence", add("[objective]: settling_time\n"), match=r"key")
     tune_case("formulation_unknown", add("formulation: psychic\n"), match=r"psychic")
     tune_case("description_mapping", sub(r"^description: .*$", "description: {a: 1}"),
-              match=r"description", xfail="description is not read as text (tuning_config.cc)")
+              match=r"description")
     tune_case("output_directory_sequence", sub(r"^output_directory: .*$",
                                                "output_directory: [results/x]"),
               match=r"output_directory")
@@ -495,8 +494,7 @@ def cases(source):
     eval_case("horizon_negative", sub(r"^  horizon_s: 1.5", "  horizon_s: -2"),
               match=r"horizon_s")
     eval_case("servo_rate_1e308", sub(r"^  servo_rate_hz: 1000", "  servo_rate_hz: 1e308"),
-              match=r"servo_rate_hz.*samples|samples.*servo_rate_hz",
-              xfail="the sample-count error names no key (evaluation_config.cc: root.Fail)")
+              match=r"servo_rate_hz.*samples|samples.*servo_rate_hz")
     eval_case("servo_rate_negative", sub(r"^  servo_rate_hz: 1000", "  servo_rate_hz: -1"),
               match=r"servo_rate_hz")
     eval_case("servo_rate_inf", sub(r"^  servo_rate_hz: 1000", "  servo_rate_hz: .inf"),
@@ -507,12 +505,10 @@ def cases(source):
               match=r"euler")
     eval_case("feedback_unknown_output", sub(r"^(  horizon_s: 1.5)",
                                              r"\1\n  position_output: carriage_pos"),
-              match=r"carriage_pos\b",
-              xfail="unknown output is a ContractError, exit 3 (evaluation_run.cc)")
+              match=r"carriage_pos\b")
     eval_case("feedback_velocity_unknown", sub(r"^(  horizon_s: 1.5)",
                                                r"\1\n  velocity_output: motor_speed"),
-              match=r"motor_speed",
-              xfail="unknown output is a ContractError, exit 3 (evaluation_run.cc)")
+              match=r"motor_speed")
     eval_case("feedback_sequence", sub(r"^(  horizon_s: 1.5)",
                                        r"\1\n  position_output: [carriage_position_m]"),
               match=r"position_output")
@@ -596,14 +592,12 @@ def cases(source):
     designs_case("text", H + "\n" + row("a", "fast", 0.2, 1, 1000), rf"line 2.*{dh[1]}")
     designs_case("short_row", H + "\n" + row("a", 0.02, 0.2), r"line 2")
     case("evaluate_designs_long_row", ED, [Text(DESIGNS, H + "\n" + row("a", 0.02, 0.2, 1, 1000, 7, 8))],
-         DESIGNS, r"line 2", xfail="extra fields are ignored (evaluation_config.cc LoadDesignsCsv)")
+         DESIGNS, r"line 2")
     case("evaluate_designs_duplicate_column", ED,
-         [Text(DESIGNS, H + ",q\n" + row("a", 0.02, 0.2, 1, 1000, 10))], DESIGNS, r"\bq\b",
-         xfail="a duplicate column is not detected (evaluation_config.cc LoadDesignsCsv)")
+         [Text(DESIGNS, H + ",q\n" + row("a", 0.02, 0.2, 1, 1000, 10))], DESIGNS, r"\bq\b")
     case("evaluate_designs_duplicate_name", ED,
          [Text(DESIGNS, H + "\n" + row("a", 0.02, 0.2, 1, 1000) + row("a", 0.02, 0.2, 1, 10))],
-         DESIGNS, r"line 3|duplicate|name",
-         xfail="duplicate design names in a CSV are not detected (evaluation_config.cc)")
+         DESIGNS, r"line 3|duplicate|name")
     designs_case("bom_bad_row", "\ufeff" + H + "\n" + row("a", 0.02, 0.2, 1, 1000) +
                  row("b", 0.02, "x", 1, 1), rf"line 3.*{dh[2]}")
     designs_case("crlf_bad_row", (H + "\n" + row("a", 0.02, 0.2, 1, 1000) +

@@ -139,18 +139,27 @@ optimizer: {backend: nlopt}
   EXPECT_NE(warnings.find("'models.parameter_samples' is deprecated; use 'models.samples'"),
             std::string::npos)
       << warnings;
-  // The one-parameter sweep spelling of the first release ("<name>s_m: [...]") is removed; the
-  // error says how to write it now, for any parameter name.
+  // The first release's one-parameter sweep ("<name>s_m: [...]" sweeps "<name>_m") still loads
+  // with a warning, for any parameter name (the library knows none in particular).
   for (const std::string name : {"carriage_offset", "pulley_radius"}) {
-    try {
-      (void)LoadTuningConfigString(Config("models: {" + name + "s_m: [0.0]}"), "t.yaml");
-      ADD_FAILURE() << name << ": accepted";
-    } catch (const InputError& e) {
-      const std::string message = e.what();
-      EXPECT_NE(message.find("t.yaml"), std::string::npos) << message;
-      EXPECT_NE(message.find("models.sweep." + name + "_m"), std::string::npos) << message;
-    }
+    CerrCapture old_sweep_capture;
+    const TuningConfig swept =
+        LoadTuningConfigString(Config("models: {" + name + "s_m: [-0.1, 0.1]}"), "t.yaml");
+    ASSERT_EQ(swept.models.sweep.size(), 1u) << name;
+    EXPECT_EQ(swept.models.sweep[0].name, name + "_m");
+    EXPECT_EQ(swept.models.sweep[0].values, (std::vector<double>{-0.1, 0.1}));
+    EXPECT_NE(old_sweep_capture.text().find("'models." + name + "s_m' is deprecated; use 'models.sweep." +
+                                            name + "_m'"),
+              std::string::npos)
+        << old_sweep_capture.text();
   }
+  // Both spellings at once: which was meant is unknowable.
+  EXPECT_THROW(LoadTuningConfigString(
+                   Config("models: {sweep: {b_f: [1.0]}, pulley_radiuss_m: [0.0]}"), "t.yaml"),
+               InputError);
+  // An unknown key that is not of that form is still refused.
+  EXPECT_THROW(LoadTuningConfigString(Config("models: {sweeps: {b_f: [1.0]}}"), "t.yaml"),
+               InputError);
 }
 
 TEST(TuningConstraintsTest, TheSpecIsTheSourceAndConfigsMayOnlyTighten) {
