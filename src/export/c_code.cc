@@ -99,7 +99,7 @@ std::string Description(const ControllerRealization& r, const CCodeOptions& o,
     out << " " << p[i].real() << (p[i].imag() >= 0 ? "+" : "") << p[i].imag() << "j";
   }
   out << "\nCommand limit: |u_sat| <= command_limit (default " << o.command_limit
-      << ", the spec's limit; set the field after init to change it).\n"
+      << ", the run's command limit; set the field after init to change it).\n"
       << "Anti-windup (field anti_windup, default " << ToString(o.anti_windup) << "), applied only\n"
       << "when u was clipped:\n"
       << "  NONE              the linear update (only the output is clipped)\n"

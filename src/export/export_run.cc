@@ -29,6 +29,7 @@
 #include "pipeline/evaluation_config.h"
 #include "tune/result_json.h"
 #include "tune/tuning_config.h"
+#include "tune/nonlinear_verification.h"
 #include "tune/tuning_problem.h"
 
 namespace frlq {
@@ -112,6 +113,8 @@ struct AnalysisContext {
   double horizon_s = 1.5;
   std::optional<double> command_limit;
   std::optional<AntiWindup> config_anti_windup;
+  NonlinearVerificationSettings nonlinear;  ///< the run config's `nonlinear` section
+  std::optional<MechanicalNetwork> network;  ///< the problem's network (friction)
 };
 
 AnalysisContext LoadContext(const std::filesystem::path& folder) {
@@ -125,12 +128,16 @@ AnalysisContext LoadContext(const std::filesystem::path& folder) {
     const std::string text = ReadInputFile(config_path, InputFileKind::kConfig);
     const TuningConfig config = LoadTuningConfigString(text, config_path.string());
     c.spec = LoadSpec(config.problem_directory + "/spec.yaml");
+    if (config.nonlinear.enabled) {
+      c.network = LoadProblem(config.problem_directory, config.parameters_file).truth;
+    }
     c.models = BuildTruthModels(config);
     c.signals = MakeEvaluationOptions(config, c.spec).signals;
     c.horizon_s = config.evaluation.horizon_s;
     c.command_limit = config.constraints.command_limit ? config.constraints.command_limit
                                                        : c.spec.command_limit_v;
     if (config.nonlinear.enabled) c.config_anti_windup = config.nonlinear.anti_windup;
+    c.nonlinear = config.nonlinear;
     if (config.nonlinear.enabled && config.nonlinear.command_limit) c.command_limit = config.nonlinear.command_limit;
     c.available = !c.models.empty();
     if (!c.available) c.reason = "the config gives no truth model";
@@ -144,6 +151,7 @@ AnalysisContext LoadContext(const std::filesystem::path& folder) {
     const EvaluationConfig config = LoadEvaluationConfigString(text, config_path.string());
     const Problem problem = LoadProblem(config.problem_directory, config.parameters_file);
     c.spec = problem.spec;
+    c.network = problem.truth;
     TruthModel model;
     model.label = config.parameters_file.empty() ? "truth" : "truth_calibrated";
     model.plant = problem.truth.AssembleStateSpace();
@@ -152,6 +160,7 @@ AnalysisContext LoadContext(const std::filesystem::path& folder) {
     c.horizon_s = config.evaluation.horizon_s;
     c.command_limit = c.spec.command_limit_v;
     if (config.nonlinear.enabled) c.config_anti_windup = config.nonlinear.anti_windup;
+    c.nonlinear = config.nonlinear;
     if (config.nonlinear.enabled && config.nonlinear.command_limit) c.command_limit = config.nonlinear.command_limit;
     c.available = true;
     c.reason.clear();
@@ -337,6 +346,15 @@ ExportOutcome RunExport(const ExportOptions& options) {
       nonlinear["effects"] = "command limit only";
     }
     analysis["nonlinear_step"] = nonlinear;
+    if (context.nonlinear.enabled && context.network) {
+      // The run config's nonlinear verification (friction, encoder, its anti-windup) of the
+      // exported controller on the first truth model.
+      analysis["nonlinear_verification"] = VerifyNonlinear(
+          context.nonlinear, *context.network, Eigen::VectorXd(), context.models.front().plant,
+          out.continuous, context.spec, context.signals, rate, out.sampled.sample_time_s, method,
+          context.horizon_s);
+      analysis["nonlinear_verification"]["model"] = context.models.front().label;
+    }
   } else {
     analysis["status"] = "skipped";
     analysis["reason"] = context.reason;
