@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -21,6 +22,7 @@
 namespace frlq {
 namespace {
 
+using internal::BestPoint;
 using internal::ProblemEvaluator;
 using internal::StartOutcome;
 
@@ -171,11 +173,64 @@ class NLoptStartRunner {
       stage_name = StageName(nlopt_options_.local_algorithm, evaluator.num_constraints());
       last = RunStage(LocalAlgorithm(nlopt_options_.local_algorithm),
                       nlopt_options_.local_max_evaluations, /*is_global=*/false, x, evaluator);
+      if (Translate(last.result) == TerminationType::kConverged && !evaluator.StopRequested()) {
+        return Polish(stage_name, last, evaluator);
+      }
     }
     return Outcome(last, stage_name);
   }
 
  private:
+  // The derivative-free local algorithms stop on their own x/f tests when a step of their
+  // linear (COBYLA) or quadratic models stops paying, which on a curved active constraint
+  // happens far from the optimum (on the canonical FRLQ problem COBYLA ended 28 % above it on
+  // FTOL_REACHED). A fresh local run from the best point rebuilds the model with a full-size
+  // initial step; the start counts as converged only when such a restart confirms the point
+  // (improves the best objective by less than polish_tolerance, relative).
+  StartOutcome Polish(const std::string& stage_name, StageResult last,
+                      ProblemEvaluator& evaluator) {
+    int restarts = 0;
+    bool confirmed = nlopt_options_.polish_restarts == 0;
+    while (!confirmed && restarts < nlopt_options_.polish_restarts) {
+      const BestPoint before = evaluator.start_best();
+      if (before.empty()) break;
+      Eigen::VectorXd x = before.x;
+      last = RunStage(LocalAlgorithm(nlopt_options_.local_algorithm),
+                      nlopt_options_.local_max_evaluations, /*is_global=*/false, x, evaluator);
+      ++restarts;
+      if (evaluator.StopRequested() || Translate(last.result) != TerminationType::kConverged) {
+        break;
+      }
+      const BestPoint& after = evaluator.start_best();
+      const bool same_status = before.feasible == after.feasible;
+      const double reference = before.feasible ? before.objective : before.violation;
+      const double now = after.feasible ? after.objective : after.violation;
+      // Relative to max(|f|, 1): an objective converging to 0 (a least-squares fit) is
+      // confirmed by a tiny absolute change, not by ever-larger relative ones.
+      confirmed = same_status && reference - now <= nlopt_options_.polish_tolerance *
+                                                        std::max(std::abs(reference), 1.0);
+    }
+    StartOutcome outcome = Outcome(last, stage_name);
+    outcome.message += "; " + std::to_string(restarts) + " polishing restart" +
+                       (restarts == 1 ? "" : "s");
+    if (!confirmed && outcome.termination == TerminationType::kConverged) {
+      // Every restart still improved the point: not a verified optimum.
+      outcome.termination = TerminationType::kMaxEvaluations;
+      outcome.message += ", each still improving by more than polish_tolerance = " +
+                         FormatNumber(nlopt_options_.polish_tolerance) +
+                         " (polish_restarts used up)";
+    } else if (confirmed && restarts > 0) {
+      outcome.message += ", the last confirmed the point";
+    }
+    return outcome;
+  }
+
+  static std::string FormatNumber(double value) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.3g", value);
+    return buffer;
+  }
+
   static StartOutcome Outcome(const StageResult& stage, const std::string& stage_name) {
     StartOutcome outcome;
     outcome.termination = Translate(stage.result);

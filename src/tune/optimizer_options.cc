@@ -84,6 +84,10 @@ bool NLoptOptions::IsValid(std::string* error) const {
   if (!(auglag_subproblem_fraction > 0.0 && auglag_subproblem_fraction <= 1.0))
     return Invalid(error, o, "auglag_subproblem_fraction", auglag_subproblem_fraction,
                    "must be in (0, 1]");
+  if (polish_restarts < 0 || polish_restarts > 100)
+    return Invalid(error, o, "polish_restarts", polish_restarts, "must be in [0, 100]");
+  if (!(polish_tolerance > 0.0 && polish_tolerance < 1.0))
+    return Invalid(error, o, "polish_tolerance", polish_tolerance, "must be in (0, 1)");
   return true;
 }
 

@@ -115,6 +115,17 @@ struct NLoptOptions {
   /// budget. Range (0, 1]. Default 0.2: AUGLAG needs several penalty updates,
   /// each a full subproblem solve.
   double auglag_subproblem_fraction = 0.2;
+  /// Restarts of the local stage from its best point after it converged (a fresh model with
+  /// the full initial step each time), until one improves the best objective (the violation
+  /// while infeasible) by less than polish_tolerance relative. A start whose restarts are used
+  /// up while still improving is reported as not converged (kMaxEvaluations). Range [0, 100];
+  /// 0 = accept the local stage's own test. Default 6: COBYLA's linear models stop early on a
+  /// curved active constraint; on the canonical FRLQ problem 2-4 restarts reach the optimum.
+  int polish_restarts = 6;
+  /// Improvement of the objective, relative to max(|f|, 1), below which a polishing restart
+  /// confirms the point.
+  /// Range (0, 1). Default 1e-5 (a hundredth of the 0.1 % the tuned designs are compared at).
+  double polish_tolerance = 1e-5;
 
   /// True when every field is valid; otherwise false with *error naming field,
   /// value and constraint (error may be nullptr).

@@ -38,6 +38,8 @@ json ToJson(const OptimizationSummary& s) {
                       {"max_constraint_violation", JsonNumber(r.max_constraint_violation)},
                       {"feasible", r.feasible},
                       {"termination", ToString(r.termination)},
+                      {"message", r.message},
+                      {"x", std::vector<double>(r.x.data(), r.x.data() + r.x.size())},
                       {"backend_status", r.backend_status.name},
                       {"evaluations", r.evaluations},
                       {"wall_time_s", r.wall_time_s}});
@@ -58,6 +60,12 @@ json ToJson(const OptimizationSummary& s) {
               {"iterations", s.num_iterations},
               {"wall_time_s", s.wall_time_s},
               {"best_start", s.best_start},
+              // Agreement of the starts (issue 10 item 4): starts converged on the backend's
+              // x/f test, and the largest distance of another feasible start's optimum from the
+              // best one (max-norm in the optimizer's [0, 1] coordinates; relative objective).
+              {"num_converged_starts", s.num_converged_starts},
+              {"start_spread_x", JsonNumber(s.start_spread)},
+              {"start_spread_objective_fraction", JsonNumber(s.start_objective_spread)},
               {"starts", starts}};
 }
 

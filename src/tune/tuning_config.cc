@@ -110,7 +110,8 @@ void ReadOptimizer(const YamlView& node, TuningConfig& config) {
   if (!o.IsValid(&error)) node.Fail("valid optimizer options (" + error + ")");
   if (auto n = node.Optional("nlopt")) {
     n->CheckKeys({"global_algorithm", "local_algorithm", "global_max_evaluations",
-                  "local_max_evaluations", "population", "local_initial_step_fraction"});
+                  "local_max_evaluations", "population", "local_initial_step_fraction",
+                  "polish_restarts", "polish_tolerance"});
     NLoptOptions& nl = config.nlopt;
     nl.global_algorithm = n->GetString("global_algorithm", nl.global_algorithm);
     nl.local_algorithm = n->GetString("local_algorithm", nl.local_algorithm);
@@ -119,6 +120,8 @@ void ReadOptimizer(const YamlView& node, TuningConfig& config) {
     nl.population = n->GetInt("population", nl.population);
     nl.local_initial_step_fraction =
         n->GetDouble("local_initial_step_fraction", nl.local_initial_step_fraction);
+    nl.polish_restarts = n->GetInt("polish_restarts", nl.polish_restarts);
+    nl.polish_tolerance = n->GetDouble("polish_tolerance", nl.polish_tolerance);
     if (!nl.IsValid(&error)) n->Fail("valid NLopt options (" + error + ")");
   }
   if (auto i = node.Optional("ipopt")) {
@@ -171,13 +174,15 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
     if (YamlKeyRecorder* recorder = YamlKeyRecorder::Active()) {
       recorder->RecordKey(models->file(), models->path(), "<name>s_m");
     }
-    std::vector<std::string> allowed = {"sweep", "samples", "parameter_samples"};
+    std::vector<std::string> allowed = {"sweep", "samples", "parameter_samples",
+                                        "from_identification"};
     std::vector<ParameterSweep> deprecated_sweeps;
     if (models->IsMap()) {
       for (const auto& entry : models->node()) {
         if (!entry.first.IsScalar()) continue;  // CheckKeys below names it
         const std::string key = entry.first.Scalar();
-        const bool known = key == "sweep" || key == "samples" || key == "parameter_samples";
+        const bool known = key == "sweep" || key == "samples" || key == "parameter_samples" ||
+                           key == "from_identification";
         if (known || key.size() <= 3 || key.compare(key.size() - 3, 3, "s_m") != 0) continue;
         std::string parameter = key;
         parameter.erase(parameter.size() - 3, 1);  // "...s_m" -> "..._m"
@@ -222,6 +227,29 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
       }
       if (config.models.parameter_sample_count > 0 && config.models.parameter_relative_sd.empty()) {
         samples->Fail("relative_sd for at least one parameter when count > 0");
+      }
+    }
+    // Truth models drawn from an identification result's covariance (issue 10 item 6); the file
+    // itself is read when the models are built (BuildTruthModels), like parameters_file.
+    if (auto fit = models->Optional("from_identification")) {
+      fit->CheckKeys({"file", "samples", "seed", "validation_samples"});
+      config.models.identification_file = fit->Required("file").AsString();
+      if (config.models.identification_file.empty()) fit->Required("file").Fail("a path");
+      config.models.identification_sample_count = fit->GetInt("samples", 0);
+      if (config.models.identification_sample_count < 0 ||
+          config.models.identification_sample_count > kMaxParameterSamples) {
+        fit->Required("samples").Fail("an integer in [0, " +
+                                      std::to_string(kMaxParameterSamples) + "]");
+      }
+      const std::optional<std::int64_t> seed =
+          IntegerInRange(fit->GetDouble("seed", 1.0), 0, std::int64_t{1} << 53);
+      if (!seed) fit->Required("seed").Fail("an integer in [0, 2^53]");
+      config.models.identification_seed = static_cast<std::uint64_t>(*seed);
+      config.models.validation_sample_count =
+          fit->GetInt("validation_samples", config.models.validation_sample_count);
+      if (config.models.validation_sample_count < 0 ||
+          config.models.validation_sample_count > 10000) {
+        fit->Required("validation_samples").Fail("an integer in [0, 10000]");
       }
     }
   }

@@ -110,6 +110,18 @@ struct TruthModelSet {
   std::uint64_t parameter_sample_seed = 1;
   /// name -> relative standard deviation of a log-normal perturbation.
   std::map<std::string, double> parameter_relative_sd;
+  /// models.from_identification: truth models drawn from an identification result's
+  /// covariance (fit.json; tune/identified_uncertainty.h), each draw combined with every sweep
+  /// value. Empty = none.
+  std::string identification_file;
+  /// Draws that enter the worst case (models.from_identification.samples). Range [0, 1000].
+  int identification_sample_count = 0;
+  /// Seed of those draws (models.from_identification.seed). Default 1.
+  std::uint64_t identification_seed = 1;
+  /// Independent draws (another stream of the same seed) on which the tuned design is judged
+  /// afterwards: the spec yield of the result (models.from_identification.validation_samples).
+  /// Range [0, 10000]. Default 200.
+  int validation_sample_count = 200;
 };
 
 /// How each design is simulated. The loop signals and the disturbance tests are the problem's

@@ -12,6 +12,7 @@
 #include "core/input_error.h"
 #include "model/parameter_overrides.h"
 #include "model/problem.h"
+#include "tune/identified_uncertainty.h"
 
 namespace frlq {
 namespace {
@@ -29,6 +30,57 @@ std::string Number(double value) {
 }
 
 }  // namespace
+
+namespace {
+
+// The fit's draws as parameter vectors over `nominal` (parameters the fit does not name keep
+// their values). Throws InputError when the fit names a parameter the problem lacks.
+std::vector<Eigen::VectorXd> IdentificationDraws(const TuningConfig& config,
+                                                 const MechanicalNetwork& network,
+                                                 const Eigen::VectorXd& nominal, int count,
+                                                 std::uint64_t seed) {
+  const IdentifiedUncertainty fit = LoadIdentifiedUncertainty(
+      config.models.identification_file, config.path, "models.from_identification.file");
+  for (const IdentifiedParameter& p : fit.parameters) {
+    if (!network.HasParameter(p.name)) {
+      throw InputError(config.models.identification_file, "parameters", p.name,
+                       "a parameter of " + network.file() + " (the identification was of " +
+                           "another model than the tuning problem's)");
+    }
+  }
+  std::vector<Eigen::VectorXd> out;
+  for (const auto& draw : fit.Draw(count, seed)) {
+    Eigen::VectorXd p = nominal;
+    for (const auto& [name, value] : draw) p[network.ParameterIndex(name)] = value;
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::uint64_t ValidationSeed(const TuningConfig& config) {
+  // Another stream of the same seed: a fixed odd offset (the golden-ratio increment of
+  // splitmix64), so that no validation draw repeats a tuning draw.
+  return config.models.identification_seed + 0x9E3779B97F4A7C15ULL;
+}
+
+std::vector<TruthModel> BuildValidationModels(const TuningConfig& config) {
+  if (config.models.identification_file.empty() || config.models.validation_sample_count == 0) {
+    return {};
+  }
+  TuningConfig validation = config;
+  validation.models.parameter_sample_count = 0;
+  validation.models.identification_sample_count = config.models.validation_sample_count;
+  validation.models.identification_seed = ValidationSeed(config);
+  std::vector<TruthModel> models = BuildTruthModels(validation);
+  // Drop the nominal plants: the validation set is the draws only.
+  std::vector<TruthModel> draws;
+  for (TruthModel& m : models) {
+    if (m.identification_draw >= 0) draws.push_back(std::move(m));
+  }
+  return draws;
+}
 
 std::vector<TruthModel> BuildTruthModels(const TuningConfig& config) {
   Problem problem = LoadProblem(config.problem_directory, config.parameters_file);
@@ -66,6 +118,15 @@ std::vector<TruthModel> BuildTruthModels(const TuningConfig& config) {
     }
     samples.push_back(p);
   }
+  // Draws from the identification's covariance, after the log-normal ones.
+  const std::size_t first_draw = samples.size();
+  if (!config.models.identification_file.empty() && config.models.identification_sample_count > 0) {
+    for (Eigen::VectorXd& p :
+         IdentificationDraws(config, network, nominal, config.models.identification_sample_count,
+                             config.models.identification_seed)) {
+      samples.push_back(std::move(p));
+    }
+  }
   // Cartesian product of the sweeps, the last varying fastest (an odometer over the indices).
   std::size_t combinations = 1;
   for (const ParameterSweep& sweep : config.models.sweep) combinations *= sweep.values.size();
@@ -92,9 +153,16 @@ std::vector<TruthModel> BuildTruthModels(const TuningConfig& config) {
       }
       TruthModel m;
       m.swept_values = swept;
-      m.parameter_sample = s == 0 ? -1 : static_cast<int>(s) - 1;
-      m.label = label.empty() ? (s == 0 ? "nominal" : "sample " + std::to_string(s - 1))
-                              : label + (s == 0 ? "" : ", sample " + std::to_string(s - 1));
+      std::string sample_label;
+      if (s >= first_draw) {
+        m.identification_draw = static_cast<int>(s - first_draw);
+        sample_label = "fit draw " + std::to_string(s - first_draw);
+      } else if (s > 0) {
+        m.parameter_sample = static_cast<int>(s) - 1;
+        sample_label = "sample " + std::to_string(s - 1);
+      }
+      m.label = label.empty() ? (s == 0 ? "nominal" : sample_label)
+                              : label + (s == 0 ? "" : ", " + sample_label);
       m.plant = network.AssembleStateSpace(p);
       models.push_back(std::move(m));
     }

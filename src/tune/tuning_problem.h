@@ -35,7 +35,8 @@ struct TruthModel {
   /// The swept parameters' values of this model (name, value in the parameter's unit), in the
   /// order of the config's models.sweep.
   std::vector<std::pair<std::string, double>> swept_values;
-  int parameter_sample = -1;  ///< -1 = nominal parameters
+  int parameter_sample = -1;  ///< log-normal sample (models.samples); -1 = none
+  int identification_draw = -1;  ///< draw from models.from_identification; -1 = none
   StateSpace plant;
 };
 
@@ -43,6 +44,12 @@ struct TruthModel {
 /// product of the sweeps, log-normal parameter samples drawn with the configured seed). Throws
 /// InputError for unknown parameter names and unphysical swept values.
 std::vector<TruthModel> BuildTruthModels(const TuningConfig& config);
+
+/// The validation plants of models.from_identification: validation_sample_count draws from an
+/// independent stream (ValidationSeed), each at every sweep combination; empty without it.
+std::vector<TruthModel> BuildValidationModels(const TuningConfig& config);
+/// Seed of the validation draws: another stream of models.from_identification.seed.
+std::uint64_t ValidationSeed(const TuningConfig& config);
 
 /// The EvaluationOptions of a config's evaluation settings on a problem: the simulation
 /// settings from `settings`, the loop signals and disturbance tests from the spec

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include "control/controller.h"
 #include "core/input_error.h"
 #include "core/result_directory.h"
 #include "model/problem.h"
+#include "tune/identified_uncertainty.h"
 #include "tune/nonlinear_tuning_result.h"
 #include "tune/optimizer.h"
 #include "tune/result_json.h"
@@ -26,6 +28,60 @@ const char* ToString(TuningStatus status) {
   }
   return "?";
 }
+
+std::string RobustnessValidation::Line() const {
+  std::string fixed;
+  for (const std::string& name : not_sampled) fixed += (fixed.empty() ? "" : ", ") + name;
+  char buffer[512];
+  std::snprintf(buffer, sizeof buffer,
+                "spec met on %d/%d plausible plants (%d independent draws from %s%s%s), worst "
+                "settling %.4g s, worst overshoot %.3g, worst peak command %.4g",
+                spec_met, plants, draws, identification_file.c_str(),
+                fixed.empty() ? "" : "; not determined by the data, held fixed: ", fixed.c_str(),
+                worst_settling_time_s, worst_overshoot_fraction, worst_peak_command);
+  return buffer;
+}
+
+namespace {
+
+RobustnessValidation ValidateOnIdentifiedUncertainty(const TuningConfig& config,
+                                                     const TuningProblem& tuning, const Spec& spec,
+                                                     const StateSpace& design_model,
+                                                     const Eigen::VectorXd& x) {
+  RobustnessValidation v;
+  v.identification_file = config.models.identification_file;
+  v.seed = ValidationSeed(config);
+  v.draws = config.models.validation_sample_count;
+  v.not_sampled = LoadIdentifiedUncertainty(config.models.identification_file, config.path,
+                                            "models.from_identification.file")
+                      .unsampled_names();
+  // The verdict of `frlq evaluate` (the spec, margins included), without time series.
+  EvaluationOptions options = MakeEvaluationOptions(config, spec);
+  options.compute_margins = true;
+  const Eigen::VectorXd design_x = tuning.DesignPart(x);
+  for (const TruthModel& m : BuildValidationModels(config)) {
+    const DesignEvaluator evaluator(m.plant, design_model, spec, options);
+    const DesignEvaluation e =
+        config.design.controller() == ControllerKind::kPd
+            ? evaluator.EvaluatePd(config.design.ToPdGains(design_x).kp_per_m,
+                                   config.design.ToPdGains(design_x).kd_per_m_s)
+            : evaluator.Evaluate(config.design.ToWeights(design_x));
+    ++v.plants;
+    if (e.ok()) ++v.spec_met;
+    const double settling = e.evaluated() && e.step.settling_time_absolute_s
+                                ? *e.step.settling_time_absolute_s
+                                : std::numeric_limits<double>::infinity();
+    v.worst_settling_time_s = std::max(v.worst_settling_time_s, settling);
+    if (e.evaluated()) {
+      v.worst_overshoot_fraction = std::max(v.worst_overshoot_fraction, e.step.overshoot_fraction);
+      v.worst_peak_command = std::max(v.worst_peak_command, e.step.peak_input);
+    }
+    v.worst_objective_metric = std::max(v.worst_objective_metric, tuning.ObjectiveMetric(e));
+  }
+  return v;
+}
+
+}  // namespace
 
 TuningOutcome RunTuning(const TuningConfig& config, const TuningRunOptions& run_options) {
   TuningOutcome outcome;
@@ -87,6 +143,10 @@ TuningOutcome RunTuning(const TuningConfig& config, const TuningRunOptions& run_
         outcome.constraints_met_on_all_models && MeetsConstraints(e, config.constraints);
     outcome.worst_objective_metric =
         std::max(outcome.worst_objective_metric, tuning.ObjectiveMetric(e));
+  }
+  if (!config.models.identification_file.empty() && config.models.validation_sample_count > 0) {
+    outcome.validation = ValidateOnIdentifiedUncertainty(config, tuning, problem.spec,
+                                                         design_it->second, outcome.summary.x);
   }
   const bool all_met = outcome.spec_met_on_all_models && outcome.constraints_met_on_all_models;
   if (outcome.summary.termination == TerminationType::kInfeasible) {
@@ -169,6 +229,26 @@ nlohmann::json TuningOutcome::ToJson(const TuningConfig& config) const {
                               {"config_value", JsonNumber(t.config_value)}});
   }
   json warnings_json = warnings;
+  json validation_json = nullptr;
+  if (validation) {
+    validation_json = json{{"identification_file", validation->identification_file},
+                           {"seed", validation->seed},
+                           {"draws", validation->draws},
+                           {"plants", validation->plants},
+                           {"spec_met", validation->spec_met},
+                           {"yield_fraction", validation->plants > 0
+                                                  ? JsonNumber(static_cast<double>(
+                                                                   validation->spec_met) /
+                                                               validation->plants)
+                                                  : json()},
+                           {"worst_settling_time_s", JsonNumber(validation->worst_settling_time_s)},
+                           {"worst_overshoot_fraction",
+                            JsonNumber(validation->worst_overshoot_fraction)},
+                           {"worst_peak_command", JsonNumber(validation->worst_peak_command)},
+                           {"worst_objective_value", JsonNumber(validation->worst_objective_metric)},
+                           {"not_sampled", validation->not_sampled},
+                           {"line", validation->Line()}};
+  }
   return json{{"schema", "frlq.tuning_result"},
               {"schema_version", kTuningResultSchemaVersion},
               {"status", ToString(status)},
@@ -187,6 +267,7 @@ nlohmann::json TuningOutcome::ToJson(const TuningConfig& config) const {
               {"worst_case", WorstCaseJson(evaluations)},
               {"evaluations", evaluations_json},
               {"optimizer", frlq::ToJson(summary)},
+              {"robustness_validation", validation_json},
               {"warnings", warnings_json}};
 }
 
@@ -281,6 +362,7 @@ void WriteTuningResults(const TuningConfig& config, const TuningOutcome& outcome
   summary << "status: " << ToString(outcome.status) << " — " << outcome.message << "\n"
           << "spec (" << config.problem_directory << "/spec.yaml) met on every model: "
           << (outcome.spec_met_on_all_models ? "yes" : "no") << "\n";
+  if (outcome.validation) summary << "validation: " << outcome.validation->Line() << "\n";
   for (const TightenedLimit& t : outcome.tightened) {
     summary << "tightened by the config: " << t.key << " = " << t.config_value << " (spec: "
             << (t.spec_value ? std::to_string(*t.spec_value) : std::string("none")) << ")\n";

@@ -17,6 +17,7 @@
 
 #include <functional>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -44,6 +45,23 @@ struct TuningRunOptions {
   std::function<void(const ProgressReport&)> progress;
 };
 
+/// The tuned design judged on independent draws from the identification's covariance
+/// (models.from_identification.validation_samples): the spec yield over plausible plants.
+struct RobustnessValidation {
+  std::string identification_file;
+  std::uint64_t seed = 0;       ///< of the validation draws (ValidationSeed)
+  int draws = 0;                ///< validation draws
+  int plants = 0;               ///< draws x sweep combinations evaluated
+  int spec_met = 0;             ///< plants on which the design meets the spec
+  double worst_settling_time_s = 0.0;  ///< +inf when a plant never settles
+  double worst_overshoot_fraction = 0.0;
+  double worst_peak_command = 0.0;
+  double worst_objective_metric = 0.0;  ///< physical units (ObjectiveUnit)
+  std::vector<std::string> not_sampled;  ///< fitted parameters the data did not determine
+  /// "spec met on 200/200 plausible plants (draws from FILE), worst settling 0.497 s".
+  std::string Line() const;
+};
+
 struct TuningOutcome {
   TuningStatus status = TuningStatus::kOptimizerFailed;
   std::string message;
@@ -59,6 +77,8 @@ struct TuningOutcome {
   bool spec_met_on_all_models = false;
   /// The config's constraints (the spec, possibly tightened) met on every truth model.
   bool constraints_met_on_all_models = false;
+  /// Present with models.from_identification and validation_samples > 0.
+  std::optional<RobustnessValidation> validation;
   /// The limits the config tightened (copied from TuningConstraints).
   std::vector<TightenedLimit> tightened;
   bool spec_met() const { return status == TuningStatus::kSpecMet; }
