@@ -11,6 +11,7 @@
 #include "core/provenance.h"
 #include "core/result_directory.h"
 #include "core/yaml_view.h"
+#include "frf/frf_report.h"
 #include "frf/time_log.h"
 
 namespace frlq::frf {
@@ -309,6 +310,19 @@ FrfOutcome RunFrf(const FrfConfig& config, const std::string& command_line) {
   directory.Write("frf.json", j.dump(2) + "\n");
   directory.Write("summary.txt", out.summary_text);
   directory.Write("provenance.json", provenance.ToJson().dump(2) + "\n");
+  FrfReportInputs report;
+  report.title = "frlq frf: " + config.output_column + " / " + config.input_column;
+  report.input_label = config.input_column;
+  report.output_label = config.output_column;
+  report.run = {{"tool", provenance.tool + " " + provenance.version},
+                {"git commit", provenance.git_commit},
+                {"date (UTC)", provenance.date_utc},
+                {"command", provenance.command_line},
+                {"sample rate [Hz]", Number(rate)},
+                {"hold correction", config.zoh_correction ? "zoh" : "none"}};
+  report.config_path = config.config_path;
+  report.config_text = config.config_text;
+  directory.Write("report.html", RenderFrfReport(e, report));
   directory.Commit();
   out.result_directory = config.output_directory;
   return out;

@@ -22,7 +22,7 @@
 // Files written: frf.csv (frequency_hz, real, imag, weight, coherence_gamma2, sd_abs,
 // ci_radius_abs and, periodic, noise_sd_abs, nonlinear_sd_abs; `weight` = 1/sd(ln|H|), which
 // identify's default column detection reads), frf.json (frlq.frf_estimate v1), summary.txt,
-// provenance.json.
+// provenance.json, report.html (Bode plot with confidence band and coherence, frf_report.h).
 #pragma once
 
 #include <optional>
