@@ -1,6 +1,6 @@
 // `frlq frf CONFIG.yaml`: estimate a frequency response (H1, H2, closed-loop indirect, or exact
 // per-period) with coherence and confidence discs from logged time series, and write frf.csv in
-// the form `frlq identify` reads (see frf/frf_config.h). Exit status 0; 1 when some bins had no
+// the form `frlq identify` reads and report.html with its Bode plot (see frf/frf_config.h). Exit status 0; 1 when some bins had no
 // excitation and were dropped (status no_excitation_at_some_bins; the result is written); 2 for
 // bad input.
 #include <iostream>
