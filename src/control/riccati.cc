@@ -730,6 +730,200 @@ constexpr int kMaxRestartNewtonSteps = 60;
 // rounding threshold 100 eps ||H~|| of AxisThreshold still applies.
 constexpr double kNearAxisTolerance = 4 * kEps;
 
+// Condition and forward error estimates of an iterate (step 10 of the method).
+struct Assessment {
+  double condition = 0.0, forward_error = 0.0, gain_error = 0.0, theta = 0.0;
+};
+
+Assessment Assess(const Problem& p, const Eigen::VectorXd& d, const Iterate& best) {
+  // Computed in the balanced state coordinates x = D x~ (Ac~ = D^-1 Ac D): the Lyapunov/Stein
+  // operator commutes with the congruence, Omega~^-1(D C D) = D Omega^-1(C) D, so the results are
+  // the same matrices, but a closed loop whose entries span 16 decades (badly scaled data) has a
+  // Schur form whose small pivots are lost against the large ones when left unscaled.
+  Assessment a;
+  const Eigen::VectorXd d_inv = d.cwiseInverse();
+  const ClosedLoopSchur schur =
+      ComputeClosedLoopSchur(d_inv.asDiagonal() * (p.A - p.B * best.K) * d.asDiagonal());
+  Eigen::MatrixXd correction, Y;
+  const bool solved_correction = SolveClosedLoopEquation(
+      schur, d.asDiagonal() * best.residual * d.asDiagonal(), p.discrete, correction);
+  const Eigen::MatrixXd d_squared = d.cwiseAbs2().asDiagonal();
+  const bool solved_identity = SolveClosedLoopEquation(schur, d_squared, p.discrete, Y);
+  if (solved_correction) correction = d_inv.asDiagonal() * correction * d_inv.asDiagonal();
+  if (solved_identity) Y = d_inv.asDiagonal() * Y * d_inv.asDiagonal();
+  const double x_norm = std::max(best.X.norm(), std::numeric_limits<double>::min());
+  const double theta = solved_identity ? Y.norm() : std::numeric_limits<double>::infinity();
+  const double a_norm = p.A.norm(), g_norm = p.G.norm(), q_norm = p.Q.norm();
+  const double numerator =
+      p.discrete ? q_norm + a_norm * a_norm * x_norm + a_norm * a_norm * g_norm * x_norm * x_norm
+                 : q_norm + 2.0 * a_norm * x_norm + g_norm * x_norm * x_norm;
+  a.condition = std::max(1.0, theta * numerator / x_norm);
+  a.theta = theta;
+  // The next Newton correction, computed from the rounded residual, already contains the
+  // rounding floor; the norm-based cond * eps is far too pessimistic to add (measured: 1e13 and
+  // more on stiff chains whose X is accurate to 1e-12).
+  a.forward_error =
+      solved_correction ? correction.norm() / x_norm : std::numeric_limits<double>::infinity();
+  // First-order error of the gain from the same correction dX: CARE dK = R^-1 B' dX; DARE
+  // dK = (R + B'XB)^-1 B' dX (A - BK). K is often far better conditioned than X (CAREX 2.8 at
+  // eps = 1e-6: X error 4e-4, K error 3e-10, both predicted), and K is what a design uses.
+  double gain_error = std::numeric_limits<double>::infinity();
+  if (solved_correction) {
+    Eigen::MatrixXd dK;
+    double natural_scale = 0.0;  // size of the map X -> K times ||X||
+    if (!p.discrete) {
+      const Eigen::MatrixXd map = p.r_factor.solve(p.B.transpose());
+      dK = map * correction;
+      natural_scale = map.norm() * x_norm;
+    } else {
+      Eigen::MatrixXd S = p.R + p.B.transpose() * best.X * p.B;
+      S = 0.5 * (S + S.transpose()).eval();
+      const Eigen::MatrixXd map = S.ldlt().solve(p.B.transpose());
+      const Eigen::MatrixXd closed_loop = p.A - p.B * best.K;
+      dK = map * correction * closed_loop;
+      natural_scale = map.norm() * x_norm * closed_loop.norm();
+    }
+    // A gain far below its natural scale (DAREX 4.1: K = 0 exactly, computed as 1e-18) has no
+    // meaningful relative error; it is measured against kGainScaleFloor times that scale.
+    const double k_scale = std::max(best.K.norm(), kGainScaleFloor * natural_scale);
+    gain_error = k_scale > 0.0 ? dK.norm() / k_scale : 0.0;
+    if (!std::isfinite(gain_error)) gain_error = std::numeric_limits<double>::infinity();
+  }
+  a.gain_error = gain_error;
+  return a;
+}
+
+// ---- Extended-precision refinement (x87 80-bit long double, eps 5.4e-20) ----
+// Newton-Kleinman / Hewer as mixed-precision iterative refinement: X, K and the residual are
+// kept and computed in long double from the exact double data, the correction equation is
+// solved in double (Bartels-Stewart as in Refine). A correction computed to relative accuracy
+// delta < 1 still contracts the error by about delta per step, so the iteration converges to
+// the accuracy at which the residual is computed (about 1e3 times better than in double), as long
+// as the double Lyapunov/Stein solve is not hopeless. This is what the badly conditioned cases
+// need: their double residual is dominated by cancellation of terms of size ||X|| ||A||, not by
+// an inaccurate correction. Products use Eigen's generic (non-BLAS) kernels; the stage runs only
+// when the double result would be refused, so ordinary problems pay nothing.
+using LongMatrix = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+constexpr long double kLongEps = std::numeric_limits<long double>::epsilon();
+// Steps of the extended stage: linear convergence with a factor of at most about 1e-3 (the
+// double correction's accuracy on the cases that need it) reaches the long double floor from a
+// double-accurate start in a few steps; two steps without a smaller residual end it.
+constexpr int kMaxExtendedSteps = 20;
+constexpr int kMaxExtendedStalls = 2;
+
+struct ExtendedProblem {
+  LongMatrix A, B, Q, R, N;
+  Eigen::LLT<LongMatrix> r_factor;
+};
+
+bool ExtendedGain(const Problem& p, const ExtendedProblem& e, const LongMatrix& X,
+                  LongMatrix& K) {
+  if (!p.discrete) {
+    K = e.r_factor.solve(e.B.transpose() * X + e.N.transpose());
+  } else {
+    const LongMatrix XB = X * e.B;
+    LongMatrix S = e.R + e.B.transpose() * XB;
+    S = (0.5L * (S + S.transpose())).eval();
+    Eigen::LDLT<LongMatrix> factor(S);
+    if (factor.info() != Eigen::Success) return false;
+    K = factor.solve(XB.transpose() * e.A + e.N.transpose());
+  }
+  return K.allFinite();
+}
+
+// Same residual and relative residual as ComputeResidual, in long double.
+ResidualParts ExtendedResidual(const Problem& p, const ExtendedProblem& e, const LongMatrix& X,
+                               const LongMatrix& K, LongMatrix& residual) {
+  ResidualParts parts;
+  long double denominator = 0.0L;
+  if (!p.discrete) {
+    const LongMatrix XA = X * e.A;
+    const LongMatrix quadratic = (X * e.B + e.N) * K;
+    residual = XA + XA.transpose() - quadratic + e.Q;
+    denominator = e.Q.norm() + 2.0L * XA.norm() + quadratic.norm();
+  } else {
+    const LongMatrix XA = X * e.A;
+    const LongMatrix AXA = e.A.transpose() * XA;
+    const LongMatrix quadratic = (XA.transpose() * e.B + e.N) * K;
+    residual = AXA - quadratic + e.Q - X;
+    denominator = X.norm() + AXA.norm() + quadratic.norm() + e.Q.norm();
+  }
+  residual = (0.5L * (residual + residual.transpose())).eval();
+  const long double norm = residual.norm();
+  parts.norm = static_cast<double>(norm);
+  parts.relative = static_cast<double>(denominator > 0.0L ? norm / denominator : norm);
+  return parts;
+}
+
+bool AllPolesStable(const Problem& p, const RiccatiOptions& o, const Eigen::MatrixXd& K,
+                    Eigen::VectorXcd* poles) {
+  Eigen::EigenSolver<Eigen::MatrixXd> eigen(p.A - p.B * K, /*computeEigenvectors=*/false);
+  if (eigen.info() != Eigen::Success) return false;
+  *poles = eigen.eigenvalues();
+  for (Eigen::Index i = 0; i < poles->size(); ++i) {
+    if (!PoleIsStable((*poles)(i), p.discrete, o.imaginary_axis_tolerance)) return false;
+  }
+  return true;
+}
+
+// Refines a stabilizing iterate in extended precision; on return `it` holds the best iterate
+// rounded to double with its extended-precision residual (rounded). Returns false when no
+// stabilizing iterate with a finite gain came out.
+bool ExtendedRefine(const Problem& p, const RiccatiOptions& o, const Eigen::VectorXd& d,
+                    Iterate& it) {
+  ExtendedProblem e;
+  e.A = p.A.cast<long double>();
+  e.B = p.B.cast<long double>();
+  e.Q = p.Q.cast<long double>();
+  e.R = p.R.cast<long double>();
+  e.N = p.N.cast<long double>();
+  e.r_factor.compute(e.R);
+  if (e.r_factor.info() != Eigen::Success) return false;
+  const Eigen::VectorXd d_inv = d.cwiseInverse();
+  LongMatrix X = it.X.cast<long double>(), K, residual;
+  if (!ExtendedGain(p, e, X, K)) return false;
+  ResidualParts parts = ExtendedResidual(p, e, X, K, residual);
+  LongMatrix best_X = X, best_K = K, best_residual = residual;
+  ResidualParts best_parts = parts;
+  int steps = 0, stalls = 0;
+  while (steps < kMaxExtendedSteps && parts.relative > 10.0 * static_cast<double>(kLongEps)) {
+    const Eigen::MatrixXd Ac = (e.A - e.B * K).cast<double>();
+    const ClosedLoopSchur schur = ComputeClosedLoopSchur(d_inv.asDiagonal() * Ac * d.asDiagonal());
+    const Eigen::MatrixXd r = residual.cast<double>();
+    Eigen::MatrixXd delta;
+    if (!SolveClosedLoopEquation(schur, d.asDiagonal() * r * d.asDiagonal(), p.discrete, delta)) {
+      break;
+    }
+    delta = d_inv.asDiagonal() * delta * d_inv.asDiagonal();
+    LongMatrix next_X = X + delta.cast<long double>();
+    next_X = (0.5L * (next_X + next_X.transpose())).eval();
+    LongMatrix next_K, next_residual;
+    if (!next_X.allFinite() || !ExtendedGain(p, e, next_X, next_K)) break;
+    Eigen::VectorXcd poles;
+    if (!AllPolesStable(p, o, next_K.cast<double>(), &poles)) break;
+    const ResidualParts next_parts = ExtendedResidual(p, e, next_X, next_K, next_residual);
+    ++steps;
+    if (!(next_parts.norm < parts.norm) && ++stalls >= kMaxExtendedStalls) break;
+    X = std::move(next_X);
+    K = std::move(next_K);
+    residual = std::move(next_residual);
+    parts = next_parts;
+    if (parts.norm < best_parts.norm) {
+      best_X = X;
+      best_K = K;
+      best_residual = residual;
+      best_parts = parts;
+    }
+  }
+  it.X = best_X.cast<double>();
+  it.K = best_K.cast<double>();
+  it.residual = best_residual.cast<double>();
+  it.parts = best_parts;
+  it.steps += steps;
+  it.stable = AllPolesStable(p, o, it.K, &it.poles);
+  return it.stable && it.X.allFinite() && it.K.allFinite();
+}
+
 CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
   CoreResult out;
   const Eigen::Index n = p.A.rows();
@@ -877,57 +1071,29 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
 
 
   // ---- Assessment: condition and forward error estimates from the final closed loop ----
-  // Computed in the balanced state coordinates x = D x~ (Ac~ = D^-1 Ac D): the Lyapunov/Stein
-  // operator commutes with the congruence, Omega~^-1(D C D) = D Omega^-1(C) D, so the results are
-  // the same matrices, but a closed loop whose entries span 16 decades (badly scaled data) has a
-  // Schur form whose small pivots are lost against the large ones when left unscaled.
-  const Eigen::VectorXd d_inv = d.cwiseInverse();
-  const ClosedLoopSchur schur =
-      ComputeClosedLoopSchur(d_inv.asDiagonal() * (p.A - p.B * best.K) * d.asDiagonal());
-  Eigen::MatrixXd correction, Y;
-  const bool solved_correction = SolveClosedLoopEquation(
-      schur, d.asDiagonal() * best.residual * d.asDiagonal(), p.discrete, correction);
-  const Eigen::MatrixXd d_squared = d.cwiseAbs2().asDiagonal();
-  const bool solved_identity = SolveClosedLoopEquation(schur, d_squared, p.discrete, Y);
-  if (solved_correction) correction = d_inv.asDiagonal() * correction * d_inv.asDiagonal();
-  if (solved_identity) Y = d_inv.asDiagonal() * Y * d_inv.asDiagonal();
-  const double x_norm = std::max(best.X.norm(), std::numeric_limits<double>::min());
-  double theta = solved_identity ? Y.norm() : std::numeric_limits<double>::infinity();
-  const double a_norm = p.A.norm(), g_norm = p.G.norm(), q_norm = p.Q.norm();
-  const double numerator =
-      p.discrete ? q_norm + a_norm * a_norm * x_norm + a_norm * a_norm * g_norm * x_norm * x_norm
-                 : q_norm + 2.0 * a_norm * x_norm + g_norm * x_norm * x_norm;
-  const double condition = std::max(1.0, theta * numerator / x_norm);
-  // The next Newton correction, computed from the rounded residual, already contains the
-  // rounding floor; the norm-based cond * eps is far too pessimistic to add (measured: 1e13 and
-  // more on stiff chains whose X is accurate to 1e-12).
-  const double forward_error =
-      solved_correction ? correction.norm() / x_norm : std::numeric_limits<double>::infinity();
-  // First-order error of the gain from the same correction dX: CARE dK = R^-1 B' dX; DARE
-  // dK = (R + B'XB)^-1 B' dX (A - BK). K is often far better conditioned than X (CAREX 2.8 at
-  // eps = 1e-6: X error 4e-4, K error 3e-10, both predicted), and K is what a design uses.
-  double gain_error = std::numeric_limits<double>::infinity();
-  if (solved_correction) {
-    Eigen::MatrixXd dK;
-    double natural_scale = 0.0;  // size of the map X -> K times ||X||
-    if (!p.discrete) {
-      const Eigen::MatrixXd map = p.r_factor.solve(p.B.transpose());
-      dK = map * correction;
-      natural_scale = map.norm() * x_norm;
-    } else {
-      Eigen::MatrixXd S = p.R + p.B.transpose() * best.X * p.B;
-      S = 0.5 * (S + S.transpose()).eval();
-      const Eigen::MatrixXd map = S.ldlt().solve(p.B.transpose());
-      const Eigen::MatrixXd closed_loop = p.A - p.B * best.K;
-      dK = map * correction * closed_loop;
-      natural_scale = map.norm() * x_norm * closed_loop.norm();
+  Assessment assessment = Assess(p, d, best);
+  // ---- Extended-precision refinement (only when the double result would be refused) ----
+  if (o.extended_precision_refinement && o.max_refinement_steps > 0 &&
+      (best.parts.relative > o.relative_residual_tolerance ||
+       !(assessment.gain_error <= o.max_forward_error_estimate))) {
+    Iterate extended = best;
+    if (ExtendedRefine(p, o, d, extended)) {
+      Assessment extended_assessment = Assess(p, d, extended);
+      // The extended iterate is rounded to double on return: add that rounding (one ulp).
+      extended_assessment.forward_error += kEps;
+      extended_assessment.gain_error += kEps;
+      if (extended.parts.relative <= o.relative_residual_tolerance &&
+          extended_assessment.gain_error <= o.max_forward_error_estimate) {
+        best = std::move(extended);
+        assessment = extended_assessment;
+        method += "-extended";
+      }
     }
-    // A gain far below its natural scale (DAREX 4.1: K = 0 exactly, computed as 1e-18) has no
-    // meaningful relative error; it is measured against kGainScaleFloor times that scale.
-    const double k_scale = std::max(best.K.norm(), kGainScaleFloor * natural_scale);
-    gain_error = k_scale > 0.0 ? dK.norm() / k_scale : 0.0;
-    if (!std::isfinite(gain_error)) gain_error = std::numeric_limits<double>::infinity();
   }
+  const double condition = assessment.condition;
+  const double forward_error = assessment.forward_error;
+  const double gain_error = assessment.gain_error;
+  const double theta = assessment.theta;
 
   out.solution.X = best.X;
   out.solution.K = best.K;

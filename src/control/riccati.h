@@ -126,6 +126,17 @@ struct RiccatiOptions {
   /// CAREX 2.8 at eps = 1e-6 (eigenvalues 5e-13 from the axis) is solved so to K error 3e-10.
   /// false: refuse such problems as kIllConditioned. Default true.
   bool resolve_near_axis = true;
+  /// When the double-precision result would be refused as kNotConverged (relative residual
+  /// above relative_residual_tolerance) or kIllConditioned (gain_error_estimate above
+  /// max_forward_error_estimate), refine it by Newton-Kleinman (CARE) / Hewer (DARE) steps whose
+  /// residual, X and K are computed in long double (x87 80-bit extended precision, eps 5.4e-20;
+  /// the correction equations stay in double: mixed-precision iterative refinement). The result
+  /// is returned only if its extended-precision residual and its gain error estimate (plus one
+  /// ulp for the rounding to double) pass the same tests; method gets the suffix "-extended" and
+  /// residual_norm / relative_residual are those of the extended iterate. Runs only on the
+  /// refusal path, so well-conditioned problems cost the same; max_refinement_steps = 0 turns it
+  /// off like every other refinement. Up to 20 extended steps. Default true.
+  bool extended_precision_refinement = true;
 
   bool IsValid(std::string* error) const;
 };

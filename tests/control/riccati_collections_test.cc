@@ -192,10 +192,10 @@ TEST(RiccatiCollections, CarexDefaultAndExtremeParameters) { CheckCollection("ca
 TEST(RiccatiCollections, StiffLightlyDampedChains) { CheckCollection("chains_mp.json", false, 20); }
 
 TEST(RiccatiCollections, WeightsOverTwelveDecadesContinuous) {
-  CheckCollection("wide_spectrum_mp.json", false, 6);
+  CheckCollection("wide_spectrum_mp.json", false, 8);
 }
 
-TEST(RiccatiCollections, DarexDefaultAndExtremeParameters) { CheckCollection("darex_mp.json", true, 18); }
+TEST(RiccatiCollections, DarexDefaultAndExtremeParameters) { CheckCollection("darex_mp.json", true, 20); }
 
 TEST(RiccatiCollections, WeightsOverTwelveDecadesDiscrete) {
   CheckCollection("wide_spectrum_dare_mp.json", true, 8);
