@@ -924,6 +924,35 @@ bool ExtendedRefine(const Problem& p, const RiccatiOptions& o, const Eigen::Vect
   return it.stable && it.X.allFinite() && it.K.allFinite();
 }
 
+// Confirmation of an undetectability verdict in extended precision. detectability_tolerance is
+// a few hundred ulps of double above rounding; a mode seen only through an eigenvalue of Q 16
+// decades below ||Q|| (CAREX 2.6 at eps = 1e8: ||Qv|| / ||Q|| = 1.5e-16) is at the rounding
+// level of double, where the test cannot tell "seen weakly" from "unseen". The data are exact
+// doubles, so the eigenvector v of the mode and ||Q v|| are recomputed in long double and the
+// mode counts as seen when ||Q v|| exceeds the same number of ulps of long double, i.e. the
+// threshold scaled by eps_long / eps_double = 2.4e-4. A truly unseen mode (Q v = 0 up to
+// rounding) stays at the long double rounding level and is still refused.
+bool SeenInExtendedPrecision(const Eigen::MatrixXd& A_s, const Eigen::MatrixXd& Q_s,
+                             Complex lambda, double threshold) {
+  using LongComplex = std::complex<long double>;
+  const LongMatrix A_l = A_s.cast<long double>();
+  Eigen::ComplexEigenSolver<LongMatrix> eigen(A_l, /*computeEigenvectors=*/true);
+  if (eigen.info() != Eigen::Success) return false;
+  Eigen::Index closest = 0;
+  for (Eigen::Index i = 1; i < eigen.eigenvalues().size(); ++i) {
+    const LongComplex target(lambda.real(), lambda.imag());
+    if (std::abs(eigen.eigenvalues()(i) - target) <
+        std::abs(eigen.eigenvalues()(closest) - target)) {
+      closest = i;
+    }
+  }
+  const Eigen::Matrix<LongComplex, Eigen::Dynamic, 1> v =
+      eigen.eigenvectors().col(closest).normalized();
+  const long double seen = (Q_s.cast<long double>().cast<LongComplex>() * v).norm();
+  const long double scaled = static_cast<long double>(threshold) * (kLongEps / kEps);
+  return std::isfinite(static_cast<double>(seen)) && seen > scaled;
+}
+
 CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
   CoreResult out;
   const Eigen::Index n = p.A.rows();
@@ -958,7 +987,8 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
           if (!unstable) continue;
           const Eigen::VectorXcd v = a_eigen.eigenvectors().col(i).normalized();
           const double seen = (Q_s.cast<Complex>() * v).norm();
-          if (seen <= o.detectability_tolerance * q_norm) {
+          if (seen <= o.detectability_tolerance * q_norm &&
+              !SeenInExtendedPrecision(A_s, Q_s, lambda, o.detectability_tolerance * q_norm)) {
             return fail(RiccatiStatus::kNoStabilizingSolution,
                         "(Q, A) not detectable: mode " + Num(lambda) + " of " +
                             std::string(p.has_cross_term ? "A - B R^-1 N'" : "A") +
@@ -1020,7 +1050,31 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
   if (!schur_error.empty() || !best.stable) {
     bool property = false;
     const std::string cause = DiagnoseByPbh(p, d, o, &property);
-    if (property) return fail(RiccatiStatus::kNoStabilizingSolution, cause);
+    if (property) {
+      // The PBH tests work at a fixed relative tolerance, so a mode at that distance from
+      // uncontrollability (CAREX 2.8 at eps = 1e-8: sigma_min = 1.4e-8) or a mode 1e-12 inside the
+      // unit circle (DAREX 2.5 at 1e12) is classified as a property although a stabilizing
+      // solution exists. Before claiming the property, the near-axis retry (rounding-level
+      // boundary threshold, extended-precision refinement) is tried: a solution that passes every
+      // check (stable loop, residual, gain error estimate) disproves both claims -- its gain
+      // stabilizes (A, B), and a mode on the boundary unobservable from Q would put Hamiltonian
+      // eigenvalues on the boundary, where no stabilizing solution exists.
+      if (o.resolve_near_axis && o.imaginary_axis_tolerance > kNearAxisTolerance) {
+        RiccatiOptions near = o;
+        near.imaginary_axis_tolerance = kNearAxisTolerance;
+        // Not combined with the extended stage: on DAREX 2.5 at 1e12 (closed-loop pole 1e-12
+        // inside the circle) that combination returned K with error 2e-8 while its estimate said
+        // 3e-16 -- the residual in long double no longer sees the error along the near-boundary
+        // direction, so the estimate cannot be trusted there.
+        near.extended_precision_refinement = false;
+        CoreResult retry = SolveCore(p, near);
+        if (retry.status == RiccatiStatus::kSuccess) {
+          retry.solution.method += "-near-axis";
+          return retry;
+        }
+      }
+      return fail(RiccatiStatus::kNoStabilizingSolution, cause);
+    }
     if (on_boundary && o.allow_indefinite_q) {
       // With an indefinite Q, boundary eigenvalues are possible for a stabilizable and
       // detectable problem: a property of the problem.
@@ -1039,6 +1093,11 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
       if (o.resolve_near_axis && o.imaginary_axis_tolerance > kNearAxisTolerance) {
         RiccatiOptions near = o;
         near.imaginary_axis_tolerance = kNearAxisTolerance;
+        // Not combined with the extended stage: on DAREX 2.5 at 1e12 (closed-loop pole 1e-12
+        // inside the circle) that combination returned K with error 2e-8 while its estimate said
+        // 3e-16 -- the residual in long double no longer sees the error along the near-boundary
+        // direction, so the estimate cannot be trusted there.
+        near.extended_precision_refinement = false;
         CoreResult retry = SolveCore(p, near);
         if (retry.status == RiccatiStatus::kSuccess) {
           retry.solution.method += "-near-axis";

@@ -100,6 +100,10 @@ struct RiccatiOptions {
   /// it is refused by design. Relative to the BALANCED Q (state scaling does not change it) and
   /// only a few hundred ulps above rounding: a mode seen by an eigenvalue of Q twelve decades
   /// below ||Q|| (ratio 1e-12) is detectable. (The former default 1e-10 refused such Q.)
+  /// A verdict of "undetectable" is confirmed in long double before the refusal (eigenvector
+  /// and ||Q v|| recomputed from the exact double data, threshold scaled by eps_long/eps_double):
+  /// a mode seen at the rounding level of double only (CAREX 2.6 at eps = 1e8, Q eigenvalues
+  /// 1e-8 .. 1e8) is detectable and the problem is solved.
   /// Range (0, 1). Default 1e-13.
   double detectability_tolerance = 1e-13;
   /// Tolerance of the PBH rank tests that name the cause of a refusal: a mode lambda is

@@ -33,15 +33,17 @@ namespace {
 using Eigen::MatrixXd;
 
 // Cases with a stabilizing solution that the solver refuses claiming a property of the problem.
-// CAREX 2.6 at eps = 1e8: Q = V diag(1e-8, 1, 1e8) V is positive definite, but after balancing
-// its smallest eigenvalue is 1e-16 relative, i.e. singular to working precision, and the
-// unstable mode is seen only through it. CAREX 2.8 at eps = 1e-8: the unstable pair 1e-8 +- i
-// is controllable with sigma_min[A - lambda I, B] = 1.4e-8, at the PBH tolerance.
-// DAREX 2.5 at tau = 1e12: A(1,1) = 1 - 1e-12 and B(1) = 1e-12, i.e. a mode 1e-12 inside the
-// unit circle reached through an input gain of 1e-12; numerically it is a mode on the circle, and
-// sigma_min[A - lambda I; Q] = 1.3e-9 falls below the PBH tolerance.
-const std::set<std::string> kKnownFalseClaims = {"carex2.6_eps1e+08", "carex2.8_eps1e-08",
-                                                 "darex2.5_1e+12"};
+// CAREX 2.8 at eps = 1e-8: the unstable pair 1e-8 +- i is controllable with
+// sigma_min[A - lambda I, B] = 1.4e-8, at the PBH tolerance (the near-axis retry tried before
+// the claim does not pass the checks). DAREX 2.5 at tau = 1e12: A(1,1) = 1 - 1e-12 and
+// B(1) = 1e-12, i.e. a mode 1e-12 inside the unit circle reached through an input gain of 1e-12;
+// numerically it is a mode on the circle, and sigma_min[A - lambda I; Q] = 1.3e-9 falls below the
+// PBH tolerance (the near-axis retry with extended refinement returned K with error 2e-8 against
+// an estimate of 3e-16, so that combination is disabled and the case stays refused).
+// No longer listed: CAREX 2.6 at eps = 1e8 (Q with eigenvalues 1e-8, 1, 1e8; the mode is seen at
+// 1.5e-16 of ||Q||, rounding level of double) is now solved, the undetectability verdict being
+// confirmed in long double before a refusal (K error 8.6e-11).
+const std::set<std::string> kKnownFalseClaims = {"carex2.8_eps1e-08", "darex2.5_1e+12"};
 
 // The issue's accuracy requirement on the gain, relative Frobenius norm.
 constexpr double kGainTolerance = 1e-8;
@@ -141,7 +143,7 @@ void CheckCollection(const std::string& file, bool discrete, int minimum_solved)
     if (out.status != RiccatiStatus::kSuccess) {
       // Not yet solved (issue 12 is open for these, listed in the output): the refusal must be
       // explicit and, since the reference proves a stabilizing solution exists, must not claim
-      // a property of the problem -- except the two known false claims at extreme parameters
+      // a property of the problem -- except the known false claims at extreme parameters
       // (numerically indistinguishable from the claimed property, see kKnownFalseClaims).
       EXPECT_FALSE(out.message.empty());
       if (out.status == RiccatiStatus::kNoStabilizingSolution) {
@@ -187,7 +189,7 @@ void CheckCollection(const std::string& file, bool discrete, int minimum_solved)
   EXPECT_GE(solved, minimum_solved) << "regression: fewer cases solved than when recorded";
 }
 
-TEST(RiccatiCollections, CarexDefaultAndExtremeParameters) { CheckCollection("carex_mp.json", false, 38); }
+TEST(RiccatiCollections, CarexDefaultAndExtremeParameters) { CheckCollection("carex_mp.json", false, 39); }
 
 TEST(RiccatiCollections, StiffLightlyDampedChains) { CheckCollection("chains_mp.json", false, 20); }
 
