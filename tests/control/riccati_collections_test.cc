@@ -23,6 +23,7 @@
 #include <random>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "control/riccati.h"
@@ -187,6 +188,41 @@ void CheckCollection(const std::string& file, bool discrete, int minimum_solved)
               worst_estimate_ratio);
   for (const std::string& r : refused) std::printf("  REFUSED %s\n", r.c_str());
   EXPECT_GE(solved, minimum_solved) << "regression: fewer cases solved than when recorded";
+}
+
+// The extended-precision stage is what solves the CARE cases with condition ~1e20 and the
+// DAREX cases with condition ~1e8 at extreme parameters: without it each is refused (explicit
+// numerical status), with it each is returned with the "-extended" method and K within the
+// issue's tolerance of the 60-digit reference.
+TEST(RiccatiCollections, ExtendedPrecisionStageSolvesTheNumericalRefusals) {
+  const std::vector<std::pair<std::string, std::set<std::string>>> wanted = {
+      {"wide_spectrum_mp.json", {"wide5_n5_m1", "wide7_n6_m1"}},
+      {"darex_mp.json", {"darex2.1_1e+12", "darex2.5_1e+08"}}};
+  int checked = 0;
+  for (const auto& [file, names] : wanted) {
+    const bool discrete = file == "darex_mp.json";
+    const nlohmann::json data = Load(file);
+    for (const auto& c : data["cases"]) {
+      const std::string name = c["name"].get<std::string>();
+      if (names.count(name) == 0) continue;
+      SCOPED_TRACE(name);
+      ++checked;
+      const MatrixXd A = Mat(c["A"]), B = Mat(c["B"]), Q = Mat(c["Q"]), R = Mat(c["R"]),
+                     N = Mat(c["N"]), K_ref = Mat(c["K"]);
+      RiccatiOptions double_only;
+      double_only.extended_precision_refinement = false;
+      const Outcome plain = Solve(discrete, A, B, Q, R, N, double_only);
+      EXPECT_TRUE(plain.status == RiccatiStatus::kNotConverged ||
+                  plain.status == RiccatiStatus::kIllConditioned)
+          << ToString(plain.status) << ": " << plain.message;
+      const Outcome extended = Solve(discrete, A, B, Q, R, N, RiccatiOptions{});
+      ASSERT_EQ(extended.status, RiccatiStatus::kSuccess) << extended.message;
+      EXPECT_NE(extended.solution.method.find("-extended"), std::string::npos);
+      EXPECT_LE((extended.solution.K - K_ref).norm() / K_ref.norm(), kGainTolerance);
+      ExpectProperties(discrete, extended.solution, A, B);
+    }
+  }
+  EXPECT_EQ(checked, 4);
 }
 
 TEST(RiccatiCollections, CarexDefaultAndExtremeParameters) { CheckCollection("carex_mp.json", false, 39); }
