@@ -22,3 +22,16 @@ designs:
   - {name: paper_table2, alpha_s: 0.02, beta_s: 0.2, r: 1.0, q: 1000}
 note_template: problems/iibm_axis1/paper_reproduction_note.md
 disturbance_simulation_s: 3.0
+# Nonlinear verification of the design(s) (docs/config_reference.md, `nonlinear`): the step with
+# the spec's command limit as saturation, an ASSUMED 20 N Coulomb friction in the carriage's
+# linear bearing (the paper gives none) and the spec's encoder quantization; clamping
+# anti-windup on the weight states (`frlq export` carries the same choice).
+nonlinear:
+  command_limit: spec
+  coulomb_friction_n: 20
+  friction_between: [carriage, beam3]
+  friction_smoothing_m_s: 1.0e-3
+  counts_per_metre: spec
+  velocity: plant_output
+  anti_windup: clamping
+  substeps: 10
