@@ -75,7 +75,9 @@ measure() {
       local stat rss rank
       stat=$(cut -d' ' -f14,15 "/proc/$pid/stat" 2> /dev/null) || continue
       rss=$(awk '/^VmRSS/ {print $2}' "/proc/$pid/status" 2> /dev/null) || continue
-      rank=$(tr '\0' '\n' < "/proc/$pid/environ" 2> /dev/null | sed -n 's/^OMPI_COMM_WORLD_RANK=//p')
+      # The process may exit between the reads: a vanished /proc entry is skipped, never fatal.
+      rank=$( { tr '\0' '\n' < "/proc/$pid/environ"; } 2> /dev/null \
+                | sed -n 's/^OMPI_COMM_WORLD_RANK=//p') || continue
       echo "$now $pid ${stat% *} ${stat#* } ${rss:-0} ${rank:-0}" >> "$samples"
     done
     sleep "$sample"
