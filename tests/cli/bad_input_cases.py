@@ -22,6 +22,9 @@ DESIGNS = "configs/paper_designs.csv"
 IDENT = "configs/identify_iibm.yaml"
 RUN = "configs/run_iibm_axis1.yaml"
 BATCH = "configs/batch_stroke_sweep.yaml"
+EXCITE = "configs/excite_iibm_closed_loop.yaml"
+FRF = "configs/frf_iibm_closed_loop.yaml"
+TUNED = "results/tune_iibm_frlq"
 PROBLEM = "problems/iibm_axis1"
 MODEL = PROBLEM + "/model.yaml"
 SPEC = PROBLEM + "/spec.yaml"
@@ -815,4 +818,74 @@ def cases(source):
     case("batch_bom_crlf_bad_key", B, [Edit(BATCH, add("parallel: 3\n"), crlf(), bom())], BATCH,
          r":\d+: 'parallel'")
     case("batch_unknown_flag", B + ["--fast"], file=None, match=r"fast")
+
+    # =========================== frlq excite =====================================================
+    X = ["excite", EXCITE]
+    def excite_case(name, *ops, match, xfail=None, file=EXCITE):
+        case("excite_" + name, X, [Edit(EXCITE, *ops)], file, match, xfail=xfail)
+
+    excite_case("unknown_key", add("speed: 3\n"), match=r"speed")
+    excite_case("duplicate_key", add("periods: 7\n"), match=r"periods.*duplicate")
+    excite_case("sample_rate_negative", sub(r"^sample_rate_hz: 1000", "sample_rate_hz: -5"),
+                match=r"sample_rate_hz")
+    excite_case("sample_rate_1e308", sub(r"^sample_rate_hz: 1000", "sample_rate_hz: 1e308"),
+                match=r"sample_rate_hz|band_hz")
+    excite_case("periods_fraction", sub(r"^periods: 6", "periods: 2.5"), match=r"periods")
+    excite_case("amplitude_over_limit", sub(r"^amplitude_fraction: 0.3", "amplitude_fraction: 1.5"),
+                match=r"amplitude_fraction")
+    excite_case("signal_kind_unknown", sub(r"kind: multisine", "kind: noise"), match=r"noise")
+    excite_case("band_reversed", sub(r"band_hz: \[0.2, 50\]", "band_hz: [50, 0.2]"),
+                match=r"band_hz")
+    excite_case("period_samples_huge", sub(r"period_samples: 8192", "period_samples: 1e12"),
+                match=r"period_samples")
+    excite_case("loop_unknown", sub(r"loop: closed", "loop: sideways"), match=r"sideways")
+    excite_case("logged_output_unknown", sub(r"logged_outputs: \[carriage_position_m,",
+                                             "logged_outputs: [nothing_m,"), match=r"nothing_m")
+    excite_case("seed_fraction", sub(r"seed: 14", "seed: 1.5"), match=r"seed")
+    excite_case("problem_missing", sub(r"^problem: .*$", "problem: problems/nothing_here"),
+                match=r"problem directory", file="problems/nothing_here")
+    excite_case("output_results_root", sub(r"^output_directory: .*$", "output_directory: results"),
+                match=r"output_directory|results")
+    excite_case("output_is_file", sub(r"^output_directory: .*$", f"output_directory: {CALIBRATED}"),
+                match=r"output_directory|calibrated_parameters")
+    case("excite_empty", X, [Text(EXCITE, "")], EXCITE, r"expected|empty")
+    case("excite_binary", X, [Text(EXCITE, BINARY)], EXCITE, r"NUL|binary|YAML")
+    case("excite_directory", X, [Directory(EXCITE)], EXCITE, r"directory")
+    case("excite_missing", X, [Remove(EXCITE)], EXCITE, r"no such file")
+
+    # =========================== frlq frf ========================================================
+    F = ["frf", FRF]
+    def frf_case(name, *ops, match, xfail=None, file=FRF):
+        case("frf_" + name, F, [Edit(FRF, *ops)], file, match, xfail=xfail)
+
+    frf_case("unknown_key", add("windoww: hann\n"), match=r"windoww")
+    frf_case("duplicate_key", add("method: welch\n"), match=r"method.*duplicate")
+    frf_case("method_unknown", sub(r"^method: periodic", "method: magic"), match=r"magic")
+    frf_case("log_missing", sub(r"^logs: \[.*\]$", "logs: [results/nothing_here.csv]"),
+             match=r"no such file", file="results/nothing_here.csv")
+    frf_case("column_unknown", sub(r"^  output: motor_position_m", "  output: nope_m"),
+             match=r"nope_m")
+    frf_case("confidence_over_one", sub(r"^confidence_level: 0.95", "confidence_level: 1.5"),
+             match=r"confidence_level")
+    frf_case("output_results_root", sub(r"^output_directory: .*$", "output_directory: results"),
+             match=r"output_directory|results")
+    case("frf_empty", F, [Text(FRF, "")], FRF, r"expected|empty")
+    case("frf_directory", F, [Directory(FRF)], FRF, r"directory")
+    case("frf_missing", F, [Remove(FRF)], FRF, r"no such file")
+
+    # =========================== frlq export =====================================================
+    case("export_format_unknown", ["export", TUNED, "--format", "pdf"], file=None,
+         match=r"pdf|format")
+    case("export_result_missing", ["export", "results/nothing_here"], file=None,
+         match=r"nothing_here")
+    case("export_result_is_file", ["export", CALIBRATED], file=None,
+         match=r"calibrated_parameters")
+    case("export_word_length_bad", ["export", TUNED, "--word-length", "3"], file=None,
+         match=r"word")
+    case("export_anti_windup_unknown", ["export", TUNED, "--anti-windup", "magic"], file=None,
+         match=r"magic|anti")
+    case("export_output_inputs", ["export", TUNED, "--output", "configs"], file=None,
+         match=r"output|configs")
+    case("export_controller_corrupt", ["export", TUNED],
+         [Text(TUNED + "/controller.json", "{")], TUNED + "/controller.json", r"controller.json")
     return out
