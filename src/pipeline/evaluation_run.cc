@@ -8,6 +8,7 @@
 
 #include "control/closed_loop.h"
 #include "control/controller.h"
+#include "control/feedback_signal_check.h"
 #include "control/design_evaluation_json.h"
 #include "core/input_error.h"
 #include "core/input_file.h"
@@ -126,26 +127,12 @@ EvaluationOutcome RunEvaluation(const EvaluationConfig& config,
   const EvaluationOptions options = MakeDetailedEvaluationOptions(config.evaluation, spec);
   // Every named feedback signal must be an output of every model judged: a wrong name is the
   // user's input (exit 2, naming the key), found before any computation.
-  const std::pair<const char*, const std::string*> named_signals[] = {
-      {"evaluation.position_output", &options.signals.position_output},
-      {"evaluation.velocity_output", &options.signals.velocity_output},
-      {"evaluation.performance_output", &options.signals.performance_output}};
   for (const EvaluatedModel& m : outcome.models) {
-    for (const auto& [key, output] : named_signals) {
-      if (output->empty()) continue;
-      bool found = false;
-      std::string known;
-      for (const std::string& name : m.plant.output_names) {
-        found = found || name == *output;
-        known += (known.empty() ? "" : ", ") + name;
-      }
-      if (!found) {
-        throw InputError(config.path, key, *output,
-                         "an output of the " + m.name + " model (" + m.description +
-                             "): one of " + known +
-                             " (the default names are " + problem.directory +
-                             "/spec.yaml's signals)");
-      }
+    if (const auto unknown = FindUnknownFeedbackSignal(options.signals, m.plant)) {
+      throw InputError(config.path, "evaluation." + unknown->key, unknown->name,
+                       "an output of the " + m.name + " model (" + m.description + "): one of " +
+                           unknown->known_names + " (the default names are " +
+                           problem.directory + "/spec.yaml's signals)");
     }
   }
   bool any_failure = false;

@@ -1,5 +1,6 @@
 #include "tune/tuning_config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -181,8 +182,7 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
       for (const auto& entry : models->node()) {
         if (!entry.first.IsScalar()) continue;  // CheckKeys below names it
         const std::string key = entry.first.Scalar();
-        const bool known = key == "sweep" || key == "samples" || key == "parameter_samples" ||
-                           key == "from_identification";
+        const bool known = std::find(allowed.begin(), allowed.end(), key) != allowed.end();
         if (known || key.size() <= 3 || key.compare(key.size() - 3, 3, "s_m") != 0) continue;
         std::string parameter = key;
         parameter.erase(parameter.size() - 3, 1);  // "...s_m" -> "..._m"

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "control/controller.h"
+#include "control/feedback_signal_check.h"
 #include "core/input_error.h"
 #include "core/result_directory.h"
 #include "model/problem.h"
@@ -96,16 +97,11 @@ TuningOutcome RunTuning(const TuningConfig& config, const TuningRunOptions& run_
   outcome.models = BuildTruthModels(config);
   const FeedbackSignals signals = MakeEvaluationOptions(config, problem.spec).signals;
   for (const TruthModel& m : outcome.models) {
-    for (const std::string& output :
-         {signals.position_output, signals.velocity_output, signals.performance_output}) {
-      bool found = false;
-      for (const auto& name : m.plant.output_names) found = found || name == output;
-      if (!found) {
-        throw InputError(config.path, "evaluation", output,
-                         "an output of the truth model " + problem.truth.file() +
-                             " (the signal names default to " + problem.directory +
-                             "/spec.yaml's signals)");
-      }
+    if (const auto unknown = FindUnknownFeedbackSignal(signals, m.plant)) {
+      throw InputError(config.path, "evaluation." + unknown->key, unknown->name,
+                       "an output of the truth model " + problem.truth.file() + ": one of " +
+                           unknown->known_names + " (the signal names default to " +
+                           problem.directory + "/spec.yaml's signals)");
     }
   }
   outcome.tightened = config.constraints.tightened;
