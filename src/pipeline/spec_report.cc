@@ -5,11 +5,15 @@
 #include <cstdio>
 
 #include "control/closed_loop.h"
+#include "control/design_evaluation_json.h"
 #include "control/controller.h"
 #include "control/margins.h"
 #include "core/input_error.h"
 #include "linear/frequency_response.h"
 #include "linear/simulation.h"
+#include "pipeline/design_summary.h"
+#include "pipeline/spec_matrix.h"
+#include "report/continuous_phase.h"
 #include "report/html_text.h"
 
 namespace frlq {
@@ -42,77 +46,37 @@ std::string PerformanceName(const SpecReportInputs& in) {
   return s.position_output.empty() ? "position" : s.position_output;
 }
 
-// One spec row: value against an upper limit ("<=") or a lower limit (">=").
-void AddRow(Table& table, const std::string& design, const std::string& item,
-            const std::string& unit, double limit, double value, bool upper_limit,
-            bool available = true) {
-  if (!available || !std::isfinite(value)) {
-    table.rows.push_back({design, item, (upper_limit ? "<= " : ">= ") + Number(limit) + " " + unit,
-                          available ? "not reached" : "n/a", "-", TableCell::Fail()});
-    return;
+Table SpecTable(const SpecReportInputs& in) {
+  std::vector<SpecMatrixRow> rows;
+  for (const ReportDesign& d : in.designs) rows.push_back({d.label, ToJson(d.evaluation)});
+  Spec spec = in.spec;
+  spec.phase_margin_deg_min = in.phase_margin_deg_min;
+  spec.gain_margin_db_min = in.gain_margin_db_min;
+  std::string title =
+      "Spec compliance on the truth model: one verdict per design and item (hover a cell for "
+      "value, limit and margin; margin = distance to the limit, positive is inside). Settling "
+      "into ±" + Number(1e3 * in.spec.settling_band_m) + " mm";
+  if (std::isfinite(in.evaluation_options.disturbance_frequency_rad_s) &&
+      in.evaluation_options.position_disturbance_amplitude_m > 0.0) {
+    title += "; feedback disturbance = steady-state response to the " +
+             Number(in.evaluation_options.disturbance_frequency_rad_s) +
+             " rad/s feedback-disturbance test";
   }
-  const double margin = upper_limit ? limit - value : value - limit;
-  const bool pass = margin >= 0.0;
-  table.rows.push_back({design, item, (upper_limit ? "<= " : ">= ") + Number(limit) + " " + unit,
-                        Number(value) + " " + unit, Number(margin) + " " + unit,
-                        pass ? TableCell::Pass() : TableCell::Fail()});
+  return SpecMatrix(rows, spec, title + ".");
 }
 
-Table SpecTable(const SpecReportInputs& in) {
-  Table table;
-  table.title =
-      "Spec compliance on the truth model (margin = distance to the limit; positive "
-      "is inside)";
-  table.headers = {"design", "item", "limit", "value", "margin", "status"};
+std::vector<DesignParameters> Parameters(const SpecReportInputs& in) {
+  std::vector<DesignParameters> out;
   for (const ReportDesign& d : in.designs) {
-    const DesignEvaluation& e = d.evaluation;
-    if (!e.evaluated()) {
-      table.rows.push_back(
-          {d.label, "evaluation", "-", ToString(e.status), e.message, TableCell::Fail()});
-      continue;
-    }
-    const StepMetrics& m = e.step;
-    AddRow(table, d.label, "settling time (±" + Number(1e3 * in.spec.settling_band_m) + " mm band)",
-           "s", in.spec.settling_time_s,
-           m.settling_time_absolute_s.value_or(NAN), true);
-    AddRow(table, d.label, "overshoot", "%", 100.0 * in.spec.overshoot_fraction_max,
-           100.0 * m.overshoot_fraction, true);
-    AddRow(table, d.label, "steady-state error", "mm", 1e3 * in.spec.steady_state_error_max_m,
-           1e3 * m.steady_state_error, true);
-    if (in.spec.command_limit_v) {
-      AddRow(table, d.label, "peak command", "V", *in.spec.command_limit_v, m.peak_input, true);
-    } else {
-      table.rows.push_back({d.label, "peak command", "no limit", Number(m.peak_input) + " V", "-",
-                            TableCell::Info("info")});
-    }
-    if (e.margins) {
-      if (in.phase_margin_deg_min) {
-        AddRow(table, d.label, "phase margin", "deg", *in.phase_margin_deg_min,
-               e.margins->phase_margin_deg, false);
-      }
-      if (in.gain_margin_db_min) {
-        AddRow(table, d.label, "gain margin", "dB", *in.gain_margin_db_min,
-               e.margins->gain_margin_db, false);
-      }
-      table.rows.push_back({d.label, "disk margin (symmetric)", "-",
-                            Number(e.margins->disk_margin, 3) + " (gain " +
-                                Number(e.margins->disk_gain_low, 3) + "-" +
-                                Number(e.margins->disk_gain_high, 3) + ", phase ±" +
-                                Number(e.margins->disk_phase_deg, 3) + " deg)",
-                            "-", TableCell::Info("info")});
-    }
-    if (std::isfinite(e.position_disturbance_response_m)) {
-      table.rows.push_back(
-          {d.label,
-           Number(in.evaluation_options.disturbance_frequency_rad_s) +
-               " rad/s feedback-disturbance response",
-           "-",
-           Number(e.position_disturbance_response_counts) + " counts (" +
-               Number(1e3 * e.position_disturbance_response_m) + " mm)",
-           "-", TableCell::Info("info")});
-    }
+    DesignParameters p;
+    p.label = d.label;
+    p.controller = d.evaluation.controller_kind == "pd" ? "pd" : "frlq";
+    p.weights = d.evaluation.weights;
+    p.pd = d.evaluation.pd;
+    for (Eigen::Index i = 0; i < d.evaluation.K.size(); ++i) p.gain_K.push_back(d.evaluation.K[i]);
+    out.push_back(std::move(p));
   }
-  return table;
+  return out;
 }
 
 Plot StepPlot(const SpecReportInputs& in) {
@@ -141,6 +105,36 @@ Plot StepPlot(const SpecReportInputs& in) {
       "Sampled-data loop (controller at the servo rate, exact ZOH plant). The shaded "
       "envelope is the spec: inside the band from the settling-time limit on, below "
       "the overshoot line throughout.";
+  return plot;
+}
+
+// The step's tracking error against the settling band, zoomed so that the band (a few mm on a
+// travel of tens of cm) is visible: the settling verdict is read off this plot.
+Plot TrackingErrorPlot(const SpecReportInputs& in) {
+  Plot plot;
+  const double band_mm = 1e3 * in.spec.settling_band_m;
+  plot.title = "Tracking error near the target (zoomed to ±" + Number(4.0 * band_mm) + " mm)";
+  plot.x_label = "time [s]";
+  plot.y_label = "error " + PerformanceName(in) + " - target [mm]";
+  double horizon = 0.0;
+  for (const ReportDesign& d : in.designs) {
+    const DesignEvaluation& e = d.evaluation;
+    if (e.time_s.size() == 0) continue;
+    horizon = std::max(horizon, e.time_s[e.time_s.size() - 1]);
+    Series s{d.label, ToStd(e.time_s), {}};
+    for (Eigen::Index i = 0; i < e.position_m.size(); ++i) {
+      s.y.push_back(1e3 * (e.position_m[i] - in.spec.travel_m));
+    }
+    plot.series.push_back(std::move(s));
+  }
+  plot.bands.push_back(Band::Constant("settling band ±" + Number(band_mm) + " mm after " +
+                                          Number(in.spec.settling_time_s) + " s",
+                                      in.spec.settling_time_s, std::max(horizon, 1.0), -band_mm,
+                                      band_mm));
+  plot.vertical_lines.push_back(VerticalLine{"settling-time limit", in.spec.settling_time_s});
+  plot.y_range = report::AxisRange{-4.0 * band_mm, 4.0 * band_mm};
+  plot.caption = "A design settles in time when its error stays inside the shaded band from the "
+                 "settling-time limit on (curves leave the plot while still far from the target).";
   return plot;
 }
 
@@ -195,6 +189,27 @@ Plot DisturbancePlot(const SpecReportInputs& in) {
   return plot;
 }
 
+// Command-to-output response with a continuous phase (report/continuous_phase.h): the grid is
+// refined wherever the phase turns fast, and the lightly damped poles' centre and half-power
+// frequencies are grid points, so resonances and anti-resonances draw without wrap jumps.
+report::FrequencyResponseCurve ContinuousModelResponse(const StateSpace& system,
+                                                       Eigen::Index output,
+                                                       const std::vector<double>& frequency_hz) {
+  const FrequencyResponseEvaluator evaluator(system);
+  std::vector<double> critical_hz;
+  const Eigen::VectorXcd poles = system.A.eigenvalues();
+  for (const std::complex<double>& p : poles) {
+    if (p.imag() <= 0.0 || std::abs(p) == 0.0) continue;
+    if (-p.real() / std::abs(p) > 0.7) continue;  // well damped: no fast turn
+    for (double w : {p.imag() - std::abs(p.real()), p.imag(), p.imag() + std::abs(p.real())}) {
+      critical_hz.push_back(w / (2.0 * M_PI));
+    }
+  }
+  return report::ContinuousFrequencyResponse(
+      [&](double f) { return evaluator.Evaluate(2.0 * M_PI * f)(output, 0); }, frequency_hz, {},
+      critical_hz);
+}
+
 std::pair<Plot, Plot> BodePlots(const SpecReportInputs& in) {
   Plot magnitude, phase;
   magnitude.title = "Open-loop frequency response, command to " + in.measured_output;
@@ -203,14 +218,12 @@ std::pair<Plot, Plot> BodePlots(const SpecReportInputs& in) {
   phase.title = "Phase";
   phase.y_label = "phase [deg]";
   magnitude.x_scale = phase.x_scale = AxisScale::kLogarithmic;
-  const Eigen::VectorXd omega = LogSpace(2.0 * M_PI * 0.05, 2.0 * M_PI * 2000.0, 600);
+  const std::vector<double> frequency_hz = ToStd(LogSpace(0.05, 2000.0, 600));
   const auto add = [&](const std::string& label, const StateSpace& system, Eigen::Index output,
                        SeriesStyle style) {
-    const BodeData bode = Bode(system, omega, output, 0);
-    magnitude.series.push_back(
-        Series{label, ToStd(bode.omega_rad_s, 0.5 / M_PI), ToStd(bode.magnitude_db), style});
-    phase.series.push_back(
-        Series{label, ToStd(bode.omega_rad_s, 0.5 / M_PI), ToStd(bode.phase_deg), style});
+    const report::FrequencyResponseCurve curve = ContinuousModelResponse(system, output, frequency_hz);
+    magnitude.series.push_back(Series{label, curve.frequency, curve.magnitude_db, style});
+    phase.series.push_back(Series{label, curve.frequency, curve.phase_deg, style});
   };
   add("design model", in.design_model, 0, SeriesStyle::kDashed);
   if (in.raw_truth_plant.num_states() > 0) {
@@ -279,8 +292,15 @@ report::HtmlReport BuildSpecReport(const SpecReportInputs& in) {
   report::HtmlReport page(in.title);
   if (!in.summary.empty()) page.AddParagraph(in.summary);
   page.AddTable(SpecTable(in));
+  page.AddHeading(2, "Designs");
+  const std::vector<DesignParameters> parameters = Parameters(in);
+  page.AddTable(DesignParameterTable(parameters));
+  page.AddTable(GainTable(parameters));
+  auto [weight_magnitude, weight_phase] = WeightResponsePlots(parameters);
+  if (!weight_magnitude.series.empty()) page.AddPlotRow({weight_magnitude, weight_phase});
   page.AddHeading(2, "Step response and command");
   page.AddPlot(StepPlot(in));
+  page.AddPlot(TrackingErrorPlot(in));
   page.AddPlot(CommandPlot(in));
   if (in.evaluation_options.position_disturbance_amplitude_m > 0.0) {
     page.AddHeading(2, "Disturbance rejection");

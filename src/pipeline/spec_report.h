@@ -1,10 +1,14 @@
 // The spec-compliance report of a run: what a control engineer reads in a browser.
 //
-// Contents, in order: a pass/fail table per design and spec item with the margin to each limit;
-// the step responses of every design against the spec envelope; the commands with their limit;
-// the responses to the problem's position-feedback disturbance test; Bode plots of the design
-// model, the raw truth model, the calibrated (fitted) model and the measured data; the loop
-// gain of every design with its crossover marked; the input sensitivity; provenance.
+// Contents, in order: the design x spec-item matrix (one verdict badge per cell with the value;
+// limit and margin on hover; pipeline/spec_matrix.h); each design's parameters in physical
+// units, its gains and its input weight's frequency response (pipeline/design_summary.h); the
+// step responses of every design against the spec envelope; the tracking error zoomed to the
+// settling band; the commands with their limit; the responses to the problem's position-feedback
+// disturbance test; Bode plots (continuous phase, report/continuous_phase.h) of the design
+// model, the raw truth model, the calibrated (fitted) model and the measured data; the loop gain
+// of every design with its crossover marked; the input sensitivity; provenance. Callers append
+// further sections (identification, nonlinear verification: pipeline/result_report.h).
 #pragma once
 
 #include <optional>

@@ -296,6 +296,7 @@ table.report-table caption { text-align: left; font-weight: 600; padding-bottom:
 table.report-table th, table.report-table td { border: 1px solid #ccc; padding: .25em .6em;
        text-align: left; vertical-align: top; }
 table.report-table th { background: #f0f3f7; }
+table.report-table td[title] { cursor: help; }
 .badge { display: inline-block; padding: .05em .55em; border-radius: .7em; font-weight: 600;
          color: #fff; }
 .status-pass .badge { background: #2e7d32; } .status-fail .badge { background: #c62828; }
@@ -478,9 +479,11 @@ std::string HtmlReport::Render() const {
         for (const std::vector<TableCell>& row : table.rows) {
           html += "<tr>";
           for (const TableCell& cell : row) {
+            const std::string title =
+                cell.hover.empty() ? "" : " title=\"" + EscapeHtml(cell.hover) + "\"";
             switch (cell.status) {
               case CellStatus::kNone:
-                html += "<td>" + EscapeHtml(cell.text) + "</td>";
+                html += "<td" + title + ">" + EscapeHtml(cell.text) + "</td>";
                 break;
               case CellStatus::kPass:
               case CellStatus::kFail:
@@ -488,8 +491,8 @@ std::string HtmlReport::Render() const {
                 const char* name = cell.status == CellStatus::kPass   ? "pass"
                                    : cell.status == CellStatus::kFail ? "fail"
                                                                       : "info";
-                html += std::string("<td class=\"status-") + name + "\"><span class=\"badge\">" +
-                        EscapeHtml(cell.text) + "</span></td>";
+                html += std::string("<td class=\"status-") + name + "\"" + title +
+                        "><span class=\"badge\">" + EscapeHtml(cell.text) + "</span></td>";
                 break;
               }
             }

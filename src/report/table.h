@@ -15,6 +15,9 @@ enum class CellStatus { kNone, kPass, kFail, kInfo };
 struct TableCell {
   std::string text;  ///< HTML-escaped on output
   CellStatus status = CellStatus::kNone;
+  /// Tooltip shown on hover (the cell's title attribute), e.g. the value, limit and margin
+  /// behind a verdict badge; HTML-escaped; empty: none.
+  std::string hover;
 
   TableCell() = default;
   TableCell(std::string cell_text) : text(std::move(cell_text)) {}  // NOLINT: implicit on purpose
@@ -29,6 +32,13 @@ struct TableCell {
     return {std::move(cell_text), CellStatus::kFail};
   }
   static TableCell Info(std::string cell_text) { return {std::move(cell_text), CellStatus::kInfo}; }
+
+  /// This cell with `tooltip` as its hover text.
+  TableCell WithHover(std::string tooltip) const {
+    TableCell cell = *this;
+    cell.hover = std::move(tooltip);
+    return cell;
+  }
 };
 
 struct Table {

@@ -106,6 +106,20 @@ TEST(HtmlReportTest, RendersStatusCellsAsBadgesWithStatusClasses) {
   EXPECT_NE(html.find("<caption>spec items</caption>"), std::string::npos);
 }
 
+TEST(HtmlReportTest, GivesCellsWithHoverTextAnEscapedTitle) {
+  HtmlReport report("r");
+  Table table;
+  table.headers = {"verdict", "value"};
+  table.rows = {{TableCell::Pass("pass 0.45 s").WithHover("limit <= 0.5 s; margin \"+0.05\""),
+                 TableCell("3 V").WithHover("a < b")}};
+  report.AddTable(table);
+  const std::string html = report.Render();
+  EXPECT_NE(html.find("<td class=\"status-pass\" title=\"limit &lt;= 0.5 s; margin "
+                      "&quot;+0.05&quot;\"><span class=\"badge\">pass 0.45 s</span></td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<td title=\"a &lt; b\">3 V</td>"), std::string::npos);
+}
+
 TEST(HtmlReportTest, EscapesAllUserText) {
   const std::string html = FullReport().Render();
   EXPECT_NE(html.find("<title>Report &lt;1&gt;</title>"), std::string::npos);
