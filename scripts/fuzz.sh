@@ -9,6 +9,7 @@
 #                    a wall-clock limit would give a nice'd fuzzer almost nothing.
 #   --jobs J         targets run at the same time (default 1; the machines have two cores)
 #   --no-build       use the fuzzers already built
+#   FRLQ_FUZZ_NICE   niceness of the fuzzers (default 10)
 #   TARGET       e.g. tune_config batch_file (default: every target in tests/fuzz/CMakeLists.txt)
 #
 # Builds the fuzzers in the sanitizer build (scripts/build_asan.sh: build-asan, clang,
@@ -31,7 +32,7 @@ while (($#)); do
     --cpu-seconds) cpu_budget="$2"; shift ;;
     --jobs) parallel="$2"; shift ;;
     --no-build) build_first=0 ;;
-    -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
     *) targets+=("$1") ;;
   esac
   shift
@@ -66,7 +67,7 @@ run_one() {
   done
   cp tests/data/fuzz_regressions/"$t"/* "$corpus"/ 2> /dev/null || true
   # libFuzzer's own -max_total_time (wall) is only a safety net here: 50x the CPU budget.
-  nice -n 10 "$build/tests/fuzz/${t}_fuzzer" -max_total_time=$((50 * cpu_budget)) -timeout=20 \
+  nice -n "${FRLQ_FUZZ_NICE:-10}" "$build/tests/fuzz/${t}_fuzzer" -max_total_time=$((50 * cpu_budget)) -timeout=20 \
     -rss_limit_mb=2560 -malloc_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$findings/" "$corpus" > "$log" 2>&1 &
   local pid=$! used=0 now

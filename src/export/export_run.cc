@@ -56,7 +56,7 @@ Eigen::MatrixXd MatrixFromJson(const nlohmann::json& j, const std::string& file,
     }
     for (Eigen::Index k = 0; k < cols; ++k) {
       const nlohmann::json& v = row[static_cast<std::size_t>(k)];
-      if (!v.is_number()) throw InputError(file, key, v.dump(), "a number");
+      if (!v.is_number()) throw InputError(file, key, v.dump().substr(0, 60), "a number");
       M(i, k) = v.get<double>();
     }
   }
@@ -224,7 +224,7 @@ StateSpace StateSpaceFromJson(const nlohmann::json& j, const std::string& file) 
   if (s.A.rows() == 0) s.A.resize(0, 0);
   if (s.B.rows() == 0) s.B.resize(0, s.D.cols());
   if (s.C.cols() == 0) s.C.resize(s.D.rows(), 0);
-  if (!j["sample_time_s"].is_number()) throw InputError(file, "sample_time_s", j["sample_time_s"].dump(), "a number");
+  if (!j["sample_time_s"].is_number()) throw InputError(file, "sample_time_s", j["sample_time_s"].dump().substr(0, 60), "a number");
   s.sample_time_s = j["sample_time_s"].get<double>();
   s.state_names = NamesFromJson(j, "state_names");
   s.input_names = NamesFromJson(j, "input_names");
@@ -254,8 +254,22 @@ ExportOutcome RunExport(const ExportOptions& options) {
   }
   const nlohmann::json* entry = nullptr;
   std::string labels;
+  // Each entry's label: its "design" (tune) or "model" (evaluate) string. Checked here, not left
+  // to json::value(), which throws a type_error (an internal error, exit 3) for a non-object
+  // entry or a non-string label.
+  const auto label_of = [&](const nlohmann::json& e) {
+    if (!e.is_object()) {
+      throw InputError(controller_file, "", e.dump().substr(0, 60), "controller entries that are objects");
+    }
+    for (const char* key : {"design", "model"}) {
+      if (!e.contains(key)) continue;
+      if (!e[key].is_string()) throw InputError(controller_file, key, e[key].dump().substr(0, 60), "a string label");
+      return e[key].get<std::string>();
+    }
+    return std::string();
+  };
   for (const auto& e : entries) {
-    const std::string label = e.value("design", e.value("model", std::string()));
+    const std::string label = label_of(e);
     labels += (labels.empty() ? "" : ", ") + label;
     if (options.design.empty() || label == options.design) {
       entry = &e;
@@ -273,7 +287,7 @@ ExportOutcome RunExport(const ExportOptions& options) {
   if (!out.sampled.is_discrete() || out.sampled.num_outputs() != 1 || out.sampled.num_inputs() < 1) {
     throw InputError(controller_file, "sampled", "", "a discrete controller with one output");
   }
-  const std::string label = entry->value("design", entry->value("model", std::string()));
+  const std::string label = label_of(*entry);
 
   const AnalysisContext context = LoadContext(folder);
   const AntiWindup anti_windup = options.anti_windup   ? *options.anti_windup

@@ -19,7 +19,11 @@ set(frlq_fuzz_targets
   "spec|problems/*/spec.yaml"
   "frf_csv|problems/*/data/*.csv"
   "designs_csv|configs/*.csv"
-  "parameter_overrides|problems/*/data/*_parameters.yaml,results/identify_*/calibrated_parameters.yaml")
+  "parameter_overrides|problems/*/data/*_parameters.yaml,results/identify_*/calibrated_parameters.yaml"
+  "excite_config|configs/excite_*.yaml"
+  "frf_config|configs/frf_*.yaml"
+  "time_log|tests/data/fuzz_seeds/time_log/*.csv"
+  "controller_json|results/*/controller.json")
 
 option(FRLQ_BUILD_FUZZERS "Build the libFuzzer targets (clang only)" OFF)
 if(FRLQ_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -39,6 +43,10 @@ function(frlq_fuzz_links name out)
     set(${out} ${frlq_fuzz_cli_links} PARENT_SCOPE)
   elseif(name STREQUAL "tune_config")
     set(${out} frlq::tune PARENT_SCOPE)
+  elseif(name MATCHES "^(excite_config|frf_config|time_log)$")
+    set(${out} frlq::frf PARENT_SCOPE)
+  elseif(name STREQUAL "controller_json")
+    set(${out} frlq::export PARENT_SCOPE)
   elseif(name MATCHES "^(identify_config|frf_csv)$")
     set(${out} frlq::identify PARENT_SCOPE)
   elseif(name STREQUAL "run_config")
@@ -57,6 +65,9 @@ foreach(entry ${frlq_fuzz_targets})
   string(REPLACE "," ";" seed_globs "${parts}")
   set(source ${CMAKE_CURRENT_SOURCE_DIR}/${name}_fuzzer.cc)
   if(name STREQUAL "batch_file" AND NOT TARGET frlq::batch)
+    continue()
+  endif()
+  if(name STREQUAL "controller_json" AND NOT TARGET frlq::export)
     continue()
   endif()
 
