@@ -39,4 +39,18 @@ done
 run evaluate configs/paper_table2.yaml --designs configs/paper_designs.csv
 run run problems/iibm_axis1
 run export results/tune_iibm_frlq --output results/export_tune_iibm_frlq --quiet
-run batch configs/batch_stroke_sweep.yaml
+# The batch from scratch: a batch resumes into an existing folder (finished jobs are kept and its
+# marker keeps the commit that created the folder), so the committed folder is moved aside first
+# and put back only when the batch fails; every job and the marker then come from this tree.
+previous_batch=results/.batch_stroke_sweep.previous-$$
+[[ -d results/batch_stroke_sweep ]] && mv results/batch_stroke_sweep "$previous_batch"
+echo "== frlq batch configs/batch_stroke_sweep.yaml (from scratch)"
+"$FRLQ" batch configs/batch_stroke_sweep.yaml
+status=$?
+if [[ $status -eq 2 || $status -eq 3 ]]; then
+  rm -rf results/batch_stroke_sweep
+  [[ -d "$previous_batch" ]] && mv "$previous_batch" results/batch_stroke_sweep
+  echo "frlq batch configs/batch_stroke_sweep.yaml failed with status $status"
+  exit "$status"
+fi
+rm -rf "$previous_batch"
