@@ -297,6 +297,7 @@ struct Problem {
   Eigen::LLT<Eigen::MatrixXd> r_factor;
   Eigen::MatrixXd R;
   Eigen::MatrixXd Ar, Qr, G;  // A - BR^-1N', Q - NR^-1N', BR^-1B'
+  Eigen::MatrixXd E;          // A - I (DARE residual, see ResidualOf)
   bool has_cross_term = false;
 };
 
@@ -315,27 +316,43 @@ bool Gain(const Problem& p, const Eigen::MatrixXd& X, Eigen::MatrixXd& K) {
   return K.allFinite();
 }
 
-// CARE: Res = A'X + XA - (XB + N) K + Q. DARE: Res = A'XA - (A'XB + N) K + Q - X.
+// CARE: Res = A'X + XA - (XB + N) K + Q. DARE: Res = A'XA - (A'XB + N) K + Q - X, evaluated as
+// E'X + XE + E'XE - (A'XB + N) K + Q with E = A - I (exact in double for diagonal entries in
+// [0.5, 2], Sterbenz): A'XA - X cancels terms of size ||X|| whenever A has modes near z = 1 (a
+// fast sampling rate, A = I + h A_c; DAREX 2.5 at 1e12 has X(1,1) = 3e11 and A(1,1) = 1 - 1e-12,
+// where A'XA - X loses 12 digits even in long double and Hewer converged to K with error 2e-8),
+// while the E form only rounds terms of the size of the result. Same rounding otherwise. The
+// denominator of the relative residual keeps the documented terms (||A'XA||, ||X||).
+// Shared by the double and the long double (extended) evaluations.
+template <typename Matrix>
+ResidualParts ResidualOf(bool discrete, const Matrix& A, const Matrix& E, const Matrix& B,
+                         const Matrix& Q, const Matrix& N, const Matrix& X, const Matrix& K,
+                         Matrix& residual) {
+  using Scalar = typename Matrix::Scalar;
+  ResidualParts parts;
+  Scalar denominator = 0;
+  if (!discrete) {
+    const Matrix XA = X * A;
+    const Matrix quadratic = (X * B + N) * K;
+    residual = XA + XA.transpose() - quadratic + Q;
+    denominator = Q.norm() + Scalar(2) * XA.norm() + quadratic.norm();
+  } else {
+    const Matrix XA = X * A;
+    const Matrix XE = X * E;
+    const Matrix quadratic = (XA.transpose() * B + N) * K;
+    residual = XE + XE.transpose() + E.transpose() * XE - quadratic + Q;
+    denominator = X.norm() + (A.transpose() * XA).norm() + quadratic.norm() + Q.norm();
+  }
+  residual = (Scalar(0.5) * (residual + residual.transpose())).eval();
+  const Scalar norm = residual.norm();
+  parts.norm = static_cast<double>(norm);
+  parts.relative = static_cast<double>(denominator > 0 ? norm / denominator : norm);
+  return parts;
+}
+
 ResidualParts ComputeResidual(const Problem& p, const Eigen::MatrixXd& X, const Eigen::MatrixXd& K,
                               Eigen::MatrixXd& residual) {
-  ResidualParts parts;
-  double denominator = 0.0;
-  if (!p.discrete) {
-    const Eigen::MatrixXd XA = X * p.A;
-    const Eigen::MatrixXd quadratic = (X * p.B + p.N) * K;
-    residual = XA + XA.transpose() - quadratic + p.Q;
-    denominator = p.Q.norm() + 2.0 * XA.norm() + quadratic.norm();
-  } else {
-    const Eigen::MatrixXd XA = X * p.A;
-    const Eigen::MatrixXd AXA = p.A.transpose() * XA;
-    const Eigen::MatrixXd quadratic = (XA.transpose() * p.B + p.N) * K;
-    residual = AXA - quadratic + p.Q - X;
-    denominator = X.norm() + AXA.norm() + quadratic.norm() + p.Q.norm();
-  }
-  residual = 0.5 * (residual + residual.transpose()).eval();
-  parts.norm = residual.norm();
-  parts.relative = denominator > 0.0 ? parts.norm / denominator : parts.norm;
-  return parts;
+  return ResidualOf(p.discrete, p.A, p.E, p.B, p.Q, p.N, X, K, residual);
 }
 
 // Largest "instability" of a closed-loop pole: Re p (continuous) or |p| - 1 (discrete), compared
@@ -474,6 +491,7 @@ std::string Prepare(const Eigen::Ref<const Eigen::MatrixXd>& A,
            Num(kMinRcondR);
   }
   p.A = A;
+  p.E = p.A - Eigen::MatrixXd::Identity(n, n);
   p.B = B;
   p.Q = 0.5 * (Q + Q.transpose());
   p.N = p.has_cross_term ? Eigen::MatrixXd(N_in) : Eigen::MatrixXd::Zero(n, m);
@@ -812,7 +830,7 @@ constexpr int kMaxExtendedSteps = 20;
 constexpr int kMaxExtendedStalls = 2;
 
 struct ExtendedProblem {
-  LongMatrix A, B, Q, R, N;
+  LongMatrix A, E, B, Q, R, N;
   Eigen::LLT<LongMatrix> r_factor;
 };
 
@@ -834,25 +852,7 @@ bool ExtendedGain(const Problem& p, const ExtendedProblem& e, const LongMatrix& 
 // Same residual and relative residual as ComputeResidual, in long double.
 ResidualParts ExtendedResidual(const Problem& p, const ExtendedProblem& e, const LongMatrix& X,
                                const LongMatrix& K, LongMatrix& residual) {
-  ResidualParts parts;
-  long double denominator = 0.0L;
-  if (!p.discrete) {
-    const LongMatrix XA = X * e.A;
-    const LongMatrix quadratic = (X * e.B + e.N) * K;
-    residual = XA + XA.transpose() - quadratic + e.Q;
-    denominator = e.Q.norm() + 2.0L * XA.norm() + quadratic.norm();
-  } else {
-    const LongMatrix XA = X * e.A;
-    const LongMatrix AXA = e.A.transpose() * XA;
-    const LongMatrix quadratic = (XA.transpose() * e.B + e.N) * K;
-    residual = AXA - quadratic + e.Q - X;
-    denominator = X.norm() + AXA.norm() + quadratic.norm() + e.Q.norm();
-  }
-  residual = (0.5L * (residual + residual.transpose())).eval();
-  const long double norm = residual.norm();
-  parts.norm = static_cast<double>(norm);
-  parts.relative = static_cast<double>(denominator > 0.0L ? norm / denominator : norm);
-  return parts;
+  return ResidualOf(p.discrete, e.A, e.E, e.B, e.Q, e.N, X, K, residual);
 }
 
 bool AllPolesStable(const Problem& p, const RiccatiOptions& o, const Eigen::MatrixXd& K,
@@ -873,6 +873,7 @@ bool ExtendedRefine(const Problem& p, const RiccatiOptions& o, const Eigen::Vect
                     Iterate& it) {
   ExtendedProblem e;
   e.A = p.A.cast<long double>();
+  e.E = p.E.cast<long double>();
   e.B = p.B.cast<long double>();
   e.Q = p.Q.cast<long double>();
   e.R = p.R.cast<long double>();
@@ -951,6 +952,24 @@ bool SeenInExtendedPrecision(const Eigen::MatrixXd& A_s, const Eigen::MatrixXd& 
   const long double seen = (Q_s.cast<long double>().cast<LongComplex>() * v).norm();
   const long double scaled = static_cast<long double>(threshold) * (kLongEps / kEps);
   return std::isfinite(static_cast<double>(seen)) && seen > scaled;
+}
+
+CoreResult SolveCore(const Problem& p, const RiccatiOptions& o);
+
+// The near-axis retry (RiccatiOptions::resolve_near_axis): the whole solve again with the
+// boundary threshold at the rounding level. The extended stage stays on: with the DARE residual
+// in the E = A - I form and the rounding of the residual in the error estimate (see Assess), the
+// estimate is an upper bound there too (DAREX 2.5 at 1e12, closed-loop pole 2e-12 inside the
+// circle). Returns true with *result set when the retry succeeded.
+bool NearAxisRetry(const Problem& p, const RiccatiOptions& o, CoreResult* result) {
+  if (!o.resolve_near_axis || !(o.imaginary_axis_tolerance > kNearAxisTolerance)) return false;
+  RiccatiOptions near = o;
+  near.imaginary_axis_tolerance = kNearAxisTolerance;
+  CoreResult retry = SolveCore(p, near);
+  if (retry.status != RiccatiStatus::kSuccess) return false;
+  retry.solution.method += "-near-axis";
+  *result = std::move(retry);
+  return true;
 }
 
 CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
@@ -1059,20 +1078,7 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
       // check (stable loop, residual, gain error estimate) disproves both claims -- its gain
       // stabilizes (A, B), and a mode on the boundary unobservable from Q would put Hamiltonian
       // eigenvalues on the boundary, where no stabilizing solution exists.
-      if (o.resolve_near_axis && o.imaginary_axis_tolerance > kNearAxisTolerance) {
-        RiccatiOptions near = o;
-        near.imaginary_axis_tolerance = kNearAxisTolerance;
-        // Not combined with the extended stage: on DAREX 2.5 at 1e12 (closed-loop pole 1e-12
-        // inside the circle) that combination returned K with error 2e-8 while its estimate said
-        // 3e-16 -- the residual in long double no longer sees the error along the near-boundary
-        // direction, so the estimate cannot be trusted there.
-        near.extended_precision_refinement = false;
-        CoreResult retry = SolveCore(p, near);
-        if (retry.status == RiccatiStatus::kSuccess) {
-          retry.solution.method += "-near-axis";
-          return retry;
-        }
-      }
+      if (CoreResult retry; NearAxisRetry(p, o, &retry)) return retry;
       return fail(RiccatiStatus::kNoStabilizingSolution, cause);
     }
     if (on_boundary && o.allow_indefinite_q) {
@@ -1090,20 +1096,7 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
       // A stabilizing solution therefore exists; with resolve_near_axis it is computed with the
       // boundary threshold at the rounding level only and returned if it passes every check
       // (residual, stable loop, X >= 0, gain error estimate), which is what guards accuracy.
-      if (o.resolve_near_axis && o.imaginary_axis_tolerance > kNearAxisTolerance) {
-        RiccatiOptions near = o;
-        near.imaginary_axis_tolerance = kNearAxisTolerance;
-        // Not combined with the extended stage: on DAREX 2.5 at 1e12 (closed-loop pole 1e-12
-        // inside the circle) that combination returned K with error 2e-8 while its estimate said
-        // 3e-16 -- the residual in long double no longer sees the error along the near-boundary
-        // direction, so the estimate cannot be trusted there.
-        near.extended_precision_refinement = false;
-        CoreResult retry = SolveCore(p, near);
-        if (retry.status == RiccatiStatus::kSuccess) {
-          retry.solution.method += "-near-axis";
-          return retry;
-        }
-      }
+      if (CoreResult retry; NearAxisRetry(p, o, &retry)) return retry;
       return fail(RiccatiStatus::kIllConditioned,
                   "numerical failure (ill-conditioned): " + schur_error +
                       ", yet every mode on or outside the " + BoundaryName(p.discrete) +

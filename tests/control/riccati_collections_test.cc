@@ -36,15 +36,15 @@ using Eigen::MatrixXd;
 // Cases with a stabilizing solution that the solver refuses claiming a property of the problem.
 // CAREX 2.8 at eps = 1e-8: the unstable pair 1e-8 +- i is controllable with
 // sigma_min[A - lambda I, B] = 1.4e-8, at the PBH tolerance (the near-axis retry tried before
-// the claim does not pass the checks). DAREX 2.5 at tau = 1e12: A(1,1) = 1 - 1e-12 and
-// B(1) = 1e-12, i.e. a mode 1e-12 inside the unit circle reached through an input gain of 1e-12;
-// numerically it is a mode on the circle, and sigma_min[A - lambda I; Q] = 1.3e-9 falls below the
-// PBH tolerance (the near-axis retry with extended refinement returned K with error 2e-8 against
-// an estimate of 3e-16, so that combination is disabled and the case stays refused).
+// the claim does not pass the checks).
 // No longer listed: CAREX 2.6 at eps = 1e8 (Q with eigenvalues 1e-8, 1, 1e8; the mode is seen at
 // 1.5e-16 of ||Q||, rounding level of double) is now solved, the undetectability verdict being
-// confirmed in long double before a refusal (K error 8.6e-11).
-const std::set<std::string> kKnownFalseClaims = {"carex2.8_eps1e-08", "darex2.5_1e+12"};
+// confirmed in long double before a refusal (K error 8.6e-11). DAREX 2.5 at tau = 1e12
+// (A(1,1) = 1 - 1e-12, B(1) = 1e-12, closed-loop pole 2.2e-12 inside the unit circle; formerly
+// "not detectable") is solved by the near-axis retry with the extended stage (K error 2.1e-11):
+// the DARE residual is evaluated in the E = A - I form, which A'XA - X with X(1,1) = 3e11 was
+// not accurate enough for even in long double (K error 2e-8 then).
+const std::set<std::string> kKnownFalseClaims = {"carex2.8_eps1e-08"};
 
 // The accuracy requirement on the gain, relative Frobenius norm.
 constexpr double kGainTolerance = 1e-8;
@@ -233,7 +233,7 @@ TEST(RiccatiCollections, WeightsOverTwelveDecadesContinuous) {
   CheckCollection("wide_spectrum_mp.json", false, 8);
 }
 
-TEST(RiccatiCollections, DarexDefaultAndExtremeParameters) { CheckCollection("darex_mp.json", true, 20); }
+TEST(RiccatiCollections, DarexDefaultAndExtremeParameters) { CheckCollection("darex_mp.json", true, 21); }
 
 TEST(RiccatiCollections, WeightsOverTwelveDecadesDiscrete) {
   CheckCollection("wide_spectrum_dare_mp.json", true, 8);
