@@ -5,6 +5,9 @@
 # (-fsanitize=fuzzer-no-link) and builds the fuzz targets (FRLQ_BUILD_FUZZERS), so that
 # scripts/test.sh (the CTest suite under the sanitizers) and scripts/fuzz.sh share one build:
 # on two cores a second full clang build would cost more than the instrumentation does.
+# No Python module here: an ASan-instrumented extension cannot be loaded into the system's
+# uninstrumented python3 (the ASan runtime must come first in the process); the C++ it wraps is
+# the library's, which the C++ tests exercise under the sanitizers.
 #
 #   scripts/build_asan.sh [--target T...]   (extra arguments go to cmake --build)
 set -euo pipefail
@@ -20,7 +23,7 @@ fi
 # -Wno-unknown-warning-option: the warning set (cmake/FrlqHelpers.cmake) is GCC's; clang lacks
 # -Wshadow=local.
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
-  "${launcher[@]}" -DFRLQ_BUILD_BENCHMARKS=OFF -DFRLQ_BUILD_FUZZERS=ON \
+  "${launcher[@]}" -DFRLQ_BUILD_BENCHMARKS=OFF -DFRLQ_BUILD_FUZZERS=ON -DFRLQ_BUILD_PYTHON=OFF \
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
   "-DCMAKE_CXX_FLAGS=$sanitize -Wno-unknown-warning-option" \
   "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" \

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "core/checked_conversion.h"
 #include "core/count_limits.h"
@@ -296,6 +297,17 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
     if (objective == ToString(o)) config.objective = o;
   }
 
+  // A problem key that names no problem folder is this config's error (key `problem`), not the
+  // missing spec file's: the user must learn which file and key to fix.
+  {
+    std::error_code error;
+    if (!std::filesystem::is_regular_file(config.problem_directory + "/spec.yaml", error)) {
+      root.Required("problem").Fail(
+          std::filesystem::is_directory(config.problem_directory, error)
+              ? "a problem folder holding spec.yaml (this folder has none)"
+              : "a problem folder holding spec.yaml (no such folder)");
+    }
+  }
   const Spec spec = LoadSpec(config.problem_directory + "/spec.yaml");
   // The constraints section is optional: without it the optimizer enforces the spec as it is.
   const YamlView constraints = root.Has("constraints")
@@ -337,8 +349,7 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
   const YamlView optimizer = root.Required("optimizer");
   ReadOptimizer(optimizer, config);
 
-  config.formulation =
-      config.backend == "ipopt" ? ConstraintFormulation::kSampled : ConstraintFormulation::kMetrics;
+  config.formulation = ConstraintFormulation::kSampled;  // for every backend: see tuning_config.h
   if (root.Has("formulation")) {
     config.formulation = root.Required("formulation").AsChoice({"metrics", "sampled"}) == "metrics"
                              ? ConstraintFormulation::kMetrics

@@ -52,14 +52,19 @@ enum class TuningObjective {
 const char* ToString(TuningObjective objective);
 bool IsSmooth(TuningObjective objective);
 
-/// How the spec enters the optimizer as constraints g(x) <= 0.
+/// How the spec enters the optimizer as constraints g(x) <= 0. The default for every backend is
+/// kSampled (issue 10 item 4): with the metric constraints NLopt's COBYLA stalls at the kinks
+/// of the settling time (on the canonical first-order problem at 585 counts, 28 % above the
+/// optimum; with the sampled constraints it reaches Ipopt's optimum, 454.6 counts, to 3e-7).
+/// The verdict is always the metrics' (spec_check), whichever formulation the optimizer saw.
 enum class ConstraintFormulation {
   /// One constraint per spec item from the step metrics (settling time / limit - 1, ...):
-  /// few constraints, non-smooth (settling time jumps between samples); for NLopt.
+  /// few constraints, non-smooth (the settling time jumps when the error's last band crossing
+  /// moves to another oscillation); derivative-free backends only.
   kMetrics,
   /// The step response at every constraint sample t_k: y(t_k) <= (1 + overshoot) x_ref for all
   /// k, |y(t_k) - x_ref| <= band for every t_k >= settling time (as two one-sided constraints),
-  /// |u(t_k)| <= command limit: many smooth constraints; for Ipopt.
+  /// |u(t_k)| <= command limit: many constraints, each smooth in the weights. Default.
   kSampled,
 };
 const char* ToString(ConstraintFormulation formulation);
@@ -151,7 +156,7 @@ struct TuningConfig {
   EvaluationSettings evaluation;
   TuningObjective objective = TuningObjective::kFeedbackDisturbance;
   TuningConstraints constraints;
-  ConstraintFormulation formulation = ConstraintFormulation::kMetrics;
+  ConstraintFormulation formulation = ConstraintFormulation::kSampled;
   std::string backend = "nlopt";
   OptimizerOptions optimizer;
   NLoptOptions nlopt;

@@ -416,8 +416,9 @@ def cases(source):
     tune_case("parameters_file_directory", sub(r"^parameters_file: .*$",
                                                "parameters_file: results"),
               match=r"directory", file="results")
+    # The config's own key is named (fuzz finding tune_config/problem_folder_missing.yaml).
     tune_case("problem_missing", sub(r"^problem: .*$", "problem: problems/nothing_here"),
-              match=r"no such file|problem directory", file="problems/nothing_here")
+              match=r"'problem'.*problems/nothing_here.*problem folder holding spec.yaml")
     tune_case("design_model_unknown", sub(r"^design_model: rounded", "design_model: squared"),
               match=r"squared")
     tune_case("key_is_sequence", add("[objective]: settling_time\n"), match=r"key")

@@ -41,6 +41,25 @@ class CerrCapture {
   std::streambuf* old_;
 };
 
+// The sampled constraint formulation is the default for every backend (issue 10 item 4: with
+// the metric constraints NLopt stalls at the settling-time kinks); `metrics` stays selectable.
+TEST(TuningConfigTest, SampledFormulationIsTheDefaultForEveryBackend) {
+  const std::string nlopt = Config("models: {sweep: {carriage_offset_m: [0.0]}}");
+  EXPECT_EQ(LoadTuningConfigString(nlopt, "n.yaml").formulation, ConstraintFormulation::kSampled);
+  EXPECT_EQ(LoadTuningConfigString(nlopt + "formulation: metrics\n", "m.yaml").formulation,
+            ConstraintFormulation::kMetrics);
+  std::string ipopt = nlopt;
+  ipopt.replace(ipopt.find("backend: nlopt"), 14, "backend: ipopt");
+  EXPECT_EQ(LoadTuningConfigString(ipopt, "i.yaml").formulation, ConstraintFormulation::kSampled);
+  // Ipopt needs the smooth formulation: asking for the metrics is refused, naming the key.
+  try {
+    (void)LoadTuningConfigString(ipopt + "formulation: metrics\n", "i.yaml");
+    ADD_FAILURE() << "Ipopt with formulation: metrics was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("formulation"), std::string::npos) << e.what();
+  }
+}
+
 TEST(TruthModelSetTest, SweepIsTheCartesianProductOfAnyNamedParameters) {
   // Property over random draws: for random value lists of two parameters of the model, the set
   // has |a| x |b| models, the last parameter varies fastest, and each plant carries its values

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "control/frlq_synthesis.h"
 #include "core/input_error.h"
@@ -131,14 +132,14 @@ class TuningBackendsTest : public ::testing::Test {
 };
 
 // Both backends on the same problem (minimize the 36 rad/s feedback-disturbance response subject
-// to the step spec and a 10 V command limit) find spec-compliant designs whose objective values
-// agree. Tolerance: 5 % — NLopt's derivative-free search stops on x_rel 1e-6 but its
-// metric-formulation constraints (settling time measured with interpolated crossings) differ
-// from Ipopt's sampled band constraints (5 ms constraint grid) by up to one grid interval.
-constexpr double kBackendAgreement = 0.05;
+// to the step spec and a 10 V command limit), both with the sampled constraints (the default),
+// find spec-compliant designs whose objective values agree (issue 10 item 4). Tolerance: 1 %,
+// the issue's; measured on the canonical configs: 3e-7 (first order), 0.24 % (first order +
+// peak, NLopt at its budget). With the metric constraints NLopt stalled 28 % above Ipopt.
+constexpr double kBackendAgreement = 0.01;
 
 TEST_F(TuningBackendsTest, NloptAndIpoptAgreeAndMeetTheSpec) {
-  const TuningOutcome nlopt = Run("nlopt", "metrics");
+  const TuningOutcome nlopt = Run("nlopt", "sampled");
   const TuningOutcome ipopt = Run("ipopt", "sampled");
   ASSERT_EQ(nlopt.status, TuningStatus::kSpecMet) << nlopt.summary.FullReport();
   ASSERT_EQ(ipopt.status, TuningStatus::kSpecMet) << ipopt.summary.FullReport();
@@ -146,6 +147,8 @@ TEST_F(TuningBackendsTest, NloptAndIpoptAgreeAndMeetTheSpec) {
   const double b = ipopt.worst_objective_metric;
   EXPECT_LT(std::abs(a - b) / std::min(a, b), kBackendAgreement)
       << "nlopt " << a << " m, ipopt " << b << " m";
+  std::printf("backend agreement: nlopt %.9g m, ipopt %.9g m, relative difference %.2e (limit %.0e)\n",
+              a, b, std::abs(a - b) / std::min(a, b), kBackendAgreement);
   // The paper's weights (the initial point, objective_reference) answer the disturbance less but
   // settle too slowly (~0.96 s): meeting the 0.5 s spec costs disturbance rejection, so both
   // optima lie above the initial value, on the settling constraint.
