@@ -63,6 +63,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -116,26 +117,37 @@ double AxisThreshold(Complex lambda, double tolerance, double roundoff) {
   return std::max(tolerance * std::max(1.0, std::abs(lambda)), roundoff);
 }
 
+// The Schur machinery below is templated on the real scalar: double for the ordinary path,
+// long double (x87 extended) for the extended-precision Schur retry (see SolveCore).
+template <typename Scalar>
+using MatrixT = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+template <typename Scalar>
+using ComplexMatrixT = MatrixT<std::complex<Scalar>>;
+
 // Osborne-type balancing restricted to symplectic diagonal similarities (see step 3 above).
-// Scales H in place and returns D.
-Eigen::VectorXd BalanceHamiltonian(Eigen::MatrixXd& H, int n) {
+// Scales H in place and returns D (powers of two, so the same D scales double and long double
+// data exactly).
+template <typename Scalar>
+Eigen::VectorXd BalanceHamiltonian(MatrixT<Scalar>& H, int n) {
   Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
   for (int sweep = 0; sweep < kMaxBalancingSweeps; ++sweep) {
     bool changed = false;
     for (int i = 0; i < n; ++i) {
       const int j = n + i;
       // Entries multiplied by f (column i, row n+i) and by 1/f (row i, column n+i).
-      const double c =
-          H.col(i).lpNorm<1>() + H.row(j).lpNorm<1>() - std::abs(H(i, i)) - std::abs(H(j, j));
-      const double r =
-          H.row(i).lpNorm<1>() + H.col(j).lpNorm<1>() - std::abs(H(i, i)) - std::abs(H(j, j));
+      const double c = static_cast<double>(H.col(i).template lpNorm<1>() +
+                                           H.row(j).template lpNorm<1>() - std::abs(H(i, i)) -
+                                           std::abs(H(j, j)));
+      const double r = static_cast<double>(H.row(i).template lpNorm<1>() +
+                                           H.col(j).template lpNorm<1>() - std::abs(H(i, i)) -
+                                           std::abs(H(j, j)));
       if (c == 0.0 || r == 0.0) continue;
       const double f = std::exp2(std::round(0.5 * std::log2(r / c)));
       if (f == 1.0 || c * f + r / f >= 0.95 * (c + r)) continue;
-      H.col(i) *= f;
-      H.row(i) /= f;
-      H.col(j) /= f;
-      H.row(j) *= f;
+      H.col(i) *= Scalar(f);
+      H.row(i) /= Scalar(f);
+      H.col(j) /= Scalar(f);
+      H.row(j) *= Scalar(f);
       d(i) *= f;
       changed = true;
     }
@@ -147,36 +159,41 @@ Eigen::VectorXd BalanceHamiltonian(Eigen::MatrixXd& H, int n) {
 // Applies the unitary similarity T <- G^H T G, U <- U G on rows/columns k, k+1, where
 // G = [g1, -conj(g2); g2, conj(g1)] (|g1|^2 + |g2|^2 = 1), and zeroes T(k+1, k). The caller picks
 // [g1; g2] as a unit eigenvector of the 2x2 diagonal block, so T stays upper triangular.
-void RotateSchurPair(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U, int k, Complex g11, Complex g21) {
-  const Complex g12 = -std::conj(g21), g22 = std::conj(g11);
+template <typename Scalar>
+void RotateSchurPair(ComplexMatrixT<Scalar>& T, ComplexMatrixT<Scalar>& U, int k,
+                     std::complex<Scalar> g11, std::complex<Scalar> g21) {
+  using C = std::complex<Scalar>;
+  const C g12 = -std::conj(g21), g22 = std::conj(g11);
   const int size = static_cast<int>(T.rows());
   for (int c = k; c < size; ++c) {  // T <- G^H T on rows k, k+1 (columns before k are zero)
-    const Complex a = T(k, c), b = T(k + 1, c);
+    const C a = T(k, c), b = T(k + 1, c);
     T(k, c) = std::conj(g11) * a + std::conj(g21) * b;
     T(k + 1, c) = std::conj(g12) * a + std::conj(g22) * b;
   }
   for (int r = 0; r <= k + 1; ++r) {  // T <- T G on columns k, k+1 (rows below k+1 are zero)
-    const Complex a = T(r, k), b = T(r, k + 1);
+    const C a = T(r, k), b = T(r, k + 1);
     T(r, k) = a * g11 + b * g21;
     T(r, k + 1) = a * g12 + b * g22;
   }
   for (int r = 0; r < size; ++r) {
-    const Complex a = U(r, k), b = U(r, k + 1);
+    const C a = U(r, k), b = U(r, k + 1);
     U(r, k) = a * g11 + b * g21;
     U(r, k + 1) = a * g12 + b * g22;
   }
-  T(k + 1, k) = 0.0;
+  T(k + 1, k) = C(0);
 }
 
 // Swaps the adjacent diagonal entries k, k+1 of the upper triangular T (A = U T U^H). The first
 // column of the rotation is the eigenvector [t12; t22 - t11] of the 2x2 block for eigenvalue t22,
 // so after the similarity t22 sits at position k (as in LAPACK ztrexc).
-void SwapSchurEntries(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U, int k) {
-  const Complex t11 = T(k, k), t22 = T(k + 1, k + 1), t12 = T(k, k + 1);
-  const Complex v1 = t12, v2 = t22 - t11;
-  const double norm = std::hypot(std::abs(v1), std::abs(v2));
-  if (norm == 0.0) return;  // equal eigenvalues in a diagonal block: nothing to swap
-  RotateSchurPair(T, U, k, v1 / norm, v2 / norm);
+template <typename Scalar>
+void SwapSchurEntries(ComplexMatrixT<Scalar>& T, ComplexMatrixT<Scalar>& U, int k) {
+  using C = std::complex<Scalar>;
+  const C t11 = T(k, k), t22 = T(k + 1, k + 1), t12 = T(k, k + 1);
+  const C v1 = t12, v2 = t22 - t11;
+  const Scalar norm = std::hypot(std::abs(v1), std::abs(v2));
+  if (norm == Scalar(0)) return;  // equal eigenvalues in a diagonal block: nothing to swap
+  RotateSchurPair<Scalar>(T, U, k, v1 / norm, v2 / norm);
   T(k, k) = t22;
   T(k + 1, k + 1) = t11;
 }
@@ -184,22 +201,24 @@ void SwapSchurEntries(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U, int k) {
 // Real Schur form (quasi-triangular, 2x2 blocks for complex pairs) -> complex Schur form: each
 // 2x2 block [a b; c d] with c != 0 has eigenvalue lambda with eigenvector [b; lambda - a]
 // (b != 0 because bc < 0 for a complex pair). Cheaper than a complex QR iteration from scratch.
-void RealToComplexSchur(const Eigen::MatrixXd& real_T, const Eigen::MatrixXd& real_U,
-                        Eigen::MatrixXcd& T, Eigen::MatrixXcd& U) {
-  T = real_T.cast<Complex>();
-  U = real_U.cast<Complex>();
+template <typename Scalar>
+void RealToComplexSchur(const MatrixT<Scalar>& real_T, const MatrixT<Scalar>& real_U,
+                        ComplexMatrixT<Scalar>& T, ComplexMatrixT<Scalar>& U) {
+  using C = std::complex<Scalar>;
+  T = real_T.template cast<C>();
+  U = real_U.template cast<C>();
   const int size = static_cast<int>(T.rows());
   for (int k = 0; k + 1 < size; ++k) {
-    if (real_T(k + 1, k) == 0.0) continue;
-    const double a = real_T(k, k), b = real_T(k, k + 1), c = real_T(k + 1, k),
+    if (real_T(k + 1, k) == Scalar(0)) continue;
+    const Scalar a = real_T(k, k), b = real_T(k, k + 1), c = real_T(k + 1, k),
                  d = real_T(k + 1, k + 1);
-    const double half_trace = 0.5 * (a + d);
-    const double discriminant = 0.25 * (a - d) * (a - d) + b * c;  // < 0 for a complex pair
-    const Complex lambda(half_trace, std::sqrt(std::max(-discriminant, 0.0)));
-    const Complex v1 = b, v2 = lambda - a;
-    const double norm = std::hypot(std::abs(v1), std::abs(v2));
-    if (norm > 0.0) {
-      RotateSchurPair(T, U, k, v1 / norm, v2 / norm);
+    const Scalar half_trace = Scalar(0.5) * (a + d);
+    const Scalar discriminant = Scalar(0.25) * (a - d) * (a - d) + b * c;  // < 0: complex pair
+    const C lambda(half_trace, std::sqrt(std::max(-discriminant, Scalar(0))));
+    const C v1 = b, v2 = lambda - a;
+    const Scalar norm = std::hypot(std::abs(v1), std::abs(v2));
+    if (norm > Scalar(0)) {
+      RotateSchurPair<Scalar>(T, U, k, v1 / norm, v2 / norm);
       T(k, k) = lambda;
       T(k + 1, k + 1) = std::conj(lambda);
     }
@@ -208,12 +227,13 @@ void RealToComplexSchur(const Eigen::MatrixXd& real_T, const Eigen::MatrixXd& re
 }
 
 // Moves all diagonal entries with negative real part to the top, keeping their relative order.
-void ReorderStableFirst(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U) {
+template <typename Scalar>
+void ReorderStableFirst(ComplexMatrixT<Scalar>& T, ComplexMatrixT<Scalar>& U) {
   const int size = static_cast<int>(T.rows());
   int next = 0;
   for (int k = 0; k < size; ++k) {
-    if (T(k, k).real() < 0.0) {
-      for (int j = k - 1; j >= next; --j) SwapSchurEntries(T, U, j);
+    if (T(k, k).real() < Scalar(0)) {
+      for (int j = k - 1; j >= next; --j) SwapSchurEntries<Scalar>(T, U, j);
       ++next;
     }
   }
@@ -301,6 +321,35 @@ struct Problem {
   bool has_cross_term = false;
 };
 
+// The reduced blocks of the subspace matrix in a given precision (see step 1): double from
+// Problem, long double recomputed from the exact double data (ExtendedBlocks).
+template <typename Scalar>
+struct Blocks {
+  MatrixT<Scalar> Ar, Qr, G;
+};
+
+Blocks<double> DoubleBlocks(const Problem& p) { return Blocks<double>{p.Ar, p.Qr, p.G}; }
+
+Blocks<long double> ExtendedBlocks(const Problem& p) {
+  using Matrix = MatrixT<long double>;
+  const Matrix A = p.A.cast<long double>(), B = p.B.cast<long double>(),
+               Q = p.Q.cast<long double>(), R = p.R.cast<long double>(),
+               N = p.N.cast<long double>();
+  Eigen::LLT<Matrix> r_factor(R);
+  Blocks<long double> b;
+  b.G = B * r_factor.solve(B.transpose());
+  b.G = (0.5L * (b.G + b.G.transpose())).eval();
+  b.Ar = A;
+  b.Qr = Q;
+  if (p.has_cross_term) {
+    const Matrix Rinv_Nt = r_factor.solve(N.transpose());
+    b.Ar -= B * Rinv_Nt;
+    b.Qr -= N * Rinv_Nt;
+    b.Qr = (0.5L * (b.Qr + b.Qr.transpose())).eval();
+  }
+  return b;
+}
+
 // Gain for X: CARE K = R^-1(B'X + N'); DARE K = (R + B'XB)^-1 (B'XA + N').
 bool Gain(const Problem& p, const Eigen::MatrixXd& X, Eigen::MatrixXd& K) {
   if (!p.discrete) {
@@ -366,21 +415,84 @@ std::string BoundaryName(bool discrete) {
   return discrete ? "unit circle" : "imaginary axis";
 }
 
-// Scale-invariant PBH diagnosis on the balanced blocks (see the header). Returns the cause of
-// the refusal, or an empty string when every mode on/outside the stability boundary passes
-// both tests (then the failure is numerical).
-std::string DiagnoseByPbh(const Problem& p, const Eigen::VectorXd& d, const RiccatiOptions& o,
-                          bool* property) {
+// sigma_min of the PBH matrix [A_s - lambda I, M] (controllability, M = G~ scaled) or
+// [A_s - lambda I; M] (observability, M = Q~ scaled) recomputed in long double from the same
+// double data, at the eigenvalue of A_s computed in long double that is closest to lambda.
+// A near-multiple eigenvalue is resolved to sqrt(eps_long) = 2.3e-10 instead of sqrt(eps) = 1.5e-8,
+// and so is the singular value.
+double ExtendedPbhSigma(const Eigen::MatrixXd& A_s, const Eigen::MatrixXd& M, Complex lambda,
+                        bool controllability) {
+  using LongComplex = std::complex<long double>;
+  using LongComplexMatrix = ComplexMatrixT<long double>;
+  const Eigen::Index n = A_s.rows();
+  const MatrixT<long double> A_l = A_s.cast<long double>();
+  Eigen::ComplexEigenSolver<MatrixT<long double>> eigen(A_l, /*computeEigenvectors=*/false);
+  if (eigen.info() != Eigen::Success) return 0.0;
+  const LongComplex target(lambda.real(), lambda.imag());
+  LongComplex mode = eigen.eigenvalues()(0);
+  for (Eigen::Index i = 1; i < n; ++i) {
+    if (std::abs(eigen.eigenvalues()(i) - target) < std::abs(mode - target)) {
+      mode = eigen.eigenvalues()(i);
+    }
+  }
+  LongComplexMatrix shifted = A_l.cast<LongComplex>();
+  shifted.diagonal().array() -= mode;
+  const LongComplexMatrix M_l = M.cast<long double>().cast<LongComplex>();
+  LongComplexMatrix pbh;
+  if (controllability) {
+    pbh.resize(n, 2 * n);
+    pbh << shifted, M_l;
+  } else {
+    pbh.resize(2 * n, n);
+    pbh << shifted, M_l;
+  }
+  return static_cast<double>(Eigen::JacobiSVD<LongComplexMatrix>(pbh).singularValues()(n - 1));
+}
+
+// PBH tolerance in long double: pbh_tolerance is sqrt(eps)-based (see RiccatiOptions), so it
+// scales with sqrt(eps_long / eps) = 0.0156.
+double ExtendedPbhTolerance(const RiccatiOptions& o) {
+  return o.pbh_tolerance *
+         std::sqrt(static_cast<double>(std::numeric_limits<long double>::epsilon()) / kEps);
+}
+
+struct Diagnosis {
+  std::string cause;        ///< a confirmed property of the problem (empty if none)
+  std::string undecidable;  ///< a test failed in double but passed in long double
+};
+
+// Scale-invariant PBH diagnosis on the balanced blocks (see the header). A property (a test that
+// fails) is claimed only when the long double recomputation confirms it at the long double
+// tolerance; a mode that fails in double only is "numerically undecidable in double precision"
+// (Diagnosis::undecidable, with both margins and tolerances): CAREX 2.8 at eps = 1e-8, the pair
+// 1e-8 +- i controllable with sigma_min = 1.4e-8, at the double tolerance 1e-8 x 3. Both empty
+// when every mode on/outside the stability boundary passes both tests (a numerical failure).
+Diagnosis DiagnoseByPbh(const Problem& p, const Eigen::VectorXd& d, const RiccatiOptions& o) {
   const Eigen::Index n = p.A.rows();
   const Eigen::MatrixXd A_s = d.cwiseInverse().asDiagonal() * p.Ar * d.asDiagonal();
   const Eigen::MatrixXd G_s = d.cwiseInverse().asDiagonal() * p.G * d.cwiseInverse().asDiagonal();
   const Eigen::MatrixXd Q_s = d.asDiagonal() * p.Qr * d.asDiagonal();
   const double a_norm = std::max(A_s.norm(), std::numeric_limits<double>::min());
   const double g_norm = G_s.norm(), q_norm = Q_s.norm();
+  const Eigen::MatrixXd G_scaled =
+      g_norm > 0.0 ? Eigen::MatrixXd(G_s * (a_norm / g_norm)) : Eigen::MatrixXd::Zero(n, n);
+  const Eigen::MatrixXd Q_scaled =
+      q_norm > 0.0 ? Eigen::MatrixXd(Q_s * (a_norm / q_norm)) : Eigen::MatrixXd::Zero(n, n);
   Eigen::ComplexEigenSolver<Eigen::MatrixXd> eigen(A_s, /*computeEigenvectors=*/false);
-  *property = false;
-  if (eigen.info() != Eigen::Success) return "";
+  Diagnosis out;
+  if (eigen.info() != Eigen::Success) return out;
   const char* a_name = p.has_cross_term ? "A - B R^-1 N'" : "A";
+  const double long_tolerance = ExtendedPbhTolerance(o);
+  auto undecidable = [&](const std::string& test, Complex lambda, double sigma, double sigma_long,
+                         double reference) {
+    if (!out.undecidable.empty()) return;
+    out.undecidable = "the " + test + " of mode " + Num(lambda) + " of " + a_name +
+                      " cannot be decided in double precision: PBH sigma_min = " + Num(sigma) +
+                      " <= tolerance " + Num(o.pbh_tolerance) + " x " + Num(reference) +
+                      " (margin " + Num(sigma / (o.pbh_tolerance * reference)) +
+                      "), but in long double sigma_min = " + Num(sigma_long) + " > " +
+                      Num(long_tolerance) + " x " + Num(reference) + " (balanced and scaled)";
+  };
   std::string detect_failure;
   for (Eigen::Index i = 0; i < n; ++i) {
     const Complex lambda = eigen.eigenvalues()(i);
@@ -395,40 +507,52 @@ std::string DiagnoseByPbh(const Problem& p, const Eigen::VectorXd& d, const Ricc
     shifted.diagonal().array() -= lambda;
     // Controllability: [A~ - lambda I, G~ ||A~||/||G~||] has full row rank.
     Eigen::MatrixXcd ctrb(n, 2 * n);
-    ctrb.leftCols(n) = shifted;
-    ctrb.rightCols(n) = g_norm > 0.0 ? (G_s * (a_norm / g_norm)).cast<Complex>().eval()
-                                     : Eigen::MatrixXcd::Zero(n, n);
+    ctrb << shifted, G_scaled.cast<Complex>();
     const double sigma_c = Eigen::JacobiSVD<Eigen::MatrixXcd>(ctrb).singularValues()(n - 1);
     if (sigma_c <= o.pbh_tolerance * reference) {
-      *property = true;
-      return "not stabilizable: mode " + Num(lambda) + " of " + a_name + " is " +
-             (on_boundary ? "on the " + BoundaryName(p.discrete) : "unstable") +
-             " and uncontrollable (PBH: sigma_min[A - lambda I, B] = " + Num(sigma_c) +
-             " <= " + Num(o.pbh_tolerance) + " x " + Num(reference) + ", balanced and scaled)";
+      const double sigma_long = ExtendedPbhSigma(A_s, G_scaled, lambda, /*controllability=*/true);
+      if (sigma_long <= long_tolerance * reference) {
+        out.cause = "not stabilizable: mode " + Num(lambda) + " of " + a_name + " is " +
+                    (on_boundary ? "on the " + BoundaryName(p.discrete) : "unstable") +
+                    " and uncontrollable (PBH: sigma_min[A - lambda I, B] = " + Num(sigma_c) +
+                    " <= " + Num(o.pbh_tolerance) + " x " + Num(reference) +
+                    ", balanced and scaled; confirmed in long double: " + Num(sigma_long) +
+                    " <= " + Num(long_tolerance) + " x " + Num(reference) + ")";
+        return out;
+      }
+      undecidable("stabilizability", lambda, sigma_c, sigma_long, reference);
     }
     if (on_boundary && detect_failure.empty()) {
       Eigen::MatrixXcd obsv(2 * n, n);
-      obsv.topRows(n) = shifted;
-      obsv.bottomRows(n) = q_norm > 0.0 ? (Q_s * (a_norm / q_norm)).cast<Complex>().eval()
-                                        : Eigen::MatrixXcd::Zero(n, n);
+      obsv << shifted, Q_scaled.cast<Complex>();
       const double sigma_o = Eigen::JacobiSVD<Eigen::MatrixXcd>(obsv).singularValues()(n - 1);
       if (sigma_o <= o.pbh_tolerance * reference) {
-        detect_failure = "not detectable: mode " + Num(lambda) + " of " + a_name + " on the " +
-                         BoundaryName(p.discrete) +
-                         " is unobservable from Q (PBH: sigma_min[A - lambda I; Q] = " +
-                         Num(sigma_o) + " <= " + Num(o.pbh_tolerance) + " x " + Num(reference) +
-                         ", balanced and scaled)";
+        const double sigma_long =
+            ExtendedPbhSigma(A_s, Q_scaled, lambda, /*controllability=*/false);
+        if (sigma_long <= long_tolerance * reference) {
+          detect_failure = "not detectable: mode " + Num(lambda) + " of " + a_name + " on the " +
+                           BoundaryName(p.discrete) +
+                           " is unobservable from Q (PBH: sigma_min[A - lambda I; Q] = " +
+                           Num(sigma_o) + " <= " + Num(o.pbh_tolerance) + " x " +
+                           Num(reference) + ", balanced and scaled; confirmed in long double: " +
+                           Num(sigma_long) + " <= " + Num(long_tolerance) + " x " +
+                           Num(reference) + ")";
+        } else {
+          undecidable("detectability", lambda, sigma_o, sigma_long, reference);
+        }
       }
     }
   }
-  if (!detect_failure.empty()) *property = true;
-  return detect_failure;
+  out.cause = detect_failure;
+  return out;
 }
 
 struct CoreResult {
   RiccatiStatus status = RiccatiStatus::kInvalidInput;
   std::string message;
   RiccatiSolution solution;
+  /// Why the first Schur attempt failed (empty if it did not), for the messages of a retry.
+  std::string schur_error;
 };
 
 // Validates the input and fills the Problem; returns an empty message on success.
@@ -527,25 +651,29 @@ std::string Prepare(const Eigen::Ref<const Eigen::MatrixXd>& A,
 // L = [Ar, 0; -Qr, I], M = [I, G; 0, Ar'], with s = +1 or -1, whichever gives the better
 // conditioned L + sM: z -> s(z - s)/(z + s)... maps |z| < 1 to Re < 0 for both signs, and
 // L [I; X] = M [I; X] (I + GX)^-1 Ar shows the deflating subspace is the graph of X.
-bool BuildSubspaceMatrix(const Problem& p, Eigen::MatrixXd& H, std::string* error) {
+template <typename Scalar>
+bool BuildSubspaceMatrix(const Problem& p, const Blocks<Scalar>& b, MatrixT<Scalar>& H,
+                         std::string* error) {
+  using Matrix = MatrixT<Scalar>;
   const Eigen::Index n = p.A.rows();
   H.resize(2 * n, 2 * n);
   if (!p.discrete) {
-    H.topLeftCorner(n, n) = p.Ar;
-    H.topRightCorner(n, n) = -p.G;
-    H.bottomLeftCorner(n, n) = -p.Qr;
-    H.bottomRightCorner(n, n) = -p.Ar.transpose();
+    H.topLeftCorner(n, n) = b.Ar;
+    H.topRightCorner(n, n) = -b.G;
+    H.bottomLeftCorner(n, n) = -b.Qr;
+    H.bottomRightCorner(n, n) = -b.Ar.transpose();
     return true;
   }
-  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(2 * n, 2 * n), M = L;
-  L.topLeftCorner(n, n) = p.Ar;
-  L.bottomLeftCorner(n, n) = -p.Qr;
+  Matrix L = Matrix::Zero(2 * n, 2 * n), M = L;
+  L.topLeftCorner(n, n) = b.Ar;
+  L.bottomLeftCorner(n, n) = -b.Qr;
   L.bottomRightCorner(n, n).setIdentity();
   M.topLeftCorner(n, n).setIdentity();
-  M.topRightCorner(n, n) = p.G;
-  M.bottomRightCorner(n, n) = p.Ar.transpose();
-  Eigen::PartialPivLU<Eigen::MatrixXd> plus(L + M), minus(L - M);
-  const double rc_plus = plus.rcond(), rc_minus = minus.rcond();
+  M.topRightCorner(n, n) = b.G;
+  M.bottomRightCorner(n, n) = b.Ar.transpose();
+  Eigen::PartialPivLU<Matrix> plus(L + M), minus(L - M);
+  const double rc_plus = static_cast<double>(plus.rcond()),
+               rc_minus = static_cast<double>(minus.rcond());
   // Only an exactly singular pair is refused here: rcond is not scale invariant (DAREX 2.3 with
   // entries 1e8 has rcond ~ 1e-16 and is fine); inaccuracy is caught by the checks downstream.
   if (!(std::max(rc_plus, rc_minus) > 0.0)) {
@@ -572,28 +700,34 @@ bool BuildSubspaceMatrix(const Problem& p, Eigen::MatrixXd& H, std::string* erro
 // One Schur attempt: X from the stable invariant subspace of H (balanced when `balance`).
 // Returns an empty string on success (X finite), else the reason; sets *property when the
 // reason is a property of the spectrum (eigenvalues on the boundary / wrong count).
-std::string SchurSolve(const Problem& p, const RiccatiOptions& o, bool balance,
-                       Eigen::MatrixXd& X, Eigen::VectorXd& d, bool* on_boundary) {
+// Scalar = long double: the extended-precision Schur retry (blocks formed in long double from
+// the exact double data; X rounded to double on return).
+template <typename Scalar>
+std::string SchurSolve(const Problem& p, const Blocks<Scalar>& blocks, const RiccatiOptions& o,
+                       bool balance, Eigen::MatrixXd& X, Eigen::VectorXd& d, bool* on_boundary) {
+  using Matrix = MatrixT<Scalar>;
+  using ComplexMatrix = ComplexMatrixT<Scalar>;
+  constexpr double eps = static_cast<double>(std::numeric_limits<Scalar>::epsilon());
   const Eigen::Index n = p.A.rows(), n2 = 2 * n;
   *on_boundary = false;
   d = Eigen::VectorXd::Ones(n);
-  Eigen::MatrixXd H;
+  Matrix H;
   std::string error;
-  if (!BuildSubspaceMatrix(p, H, &error)) {
+  if (!BuildSubspaceMatrix(p, blocks, H, &error)) {
     *on_boundary = true;
     return error;
   }
   d = Eigen::VectorXd::Ones(n);
-  if (balance) d = BalanceHamiltonian(H, static_cast<int>(n));
-  const double h_norm = H.cwiseAbs().colwise().sum().maxCoeff();
-  const double roundoff = kAxisRoundoffFactor * kEps * h_norm;
-  Eigen::RealSchur<Eigen::MatrixXd> schur(H);
+  if (balance) d = BalanceHamiltonian<Scalar>(H, static_cast<int>(n));
+  const double h_norm = static_cast<double>(H.cwiseAbs().colwise().sum().maxCoeff());
+  const double roundoff = kAxisRoundoffFactor * eps * h_norm;
+  Eigen::RealSchur<Matrix> schur(H);
   if (schur.info() != Eigen::Success) return "Schur (QR) iteration did not converge";
-  Eigen::MatrixXcd T, U;
-  RealToComplexSchur(schur.matrixT(), schur.matrixU(), T, U);
+  ComplexMatrix T, U;
+  RealToComplexSchur<Scalar>(schur.matrixT(), schur.matrixU(), T, U);
   int stable_count = 0;
   for (Eigen::Index k = 0; k < n2; ++k) {
-    const Complex lambda = T(k, k);
+    const Complex lambda(static_cast<double>(T(k, k).real()), static_cast<double>(T(k, k).imag()));
     const double threshold = AxisThreshold(lambda, o.imaginary_axis_tolerance, roundoff);
     if (std::abs(lambda.real()) <= threshold) {
       *on_boundary = true;
@@ -608,14 +742,15 @@ std::string SchurSolve(const Problem& p, const RiccatiOptions& o, bool balance,
     return std::to_string(stable_count) + " stable eigenvalues, expected " + std::to_string(n) +
            " (loss of Hamiltonian symmetry)";
   }
-  ReorderStableFirst(T, U);
-  Eigen::PartialPivLU<Eigen::MatrixXcd> u11_factor(U.topLeftCorner(n, n).transpose());
-  const double u11_rcond = u11_factor.rcond();
+  ReorderStableFirst<Scalar>(T, U);
+  Eigen::PartialPivLU<ComplexMatrix> u11_factor(U.topLeftCorner(n, n).transpose());
+  const double u11_rcond = static_cast<double>(u11_factor.rcond());
   if (!(u11_rcond * o.max_subspace_condition >= 1.0)) {
     return "stable invariant subspace is not a graph: condition of U11 about " +
            Num(1.0 / u11_rcond) + " exceeds " + Num(o.max_subspace_condition);
   }
-  X = u11_factor.solve(U.bottomLeftCorner(n, n).transpose()).transpose().real();
+  const Matrix X_scalar = u11_factor.solve(U.bottomLeftCorner(n, n).transpose()).transpose().real();
+  X = X_scalar.template cast<double>();
   X = d.cwiseInverse().asDiagonal() * X * d.cwiseInverse().asDiagonal();
   X = 0.5 * (X + X.transpose()).eval();
   if (!X.allFinite()) return "X = U21 U11^-1 is not finite (U11 singular)";
@@ -698,7 +833,7 @@ bool BassStabilizingGain(const Problem& p, const RiccatiOptions& o, Eigen::Matri
       (p.Ar + margin * Eigen::MatrixXd::Identity(n, n)).cast<Complex>());
   if (schur.info() != Eigen::Success) return false;
   Eigen::MatrixXcd T = schur.matrixT(), U = schur.matrixU();
-  ReorderStableFirst(T, U);
+  ReorderStableFirst<double>(T, U);
   Eigen::Index stable = 0;
   while (stable < n && T(stable, stable).real() < 0.0) ++stable;
   const Eigen::Index k = n - stable;
@@ -954,25 +1089,62 @@ bool SeenInExtendedPrecision(const Eigen::MatrixXd& A_s, const Eigen::MatrixXd& 
   return std::isfinite(static_cast<double>(seen)) && seen > scaled;
 }
 
-CoreResult SolveCore(const Problem& p, const RiccatiOptions& o);
+// Precision of the Schur step (the refinement and the checks are the same for both).
+enum class SchurPrecision { kDouble, kExtended };
+
+CoreResult SolveCore(const Problem& p, const RiccatiOptions& o, SchurPrecision precision);
 
 // The near-axis retry (RiccatiOptions::resolve_near_axis): the whole solve again with the
 // boundary threshold at the rounding level. The extended stage stays on: with the DARE residual
 // in the E = A - I form and the rounding of the residual in the error estimate (see Assess), the
 // estimate is an upper bound there too (DAREX 2.5 at 1e12, closed-loop pole 2e-12 inside the
 // circle). Returns true with *result set when the retry succeeded.
-bool NearAxisRetry(const Problem& p, const RiccatiOptions& o, CoreResult* result) {
+bool NearAxisRetry(const Problem& p, const RiccatiOptions& o, SchurPrecision precision,
+                   CoreResult* result) {
   if (!o.resolve_near_axis || !(o.imaginary_axis_tolerance > kNearAxisTolerance)) return false;
   RiccatiOptions near = o;
   near.imaginary_axis_tolerance = kNearAxisTolerance;
-  CoreResult retry = SolveCore(p, near);
+  CoreResult retry = SolveCore(p, near, precision);
   if (retry.status != RiccatiStatus::kSuccess) return false;
   retry.solution.method += "-near-axis";
   *result = std::move(retry);
   return true;
 }
 
-CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
+// The extended-precision Schur retry: the whole solve again with the Hamiltonian (Cayley
+// matrix) formed, balanced, Schur-decomposed and reordered in long double (eps 5.4e-20), X
+// rounded to double, then the same refinement and checks. A near-multiple eigenvalue pair at
+// distance delta from the boundary is resolved when delta >> sqrt(eps ||H||): CAREX 2.8 at
+// eps = 1e-8 has the pairs +-1e-8 + i, at sqrt(eps) in double but 50 x sqrt(eps_long). Runs only
+// on a refusal path that no confirmed property of the problem explains, and only with
+// extended_precision_refinement (and max_refinement_steps > 0). Method prefix "long-double-".
+// On failure *result keeps the retry's status and message (schur_error says what long double
+// saw) and false is returned.
+bool ExtendedSchurRetry(const Problem& p, const RiccatiOptions& o, SchurPrecision precision,
+                        CoreResult* result) {
+  if (precision != SchurPrecision::kDouble || !o.extended_precision_refinement ||
+      o.max_refinement_steps <= 0) {
+    return false;
+  }
+  CoreResult retry = SolveCore(p, o, SchurPrecision::kExtended);
+  if (retry.status != RiccatiStatus::kSuccess) {
+    result->schur_error = retry.schur_error;
+    return false;
+  }
+  retry.solution.method = "long-double-" + retry.solution.method;
+  *result = std::move(retry);
+  return true;
+}
+
+std::string RunSchur(const Problem& p, const RiccatiOptions& o, SchurPrecision precision,
+                     bool balance, Eigen::MatrixXd& X, Eigen::VectorXd& d, bool* on_boundary) {
+  if (precision == SchurPrecision::kExtended) {
+    return SchurSolve<long double>(p, ExtendedBlocks(p), o, balance, X, d, on_boundary);
+  }
+  return SchurSolve<double>(p, DoubleBlocks(p), o, balance, X, d, on_boundary);
+}
+
+CoreResult SolveCore(const Problem& p, const RiccatiOptions& o, SchurPrecision precision) {
   CoreResult out;
   const Eigen::Index n = p.A.rows();
   auto fail = [&](RiccatiStatus status, std::string text) {
@@ -987,7 +1159,8 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
   Eigen::MatrixXd X;
   Eigen::VectorXd d;
   bool on_boundary = false;
-  std::string schur_error = SchurSolve(p, o, o.scale_hamiltonian, X, d, &on_boundary);
+  std::string schur_error = RunSchur(p, o, precision, o.scale_hamiltonian, X, d, &on_boundary);
+  out.schur_error = schur_error;
   if (!o.allow_indefinite_q) {
     const Eigen::MatrixXd A_s = d.cwiseInverse().asDiagonal() * p.Ar * d.asDiagonal();
     const Eigen::MatrixXd Q_s = d.asDiagonal() * p.Qr * d.asDiagonal();
@@ -1034,7 +1207,8 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
     Eigen::VectorXd d_plain;
     bool boundary_plain = false;
     Eigen::MatrixXd X_plain;
-    const std::string error_plain = SchurSolve(p, o, false, X_plain, d_plain, &boundary_plain);
+    const std::string error_plain =
+        RunSchur(p, o, precision, false, X_plain, d_plain, &boundary_plain);
     if (error_plain.empty()) {
       Iterate alt;
       alt.X = X_plain;
@@ -1067,19 +1241,39 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
     }
   }
   if (!schur_error.empty() || !best.stable) {
-    bool property = false;
-    const std::string cause = DiagnoseByPbh(p, d, o, &property);
-    if (property) {
-      // The PBH tests work at a fixed relative tolerance, so a mode at that distance from
-      // uncontrollability (CAREX 2.8 at eps = 1e-8: sigma_min = 1.4e-8) or a mode 1e-12 inside the
-      // unit circle (DAREX 2.5 at 1e12) is classified as a property although a stabilizing
-      // solution exists. Before claiming the property, the near-axis retry (rounding-level
-      // boundary threshold, extended-precision refinement) is tried: a solution that passes every
-      // check (stable loop, residual, gain error estimate) disproves both claims -- its gain
-      // stabilizes (A, B), and a mode on the boundary unobservable from Q would put Hamiltonian
-      // eigenvalues on the boundary, where no stabilizing solution exists.
-      if (CoreResult retry; NearAxisRetry(p, o, &retry)) return retry;
-      return fail(RiccatiStatus::kNoStabilizingSolution, cause);
+    const Diagnosis diagnosis = DiagnoseByPbh(p, d, o);
+    if (!diagnosis.cause.empty()) {
+      // The PBH tests work at a fixed relative tolerance, so a mode at that distance from the
+      // claimed property (a mode 1e-12 inside the unit circle, DAREX 2.5 at 1e12, fails the
+      // balanced detectability test) may be classified as one although a stabilizing solution
+      // exists. Before claiming the property, the near-axis retry (rounding-level boundary
+      // threshold) is tried: a solution that passes every check (stable loop, residual, gain
+      // error estimate) disproves the claim -- its gain stabilizes (A, B), and a mode on the
+      // boundary unobservable from Q would put Hamiltonian eigenvalues on the boundary, where no
+      // stabilizing solution exists.
+      if (CoreResult retry; NearAxisRetry(p, o, precision, &retry)) return retry;
+      return fail(RiccatiStatus::kNoStabilizingSolution, diagnosis.cause);
+    }
+    // From here on no property of the problem is confirmed: with Q >= 0 a stabilizing solution
+    // exists (or, undecidable, cannot be excluded), so the Schur step is repeated in long double
+    // (ExtendedSchurRetry) before a numerical refusal.
+    if (!diagnosis.undecidable.empty()) {
+      if (CoreResult retry; NearAxisRetry(p, o, precision, &retry)) return retry;
+      CoreResult extended;
+      if (ExtendedSchurRetry(p, o, precision, &extended)) return extended;
+      // CAREX 2.8 at eps = 1e-8: in long double the Hamiltonian eigenvalues are -5e-17 +- i, so
+      // a stabilizing solution exists, but its closed loop is stable by 5e-17: below what double
+      // precision resolves (its K in double cannot be certified as stabilizing), hence refused.
+      return fail(RiccatiStatus::kIllConditioned,
+                  "numerically undecidable at double precision (no property of the problem is "
+                  "confirmed in long double): " + diagnosis.undecidable + "; " +
+                  (schur_error.empty() ? std::string("the Schur solution is not stabilizing")
+                                       : schur_error) +
+                  (extended.schur_error.empty()
+                       ? std::string("; the long double Schur retry did not pass the checks")
+                       : "; in long double: " + extended.schur_error +
+                             " (a stabilizing solution whose closed-loop stability margin is "
+                             "below the double precision threshold)"));
     }
     if (on_boundary && o.allow_indefinite_q) {
       // With an indefinite Q, boundary eigenvalues are possible for a stabilizable and
@@ -1096,7 +1290,8 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
       // A stabilizing solution therefore exists; with resolve_near_axis it is computed with the
       // boundary threshold at the rounding level only and returned if it passes every check
       // (residual, stable loop, X >= 0, gain error estimate), which is what guards accuracy.
-      if (CoreResult retry; NearAxisRetry(p, o, &retry)) return retry;
+      if (CoreResult retry; NearAxisRetry(p, o, precision, &retry)) return retry;
+      if (CoreResult retry; ExtendedSchurRetry(p, o, precision, &retry)) return retry;
       return fail(RiccatiStatus::kIllConditioned,
                   "numerical failure (ill-conditioned): " + schur_error +
                       ", yet every mode on or outside the " + BoundaryName(p.discrete) +
@@ -1114,6 +1309,7 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o) {
         }
       }
     }
+    if (CoreResult retry; ExtendedSchurRetry(p, o, precision, &retry)) return retry;
     return fail(RiccatiStatus::kIllConditioned,
                 "numerical failure (inaccurate invariant subspace): " + why +
                     "; the problem passes the stabilizability and detectability (PBH) tests, so "
@@ -1268,7 +1464,7 @@ ContinuousRiccatiSolver& ContinuousRiccatiSolver::compute(
     message_ = std::move(error);
     return *this;
   }
-  CoreResult result = SolveCore(p, options_);
+  CoreResult result = SolveCore(p, options_, SchurPrecision::kDouble);
   status_ = result.status;
   message_ = std::move(result.message);
   solution_ = std::move(result.solution);
@@ -1314,7 +1510,7 @@ DiscreteRiccatiSolver& DiscreteRiccatiSolver::compute(
     message_ = std::move(error);
     return *this;
   }
-  CoreResult result = SolveCore(p, options_);
+  CoreResult result = SolveCore(p, options_, SchurPrecision::kDouble);
   status_ = result.status;
   message_ = std::move(result.message);
   solution_ = std::move(result.solution);

@@ -42,6 +42,16 @@
 //    [A~ - lambda I; Q~/||Q~|| ||A~||] (detectability), relative to ||A~|| + |lambda|. A property of
 //    the problem (kNoStabilizingSolution: "not stabilizable", "not detectable", eigenvalues on the
 //    imaginary axis / unit circle) is told apart from a numerical failure (kIllConditioned).
+//    A PBH test that fails in double is recomputed in long double (eigenvalue and sigma_min,
+//    tolerance pbh_tolerance x sqrt(eps_long / eps)); the property is claimed only when long
+//    double confirms it. Otherwise the problem is "numerically undecidable at double precision"
+//    (kIllConditioned, the message gives both sigma_min values, the margin and the tolerances):
+//    the whole solve is first repeated with the Schur step in long double (method prefix
+//    "long-double-") and returned if it passes every check. Why one case stays refused: CAREX 2.8
+//    at eps = 1e-8 has a stabilizing solution, but its Hamiltonian eigenvalues are -5e-17 +- i
+//    (long double resolves them, double cannot), i.e. the optimal closed loop is stable by 5e-17,
+//    far below the imaginary_axis_tolerance margin and below what a gain rounded to double and
+//    a double eigenvalue check can certify; it is refused as undecidable, not as unstabilizable.
 //  * Condition estimate (as SLICOT SB02RD's sep-based estimate): theta = ||Omega^{-1}||_2 of the
 //    closed-loop Lyapunov (Stein) operator, exact for this positive operator as
 //    ||Omega^{-1}(I)||_2 (one extra triangular solve), and
@@ -67,7 +77,9 @@ enum class RiccatiStatus {
   kNotConverged,           ///< residual above tolerance after refinement
   /// Numerical failure, not a property of the problem: a stabilizing solution appears to exist
   /// (the PBH tests pass) but it could not be computed to the required accuracy (inaccurate
-  /// subspace, forward error estimate above RiccatiOptions::max_forward_error_estimate).
+  /// subspace, forward error estimate above RiccatiOptions::max_forward_error_estimate), or a
+  /// PBH test fails in double but not in long double ("numerically undecidable at double
+  /// precision", with the PBH margin and tolerances in the message).
   kIllConditioned,
 };
 const char* ToString(RiccatiStatus status);
@@ -110,7 +122,9 @@ struct RiccatiOptions {
   /// uncontrollable (unobservable) when sigma_min of the scaled PBH matrix is below this times
   /// (||A~|| + |lambda|). Used only to diagnose, never to refuse a problem the Schur path solved.
   /// Range (0, 1). Default 1e-8 (square root of eps: the accuracy to which a singular value of a
-  /// matrix perturbed by rounding can be resolved near a multiple eigenvalue).
+  /// matrix perturbed by rounding can be resolved near a multiple eigenvalue). A failed test is
+  /// confirmed in long double at this tolerance times sqrt(eps_long / eps) = 0.0156 before a
+  /// property is claimed (else the refusal is kIllConditioned, "numerically undecidable").
   double pbh_tolerance = 1e-8;
   /// A solution whose first-order relative error estimate of the GAIN (gain_error_estimate)
   /// exceeds this is refused as kIllConditioned instead of being returned. The gain, not X, is
@@ -166,7 +180,9 @@ struct RiccatiSolution {
   /// theta = ||Omega^{-1}||_2 for the closed-loop Lyapunov (Stein) operator Omega; 1/theta is
   /// the separation sep(A_c', -A_c) (discrete: sep of the Stein operator).
   double inverse_separation = 0.0;
-  /// How the solution was obtained: "schur", "schur-unbalanced" (fallback) or "newton-restart".
+  /// How the solution was obtained: "schur", "schur-unbalanced" (fallback) or "newton-restart",
+  /// with the suffixes "-near-axis" / "-extended" (see RiccatiOptions) and the prefix
+  /// "long-double-" for the extended-precision Schur retry (see the header comment).
   std::string method;
 };
 

@@ -33,18 +33,19 @@ namespace {
 
 using Eigen::MatrixXd;
 
-// Cases with a stabilizing solution that the solver refuses claiming a property of the problem.
-// CAREX 2.8 at eps = 1e-8: the unstable pair 1e-8 +- i is controllable with
-// sigma_min[A - lambda I, B] = 1.4e-8, at the PBH tolerance (the near-axis retry tried before
-// the claim does not pass the checks).
-// No longer listed: CAREX 2.6 at eps = 1e8 (Q with eigenvalues 1e-8, 1, 1e8; the mode is seen at
-// 1.5e-16 of ||Q||, rounding level of double) is now solved, the undetectability verdict being
-// confirmed in long double before a refusal (K error 8.6e-11). DAREX 2.5 at tau = 1e12
-// (A(1,1) = 1 - 1e-12, B(1) = 1e-12, closed-loop pole 2.2e-12 inside the unit circle; formerly
-// "not detectable") is solved by the near-axis retry with the extended stage (K error 2.1e-11):
-// the DARE residual is evaluated in the E = A - I form, which A'XA - X with X(1,1) = 3e11 was
-// not accurate enough for even in long double (K error 2e-8 then).
-const std::set<std::string> kKnownFalseClaims = {"carex2.8_eps1e-08"};
+// Cases with a stabilizing solution that the solver refuses claiming a property of the problem:
+// none any more (kept so a regression names the case).
+// CAREX 2.8 at eps = 1e-8 (formerly "not stabilizable": the pair 1e-8 +- i is controllable with
+// sigma_min[A - lambda I, B] = 1.4e-8, at the PBH tolerance) is now refused as numerically
+// undecidable (the long double PBH test sees 1.4e-8 > 2.2e-10 x 3), see
+// CarexNearUncontrollableIsUndecidableNotUnstabilizable. CAREX 2.6 at eps = 1e8 (Q with
+// eigenvalues 1e-8, 1, 1e8; the mode is seen at 1.5e-16 of ||Q||, rounding level of double) is
+// solved, the undetectability verdict being confirmed in long double before a refusal (K error
+// 8.6e-11). DAREX 2.5 at tau = 1e12 (A(1,1) = 1 - 1e-12, B(1) = 1e-12, closed-loop pole 2.2e-12
+// inside the unit circle; formerly "not detectable") is solved by the near-axis retry with the
+// extended stage (K error 2.1e-11): the DARE residual is evaluated in the E = A - I form, which
+// A'XA - X with X(1,1) = 3e11 was not accurate enough for even in long double (K error 2e-8).
+const std::set<std::string> kKnownFalseClaims = {};
 
 // The issue's accuracy requirement on the gain, relative Frobenius norm.
 constexpr double kGainTolerance = 1e-8;
@@ -223,6 +224,30 @@ TEST(RiccatiCollections, ExtendedPrecisionStageSolvesTheNumericalRefusals) {
     }
   }
   EXPECT_EQ(checked, 4);
+}
+
+// CAREX 2.8 at eps = 1e-8 has a stabilizing solution (60-digit reference), but its Hamiltonian
+// eigenvalues are -5e-17 +- i (long double sees them there, mpmath agrees): the optimal closed
+// loop is stable by 5e-17, below what double precision certifies. The refusal must be numerical
+// ("numerically undecidable", with the PBH margin and both tolerances), never "not stabilizable".
+TEST(RiccatiCollections, CarexNearUncontrollableIsUndecidableNotUnstabilizable) {
+  const nlohmann::json data = Load("carex_mp.json");
+  int checked = 0;
+  for (const auto& c : data["cases"]) {
+    if (c["name"].get<std::string>() != "carex2.8_eps1e-08") continue;
+    ++checked;
+    const Outcome out =
+        Solve(false, Mat(c["A"]), Mat(c["B"]), Mat(c["Q"]), Mat(c["R"]), Mat(c["N"]), {});
+    EXPECT_EQ(out.status, RiccatiStatus::kIllConditioned) << out.message;
+    EXPECT_NE(out.message.find("numerically undecidable at double precision"), std::string::npos)
+        << out.message;
+    EXPECT_NE(out.message.find("margin"), std::string::npos) << out.message;
+    EXPECT_NE(out.message.find("in long double sigma_min = 1.41e-08"), std::string::npos)
+        << out.message;
+    EXPECT_EQ(out.message.find("not stabilizable"), std::string::npos) << out.message;
+    std::printf("  carex2.8_eps1e-08 -> [%s] %s\n", ToString(out.status), out.message.c_str());
+  }
+  EXPECT_EQ(checked, 1);
 }
 
 TEST(RiccatiCollections, CarexDefaultAndExtremeParameters) { CheckCollection("carex_mp.json", false, 39); }
