@@ -8,7 +8,9 @@ takes a screenshot; the page passes when
   * console:    Chromium logged no console message with "Uncaught" or "error" in it;
   * screenshot: the PNG (decoded here with zlib/struct) is not blank: > 1 % non-white pixels,
                 >= 16 distinct colours, and chart ink (pixels of the first two palette colours
-                of html_report.cc) present, i.e. curves were actually drawn.
+                of html_report.cc) present, i.e. curves were actually drawn;
+  * content:    (with --expect-text) the DOM after the scripts ran contains each given text,
+                e.g. a section's heading or a chart's title (its canvas aria-label).
 
 Usage:
   check_report_in_browser.py PAGE.html [...]            check pages; exit 0 iff all pass
@@ -169,9 +171,9 @@ def screenshot_statistics(png_path):
             "distinct_colours": len(colours) + 1, "ink": ink}
 
 
-def check_page(chromium, page, screenshot_path):
+def check_page(chromium, page, screenshot_path, expected_texts=()):
     """Returns (failures: dict check -> list of messages, info: dict)."""
-    failures = {"dom": [], "console": [], "screenshot": []}
+    failures = {"dom": [], "console": [], "screenshot": [], "content": []}
     with open(page, encoding="utf-8", errors="replace") as f:
         source = f.read()
     canvases = len(re.findall(r'<canvas class="frlq-chart"', source))
@@ -208,6 +210,9 @@ def check_page(chromium, page, screenshot_path):
         if errors is not None:
             items = re.findall(r"<li>(.*?)</li>", run.stdout)
             failures["dom"].append(f"page reported {errors} JavaScript error(s): {items[:3]}")
+    for text in expected_texts:
+        if text not in run.stdout:
+            failures["content"].append(f"the rendered page does not contain {text!r}")
     for message in re.findall(r':CONSOLE[^\]]*\] "(.*)", source:', run.stderr):
         if "uncaught" in message.lower() or "error" in message.lower():
             failures["console"].append(message)
@@ -242,14 +247,14 @@ def describe(page, failures, info):
     return f"{os.path.basename(page)}: {verdict} ({info.get('seconds', 0):.1f} s{shot})"
 
 
-def check_pages(chromium, pages, screenshot_dir, expectations):
+def check_pages(chromium, pages, screenshot_dir, expectations, expected_texts=()):
     """expectations: page -> None (must pass) or the check name that must fail."""
     os.makedirs(screenshot_dir, exist_ok=True)
     ok = True
     with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:  # 2-core machine
         futures = {page: pool.submit(check_page, chromium, page, os.path.join(
-            screenshot_dir, os.path.splitext(os.path.basename(page))[0] + ".png"))
-            for page in pages}
+            screenshot_dir, os.path.splitext(os.path.basename(page))[0] + ".png"),
+            expected_texts) for page in pages}
         for page in pages:
             failures, info = futures[page].result()
             print(describe(page, failures, info))
@@ -274,6 +279,8 @@ def main():
     parser.add_argument("--self-test", action="store_true")
     parser.add_argument("--sample-program", help="with --self-test: writes the sample pages")
     parser.add_argument("--work-dir", help="with --self-test: directory for the sample pages")
+    parser.add_argument("--expect-text", action="append", default=[],
+                        help="text every page's rendered DOM must contain (repeatable)")
     args = parser.parse_args()
 
     chromium = find_chromium(args.chromium)
@@ -310,7 +317,7 @@ def main():
     screenshot_dir = args.screenshot_dir or (
         os.path.join(args.work_dir, "screenshots") if args.work_dir
         else tempfile.mkdtemp(prefix="frlq_report_screenshots_"))
-    ok = check_pages(chromium, pages, screenshot_dir, expectations)
+    ok = check_pages(chromium, pages, screenshot_dir, expectations, args.expect_text)
     print(f"check_report_in_browser: {'OK' if ok else 'FAILED'} ({len(pages)} pages, "
           f"{time.monotonic() - started:.1f} s; screenshots in {screenshot_dir})")
     return 0 if ok else 1

@@ -41,5 +41,6 @@ void AddInitCommand(CLI::App& root, std::vector<Command>& commands);
 void AddExciteCommand(CLI::App& root, std::vector<Command>& commands);
 void AddFrfCommand(CLI::App& root, std::vector<Command>& commands);
 void AddExportCommand(CLI::App& root, std::vector<Command>& commands);
+void AddReportCommand(CLI::App& root, std::vector<Command>& commands);
 
 }  // namespace frlq::cli

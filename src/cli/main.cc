@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   AddExciteCommand(root, commands);
   AddFrfCommand(root, commands);
   AddExportCommand(root, commands);
+  AddReportCommand(root, commands);
   // `frlq <command> --example-config`: a commented example that loads (cli/example_configs.h).
   for (const auto& command : commands) {
     const std::string example = ExampleConfig(command.app->get_name());

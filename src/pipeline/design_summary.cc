@@ -78,6 +78,10 @@ report::Table DesignParameterTable(const std::vector<DesignParameters>& designs)
                               ? "integral-action weight on (∫e dt)²"
                               : "no integral action"});
   }
+  // The design's name on its first row only: the rows of one design read as a group.
+  for (std::size_t i = table.rows.size(); i-- > 1;) {
+    if (table.rows[i][0].text == table.rows[i - 1][0].text) table.rows[i][0].text.clear();
+  }
   return table;
 }
 

@@ -15,6 +15,7 @@
 #include "identify/identification_config.h"
 #include "model/parameter_overrides.h"
 #include "model/problem.h"
+#include "pipeline/result_report.h"
 #include "pipeline/spec_report.h"
 #include "tune/tuning_problem.h"
 #include "tune/tuning_run.h"
@@ -225,7 +226,9 @@ MainJobOutcome RunMainJob(const MainJobConfig& config, const std::string& comman
     tunes.push_back(RunTuning(staged_tc));
     Provenance provenance = Provenance::Now(command_line, tc.path, tc.text);
     provenance.seeds = {tc.optimizer.seed};
-    WriteTuningResults(tc, tunes.back(), provenance);
+    // The staged config: the nonlinear verification in WriteTuningResults loads the calibrated
+    // parameters again, which must be this run's (staged), not the previous run's.
+    WriteTuningResults(staged_tc, tunes.back(), provenance);
     outcome.tune_status.push_back(ToString(tunes.back().status));
     // The PD is the baseline for comparison: whether it meets the spec is reported, but the job
     // succeeds when the identification converged and every FRLQ design meets the spec.
@@ -306,6 +309,18 @@ MainJobOutcome RunMainJob(const MainJobConfig& config, const std::string& comman
   // 4. Report.
   log("[4/4] report");
   ResultDirectory directory(config.output_directory);
+  // The identification fit and the tune steps' nonlinear verification, read from the steps'
+  // result folders (staged, not yet swapped in) as `frlq report` reads them.
+  std::vector<ResultFolder> step_folders;
+  std::vector<std::string> step_paths = {identify.output_directory};
+  for (const TuningConfig& tc : tune_configs) step_paths.push_back(tc.output_directory);
+  for (const std::string& path : step_paths) {
+    step_folders.push_back(ReadResultFolder(transaction.Resolve(path)));
+    step_folders.back().display_path = path;
+  }
+  inputs.add_sections = [&step_folders](report::HtmlReport& page) {
+    for (const ResultFolder& folder : step_folders) AddFitAndNonlinearSections(page, folder);
+  };
   const report::HtmlReport page = BuildSpecReport(inputs);
   directory.Write("report.html", page.Render());
   nlohmann::json run{{"schema", "frlq.run_result"},

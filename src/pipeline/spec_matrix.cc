@@ -56,7 +56,10 @@ TableCell VerdictCell(const json& evaluation, const Item& item, bool spec_known)
   if (!verdict || (!item.limit && spec_known)) {
     return TableCell::Info(value_text).WithHover(hover);
   }
-  return (*verdict ? TableCell::Pass("pass " + value_text) : TableCell::Fail("fail " + value_text))
+  // Compact: the badge's colour and mark carry the verdict, the value stands beside it; the
+  // hover text spells the verdict out.
+  hover = std::string(*verdict ? "pass" : "fail") + ": " + hover;
+  return (*verdict ? TableCell::Pass("✓ " + value_text) : TableCell::Fail("✗ " + value_text))
       .WithHover(hover);
 }
 

@@ -25,8 +25,9 @@ struct SpecMatrixRow {
 /// "gain margin", then the informative "disk margin" and "feedback disturbance".
 std::vector<std::string> SpecMatrixItems();
 
-/// Rows x (design, overall, SpecMatrixItems()). A verdict cell shows "pass"/"fail" and the value
-/// with its unit; its hover text gives value, limit and margin (distance to the limit, positive
+/// Rows x (design, overall, SpecMatrixItems()). A verdict cell is a green "✓ value unit" or red
+/// "✗ value unit" badge (CSS class status-pass / status-fail); its hover text gives the verdict,
+/// value, limit and margin (distance to the limit, positive
 /// inside) when `spec` is known. An item the spec does not limit (no command limit, no margin
 /// minimum) is an info cell; an evaluation that did not run (status synthesis_failed, ...)
 /// gives a failed "overall" cell with its message and "-" elsewhere. `spec` absent: verdicts

@@ -133,6 +133,8 @@ Plot TrackingErrorPlot(const SpecReportInputs& in) {
                                       band_mm));
   plot.vertical_lines.push_back(VerticalLine{"settling-time limit", in.spec.settling_time_s});
   plot.y_range = report::AxisRange{-4.0 * band_mm, 4.0 * band_mm};
+  // Explicit: Chart.js would otherwise fit x to the points inside the zoomed y range only.
+  plot.x_range = report::AxisRange{0.0, std::max(horizon, 1.0)};
   plot.caption = "A design settles in time when its error stays inside the shaded band from the "
                  "settling-time limit on (curves leave the plot while still far from the target).";
   return plot;
@@ -312,6 +314,7 @@ report::HtmlReport BuildSpecReport(const SpecReportInputs& in) {
   page.AddHeading(2, "Loop gain, margins and sensitivity");
   auto [loop, sensitivity] = LoopPlots(in);
   page.AddPlotRow({loop, sensitivity});
+  if (in.add_sections) in.add_sections(page);
   page.AddHeading(2, "Provenance");
   if (!in.provenance.empty()) page.AddKeyValueList("run", in.provenance);
   for (const auto& [path, text] : in.configs) page.AddPreformatted(path, text);

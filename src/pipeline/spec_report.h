@@ -7,10 +7,11 @@
 // settling band; the commands with their limit; the responses to the problem's position-feedback
 // disturbance test; Bode plots (continuous phase, report/continuous_phase.h) of the design
 // model, the raw truth model, the calibrated (fitted) model and the measured data; the loop gain
-// of every design with its crossover marked; the input sensitivity; provenance. Callers append
-// further sections (identification, nonlinear verification: pipeline/result_report.h).
+// of every design with its crossover marked; the input sensitivity; the caller's further
+// sections (add_sections: identification, nonlinear verification); provenance.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -44,6 +45,10 @@ struct SpecReportInputs {
   std::string measured_output;            ///< truth output the data were compared with
   std::vector<std::pair<std::string, std::string>> provenance;  ///< key/value list
   std::vector<std::pair<std::string, std::string>> configs;     ///< (path, text) pairs
+  /// Called after the plots and before the provenance section, to add further sections (the
+  /// run's identification fit and nonlinear verification, pipeline/result_report.h); may be
+  /// empty.
+  std::function<void(report::HtmlReport&)> add_sections;
 };
 
 /// Builds the report. Throws ContractError when a design lacks time series or a named output is

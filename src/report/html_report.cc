@@ -297,8 +297,9 @@ table.report-table th, table.report-table td { border: 1px solid #ccc; padding: 
        text-align: left; vertical-align: top; }
 table.report-table th { background: #f0f3f7; }
 table.report-table td[title] { cursor: help; }
+.table-wrap { overflow-x: auto; max-width: 100%; }
 .badge { display: inline-block; padding: .05em .55em; border-radius: .7em; font-weight: 600;
-         color: #fff; }
+         color: #fff; white-space: nowrap; }
 .status-pass .badge { background: #2e7d32; } .status-fail .badge { background: #c62828; }
 .status-info .badge { background: #1565c0; }
 .chart-row { display: flex; gap: 1em; flex-wrap: wrap; margin: .6em 0 1.2em; }
@@ -466,7 +467,8 @@ std::string HtmlReport::Render() const {
         break;
       case Block::Kind::kTable: {
         const Table& table = block.table;
-        html += "<table class=\"report-table\">\n";
+        // Wide tables (a batch summary, a matrix of many items) scroll inside the page.
+        html += "<div class=\"table-wrap\"><table class=\"report-table\">\n";
         if (!table.title.empty()) html += "<caption>" + EscapeHtml(table.title) + "</caption>\n";
         if (!table.headers.empty()) {
           html += "<thead><tr>";
@@ -499,7 +501,7 @@ std::string HtmlReport::Render() const {
           }
           html += "</tr>\n";
         }
-        html += "</tbody>\n</table>\n";
+        html += "</tbody>\n</table></div>\n";
         break;
       }
       case Block::Kind::kPlotRow:

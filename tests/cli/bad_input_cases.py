@@ -889,4 +889,49 @@ def cases(source):
          match=r"output|configs")
     case("export_controller_corrupt", ["export", TUNED],
          [Text(TUNED + "/controller.json", "{")], TUNED + "/controller.json", r"controller.json")
+
+    # =========================== frlq report =====================================================
+    IDENTIFIED = "results/identify_iibm"
+    EVALUATED = "results/paper_reproduction"
+    case("report_no_folders", ["report"], file=None, match=r"dirs|required")
+    case("report_unknown_flag", ["report", TUNED, "--bogus"], file=None, match=r"bogus")
+    case("report_dir_missing", ["report", "results/nothing_here"], file=None,
+         match=r"nothing_here.*does not exist")
+    case("report_dir_is_file", ["report", CALIBRATED], file=None,
+         match=r"calibrated_parameters.*not a folder")
+    case("report_dir_not_a_result", ["report", "configs"], file=None,
+         match=r"configs.*result folders")
+    case("report_dir_other_kind", ["report", "results/frf_iibm_closed_loop"], file=None,
+         match=r"frf_iibm_closed_loop.*frf, excite and export")
+    case("report_dir_twice", ["report", TUNED, TUNED + "/"], file=None, match=r"once")
+    case("report_second_dir_missing", ["report", TUNED, "results/nothing_here"], file=None,
+         match=r"nothing_here")
+    case("report_result_corrupt", ["report", TUNED], [Text(TUNED + "/result.json", "{")],
+         TUNED + "/result.json", r"valid JSON")
+    case("report_result_binary", ["report", TUNED], [Text(TUNED + "/result.json", BINARY)],
+         TUNED + "/result.json", r"valid JSON")
+    case("report_result_not_object", ["report", TUNED], [Text(TUNED + "/result.json", "[1, 2]")],
+         TUNED + "/result.json", r"object")
+    case("report_result_schema_unknown", ["report", TUNED],
+         [Edit(TUNED + "/result.json", sub(r'"schema": "frlq.tuning_result"',
+                                           '"schema": "frlq.something_else"'))],
+         TUNED + "/result.json", r"schema.*frlq.something_else")
+    case("report_fit_key_missing", ["report", IDENTIFIED],
+         [Edit(IDENTIFIED + "/fit.json", sub(r'^  "parameters": \[', '  "parameterz": ['))],
+         IDENTIFIED + "/fit.json", r"parameters")
+    case("report_evaluate_models_not_object", ["report", EVALUATED],
+         [Edit(EVALUATED + "/result.json", sub(r'^  "models": \{', '  "models": 3, "was": {'))],
+         EVALUATED + "/result.json", r"models.*object")
+    case("report_output_is_input", ["report", TUNED, "--output", TUNED], file=None,
+         match=r"--output.*other than the result folders")
+    case("report_output_other_result", ["report", TUNED, "--output", IDENTIFIED], file=None,
+         match=r"--output.*another command's result")
+    case("report_output_configs", ["report", TUNED, "--output", "configs"], file=None,
+         match=r"--output.*configs")
+    case("report_output_results_root", ["report", TUNED, "--output", "results"], file=None,
+         match=r"--output.*results")
+    case("report_output_dot", ["report", TUNED, "--output", "."], file=None,
+         match=r"--output")
+    case("report_output_file", ["report", TUNED, "--output", CALIBRATED], file=None,
+         match=r"--output.*calibrated_parameters")
     return out

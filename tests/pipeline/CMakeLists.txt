@@ -10,11 +10,46 @@ if(TARGET frlq::pipeline)
   add_test(NAME pipeline_spec_report_write COMMAND frlq_spec_report_sample ${sample_html}
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(pipeline_spec_report_write PROPERTIES FIXTURES_SETUP spec_report_html)
+  # The sections of issue 13 must be in the page Chromium rendered (chart titles are the
+  # canvases' aria-labels).
   add_test(NAME pipeline_spec_report_browser_check
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_report_in_browser.py
-                   ${sample_html})
+                   ${sample_html}
+                   --expect-text "Design parameters (physical units)"
+                   --expect-text "State-feedback gains"
+                   --expect-text "Input weight |W(j2πf)|"
+                   --expect-text "Tracking error near the target"
+                   --expect-text "settling time"
+                   --expect-text "status-pass"
+                   --expect-text "status-fail")
   set_tests_properties(pipeline_spec_report_browser_check PROPERTIES
     FIXTURES_REQUIRED spec_report_html LABELS browser TIMEOUT 600)
+
+  # `frlq report` on the committed canonical results (identify, tune with its nonlinear
+  # verification, evaluate, batch): the page must render in Chromium with every section.
+  if(TARGET frlq)
+    set(result_report_dir ${CMAKE_CURRENT_BINARY_DIR}/result_report_sample)
+    add_test(NAME pipeline_result_report_write
+             COMMAND frlq report results/identify_iibm results/tune_iibm_frlq
+                     results/paper_reproduction results/batch_stroke_sweep
+                     --output ${result_report_dir}
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(pipeline_result_report_write PROPERTIES
+      FIXTURES_SETUP result_report_html)
+    add_test(NAME pipeline_result_report_browser_check
+             COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_report_in_browser.py
+                     ${result_report_dir}/report.html
+                     --expect-text "Identified parameters"
+                     --expect-text "Identifiability: each direction"
+                     --expect-text "Fit residual: magnitude (model - data)"
+                     --expect-text "Spec compliance of the tuned design"
+                     --expect-text "Design parameters (physical units)"
+                     --expect-text "Nonlinear verification"
+                     --expect-text "Tracking error on truth"
+                     --expect-text "Jobs (results/batch_stroke_sweep/summary.csv)")
+    set_tests_properties(pipeline_result_report_browser_check PROPERTIES
+      FIXTURES_REQUIRED result_report_html LABELS browser TIMEOUT 600)
+  endif()
 
   # The main job end to end on the second shipped problem (small budgets: the fast CI job of
   # the same code that runs problems/iibm_axis1).
