@@ -5,7 +5,11 @@
 #   mpi-R   mpirun -n R frlq batch       for each R in --ranks (default "2 3")
 # then a resume of the finished local batch with one job record removed (9,999 finished).
 #
-#   scripts/benchmark_batch_load.sh [--jobs-count N] [--ranks "2 3"] [--sample-s S] [build_dir]
+#   scripts/benchmark_batch_load.sh [--jobs-count N] [--ranks "2 3"] [--coordinator-jobs C]
+#                                   [--sample-s S] [build_dir]
+#
+# --coordinator-jobs C is passed to the MPI runs (default 0: rank 0 only coordinates, so its CPU
+# is the coordination cost alone; "auto" leaves frlq's rule, under 16 ranks rank 0 runs jobs too).
 #
 # For every run it prints: wall time and jobs/s end to end; the CPU seconds the frlq processes
 # spent themselves (user + system, job processes excluded: /proc/<pid>/stat utime + stime,
@@ -14,18 +18,22 @@
 # at 10 %, 50 % and 90 % of the run and its peak (memory flat = no growth with the job count
 # beyond the job records); and whether summary.csv is right (N rows, every status ok, the value
 # column equal to the swept fake.value, the same rows locally and under MPI apart from
-# wall_time_s). Exit status 1 when a summary is wrong or the resume takes 1 s or more.
+# wall_time_s). At the end the three goals of issue 15 item 9 with their verdicts: coordinator
+# (rank 0) CPU per job <= 1 ms, worker RSS flat (90 % - 10 % <= 5 MB), resume < 1 s. Exit status
+# 1 when a summary is wrong or the resume takes 1 s or more.
 # FRLQ / FAKE_JOB override the programs (then nothing is built).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 count=10000
 ranks="2 3"
+coordinator_jobs=0
 sample=0.1
 build=build
 while (($#)); do
   case "$1" in
     --jobs-count) count="$2"; shift ;;
     --ranks) ranks="$2"; shift ;;
+    --coordinator-jobs) coordinator_jobs="$2"; shift ;;
     --sample-s) sample="$2"; shift ;;
     *) build="$1" ;;
   esac
@@ -85,7 +93,7 @@ measure() {
   local rc=0
   wait "$top" || rc=$?
   end=$(date +%s.%N)
-  awk -v label="$label" -v start="$start" -v end="$end" -v n="$count" -v hz="$ticks" -v rc="$rc" '
+  awk -v figures="$work/figures" -v label="$label" -v start="$start" -v end="$end" -v n="$count" -v hz="$ticks" -v rc="$rc" '
     { t[NR] = $1; pid[NR] = $2; cpu[$2] = ($3 + $4) / hz; rss[NR] = $5; rank[$2] = $6
       if (!($2 in first)) { first[$2] = NR; order[++np] = $2 } }
     END {
@@ -101,6 +109,10 @@ measure() {
         printf "%-8s   rank %d (pid %d): CPU %.3f s (%.1f us/job); RSS MB at 10/50/90 %% %.1f / %.1f / %.1f, peak %.1f\n",
                label, rank[p], p, cpu[p], 1e6 * cpu[p] / n, s[int(0.1 * c) + 1] / 1024,
                s[int(0.5 * c) + 1] / 1024, s[int(0.9 * c) + 1] / 1024, m / 1024
+        # Machine-readable lines for the verdicts at the end.
+        growth = (s[int(0.9 * c) + 1] - s[int(0.1 * c) + 1]) / 1024
+        printf "FIGURE %s rank%d cpu_us_per_job %.1f rss_growth_mb %.1f\n", label, rank[p],
+               1e6 * cpu[p] / n, growth >> figures
       }
     }' "$samples"
 }
@@ -125,7 +137,9 @@ strip_wall_time() {
              print line }' "$1"
 }
 
-echo "batch load: $count jobs of $(basename "$fake"), $(nproc) cores, $(date -u +%FT%TZ)"
+echo "batch load: $count jobs of $(basename "$fake"), $(nproc) cores, $(date -u +%FT%TZ)," \
+  "load average $(cut -d' ' -f1-3 /proc/loadavg), MPI rank 0 jobs: $coordinator_jobs"
+: > "$work/figures"
 batch="$work/local.yaml"
 write_batch "$batch" "$work/local"
 measure local "$frlq" batch "$batch" --job-executable "$fake" --jobs 2
@@ -135,7 +149,10 @@ strip_wall_time "$work/local/summary.csv" > "$work/local.rows"
 for r in $ranks; do
   batch="$work/mpi$r.yaml"
   write_batch "$batch" "$work/mpi$r"
-  measure "mpi-$r" "${mpirun[@]}" -n "$r" "$frlq" batch "$batch" --job-executable "$fake"
+  coordinator=()
+  [[ "$coordinator_jobs" != auto ]] && coordinator=(--coordinator-jobs "$coordinator_jobs")
+  measure "mpi-$r" "${mpirun[@]}" -n "$r" "$frlq" batch "$batch" --job-executable "$fake" \
+    "${coordinator[@]}"
   check_summary "mpi-$r" "$work/mpi$r/summary.csv"
   if ! strip_wall_time "$work/mpi$r/summary.csv" | sed "s#$work/mpi$r#OUT#g" |
       cmp -s - <(sed "s#$work/local#OUT#g" "$work/local.rows"); then
@@ -146,7 +163,7 @@ done
 
 # Resume: every job finished but one (its job.json removed).
 batch="$work/local.yaml"
-victim=$(find "$work/local/jobs" -mindepth 1 -maxdepth 1 -type d | sort | sed -n '5000p')
+victim=$(find "$work/local/jobs" -mindepth 1 -maxdepth 1 -type d | sort | sed -n "$((count / 2))p")
 rm -f "$victim/job.json"
 start=$(date +%s.%N)
 "$frlq" batch "$batch" --job-executable "$fake" --jobs 2 > "$work/resume.out" 2> "$work/resume.err" || true
@@ -159,4 +176,19 @@ if ! strip_wall_time "$work/local/summary.csv" | cmp -s - "$work/local.rows"; th
   status=1
 fi
 awk -v r="$resume" 'BEGIN { exit !(r < 1.0) }' || { echo "resume: $resume s, expected < 1 s"; status=1; }
+
+# The three goals (issue 15 item 9), from the figures above.
+echo "goals:"
+awk -v resume="$resume" '
+  $2 ~ /^mpi-/ && $3 == "rank0" { c = $5 + 0; if (c > coord) coord = c; seen = 1 }
+  $2 ~ /^mpi-/ && $3 != "rank0" { g = $7 + 0; if (g > growth) growth = g; workers = 1 }
+  $2 == "local" { local_cpu = $5 + 0; local_growth = $7 + 0 }
+  END {
+    if (seen) printf "  coordinator: rank 0 CPU %.0f us/job (worst MPI run) = %.0f jobs/s: %s (goal <= 1000 us)\n",
+                     coord, (coord > 0 ? 1e6 / coord : 0), (coord <= 1000 ? "met" : "NOT met")
+    printf "  local engine: %.0f us/job\n", local_cpu
+    if (workers) printf "  memory: worker RSS growth 10 -> 90 %% at most %.1f MB, local %.1f MB: %s (goal <= 5 MB)\n",
+                        growth, local_growth, ((growth <= 5 && local_growth <= 5) ? "flat" : "NOT flat")
+    printf "  resume: %.3f s: %s (goal < 1 s)\n", resume, ((resume < 1) ? "met" : "NOT met")
+  }' "$work/figures"
 exit "$status"

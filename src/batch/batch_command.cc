@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <set>
 #include <thread>
 
 #include "batch/batch_outputs.h"
@@ -51,7 +52,9 @@ std::string DescribeOverrides(const PlannedJob& job) {
 void ValidateJobs(const BatchPlan& plan, const ResumeState& state,
                   const BatchCommandOptions& options) {
   std::error_code error;
+  std::set<std::string> checked;  // few distinct base configs: two stats each, not per job
   for (const PlannedJob& job : plan.jobs) {
+    if (!checked.insert(job.base_config).second) continue;
     if (std::filesystem::equivalent(job.base_config, plan.spec.file, error)) {
       throw InputError(plan.spec.file, "base_config", job.base_config,
                        "a " + JobKindName(plan.spec.kind) +
@@ -82,10 +85,14 @@ OutputLock ReserveBatchFolder(const BatchPlan& plan, const ResumeState& state,
   OutputLock lock = ReserveResultFolder(plan.OutputDirectory(), source);
   EnsureResultMarker(plan.OutputDirectory());
   RemoveStaleTemporaryFiles(plan.OutputDirectory());
-  std::error_code error;
-  for (const auto& entry :
-       std::filesystem::directory_iterator(plan.OutputDirectory() / "jobs", error)) {
-    if (entry.is_directory(error)) RemoveStaleTemporaryFiles(entry.path());
+  // Only a job that will run can have temporary files of a killed run in its folder: a job is
+  // finished only after its job.json was renamed into place, the last file it writes, and a
+  // rerun removes that record before writing anything. So the finished jobs' folders (9,999 of
+  // 10,000 on a resume) are not listed.
+  for (int index : state.pending) {
+    const std::filesystem::path folder = plan.JobDirectory(plan.jobs[static_cast<std::size_t>(index)]);
+    std::error_code error;
+    if (std::filesystem::is_directory(folder, error)) RemoveStaleTemporaryFiles(folder);
   }
   return lock;
 }
@@ -105,6 +112,13 @@ bool BatchCommandOptions::IsValid(std::string* error) const {
   }
   if (parallel_jobs < 0) {
     if (error) *error = "--jobs " + std::to_string(parallel_jobs) + ": expected >= 1";
+    return false;
+  }
+  if (coordinator_jobs < -1) {
+    if (error) {
+      *error = "--coordinator-jobs " + std::to_string(coordinator_jobs) +
+               ": expected >= 0 (or -1: automatic)";
+    }
     return false;
   }
   return true;
@@ -155,6 +169,7 @@ int RunBatchCommand(const BatchCommandOptions& options, std::ostream& out, std::
     MpiSession session;
     MpiRunOptions mpi_options;
     mpi_options.parallel_jobs_per_rank = options.parallel_jobs > 0 ? options.parallel_jobs : 1;
+    mpi_options.coordinator_jobs = options.coordinator_jobs;
     mpi_options.failed_jobs = options.failed_jobs;
     mpi_options.progress = DefaultProgress();
     const std::optional<BatchSummary> summary = RunBatchWithMpi(session, plan, mpi_options, runner);

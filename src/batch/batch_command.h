@@ -14,6 +14,9 @@ struct BatchCommandOptions {
   /// Concurrent jobs: locally (0: std::thread::hardware_concurrency()), or per rank under mpirun
   /// (0: 1 per rank). >= 0.
   int parallel_jobs = 0;
+  /// Under mpirun: jobs rank 0 runs itself besides coordinating (MpiRunOptions::coordinator_jobs:
+  /// -1 automatic, 0 coordinate only). Ignored locally. >= -1.
+  int coordinator_jobs = -1;
   FailedJobPolicy failed_jobs = FailedJobPolicy::kRetry;
   /// List the jobs and whether each would run, write nothing.
   bool dry_run = false;

@@ -32,8 +32,17 @@ ResumeState ScanFinishedJobs(const BatchPlan& plan, FailedJobPolicy policy) {
     if (finished) {
       record->reused = true;
       record->index = job.index;
-      record->summary_values =
-          ExtractSummaryValues(plan.ResultJsonPath(job), plan.spec.summary_columns);
+      // job.json holds the summary values; the result file is read again only when they were
+      // taken from other columns (the batch file changed) or by a version that did not say.
+      if (!SummaryValuesMatch(*record, plan)) {
+        record->summary_values =
+            ExtractSummaryValues(plan.ResultJsonPath(job), plan.spec.summary_columns);
+        record->summary_file = plan.spec.result_file;
+        record->summary_pointers.clear();
+        for (const auto& column : plan.spec.summary_columns) {
+          record->summary_pointers.push_back(column.json_pointer);
+        }
+      }
       state.reused[static_cast<std::size_t>(job.index)] = std::move(record);
     } else {
       state.pending.push_back(job.index);
@@ -95,7 +104,9 @@ std::string BatchSummary::BriefReport() const {
                 "%d process%s x %d parallel",
                 records.size(), ok, spec_not_met, failed, ran, reused, wall_time_s, mode.c_str(),
                 processes, processes == 1 ? "" : "es", parallel_jobs_per_process);
-  return buffer;
+  std::string text = buffer;
+  if (mode == "mpi" && coordinator_jobs == 0) text += ", rank 0 coordinating only";
+  return text;
 }
 
 std::string BatchSummary::FullReport() const {
@@ -161,6 +172,7 @@ BatchSummary RunBatchLocally(const BatchPlan& plan, const ResumeState& state,
   summary.mode = "local";
   summary.processes = 1;
   summary.parallel_jobs_per_process = options.parallel_jobs;
+  summary.coordinator_jobs = options.parallel_jobs;
   summary.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   CountRecords(summary);

@@ -28,8 +28,10 @@ struct ResumeState {
 
 /// A job is finished, and skipped, when its job.json reads back with status ok or spec_not_met
 /// (or failed under kKeep), was made from the same config (config_hash) and, unless failed, its
-/// result directory exists. Reused records get fresh summary_values from result.json (the
-/// summary_columns may have changed since).
+/// result directory exists. Reused records keep the summary_values of job.json when they were
+/// taken from the batch's result_file and summary_columns (JobRecord::summary_pointers), and get
+/// fresh ones from the result file otherwise (the columns changed since, or a record of an older
+/// version): one file read per finished job, plus one stat of its result directory.
 ResumeState ScanFinishedJobs(const BatchPlan& plan, FailedJobPolicy policy);
 
 /// Runs one job: writes config.yaml (atomically), runs it, extracts the summary values and
@@ -48,10 +50,14 @@ struct BatchSummary {
   std::string mode = "local";  ///< "local" or "mpi"
   int processes = 1;           ///< MPI ranks (1 for local)
   int parallel_jobs_per_process = 1;
+  /// Jobs the MPI coordinator (rank 0) ran at a time; 0: it only coordinated. Locally the same
+  /// as parallel_jobs_per_process.
+  int coordinator_jobs = 1;
 
   /// Every job ok.
   bool AllOk() const { return ok == static_cast<int>(records.size()); }
-  /// "12 jobs: 10 ok, 1 spec not met, 1 failed (9 run, 3 reused) in 14.2 s, local, 2 parallel".
+  /// "12 jobs: 10 ok, 1 spec not met, 1 failed (9 run, 3 reused) in 14.2 s, local, 1 process x 2
+  /// parallel"; under MPI with a coordinate-only rank 0 ", rank 0 coordinating only" is added.
   std::string BriefReport() const;
   /// BriefReport plus one line per job that is not ok, with the start of its message.
   std::string FullReport() const;

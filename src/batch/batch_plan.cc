@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <optional>
 
 #include "batch/yaml_override.h"
 #include "core/input_error.h"
@@ -44,6 +45,269 @@ std::string MakeId(int index, const std::string& slug) {
   return cut.empty() ? std::string(number) : std::string(number) + "-" + cut;
 }
 
+// The generated config by the definition: WithOverride for each override and the forced output
+// key, then one emit. Copies the whole config once per override (Clone).
+std::string ConfigTextByCopies(const BatchPlan& plan, const PlannedJob& job, const YAML::Node& base,
+                               const std::vector<std::string>& override_keys,
+                               const YAML::Node& forced_value) {
+  // yaml-cpp nodes are handles with reference semantics: assigning to a handle that refers to
+  // the cached base config would overwrite the cache, so rebind with reset() instead.
+  YAML::Node config;
+  config.reset(base);
+  for (std::size_t i = 0; i < job.overrides.size(); ++i) {
+    const OverrideSource source{plan.spec.file, override_keys[i], job.base_config};
+    config.reset(WithOverride(config, job.overrides[i].path, job.overrides[i].value, source));
+  }
+  const OverrideSource forced{plan.spec.file, "output_key", job.base_config};
+  config.reset(WithOverride(config, plan.spec.output_key, forced_value, forced));
+  YAML::Emitter out;
+  out << config;
+  return std::string(out.c_str()) + "\n";
+}
+
+// Whether a node's tree has a node twice (a YAML alias): emitting it would write anchors, which
+// the fast path does not reproduce. Pairwise identity test, once per base config and per value.
+bool HasSharedNodes(const YAML::Node& root) {
+  std::vector<YAML::Node> seen;
+  bool shared = false;
+  auto visit = [&](auto&& self, const YAML::Node& node) -> void {
+    if (shared) return;
+    for (const auto& other : seen) {
+      if (other.is(node)) {
+        shared = true;
+        return;
+      }
+    }
+    seen.push_back(node);
+    if (node.IsSequence()) {
+      for (const auto& element : node) self(self, element);
+    } else if (node.IsMap()) {
+      for (const auto& entry : node) {
+        self(self, entry.first);
+        self(self, entry.second);
+      }
+    }
+  };
+  visit(visit, root);
+  return shared;
+}
+
+// The overrides of one job as a tree of path components; a leaf holds its value.
+struct OverrideTree {
+  std::vector<std::pair<std::string, OverrideTree>> children;  // in the order first set
+  const YAML::Node* value = nullptr;
+};
+
+// Thrown inside FastConfigText when the overrides do something the fast path does not
+// reproduce; the job's config is then made by ConfigTextByCopies, which also gives the error
+// message for a path that is invalid.
+struct NotOnTheFastPath {};
+
+// The emitter calls yaml-cpp's `out << node` makes for each node event (its EmitFromEvents, which
+// libyaml-cpp does not export; the same state machine here), so that the fast path writes the
+// same text byte for byte (batch_plan_test compares them on random documents).
+class NodeEventEmitter {
+ public:
+  explicit NodeEventEmitter(YAML::Emitter& out) : out_(out) {}
+  void OnNull() {
+    BeginNode();
+    out_ << YAML::Null;
+  }
+  void OnScalar(const std::string& tag, const std::string& value) {
+    BeginNode();
+    EmitTag(tag);
+    out_ << value;
+  }
+  void OnSequenceStart(const std::string& tag, YAML::EmitterStyle::value style) {
+    BeginNode();
+    EmitTag(tag);
+    EmitStyle(style);
+    out_.RestoreGlobalModifiedSettings();
+    out_ << YAML::BeginSeq;
+    states_.push_back(State::kSequenceEntry);
+  }
+  void OnSequenceEnd() {
+    out_ << YAML::EndSeq;
+    states_.pop_back();
+  }
+  void OnMapStart(const std::string& tag, YAML::EmitterStyle::value style) {
+    BeginNode();
+    EmitTag(tag);
+    EmitStyle(style);
+    out_.RestoreGlobalModifiedSettings();
+    out_ << YAML::BeginMap;
+    states_.push_back(State::kKey);
+  }
+  void OnMapEnd() {
+    out_ << YAML::EndMap;
+    states_.pop_back();
+  }
+
+ private:
+  enum class State { kSequenceEntry, kKey, kValue };
+  void BeginNode() {
+    if (states_.empty()) return;
+    if (states_.back() == State::kKey) {
+      out_ << YAML::Key;
+      states_.back() = State::kValue;
+    } else if (states_.back() == State::kValue) {
+      out_ << YAML::Value;
+      states_.back() = State::kKey;
+    }
+  }
+  void EmitTag(const std::string& tag) {
+    if (!tag.empty() && tag != "?" && tag != "!") out_ << YAML::VerbatimTag(tag);
+  }
+  void EmitStyle(YAML::EmitterStyle::value style) {
+    if (style == YAML::EmitterStyle::Block) out_ << YAML::Block;
+    if (style == YAML::EmitterStyle::Flow) out_ << YAML::Flow;
+  }
+  YAML::Emitter& out_;
+  std::vector<State> states_;
+};
+
+// Emits `node` as `out << node` does for a tree without aliases (the events of yaml-cpp's
+// NodeEvents).
+void EmitNode(NodeEventEmitter& events, const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Undefined:
+      return;
+    case YAML::NodeType::Null:
+      events.OnNull();
+      return;
+    case YAML::NodeType::Scalar:
+      events.OnScalar(node.Tag(), node.Scalar());
+      return;
+    case YAML::NodeType::Sequence:
+      events.OnSequenceStart(node.Tag(), node.Style());
+      for (const auto& element : node) EmitNode(events, element);
+      events.OnSequenceEnd();
+      return;
+    case YAML::NodeType::Map:
+      events.OnMapStart(node.Tag(), node.Style());
+      for (const auto& entry : node) {
+        EmitNode(events, entry.first);
+        EmitNode(events, entry.second);
+      }
+      events.OnMapEnd();
+      return;
+  }
+}
+
+// Emits `node` with the overrides of `tree` applied, as WithOverride would have left it.
+void EmitOverridden(NodeEventEmitter& events, const YAML::Node& node, const OverrideTree& tree) {
+  if (tree.value) {
+    EmitNode(events, *tree.value);
+    return;
+  }
+  if (!node.IsDefined() || node.IsNull()) {
+    // WithOverride makes a new map (default style, no tag) holding the new keys.
+    events.OnMapStart("", YAML::EmitterStyle::Default);
+    for (const auto& [key, child] : tree.children) {
+      events.OnScalar("", key);
+      EmitOverridden(events, YAML::Node(), child);
+    }
+    events.OnMapEnd();
+    return;
+  }
+  if (node.IsMap()) {
+    std::vector<bool> used(tree.children.size(), false);
+    events.OnMapStart(node.Tag(), node.Style());
+    for (const auto& entry : node) {
+      EmitNode(events, entry.first);
+      std::size_t match = tree.children.size();
+      if (entry.first.IsScalar()) {
+        // The first entry with the key is the one `node[key]` finds.
+        for (std::size_t c = 0; c < tree.children.size(); ++c) {
+          if (!used[c] && tree.children[c].first == entry.first.Scalar()) match = c;
+        }
+      }
+      if (match < tree.children.size()) {
+        used[match] = true;
+        EmitOverridden(events, entry.second, tree.children[match].second);
+      } else {
+        EmitNode(events, entry.second);
+      }
+    }
+    // Missing keys are appended in the order they were first set.
+    for (std::size_t c = 0; c < tree.children.size(); ++c) {
+      if (used[c]) continue;
+      events.OnScalar("", tree.children[c].first);
+      EmitOverridden(events, YAML::Node(), tree.children[c].second);
+    }
+    events.OnMapEnd();
+    return;
+  }
+  if (node.IsSequence()) {
+    std::vector<const OverrideTree*> at(node.size(), nullptr);
+    for (const auto& [key, child] : tree.children) {
+      bool numeric = !key.empty() && key.size() < 10;
+      for (char c : key) numeric = numeric && c >= '0' && c <= '9';
+      if (!numeric) throw NotOnTheFastPath{};
+      const std::size_t index = std::stoul(key);
+      if (index >= node.size() || at[index]) throw NotOnTheFastPath{};
+      at[index] = &child;
+    }
+    events.OnSequenceStart(node.Tag(), node.Style());
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      if (at[i]) {
+        EmitOverridden(events, node[i], *at[i]);
+      } else {
+        EmitNode(events, node[i]);
+      }
+    }
+    events.OnSequenceEnd();
+    return;
+  }
+  throw NotOnTheFastPath{};  // a path through a scalar: an error, worded by WithOverride
+}
+
+// The generated config without copying the base config: the overrides are applied while it is
+// emitted. nullopt when the overrides overlap (one path a prefix of another or set twice), a
+// value has aliases or a path is invalid: ConfigTextByCopies then makes it (the definition;
+// batch_plan_test checks that both give the same text).
+std::optional<std::string> FastConfigText(const YAML::Node& base,
+                                          const std::vector<Override>& overrides,
+                                          const std::string& output_key,
+                                          const YAML::Node& forced_value) {
+  OverrideTree tree;
+  auto add = [&](const std::string& path, const YAML::Node& value) {
+    if (path.empty() || HasSharedNodes(value)) return false;
+    OverrideTree* at = &tree;
+    std::size_t begin = 0;
+    for (;;) {
+      const std::size_t dot = path.find('.', begin);
+      const std::string part = path.substr(begin, dot == std::string::npos ? dot : dot - begin);
+      if (part.empty() || at->value) return false;
+      auto found = std::find_if(at->children.begin(), at->children.end(),
+                                [&](const auto& child) { return child.first == part; });
+      if (found == at->children.end()) {
+        at->children.emplace_back(part, OverrideTree{});
+        found = std::prev(at->children.end());
+      }
+      at = &found->second;
+      if (dot == std::string::npos) break;
+      begin = dot + 1;
+    }
+    if (at->value || !at->children.empty()) return false;
+    at->value = &value;
+    return true;
+  };
+  for (const auto& o : overrides) {
+    if (!add(o.path, o.value)) return std::nullopt;
+  }
+  if (!add(output_key, forced_value)) return std::nullopt;
+  try {
+    YAML::Emitter out;
+    NodeEventEmitter events(out);
+    EmitOverridden(events, base, tree);
+    if (!out.good()) return std::nullopt;
+    return std::string(out.c_str()) + "\n";
+  } catch (const NotOnTheFastPath&) {
+    return std::nullopt;
+  }
+}
+
 class BaseConfigs {
  public:
   explicit BaseConfigs(const BatchSpec& spec) : spec_(spec) {}
@@ -58,30 +322,30 @@ class BaseConfigs {
     }
     const YamlView view = YamlView::LoadFile(path);
     if (!view.IsMap()) view.Fail("a config mapping with a top-level output_directory");
+    shareable_[path] = !HasSharedNodes(view.node());
     return cache_.emplace(path, view.node()).first->second;
   }
+  /// Whether the (already loaded) config at `path` has no aliases, so FastConfigText applies.
+  bool Shareable(const std::string& path) const { return shareable_.at(path); }
 
  private:
   const BatchSpec& spec_;
   std::map<std::string, YAML::Node> cache_;
+  std::map<std::string, bool> shareable_;
 };
 
 void Finish(BatchPlan& plan, PlannedJob& job, BaseConfigs& configs, const std::string& base_key,
             const std::vector<std::string>& override_keys) {
-  // yaml-cpp nodes are handles with reference semantics: assigning to a handle that refers to
-  // the cached base config would overwrite the cache, so rebind with reset() instead.
-  YAML::Node config;
-  config.reset(configs.Get(job.base_config, base_key));
-  for (std::size_t i = 0; i < job.overrides.size(); ++i) {
-    const OverrideSource source{plan.spec.file, override_keys[i], job.base_config};
-    config.reset(WithOverride(config, job.overrides[i].path, job.overrides[i].value, source));
+  const YAML::Node forced_value(plan.ResultDirectoryOf(job).string());
+  const YAML::Node& base = configs.Get(job.base_config, base_key);
+  std::optional<std::string> text;
+  if (configs.Shareable(job.base_config)) {
+    text = FastConfigText(base, job.overrides, plan.spec.output_key, forced_value);
   }
-  const OverrideSource forced{plan.spec.file, "output_key", job.base_config};
-  config.reset(WithOverride(config, plan.spec.output_key,
-                            YAML::Node(plan.ResultDirectoryOf(job).string()), forced));
-  YAML::Emitter out;
-  out << config;
-  job.config_text = std::string(out.c_str()) + "\n";
+  if (!text) {
+    text = ConfigTextByCopies(plan, job, base, override_keys, forced_value);
+  }
+  job.config_text = std::move(*text);
   job.config_hash = StableHash(job.config_text);
 
   job.parameter_values.assign(plan.parameter_columns.size(), "");

@@ -1,8 +1,15 @@
 #include "batch/job_record.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
+
+#include <bit>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
+#include <stdexcept>
 #include <fstream>
 
 #include "core/provenance.h"
@@ -45,7 +52,8 @@ json JobRecord::ToJson() const {
               {"wall_time_s", wall_time_s},
               {"finished_utc", finished_utc},
               {"host", host},
-              {"summary_values", summary_values}};
+              {"summary_values", summary_values},
+              {"summary_source", json{{"file", summary_file}, {"pointers", summary_pointers}}}};
 }
 
 JobRecord JobRecord::FromJson(const json& j) {
@@ -67,14 +75,18 @@ JobRecord JobRecord::FromJson(const json& j) {
     r.finished_utc = j.at("finished_utc").get<std::string>();
     r.host = j.at("host").get<std::string>();
     r.summary_values = j.value("summary_values", std::vector<std::string>{});
+    // Absent in job.json of versions before it was added: the values are then read again.
+    if (const auto found = j.find("summary_source"); found != j.end() && found->is_object()) {
+      r.summary_file = found->value("file", std::string());
+      r.summary_pointers = found->value("pointers", std::vector<std::string>{});
+    }
     return r;
   } catch (const json::exception& e) {
     throw std::runtime_error(std::string("job record: ") + e.what());
   }
 }
 
-JobRecord MakeJobRecord(const BatchPlan& plan, const PlannedJob& job, const JobOutcome& outcome,
-                        bool result_exists) {
+JobRecord PlannedJobRecord(const BatchPlan& plan, const PlannedJob& job) {
   JobRecord r;
   r.id = job.id;
   r.index = job.index;
@@ -82,6 +94,124 @@ JobRecord MakeJobRecord(const BatchPlan& plan, const PlannedJob& job, const JobO
   r.base_config = job.base_config;
   for (const auto& o : job.overrides) r.overrides[o.path] = YamlToJson(o.value);
   r.config_hash = job.config_hash;
+  r.summary_file = plan.spec.result_file;
+  for (const auto& column : plan.spec.summary_columns) r.summary_pointers.push_back(column.json_pointer);
+  return r;
+}
+
+bool SummaryValuesMatch(const JobRecord& record, const BatchPlan& plan) {
+  const auto& columns = plan.spec.summary_columns;
+  if (record.summary_file != plan.spec.result_file ||
+      record.summary_pointers.size() != columns.size() ||
+      record.summary_values.size() != columns.size()) {
+    return false;
+  }
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    if (record.summary_pointers[c] != columns[c].json_pointer) return false;
+  }
+  return true;
+}
+
+namespace {
+
+// Wire format of EncodeJobOutcome: "FRLQJO1\0", then int32 index, status, exit_code, signal,
+// float64 wall_time_s, strings message, finished_utc, host, uint32 count and the summary values;
+// integers little-endian (the x86/arm64 hosts MPI batches run on; checked at compile time), a
+// string as uint32 length + bytes.
+constexpr std::string_view kOutcomeMagic{"FRLQJO1\0", 8};
+static_assert(std::endian::native == std::endian::little,
+              "EncodeJobOutcome writes native integers as little-endian");
+
+template <typename T>
+void Put(std::string& out, T value) {
+  out.append(reinterpret_cast<const char*>(&value), sizeof value);
+}
+void PutText(std::string& out, const std::string& text) {
+  Put<std::uint32_t>(out, static_cast<std::uint32_t>(text.size()));
+  out += text;
+}
+
+class Reader {
+ public:
+  explicit Reader(std::string_view bytes) : bytes_(bytes) {}
+  template <typename T>
+  T Get() {
+    T value;
+    std::memcpy(&value, Take(sizeof value).data(), sizeof value);
+    return value;
+  }
+  std::string GetText() {
+    const auto length = Get<std::uint32_t>();
+    return std::string(Take(length));
+  }
+  std::string_view Take(std::size_t count) {
+    if (count > bytes_.size() - position_) {
+      throw std::runtime_error("job outcome message: truncated (" + std::to_string(bytes_.size()) +
+                               " bytes)");
+    }
+    const std::string_view part = bytes_.substr(position_, count);
+    position_ += count;
+    return part;
+  }
+  bool AtEnd() const { return position_ == bytes_.size(); }
+
+ private:
+  std::string_view bytes_;
+  std::size_t position_ = 0;
+};
+
+}  // namespace
+
+std::string EncodeJobOutcome(const JobRecord& record) {
+  std::string out;
+  out.reserve(64 + record.message.size() + record.host.size() + 16 * record.summary_values.size());
+  out += kOutcomeMagic;
+  Put<std::int32_t>(out, record.index);
+  Put<std::int32_t>(out, static_cast<std::int32_t>(record.status));
+  Put<std::int32_t>(out, record.exit_code);
+  Put<std::int32_t>(out, record.signal);
+  Put<double>(out, record.wall_time_s);
+  PutText(out, record.message);
+  PutText(out, record.finished_utc);
+  PutText(out, record.host);
+  Put<std::uint32_t>(out, static_cast<std::uint32_t>(record.summary_values.size()));
+  for (const auto& value : record.summary_values) PutText(out, value);
+  return out;
+}
+
+JobRecord DecodeJobOutcome(std::string_view bytes, const BatchPlan& plan) {
+  Reader in(bytes);
+  if (in.Take(kOutcomeMagic.size()) != kOutcomeMagic) {
+    throw std::runtime_error("job outcome message: not a frlq job outcome (bad magic)");
+  }
+  const auto index = in.Get<std::int32_t>();
+  if (index < 0 || static_cast<std::size_t>(index) >= plan.jobs.size()) {
+    throw std::runtime_error("job outcome message: job index " + std::to_string(index) +
+                             " outside the plan's " + std::to_string(plan.jobs.size()) + " jobs");
+  }
+  JobRecord r = PlannedJobRecord(plan, plan.jobs[static_cast<std::size_t>(index)]);
+  const auto status = in.Get<std::int32_t>();
+  if (status < static_cast<int>(JobStatus::kOk) || status > static_cast<int>(JobStatus::kFailed)) {
+    throw std::runtime_error("job outcome message: unknown status " + std::to_string(status));
+  }
+  r.status = static_cast<JobStatus>(status);
+  r.exit_code = in.Get<std::int32_t>();
+  r.signal = in.Get<std::int32_t>();
+  r.wall_time_s = in.Get<double>();
+  r.message = in.GetText();
+  r.finished_utc = in.GetText();
+  r.host = in.GetText();
+  const auto count = in.Get<std::uint32_t>();
+  if (count > bytes.size()) throw std::runtime_error("job outcome message: bad value count");
+  r.summary_values.reserve(count);
+  for (std::uint32_t i = 0; i < count; ++i) r.summary_values.push_back(in.GetText());
+  if (!in.AtEnd()) throw std::runtime_error("job outcome message: trailing bytes");
+  return r;
+}
+
+JobRecord MakeJobRecord(const BatchPlan& plan, const PlannedJob& job, const JobOutcome& outcome,
+                        bool result_exists) {
+  JobRecord r = PlannedJobRecord(plan, job);
   r.exit_code = outcome.exit_code;
   r.signal = outcome.signal;
   r.wall_time_s = outcome.wall_time_s;
@@ -108,6 +238,31 @@ JobRecord MakeJobRecord(const BatchPlan& plan, const PlannedJob& job, const JobO
   return r;
 }
 
+namespace {
+
+// The whole of a small file with open/read/close (no stream, no stat): nullopt when it cannot
+// be opened or read. The resume scan reads one per job.
+std::optional<std::string> ReadSmallFile(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return std::nullopt;
+  std::string text;
+  char buffer[16384];
+  for (;;) {
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      ::close(fd);
+      return std::nullopt;
+    }
+    if (n == 0) break;
+    text.append(buffer, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return text;
+}
+
+}  // namespace
+
 std::vector<std::string> ExtractSummaryValues(const json& result,
                                               const std::vector<SummaryColumn>& columns) {
   std::vector<std::string> values;
@@ -130,13 +285,12 @@ std::vector<std::string> ExtractSummaryValues(const json& result,
 
 std::vector<std::string> ExtractSummaryValues(const fs::path& result_json,
                                               const std::vector<SummaryColumn>& columns) {
-  std::ifstream in(result_json);
   json result;
-  if (in) {
-    try {
-      in >> result;
-    } catch (const json::exception&) {
-      result = json();
+  // No columns: nothing to read.
+  if (!columns.empty()) {
+    if (const std::optional<std::string> text = ReadSmallFile(result_json)) {
+      result = json::parse(*text, nullptr, /*allow_exceptions=*/false);
+      if (result.is_discarded()) result = json();
     }
   }
   return ExtractSummaryValues(result, columns);
@@ -174,12 +328,10 @@ void WriteJobRecord(const fs::path& path, const JobRecord& record) {
 }
 
 std::optional<JobRecord> ReadJobRecord(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) return std::nullopt;
+  const std::optional<std::string> text = ReadSmallFile(path);
+  if (!text) return std::nullopt;
   try {
-    json j;
-    in >> j;
-    return JobRecord::FromJson(j);
+    return JobRecord::FromJson(json::parse(*text));
   } catch (const std::exception&) {
     return std::nullopt;
   }

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "batch/batch_plan.h"
@@ -37,6 +38,12 @@ struct JobRecord {
   std::string host;  ///< host name of the process that ran the job
   /// Values of BatchSpec::summary_columns from result.json ("" where missing), in column order.
   std::vector<std::string> summary_values;
+  /// Where summary_values came from: BatchSpec::result_file and the columns' JSON pointers, in
+  /// column order. A resume reuses summary_values without reading the result file again when
+  /// these equal the batch's (job.json "summary_source"; empty in records of older versions,
+  /// whose values are then read again).
+  std::string summary_file;
+  std::vector<std::string> summary_pointers;
   /// True when this record was found from an earlier run and the job was not run again.
   bool reused = false;
 
@@ -44,6 +51,19 @@ struct JobRecord {
   /// Throws std::runtime_error when `json` lacks a field or has a wrong type.
   static JobRecord FromJson(const nlohmann::json& json);
 };
+
+/// A record of `job` with the fields the plan determines (id, index, kind, base_config,
+/// overrides, config_hash); the outcome fields keep their defaults.
+JobRecord PlannedJobRecord(const BatchPlan& plan, const PlannedJob& job);
+
+/// The fields of a record only the process that ran the job knows (index, status, exit_code,
+/// signal, message, wall_time_s, finished_utc, host, summary_values) in a compact binary form
+/// (little-endian integers, length-prefixed strings): what an MPI worker sends the coordinator,
+/// ~10x cheaper to decode than the record's JSON.
+std::string EncodeJobOutcome(const JobRecord& record);
+/// Inverse of EncodeJobOutcome: the full record, the planned fields taken from `plan`. Throws
+/// std::runtime_error for a truncated or malformed message or a job index outside the plan.
+JobRecord DecodeJobOutcome(std::string_view bytes, const BatchPlan& plan);
 
 /// Maps a process outcome to a status and message (see JobStatus); `result_exists` says whether
 /// the job's result directory is present after the run.
@@ -66,6 +86,9 @@ nlohmann::json YamlToJson(const YAML::Node& node);
 
 /// Writes the record to `path` atomically (WriteFileAtomically).
 void WriteJobRecord(const std::filesystem::path& path, const JobRecord& record);
+/// True when `record`'s summary_values were taken with `plan`'s result_file and summary_columns.
+bool SummaryValuesMatch(const JobRecord& record, const BatchPlan& plan);
+
 /// Reads a job.json; nullopt when missing or unreadable (a torn or foreign file counts as no
 /// record, so the job runs again).
 std::optional<JobRecord> ReadJobRecord(const std::filesystem::path& path);

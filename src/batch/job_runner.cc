@@ -1,6 +1,8 @@
 #include "batch/job_runner.h"
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -11,6 +13,7 @@
 #include <chrono>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <stdexcept>
 
 #include "core/input_error.h"
@@ -57,70 +60,90 @@ void UntrackJob(pid_t pid) {
   }
 }
 
-// Runs in the child between fork and exec: async-signal-safe calls only.
-[[noreturn]] void ExecJob(const char* executable, char* const* argv, char* const* envp,
-                          pid_t parent, int null_fd, int out_fd, int err_fd, int report_fd) {
+// What the child of StartJobProcess needs; prepared by the parent, since the child shares the
+// parent's memory (CLONE_VM) and must not allocate.
+struct ChildStart {
+  const char* executable;
+  char* const* argv;
+  char* const* envp;
+  pid_t parent;
+  int null_fd, out_fd, err_fd;
+  int exec_error;  // written by the child when it cannot exec (the parent is suspended meanwhile)
+};
+
+// Runs in the child between clone and exec, in the parent's address space while the parent
+// thread is suspended (CLONE_VFORK): raw system calls only, no allocation, no locks.
+int ChildMain(void* argument) {
+  ChildStart& start = *static_cast<ChildStart*>(argument);
   // Its own process group: a batch can stop a job with everything it started, and a terminal's
   // Ctrl-C reaches the batch, which stops its jobs (SignalRunningJobs), not the jobs directly.
   ::setpgid(0, 0);
   // Dies with the batch, even when the batch is killed with SIGKILL. The signal is sent when the
-  // thread that forked exits; that thread waits for this job, so it lives as long as the job.
+  // thread that started the job exits; that thread waits for this job, so it lives as long as
+  // the job.
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-  if (::getppid() != parent) ::_exit(127);  // the batch died before prctl
-  struct sigaction default_action {};
-  default_action.sa_handler = SIG_DFL;
-  for (int signal : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) ::sigaction(signal, &default_action, nullptr);
+  if (::getppid() != start.parent) ::_exit(127);  // the batch died before prctl
+  // Every signal is blocked (by the parent, before clone). Handlers of the batch must never run
+  // here (they would run in the batch's memory), so every caught signal goes back to its default
+  // before the mask is cleared; SIGPIPE too, in case the batch ignores it.
+  for (int signal = 1; signal < NSIG; ++signal) {
+    struct sigaction current {};
+    if (::sigaction(signal, nullptr, &current) != 0) continue;
+    const bool caught = (current.sa_flags & SA_SIGINFO) != 0 || (current.sa_handler != SIG_DFL &&
+                                                                 current.sa_handler != SIG_IGN);
+    if (caught || signal == SIGPIPE) {
+      struct sigaction default_action {};
+      default_action.sa_handler = SIG_DFL;
+      ::sigaction(signal, &default_action, nullptr);
+    }
+  }
   sigset_t none;
   sigemptyset(&none);
   ::sigprocmask(SIG_SETMASK, &none, nullptr);
-  if (::dup2(null_fd, STDIN_FILENO) < 0 || ::dup2(out_fd, STDOUT_FILENO) < 0 ||
-      ::dup2(err_fd, STDERR_FILENO) < 0) {
-    const int error = errno;
-    (void)!::write(report_fd, &error, sizeof error);
+  if (::dup2(start.null_fd, STDIN_FILENO) < 0 || ::dup2(start.out_fd, STDOUT_FILENO) < 0 ||
+      ::dup2(start.err_fd, STDERR_FILENO) < 0) {
+    start.exec_error = errno;
     ::_exit(127);
   }
-  ::execve(executable, argv, envp);
-  const int error = errno;
-  (void)!::write(report_fd, &error, sizeof error);
+  ::execve(start.executable, start.argv, start.envp);
+  start.exec_error = errno;
   ::_exit(127);
 }
 
-// Forks and execs a job; returns its pid, or -1 with `message` set when it could not start.
+// Starts a job; returns its pid, or -1 with `message` set when it could not start.
+//
+// clone(CLONE_VM | CLONE_VFORK) instead of fork: fork copies the batch's page tables (and
+// write-protects its pages) for every job, which was ~0.8 ms of the batch's CPU per job for a
+// 40 MB process and grows with its size; sharing the memory until exec costs ~0.1 ms whatever
+// the size. posix_spawn does the same, but cannot set PR_SET_PDEATHSIG.
 pid_t StartJobProcess(const std::string& executable, const std::vector<char*>& argv,
                       const std::vector<char*>& envp, int null_fd, int out_fd, int err_fd,
                       std::string* message) {
-  // The child reports a failed exec through this pipe; a successful exec closes it (O_CLOEXEC).
-  int report[2];
-  if (::pipe2(report, O_CLOEXEC) != 0) {
-    *message = std::string("cannot start ") + executable + ": pipe: " + std::strerror(errno);
-    return -1;
+  ChildStart start{executable.c_str(), argv.data(), envp.data(), ::getpid(),
+                   null_fd,            out_fd,      err_fd,      0};
+  // The child runs on a stack of its own, so that it cannot overwrite the parent's frames.
+  constexpr std::size_t kChildStackBytes = 64 * 1024;
+  std::unique_ptr<char[]> stack(new char[kChildStackBytes]);
+  sigset_t all, previous;
+  sigfillset(&all);
+  ::pthread_sigmask(SIG_SETMASK, &all, &previous);
+  const pid_t pid = ::clone(ChildMain, stack.get() + kChildStackBytes,
+                            CLONE_VM | CLONE_VFORK | SIGCHLD, &start);
+  const int clone_error = errno;
+  // Returns when the child has exec'd or exited.
+  if (pid > 0) {
+    ::setpgid(pid, pid);  // already done by the child; EACCES after its exec is harmless
+    TrackJob(pid);
   }
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::close(report[0]);
-    ExecJob(executable.c_str(), argv.data(), envp.data(), parent, null_fd, out_fd, err_fd,
-            report[1]);
-  }
-  const int fork_error = errno;
-  ::close(report[1]);
+  ::pthread_sigmask(SIG_SETMASK, &previous, nullptr);
   if (pid < 0) {
-    ::close(report[0]);
-    *message = "cannot start " + executable + ": fork: " + std::strerror(fork_error);
+    *message = "cannot start " + executable + ": clone: " + std::strerror(clone_error);
     return -1;
   }
-  ::setpgid(pid, pid);  // also here, so the group exists before we may signal it
-  TrackJob(pid);
-  int exec_error = 0;
-  ssize_t n = -1;
-  do {
-    n = ::read(report[0], &exec_error, sizeof exec_error);
-  } while (n < 0 && errno == EINTR);
-  ::close(report[0]);
-  if (n == static_cast<ssize_t>(sizeof exec_error)) {
+  if (start.exec_error != 0) {
     ::waitpid(pid, nullptr, 0);
     UntrackJob(pid);
-    *message = "cannot start " + executable + ": " + std::strerror(exec_error);
+    *message = "cannot start " + executable + ": " + std::strerror(start.exec_error);
     return -1;
   }
   return pid;
@@ -150,7 +173,7 @@ bool SubprocessJobRunnerOptions::IsValid(std::string* error) const {
 }
 
 SubprocessJobRunner::SubprocessJobRunner(SubprocessJobRunnerOptions options)
-    : options_(std::move(options)) {
+    : options_(std::move(options)), environment_(JobEnvironment()) {
   std::string error;
   Require(options_.IsValid(&error), "SubprocessJobRunnerOptions: " + error);
 }
@@ -173,9 +196,8 @@ JobOutcome SubprocessJobRunner::Run(const JobRequest& request) {
   std::vector<char*> argv;
   for (auto& a : arguments) argv.push_back(a.data());
   argv.push_back(nullptr);
-  std::vector<std::string> environment = JobEnvironment();
   std::vector<char*> envp;
-  for (auto& e : environment) envp.push_back(e.data());
+  for (const auto& e : environment_) envp.push_back(const_cast<char*>(e.c_str()));
   envp.push_back(nullptr);
 
   const int null_fd = OpenForChild("/dev/null", O_RDONLY);

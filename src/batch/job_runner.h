@@ -49,9 +49,10 @@ struct SubprocessJobRunnerOptions {
   bool IsValid(std::string* error) const;
 };
 
-/// Starts each job with fork + exec (stdin /dev/null, stdout and stderr to files in the job
-/// directory, MPI launcher variables OMPI_* / PMIX_* removed from the environment so a job never
-/// mistakes itself for an MPI rank) and waits for it. Each job runs in its own process group
+/// Starts each job with clone(CLONE_VM | CLONE_VFORK) + exec, i.e. without copying the batch's
+/// memory map (stdin /dev/null, stdout and stderr to files in the job directory, the environment
+/// of this process at construction minus the MPI launcher variables OMPI_* / PMIX_*, so a job
+/// never mistakes itself for an MPI rank) and waits for it. Each job runs in its own process group
 /// and gets PR_SET_PDEATHSIG = SIGKILL, so it dies with the batch even when the batch is killed
 /// with SIGKILL; when it exits, whatever it left in its process group is killed too. Throws
 /// ContractError for invalid options.
@@ -62,6 +63,7 @@ class SubprocessJobRunner : public JobRunner {
 
  private:
   SubprocessJobRunnerOptions options_;
+  std::vector<std::string> environment_;  ///< "NAME=value" entries passed to every job
 };
 
 /// Sends `signal` to the process group of every job this process is running (async-signal-safe).

@@ -1,5 +1,6 @@
 #include "batch/mpi_batch.h"
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdlib>
@@ -37,11 +38,26 @@ bool MpiRunOptions::IsValid(std::string* error) const {
     }
     return false;
   }
+  if (coordinator_jobs < -1) {
+    if (error) {
+      *error = "coordinator_jobs = " + std::to_string(coordinator_jobs) +
+               ": expected -1 (automatic) or >= 0";
+    }
+    return false;
+  }
   if (!(poll_interval_s > 0.0)) {
     if (error) *error = "poll_interval_s = " + std::to_string(poll_interval_s) + ": expected > 0";
     return false;
   }
   return true;
+}
+
+int CoordinatorJobs(const MpiRunOptions& options, int world_size) {
+  // Alone, the coordinator must run the jobs: nobody else would.
+  if (world_size == 1) return std::max(1, options.coordinator_jobs >= 0 ? options.coordinator_jobs
+                                                                        : options.parallel_jobs_per_rank);
+  if (options.coordinator_jobs >= 0) return options.coordinator_jobs;
+  return world_size < kCoordinateOnlyFromRanks ? options.parallel_jobs_per_rank : 0;
 }
 
 #ifndef FRLQ_HAVE_MPI
@@ -61,8 +77,34 @@ namespace {
 
 constexpr int kTagRequest = 1;  // worker -> coordinator: give me a job (one int, ignored)
 constexpr int kTagAssign = 2;   // coordinator -> worker: job index, or -1 for "no more jobs"
-constexpr int kTagResult = 3;   // worker -> coordinator: JobRecord as JSON text
+constexpr int kTagResult = 3;   // worker -> coordinator: a record (EncodeJobOutcome), no request
 constexpr int kTagDone = 4;     // worker -> coordinator: all my jobs reported, I stop
+// worker -> coordinator: a record and a request for the next job in one message (the common
+// case: one message each way per job).
+constexpr int kTagResultAndRequest = 5;
+
+// Completes `request` without Open MPI's busy wait (a blocking MPI_Recv spins, with
+// sched_yield when oversubscribed: measured 2-3 ms of a worker's CPU per job while the
+// coordinator answered): MPI_Test, sleeping 50 us first and doubling up to `longest`.
+void WaitWithoutSpinning(MPI_Request* request, std::chrono::duration<double> longest) {
+  auto pause = std::chrono::duration<double>(50e-6);
+  for (;;) {
+    int done = 0;
+    MPI_Test(request, &done, MPI_STATUS_IGNORE);
+    if (done) return;
+    std::this_thread::sleep_for(pause);
+    pause = std::min(longest, 2 * pause);
+  }
+}
+
+// The next job index from the coordinator (-1: none left), waited for without spinning.
+int ReceiveAssignment(std::chrono::duration<double> longest) {
+  int index = -1;
+  MPI_Request request;
+  MPI_Irecv(&index, 1, MPI_INT, 0, kTagAssign, MPI_COMM_WORLD, &request);
+  WaitWithoutSpinning(&request, longest);
+  return index;
+}
 
 // Hands out pending job positions, shared by the coordinator's job threads and remote requests.
 class Dispenser {
@@ -105,7 +147,8 @@ BatchSummary Coordinate(const MpiSession& session, const BatchPlan& plan,
   };
 
   std::vector<std::thread> local;
-  for (int t = 0; t < options.parallel_jobs_per_rank; ++t) {
+  const int own_jobs = CoordinatorJobs(options, session.size());
+  for (int t = 0; t < own_jobs; ++t) {
     local.emplace_back([&] {
       for (int index = dispenser.Next(); index >= 0; index = dispenser.Next()) {
         store(RunPlannedJob(plan, plan.jobs[static_cast<std::size_t>(index)], runner));
@@ -114,6 +157,7 @@ BatchSummary Coordinate(const MpiSession& session, const BatchPlan& plan,
   }
 
   int active_workers = session.size() - 1;
+  std::string message;  // reused: no allocation per record
   const auto poll = std::chrono::duration<double>(options.poll_interval_s);
   while (active_workers > 0) {
     int flag = 0;
@@ -124,7 +168,18 @@ BatchSummary Coordinate(const MpiSession& session, const BatchPlan& plan,
       continue;
     }
     const int source = status.MPI_SOURCE;
-    if (status.MPI_TAG == kTagRequest || status.MPI_TAG == kTagDone) {
+    if (status.MPI_TAG == kTagResult || status.MPI_TAG == kTagResultAndRequest) {
+      int length = 0;
+      MPI_Get_count(&status, MPI_CHAR, &length);
+      message.resize(static_cast<std::size_t>(length));
+      MPI_Recv(message.data(), length, MPI_CHAR, source, status.MPI_TAG, MPI_COMM_WORLD,
+               MPI_STATUS_IGNORE);
+      store(DecodeJobOutcome(message, plan));
+      if (status.MPI_TAG == kTagResultAndRequest) {
+        int index = dispenser.Next();
+        MPI_Send(&index, 1, MPI_INT, source, kTagAssign, MPI_COMM_WORLD);
+      }
+    } else if (status.MPI_TAG == kTagRequest || status.MPI_TAG == kTagDone) {
       int ignored = 0;
       MPI_Recv(&ignored, 1, MPI_INT, source, status.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
       if (status.MPI_TAG == kTagDone) {
@@ -133,13 +188,6 @@ BatchSummary Coordinate(const MpiSession& session, const BatchPlan& plan,
         int index = dispenser.Next();
         MPI_Send(&index, 1, MPI_INT, source, kTagAssign, MPI_COMM_WORLD);
       }
-    } else if (status.MPI_TAG == kTagResult) {
-      int length = 0;
-      MPI_Get_count(&status, MPI_CHAR, &length);
-      std::string text(static_cast<std::size_t>(length), '\0');
-      MPI_Recv(text.data(), length, MPI_CHAR, source, kTagResult, MPI_COMM_WORLD,
-               MPI_STATUS_IGNORE);
-      store(JobRecord::FromJson(nlohmann::json::parse(text)));
     } else {
       throw std::runtime_error("MPI batch: unexpected message tag " +
                                std::to_string(status.MPI_TAG) + " from rank " +
@@ -152,46 +200,85 @@ BatchSummary Coordinate(const MpiSession& session, const BatchPlan& plan,
   summary.mode = "mpi";
   summary.processes = session.size();
   summary.parallel_jobs_per_process = options.parallel_jobs_per_rank;
+  summary.coordinator_jobs = own_jobs;
   summary.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   CountRecords(summary);
   return summary;
 }
 
+// A worker rank: asks for a job whenever one of its parallel_jobs_per_rank slots is free, runs
+// it on one of as many long-lived threads (a thread per job, never joined until the end, kept
+// each finished thread's stack: ~10 kB of resident memory per job), and sends each record back.
+// Only this (main) thread calls MPI.
 void Work(const BatchPlan& plan, const MpiRunOptions& options, JobRunner& runner) {
   std::mutex mutex;
-  std::condition_variable finished_changed;
-  std::deque<JobRecord> finished;
-  std::vector<std::thread> threads;
-  int in_flight = 0;
+  std::condition_variable changed;
+  std::deque<int> assigned;      // job indices handed to this rank, not yet started
+  std::deque<JobRecord> finished;  // records not yet sent
   bool no_more_jobs = false;
-  for (;;) {
-    while (!no_more_jobs && in_flight < options.parallel_jobs_per_rank) {
-      int request = 0;
-      MPI_Send(&request, 1, MPI_INT, 0, kTagRequest, MPI_COMM_WORLD);
-      int index = -1;
-      MPI_Recv(&index, 1, MPI_INT, 0, kTagAssign, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-      if (index < 0 || index >= static_cast<int>(plan.jobs.size())) {
-        no_more_jobs = true;
-        break;
-      }
-      ++in_flight;
-      threads.emplace_back([&, index] {
+  std::vector<std::thread> threads;
+  for (int t = 0; t < options.parallel_jobs_per_rank; ++t) {
+    threads.emplace_back([&] {
+      for (;;) {
+        int index = -1;
+        {
+          std::unique_lock<std::mutex> lock(mutex);
+          changed.wait(lock, [&] { return !assigned.empty() || no_more_jobs; });
+          if (assigned.empty()) return;
+          index = assigned.front();
+          assigned.pop_front();
+        }
         JobRecord record = RunPlannedJob(plan, plan.jobs[static_cast<std::size_t>(index)], runner);
         std::lock_guard<std::mutex> lock(mutex);
         finished.push_back(std::move(record));
-        finished_changed.notify_one();
-      });
+        changed.notify_all();
+      }
+    });
+  }
+  const auto longest_pause = std::chrono::duration<double>(options.poll_interval_s);
+  auto start_job = [&](int index) {
+    std::lock_guard<std::mutex> lock(mutex);
+    assigned.push_back(index);
+    changed.notify_all();
+  };
+  auto valid = [&](int index) { return index >= 0 && index < static_cast<int>(plan.jobs.size()); };
+  int in_flight = 0;
+  bool stop_asking = false;
+  // Fill the slots; afterwards each record goes back with the request for the next job.
+  while (!stop_asking && in_flight < options.parallel_jobs_per_rank) {
+    int request = 0;
+    MPI_Send(&request, 1, MPI_INT, 0, kTagRequest, MPI_COMM_WORLD);
+    const int index = ReceiveAssignment(longest_pause);
+    if (!valid(index)) {
+      stop_asking = true;
+    } else {
+      ++in_flight;
+      start_job(index);
     }
-    if (no_more_jobs && in_flight == 0) break;
+  }
+  while (in_flight > 0) {
     std::unique_lock<std::mutex> lock(mutex);
-    finished_changed.wait(lock, [&] { return !finished.empty(); });
+    changed.wait(lock, [&] { return !finished.empty(); });
     JobRecord record = std::move(finished.front());
     finished.pop_front();
     lock.unlock();
-    const std::string text = record.ToJson().dump();
-    MPI_Send(text.data(), static_cast<int>(text.size()), MPI_CHAR, 0, kTagResult, MPI_COMM_WORLD);
-    --in_flight;
+    const std::string message = EncodeJobOutcome(record);
+    MPI_Send(message.data(), static_cast<int>(message.size()), MPI_CHAR, 0,
+             stop_asking ? kTagResult : kTagResultAndRequest, MPI_COMM_WORLD);
+    int index = -1;
+    if (!stop_asking) index = ReceiveAssignment(longest_pause);
+    if (valid(index)) {
+      start_job(index);  // the slot stays busy
+    } else {
+      stop_asking = true;
+      --in_flight;
+    }
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    no_more_jobs = true;
+    changed.notify_all();
   }
   for (auto& thread : threads) thread.join();
   int done = 0;
@@ -225,7 +312,10 @@ MpiSession::MpiSession() {
 MpiSession::~MpiSession() { MPI_Finalize(); }
 
 int MpiSession::BroadcastFromCoordinator(int value) const {
-  MPI_Bcast(&value, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  // Workers wait here while the coordinator writes the outputs: no busy wait.
+  MPI_Request request;
+  MPI_Ibcast(&value, 1, MPI_INT, 0, MPI_COMM_WORLD, &request);
+  WaitWithoutSpinning(&request, std::chrono::milliseconds(10));
   return value;
 }
 

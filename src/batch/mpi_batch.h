@@ -3,8 +3,12 @@
 // Rank 0 is the coordinator: it decides which jobs are pending (resume), hands out job indices
 // one at a time to whichever rank asks, collects every job's record (sent back as JSON, so the
 // summary does not need a shared file system, though resume does), and writes summary.csv,
-// batch.json and report.html. Rank 0 also runs jobs itself on its own threads while it serves
-// requests, so `mpirun -n 1` runs a batch too and every rank counts as a worker. Each rank runs
+// batch.json and report.html. Below kCoordinateOnlyFromRanks ranks, rank 0 also runs jobs itself
+// on its own threads while it serves requests, so `mpirun -n 1` runs a batch too and every rank
+// counts as a worker; from kCoordinateOnlyFromRanks ranks on it only coordinates (its job
+// processes would compete with message handling for its core; MpiRunOptions::coordinator_jobs
+// overrides the rule). A worker sends each record in the compact form of EncodeJobOutcome; the
+// coordinator completes it from its own plan. Each rank runs
 // `parallel_jobs_per_rank` jobs at a time (default 1: one rank per core, as mpirun places them).
 // Only the main thread of a rank calls MPI (MPI_THREAD_FUNNELED); job threads hand their records
 // to it. Every rank builds the same BatchPlan from the same batch file and base configs, so the
@@ -47,9 +51,18 @@ class MpiSession {
   int size_ = 1;
 };
 
+/// From this many ranks on, rank 0 runs no jobs by default (MpiRunOptions::coordinator_jobs =
+/// -1): it then gives up 1/16 or less of the ranks, and keeps its core for coordination, which
+/// matters at hundreds of ranks (see docs/batch_scaling.md).
+inline constexpr int kCoordinateOnlyFromRanks = 16;
+
 struct MpiRunOptions {
-  /// Jobs each rank (the coordinator included) runs at a time; >= 1.
+  /// Jobs each worker rank runs at a time; >= 1.
   int parallel_jobs_per_rank = 1;
+  /// Jobs rank 0 runs itself besides coordinating: -1 (default) automatic, i.e.
+  /// parallel_jobs_per_rank below kCoordinateOnlyFromRanks ranks and 0 from there on; 0 to
+  /// coordinate only; n > 0 for n jobs. With a single rank at least 1 (nobody else runs jobs).
+  int coordinator_jobs = -1;
   FailedJobPolicy failed_jobs = FailedJobPolicy::kRetry;
   /// Progress display of the coordinator (workers print nothing).
   ProgressOptions progress;
@@ -59,6 +72,10 @@ struct MpiRunOptions {
 
   bool IsValid(std::string* error) const;
 };
+
+/// Jobs rank 0 runs at a time in a world of `world_size` ranks under `options` (the rule of
+/// MpiRunOptions::coordinator_jobs).
+int CoordinatorJobs(const MpiRunOptions& options, int world_size);
 
 /// Collective over MPI_COMM_WORLD: every rank must call it with the same plan. Returns the
 /// summary on rank 0 and nullopt on the others. Throws std::runtime_error when MPI support is not

@@ -1,4 +1,4 @@
-// `frlq batch FILE [--jobs N] [--no-retry-failed] [--dry-run] [--job-executable PATH]`.
+// `frlq batch FILE [--jobs N] [--coordinator-jobs N] [--no-retry-failed] [--dry-run] ...`.
 #include "batch/batch_command.h"
 
 #include <iostream>
@@ -41,6 +41,10 @@ void AddBatchCommand(CLI::App& root, std::vector<Command>& commands) {
   app->add_option("file", options->batch_file, "batch YAML file")->required();
   app->add_option("--jobs,-j", options->parallel_jobs,
                   "concurrent jobs (local default: all cores; under mpirun: per rank, default 1)")
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--coordinator-jobs", options->coordinator_jobs,
+                  "under mpirun: jobs rank 0 runs itself besides coordinating (0: coordinate "
+                  "only; default: as --jobs below 16 ranks, 0 from 16 ranks on)")
       ->check(CLI::NonNegativeNumber);
   app->add_flag("--no-retry-failed", *no_retry,
                 "keep jobs recorded as failed by an earlier run instead of running them again");

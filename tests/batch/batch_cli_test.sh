@@ -7,7 +7,8 @@
 #                  rows and statuses, report.html, job.json for each job
 #   resume         kill the batch after the first job finished, rerun: only the rest run
 #   mpi            the same sweep locally (--jobs 2) and under `mpirun -n 3`: summary.csv equal
-#                  apart from wall_time_s
+#                  apart from wall_time_s; also with rank 0 coordinating only (--coordinator-jobs
+#                  0, --jobs 2 per worker) and after an MPI resume with one record removed
 #   real_evaluate  real `frlq evaluate` jobs on configs/paper_table2.yaml, locally and under
 #                  `mpirun -n 2`: equal summaries
 # The fake jobs are the test double tests/batch/fake_frlq_job.cc passed with --job-executable.
@@ -135,6 +136,23 @@ YAML
       fail "summary.csv differs between local and MPI runs"
     [[ $(wc -l < "$work/mpi/summary.csv") -eq 7 ]] || fail "MPI summary has $(wc -l < "$work/mpi/summary.csv") lines"
     grep -q '"mode": "mpi"' "$work/mpi/batch.json" || fail "batch.json mode"
+    # Rank 0 coordinating only (--coordinator-jobs 0), two jobs at a time on each worker: the
+    # same rows; then an MPI resume with one record removed runs that job only, the same rows.
+    write_sweep "$work/coord.yaml" "$work/coord"
+    "${mpirun[@]}" -n 3 "$frlq" batch "$work/coord.yaml" --job-executable "$fake" --jobs 2 \
+      --coordinator-jobs 0 > "$work/coord.out" 2> "$work/coord.err" ||
+      fail "coordinate-only run: $(cat "$work/coord.err")"
+    grep -q "rank 0 coordinating only" "$work/coord.out" ||
+      fail "rank 0 ran jobs: $(cat "$work/coord.out")"
+    diff <(strip_wall_time "$work/local/summary.csv") <(strip_wall_time "$work/coord/summary.csv") ||
+      fail "summary.csv differs between the local and the coordinate-only MPI run"
+    victim="$(ls -d "$work"/coord/jobs/*/ | sed -n 3p)"
+    rm "$victim/job.json"
+    "${mpirun[@]}" -n 2 "$frlq" batch "$work/coord.yaml" --job-executable "$fake" \
+      > "$work/resume.out" 2> "$work/resume.err" || fail "MPI resume: $(cat "$work/resume.err")"
+    grep -q "(1 run, 5 reused)" "$work/resume.out" || fail "MPI resume: $(cat "$work/resume.out")"
+    diff <(strip_wall_time "$work/local/summary.csv") <(strip_wall_time "$work/coord/summary.csv") ||
+      fail "summary.csv differs after the MPI resume"
     ;;
   real_evaluate)
     config="configs/paper_table2.yaml"

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <random>
 #include <stdexcept>
 
 #include "batch/batch_outputs.h"
@@ -261,6 +262,91 @@ TEST(JobRecord, JsonRoundTrip) {
   const JobRecord back = JobRecord::FromJson(r.ToJson());
   EXPECT_EQ(back.ToJson(), r.ToJson());
   EXPECT_THROW(JobRecord::FromJson(json{{"id", "x"}}), std::runtime_error);
+}
+
+// A resume takes the summary values from job.json when they came from the batch's columns: the
+// result file is not read (here: removed, its folder kept). With other columns, or a record of
+// an older version without summary_source, the values are read from the result file again.
+TEST(BatchEngine, ResumeTakesSummaryValuesFromJobJsonWhenTheColumnsMatch) {
+  const fs::path out = FreshDirectory("summary_source");
+  const BatchPlan plan = Plan(out, "sweep: {fake.value: [1, 2, 3]}\n");
+  FakeRunner first;
+  RunAll(plan, first);
+  const json record = json::parse(ReadWholeFile(plan.RecordPath(plan.jobs[0])));
+  EXPECT_EQ(record.at("summary_source").at("file"), "result.json");
+  EXPECT_EQ(record.at("summary_source").at("pointers").size(), 4u);
+
+  fs::remove(plan.ResultJsonPath(plan.jobs[0]));  // read again would give ""
+  ResumeState state = ScanFinishedJobs(plan, FailedJobPolicy::kRetry);
+  ASSERT_TRUE(state.pending.empty());
+  EXPECT_EQ(state.reused[0]->summary_values[0], "1.0");  // from job.json
+
+  // Other columns (same jobs, same configs): read from the result files.
+  const std::string text = "batch_name: t\nkind: evaluate\nbase_config: " + kBase +
+                           "\noutput_directory: " + out.string() +
+                           "\nsummary_columns: {twice: /nested/list/1}\n" +
+                           "sweep: {fake.value: [1, 2, 3]}\n";
+  const BatchPlan other = PlanBatch(ParseBatchSpec(text, "other.yaml"));
+  state = ScanFinishedJobs(other, FailedJobPolicy::kRetry);
+  ASSERT_TRUE(state.pending.empty());
+  EXPECT_EQ(state.reused[0]->summary_values, std::vector<std::string>{""});  // file removed
+  EXPECT_EQ(state.reused[1]->summary_values, std::vector<std::string>{"4.0"});
+
+  // A job.json of the previous version (no summary_source) with stale values: read again.
+  json old = json::parse(ReadWholeFile(plan.RecordPath(plan.jobs[2])));
+  old.erase("summary_source");
+  old["summary_values"] = {"stale", "stale", "stale", "stale"};
+  WriteFileAtomically(plan.RecordPath(plan.jobs[2]), old.dump(2));
+  state = ScanFinishedJobs(plan, FailedJobPolicy::kRetry);
+  ASSERT_TRUE(state.pending.empty());  // still finished: same id and config hash
+  EXPECT_EQ(state.reused[2]->summary_values[0], "3.0");
+  EXPECT_EQ(state.reused[2]->summary_values[1], "6.0");
+  fs::remove_all(out);
+}
+
+// The compact record an MPI worker sends: 200 random records decode to the record the worker
+// had (the planned fields from the coordinator's plan); a truncated, corrupted or foreign
+// message and an index outside the plan are errors, never a wrong record.
+TEST(JobRecord, OutcomeTransportRoundTripsRandomRecords) {
+  const fs::path out = FreshDirectory("transport");
+  const BatchPlan plan = Plan(out, "sweep: {fake.value: [1, 2, 3, 4, 5, 6, 7, 8]}\n");
+  std::mt19937 rng(15);
+  auto random_text = [&](std::size_t longest) {
+    std::string text(std::uniform_int_distribution<std::size_t>(0, longest)(rng), '\0');
+    for (char& c : text) c = static_cast<char>(std::uniform_int_distribution<int>(0, 255)(rng));
+    return text;
+  };
+  for (int draw = 0; draw < 200; ++draw) {
+    JobOutcome outcome;
+    outcome.launched = true;
+    outcome.exit_code = std::uniform_int_distribution<int>(-1, 3)(rng);
+    outcome.signal = draw % 7 == 0 ? 9 : 0;
+    outcome.wall_time_s = std::uniform_real_distribution<double>(0, 1e4)(rng);
+    outcome.stderr_tail = random_text(5000);
+    const auto& job = plan.jobs[static_cast<std::size_t>(draw) % plan.jobs.size()];
+    JobRecord record = MakeJobRecord(plan, job, outcome, draw % 3 != 0);
+    record.host = random_text(40);
+    for (std::size_t c = 0; c < plan.spec.summary_columns.size(); ++c) {
+      record.summary_values.push_back(random_text(30));
+    }
+    const std::string message = EncodeJobOutcome(record);
+    const JobRecord back = DecodeJobOutcome(message, plan);
+    ASSERT_EQ(back.ToJson(), record.ToJson()) << "draw " << draw;
+    // Every proper prefix is refused.
+    const std::size_t cut = std::uniform_int_distribution<std::size_t>(0, message.size() - 1)(rng);
+    EXPECT_THROW(DecodeJobOutcome(std::string_view(message).substr(0, cut), plan),
+                 std::runtime_error);
+  }
+  JobRecord record = MakeJobRecord(plan, plan.jobs[0], JobOutcome{}, false);
+  std::string message = EncodeJobOutcome(record);
+  EXPECT_THROW(DecodeJobOutcome(message + "x", plan), std::runtime_error);  // trailing bytes
+  std::string foreign = message;
+  foreign[0] = '{';
+  EXPECT_THROW(DecodeJobOutcome(foreign, plan), std::runtime_error);
+  record.index = 99;
+  EXPECT_THROW(DecodeJobOutcome(EncodeJobOutcome(record), plan), std::runtime_error);
+  record.index = -1;
+  EXPECT_THROW(DecodeJobOutcome(EncodeJobOutcome(record), plan), std::runtime_error);
 }
 
 TEST(JobRecord, YamlToJsonTypes) {

@@ -3,6 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
 #include <set>
 
 #include "batch/yaml_override.h"
@@ -241,6 +246,119 @@ TEST(PlanBatch, RefusesASweepOverTheJobLimit) {
       EXPECT_NE(std::string(e.what()).find("at most 1000000 jobs"), std::string::npos) << e.what();
     }
   }
+}
+
+// PlanBatch applies overrides while it emits the config (no copy of the base config per job);
+// the definition of a job's config is WithOverride per override, then the forced output key,
+// then one emit. Property over 40 random base configs (nested block and flow maps and
+// sequences, quoted, tagged, null and multi-word scalars) and random overrides (existing
+// scalars, new keys, paths through null, sequence indices, list and map values, overlapping
+// paths, which take the copying path): the texts, hence the config hashes that resume compares
+// with job.json of earlier versions, are identical.
+std::string RandomScalar(std::mt19937& rng) {
+  static const std::vector<std::string> kScalars = {
+      "1",  "-0.25", "nlopt", "\"quoted text\"", "'single'", "~",    "true", "a b c",
+      "1e-3", "!!str 5", "\"with: colon\"", "x#y", "\"\"", "[]", "{}", "0x1F"};
+  return kScalars[std::uniform_int_distribution<std::size_t>(0, kScalars.size() - 1)(rng)];
+}
+
+// A random YAML value of at most `depth` levels, in block style (indented by `indent`) or flow.
+std::string RandomYaml(std::mt19937& rng, int depth, int indent, bool flow) {
+  std::uniform_int_distribution<int> kind(0, depth > 0 ? 3 : 0);
+  const int k = kind(rng);
+  const std::string pad(static_cast<std::size_t>(indent), ' ');
+  const int n = std::uniform_int_distribution<int>(1, 3)(rng);
+  if (k == 0) return RandomScalar(rng);
+  if (k == 1 || flow) {  // flow collection
+    const bool map = std::uniform_int_distribution<int>(0, 1)(rng) == 1;
+    std::string text = map ? "{" : "[";
+    for (int i = 0; i < n; ++i) {
+      text += (i ? ", " : "") + (map ? "k" + std::to_string(i) + ": " : std::string()) +
+              RandomYaml(rng, depth - 1, 0, true);
+    }
+    return text + (map ? "}" : "]");
+  }
+  std::string text;
+  for (int i = 0; i < n; ++i) {
+    const std::string child = RandomYaml(rng, depth - 1, indent + 2, false);
+    const bool nested = child.find('\n') != std::string::npos;
+    text += "\n" + pad + (k == 2 ? "k" + std::to_string(i) + ":" : "-") +
+            (nested ? child : " " + child);
+  }
+  return text;
+}
+
+TEST(PlanBatch, ConfigTextEqualsTheCopyingDefinitionOnRandomConfigs) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("frlq_plan_fast_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::mt19937 rng(20261217);
+  const std::vector<std::string> paths = {"a", "a.k0", "a.k1.k0", "b", "b.0", "b.1.k0",
+                                          "c.new", "c.new.deeper", "n.x", "s.0", "s.2",
+                                          "fresh.key", "a.k0.k1"};
+  int compared = 0, fast_eligible = 0;
+  for (int draw = 0; draw < 40; ++draw) {
+    std::string base = "output_directory: old\n";
+    base += "a:" + RandomYaml(rng, 2, 2, false) + "\n";
+    if (base.back() == '\n' && base[base.size() - 2] == ':') base.insert(base.size() - 1, " ~");
+    base += "b:" + RandomYaml(rng, 2, 2, false) + "\n";
+    base += "n:\ns: [1, {q: 2}, three]\ntagged: !custom value\n";
+    // Scalars after "a:" need a space: RandomYaml returns "1" for them.
+    std::string fixed;
+    for (std::size_t i = 0; i < base.size(); ++i) {
+      fixed += base[i];
+      if (base[i] == ':' && i + 1 < base.size() && base[i + 1] != ' ' && base[i + 1] != '\n') {
+        fixed += ' ';
+      }
+    }
+    const std::filesystem::path file = dir / ("base" + std::to_string(draw) + ".yaml");
+    std::ofstream(file) << fixed;
+    YAML::Node parsed;
+    try {
+      parsed = YAML::LoadFile(file.string());
+    } catch (const YAML::Exception&) {
+      continue;  // the generator made invalid YAML; draw again
+    }
+    // Two to four overrides of random paths with random values.
+    const int count = std::uniform_int_distribution<int>(1, 3)(rng);
+    std::string overrides;
+    std::vector<std::pair<std::string, std::string>> chosen;
+    for (int i = 0; i < count; ++i) {
+      const std::string path =
+          paths[std::uniform_int_distribution<std::size_t>(0, paths.size() - 1)(rng)];
+      const std::string value = RandomYaml(rng, 1, 0, true);
+      chosen.emplace_back(path, value);
+      overrides += "      " + path + ": " + value + "\n";
+    }
+    const std::string batch = "batch_name: t\nkind: evaluate\nbase_config: " + file.string() +
+                              "\noutput_directory: " + (dir / ("out" + std::to_string(draw))).string() +
+                              "\njobs:\n  - name: j\n    overrides:\n" + overrides;
+    BatchPlan plan;
+    try {
+      plan = PlanBatch(ParseBatchSpec(batch, "random.yaml"));
+    } catch (const InputError&) {
+      continue;  // an invalid path for this config (through a scalar, a missing index)
+    }
+    ASSERT_EQ(plan.jobs.size(), 1u);
+    // The definition.
+    YAML::Node config = YAML::Clone(parsed);
+    for (const Override& o : plan.jobs[0].overrides) {
+      config.reset(WithOverride(config, o.path, o.value, kSource));
+    }
+    config.reset(WithOverride(config, "output_directory",
+                              YAML::Node(plan.ResultDirectoryOf(plan.jobs[0]).string()), kSource));
+    YAML::Emitter out;
+    out << config;
+    EXPECT_EQ(plan.jobs[0].config_text, std::string(out.c_str()) + "\n")
+        << "draw " << draw << ", base:\n" << fixed << "overrides:\n" << overrides;
+    ++compared;
+    std::set<std::string> distinct;
+    for (const auto& [path, value] : chosen) distinct.insert(path);
+    if (distinct.size() == chosen.size()) ++fast_eligible;
+  }
+  EXPECT_GE(compared, 20);  // enough valid draws to mean something
+  EXPECT_GE(fast_eligible, 10);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(StableHash, KnownFnv1aValues) {

@@ -8,10 +8,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <thread>
+#include <vector>
 
 namespace frlq::batch {
 namespace {
@@ -118,6 +120,40 @@ TEST(SubprocessJobRunnerTest, AProgramThatCannotStartIsReported) {
   EXPECT_NE(outcome.stderr_tail.find("No such file or directory"), std::string::npos)
       << outcome.stderr_tail;
   EXPECT_NE(outcome.stderr_tail.find("no_such_program"), std::string::npos);
+}
+
+// Jobs start with clone(CLONE_VM | CLONE_VFORK): the child runs in the batch's memory until it
+// execs, so no handler of the batch may run there, and the job must get default dispositions.
+// With a handler for SIGUSR1 installed here, a job signalling itself must die of SIGUSR1 (the
+// handler, had it run in the child, would have counted in this process's memory).
+std::atomic<int> g_handled_usr1{0};
+extern "C" void CountUsr1(int) { g_handled_usr1.fetch_add(1); }
+
+TEST(SubprocessJobRunnerTest, JobsStartWithDefaultSignalDispositions) {
+  const fs::path dir = FreshDirectory("dispositions");
+  struct sigaction action {};
+  action.sa_handler = CountUsr1;
+  sigemptyset(&action.sa_mask);
+  struct sigaction previous {};
+  ASSERT_EQ(::sigaction(SIGUSR1, &action, &previous), 0);
+  SubprocessJobRunner runner = ShellRunner("kill -USR1 $$; sleep 1; exit 0");
+  // From several threads at once, as the batch runs them.
+  std::vector<JobOutcome> outcomes(4);
+  std::vector<std::thread> threads;
+  for (std::size_t t = 0; t < outcomes.size(); ++t) {
+    threads.emplace_back([&, t] {
+      const fs::path job = dir / std::to_string(t);
+      fs::create_directories(job);
+      outcomes[t] = runner.Run(Request(job));
+    });
+  }
+  for (auto& thread : threads) thread.join();
+  ::sigaction(SIGUSR1, &previous, nullptr);
+  for (const JobOutcome& outcome : outcomes) {
+    EXPECT_TRUE(outcome.launched);
+    EXPECT_EQ(outcome.signal, SIGUSR1);
+  }
+  EXPECT_EQ(g_handled_usr1.load(), 0);
 }
 
 }  // namespace
