@@ -1320,10 +1320,16 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o, SchurPrecision p
 
   // ---- Assessment: condition and forward error estimates from the final closed loop ----
   Assessment assessment = Assess(p, d, best);
-  // ---- Extended-precision refinement (only when the double result would be refused) ----
+  // ---- Extended-precision refinement: when the double result would be refused, and when it
+  // would be accepted but its gain error estimate is above extended_refinement_gain_error. The
+  // second trigger exists because acceptance alone made the returned accuracy depend on the
+  // compiler: DAREX 2.1 at 1e12 (condition 7.5e8) came out of the double stage with a K error of
+  // 8.0e-7 under clang -O1 (estimate 8.0e-7, accepted: below 1e-6) but above 1e-6 under GCC -O3
+  // (refused, hence refined to 1e-11). Now both builds refine it. ----
+  const bool would_refuse = best.parts.relative > o.relative_residual_tolerance ||
+                            !(assessment.gain_error <= o.max_forward_error_estimate);
   if (o.extended_precision_refinement && o.max_refinement_steps > 0 &&
-      (best.parts.relative > o.relative_residual_tolerance ||
-       !(assessment.gain_error <= o.max_forward_error_estimate))) {
+      (would_refuse || !(assessment.gain_error <= o.extended_refinement_gain_error))) {
     Iterate extended = best;
     if (ExtendedRefine(p, o, d, extended)) {
       Assessment extended_assessment = Assess(p, d, extended);
@@ -1331,7 +1337,8 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o, SchurPrecision p
       extended_assessment.forward_error += kEps;
       extended_assessment.gain_error += kEps;
       if (extended.parts.relative <= o.relative_residual_tolerance &&
-          extended_assessment.gain_error <= o.max_forward_error_estimate) {
+          extended_assessment.gain_error <= o.max_forward_error_estimate &&
+          (would_refuse || extended_assessment.gain_error < assessment.gain_error)) {
         best = std::move(extended);
         assessment = extended_assessment;
         method += "-extended";
@@ -1430,6 +1437,10 @@ bool RiccatiOptions::IsValid(std::string* error) const {
   if (!(pbh_tolerance > 0.0 && pbh_tolerance < 1.0)) {
     return fail("RiccatiOptions::pbh_tolerance = " + Num(pbh_tolerance) +
                 ": expected a value in (0, 1)");
+  }
+  if (!(extended_refinement_gain_error > 0.0 && extended_refinement_gain_error <= 1.0)) {
+    return fail("RiccatiOptions::extended_refinement_gain_error = " +
+                Num(extended_refinement_gain_error) + ": expected a value in (0, 1]");
   }
   if (!(max_forward_error_estimate > 0.0 && max_forward_error_estimate <= 1.0)) {
     return fail("RiccatiOptions::max_forward_error_estimate = " +

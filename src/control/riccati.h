@@ -155,6 +155,14 @@ struct RiccatiOptions {
   /// refusal path, so well-conditioned problems cost the same; max_refinement_steps = 0 turns it
   /// off like every other refinement. Up to 20 extended steps. Default true.
   bool extended_precision_refinement = true;
+  /// The extended-precision refinement also runs on a result that would be accepted when its
+  /// gain error estimate exceeds this, and is kept when it lowers the estimate. Range (0, 1].
+  /// Default 1e-10: two decades under the 1e-8 K accuracy the benchmark collections are held to
+  /// (tests/control/riccati_collections_test.cc), so that the returned accuracy does not depend
+  /// on whether the double stage landed just below or just above max_forward_error_estimate
+  /// (which differed between compilers on DAREX 2.1 at 1e12). Costs nothing on well-conditioned
+  /// problems (their estimates are ~1e-14).
+  double extended_refinement_gain_error = 1e-10;
 
   bool IsValid(std::string* error) const;
 };

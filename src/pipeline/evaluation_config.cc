@@ -171,6 +171,15 @@ EvaluationConfig LoadEvaluationConfigString(const std::string& text,
   }
   config.designs_file = root.GetString("designs_file", "");
   config.note_template = root.GetString("note_template", "");
+  // Read once here so that a missing or unreadable template is refused before any computation
+  // (the run reads it again to fill it in, after the evaluation).
+  if (!config.note_template.empty()) {
+    try {
+      (void)ReadInputFile(config.note_template, InputFileKind::kConfig);
+    } catch (const InputError& e) {
+      root.Required("note_template").Fail(std::string("a readable template file (") + e.what() + ")");
+    }
+  }
   config.disturbance_simulation_s =
       root.GetPositiveDouble("disturbance_simulation_s", config.disturbance_simulation_s);
   // Samples per simulated response (the step over horizon_s, the disturbance run) must fit in

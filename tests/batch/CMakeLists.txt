@@ -29,5 +29,11 @@ if(TARGET frlq::batch)
       set_tests_properties(output_safety_${scenario} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
     endforeach()
     set_tests_properties(batch_cli_real_evaluate PROPERTIES LABELS "mpi")
+    # Under the sanitizers (scripts/test.sh): Open MPI is built without frame pointers, so
+    # LeakSanitizer's fast unwinder stops one frame into its allocations and the suppressions
+    # (tests/sanitizers/lsan.supp, by library name) cannot match; the slow unwinder sees the
+    # library. Only these tests pay for it. No effect on uninstrumented builds.
+    set_tests_properties(batch_cli_mpi batch_cli_real_evaluate PROPERTIES
+                         ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=string_append::fast_unwind_on_malloc=0")
   endif()
 endif()

@@ -213,9 +213,14 @@ TEST(RiccatiCollections, ExtendedPrecisionStageSolvesTheNumericalRefusals) {
       RiccatiOptions double_only;
       double_only.extended_precision_refinement = false;
       const Outcome plain = Solve(discrete, A, B, Q, R, N, double_only);
-      EXPECT_TRUE(plain.status == RiccatiStatus::kNotConverged ||
-                  plain.status == RiccatiStatus::kIllConditioned)
-          << ToString(plain.status) << ": " << plain.message;
+      // Without the stage the double result is refused or, when the double stage lands just
+      // under the refusal threshold (compiler-dependent: DAREX 2.1 at 1e12 under clang -O1), it
+      // misses the K accuracy: either way the stage is what makes the case pass.
+      const bool refused = plain.status == RiccatiStatus::kNotConverged ||
+                           plain.status == RiccatiStatus::kIllConditioned;
+      const bool inaccurate = plain.status == RiccatiStatus::kSuccess &&
+                              (plain.solution.K - K_ref).norm() / K_ref.norm() > kGainTolerance;
+      EXPECT_TRUE(refused || inaccurate) << ToString(plain.status) << ": " << plain.message;
       const Outcome extended = Solve(discrete, A, B, Q, R, N, RiccatiOptions{});
       ASSERT_EQ(extended.status, RiccatiStatus::kSuccess) << extended.message;
       EXPECT_NE(extended.solution.method.find("-extended"), std::string::npos);

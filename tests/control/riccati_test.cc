@@ -284,7 +284,11 @@ TEST(RiccatiCarex, NearAxisExampleRefusedByDefaultSolvedWithSmallerTolerance) {
   ExpectValidSolution(by_default, A, B, Q, R, MatrixXd());
   EXPECT_LE(RelativeError(by_default.K, K_reference), kGainTolerance);
   EXPECT_LE(by_default.gain_error_estimate, 1e-8);
-  EXPECT_GE(by_default.forward_error_estimate, 1e-5);  // X is ill-conditioned and says so
+  // X is ill-conditioned and says so: its error estimate stays far above rounding (1.8e-7 after
+  // the extended-precision refinement, which now runs on every result whose gain error estimate
+  // exceeds RiccatiOptions::extended_refinement_gain_error; ~1e-5 from the double stage alone),
+  // while the gain is accurate.
+  EXPECT_GE(by_default.forward_error_estimate, 1e-8);
   EXPECT_NE(by_default.method.find("near-axis"), std::string::npos) << by_default.method;
 
   RiccatiOptions options;

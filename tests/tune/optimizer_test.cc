@@ -227,17 +227,19 @@ TEST(OptimizerTest, ThrowingProgressCallbackStopsTheRun) {
 }
 
 TEST(OptimizerTest, WallClockLimitStopsBothBackends) {
-  // Each evaluation sleeps 2 ms, so a 20 ms limit is reached after at most ~10 evaluations,
+  // Each evaluation sleeps 5 ms, so a 0.5 s limit is reached after at most ~100 evaluations,
   // far below the evaluation budget; the assertion is on the termination type, not on speed.
+  // The limit leaves room for the backends' set-up (Ipopt's took more than 20 ms in the
+  // sanitizer build, which then stopped before its first evaluation: INFEASIBLE, not MAX_TIME).
   class SlowRosenbrock : public RosenbrockProblem {
    public:
     double Objective(const Eigen::VectorXd& x) override {
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
       return RosenbrockProblem::Objective(x);
     }
   };
   OptimizerOptions options;
-  options.max_time_s = 0.02;
+  options.max_time_s = 0.5;
   options.max_evaluations = 1000000;
   for (const char* backend : {"nlopt", "ipopt"}) {
     SlowRosenbrock problem;
