@@ -93,8 +93,11 @@ bool HasSharedNodes(const YAML::Node& root) {
 }
 
 // The overrides of one job as a tree of path components; a leaf holds its value.
+// Each child carries its own key: a std::pair<std::string, OverrideTree> member would need the
+// complete type (libstdc++'s pair asserts it under clang), a vector of the struct itself does not.
 struct OverrideTree {
-  std::vector<std::pair<std::string, OverrideTree>> children;  // in the order first set
+  std::string key;                     // path component of this node in its parent
+  std::vector<OverrideTree> children;  // in the order first set
   const YAML::Node* value = nullptr;
 };
 
@@ -203,8 +206,8 @@ void EmitOverridden(NodeEventEmitter& events, const YAML::Node& node, const Over
   if (!node.IsDefined() || node.IsNull()) {
     // WithOverride makes a new map (default style, no tag) holding the new keys.
     events.OnMapStart("", YAML::EmitterStyle::Default);
-    for (const auto& [key, child] : tree.children) {
-      events.OnScalar("", key);
+    for (const OverrideTree& child : tree.children) {
+      events.OnScalar("", child.key);
       EmitOverridden(events, YAML::Node(), child);
     }
     events.OnMapEnd();
@@ -219,12 +222,12 @@ void EmitOverridden(NodeEventEmitter& events, const YAML::Node& node, const Over
       if (entry.first.IsScalar()) {
         // The first entry with the key is the one `node[key]` finds.
         for (std::size_t c = 0; c < tree.children.size(); ++c) {
-          if (!used[c] && tree.children[c].first == entry.first.Scalar()) match = c;
+          if (!used[c] && tree.children[c].key == entry.first.Scalar()) match = c;
         }
       }
       if (match < tree.children.size()) {
         used[match] = true;
-        EmitOverridden(events, entry.second, tree.children[match].second);
+        EmitOverridden(events, entry.second, tree.children[match]);
       } else {
         EmitNode(events, entry.second);
       }
@@ -232,15 +235,16 @@ void EmitOverridden(NodeEventEmitter& events, const YAML::Node& node, const Over
     // Missing keys are appended in the order they were first set.
     for (std::size_t c = 0; c < tree.children.size(); ++c) {
       if (used[c]) continue;
-      events.OnScalar("", tree.children[c].first);
-      EmitOverridden(events, YAML::Node(), tree.children[c].second);
+      events.OnScalar("", tree.children[c].key);
+      EmitOverridden(events, YAML::Node(), tree.children[c]);
     }
     events.OnMapEnd();
     return;
   }
   if (node.IsSequence()) {
     std::vector<const OverrideTree*> at(node.size(), nullptr);
-    for (const auto& [key, child] : tree.children) {
+    for (const OverrideTree& child : tree.children) {
+      const std::string& key = child.key;
       bool numeric = !key.empty() && key.size() < 10;
       for (char c : key) numeric = numeric && c >= '0' && c <= '9';
       if (!numeric) throw NotOnTheFastPath{};
@@ -280,12 +284,13 @@ std::optional<std::string> FastConfigText(const YAML::Node& base,
       const std::string part = path.substr(begin, dot == std::string::npos ? dot : dot - begin);
       if (part.empty() || at->value) return false;
       auto found = std::find_if(at->children.begin(), at->children.end(),
-                                [&](const auto& child) { return child.first == part; });
+                                [&](const OverrideTree& child) { return child.key == part; });
       if (found == at->children.end()) {
-        at->children.emplace_back(part, OverrideTree{});
+        at->children.emplace_back();
+        at->children.back().key = part;
         found = std::prev(at->children.end());
       }
-      at = &found->second;
+      at = &*found;
       if (dot == std::string::npos) break;
       begin = dot + 1;
     }
