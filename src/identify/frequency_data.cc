@@ -55,9 +55,20 @@ int FindAnyColumn(const std::vector<std::string>& header,
   return -1;
 }
 
+// The header as text for a message: at most 12 column names of at most 40 characters each, so
+// that a garbled or binary header line never floods the message (issue 15 item 4; found by the
+// frf_csv fuzzer: a 571-column header made a 2,442-character message).
 std::string JoinHeader(const std::vector<std::string>& header) {
+  constexpr std::size_t kMaxNames = 12, kMaxNameLength = 40;
   std::string out;
-  for (const auto& h : header) out += (out.empty() ? "" : ", ") + h;
+  for (std::size_t i = 0; i < header.size() && i < kMaxNames; ++i) {
+    const std::string& h = header[i];
+    out += (out.empty() ? "" : ", ") +
+           (h.size() > kMaxNameLength ? h.substr(0, kMaxNameLength) + "..." : h);
+  }
+  if (header.size() > kMaxNames) {
+    out += ", ... (" + std::to_string(header.size()) + " columns)";
+  }
   return out;
 }
 
