@@ -4,14 +4,14 @@
 #include <math.h>
 
 static const double kA[1][1] = {
-  {0.98038854957599697},
+  {0.9827111881929369},
 };
 static const double kB[1][3] = {
-  {0.48455886472890819, -0.48455886472890819, -0.018185485478452047},
+  {0.43763989309386958, -0.43763989309386958, -0.016639601803502102},
 };
-static const double kC[1] = {0.68551097632118463};
-static const double kD[3] = {2.2553770367003927, -2.2553770367003927, -0.084644259624257548};
-static const double kL[1] = {0.21484605759656741};
+static const double kC[1] = {0.61913991020011494};
+static const double kD[3] = {1.1641632466230851, -1.1641632466230851, -0.04426290464778404};
+static const double kL[1] = {0.37592656731205154};
 
 void frlq_controller_reset(frlq_controller_t* c) {
   int i;

@@ -13,19 +13,19 @@ static int32_t saturate32(int64_t a) {
 }
 
 static const int32_t kA[1][1] = {
-  {32125},
+  {32201},
 };
 static const int32_t kB[1][3] = {
-  {31756, -31756, -19069},
+  {28681, -28681, -17448},
 };
 static const int32_t kC[1][1] = {
-  {22463},
+  {20288},
 };
 static const int32_t kD[1][3] = {
-  {18476, -18476, -11094},
+  {19074, -19074, -11603},
 };
 static const int32_t kL[1][1] = {
-  {28160},
+  {24637},
 };
 
 void frlq_controller_fixed_reset(frlq_controller_fixed_t* c) {
@@ -50,7 +50,7 @@ int32_t frlq_controller_fixed_step(frlq_controller_fixed_t* c, int32_t reference
   acc += (int64_t)kD[0][0] * (int64_t)reference_m;
   acc += (int64_t)kD[0][1] * (int64_t)position_m;
   acc += (int64_t)kD[0][2] * (int64_t)velocity_m_s;
-  u += shift_round(acc, 14);
+  u += shift_round(acc, 15);
   u_sat = u > c->command_limit ? c->command_limit : (u < -c->command_limit ? -c->command_limit : u);
   c->saturated = u_sat != u;
   {
@@ -63,7 +63,7 @@ int32_t frlq_controller_fixed_step(frlq_controller_fixed_t* c, int32_t reference
   acc += (int64_t)kB[0][1] * (int64_t)position_m;
   acc += (int64_t)kB[0][2] * (int64_t)velocity_m_s;
   v += shift_round(acc, 17);
-  if (c->saturated && c->anti_windup == FRLQ_CONTROLLER_FIXED_ANTI_WINDUP_BACK_CALCULATION) v += shift_round((int64_t)kL[0][0] * (u_sat - u), 17);
+  if (c->saturated && c->anti_windup == FRLQ_CONTROLLER_FIXED_ANTI_WINDUP_BACK_CALCULATION) v += shift_round((int64_t)kL[0][0] * (u_sat - u), 16);
     next[0] = saturate32(v);
   }
   if (c->saturated && c->anti_windup == FRLQ_CONTROLLER_FIXED_ANTI_WINDUP_CLAMPING) {

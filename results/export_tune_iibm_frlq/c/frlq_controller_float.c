@@ -4,14 +4,14 @@
 #include <math.h>
 
 static const float kA[1][1] = {
-  {0.980388522f},
+  {0.982711196f},
 };
 static const float kB[1][3] = {
-  {0.484558851f, -0.484558851f, -0.0181854852f},
+  {0.437639892f, -0.437639892f, -0.0166396014f},
 };
-static const float kC[1] = {0.685510993f};
-static const float kD[3] = {2.25537705f, -2.25537705f, -0.084644258f};
-static const float kL[1] = {0.21484606f};
+static const float kC[1] = {0.61913991f};
+static const float kD[3] = {1.16416323f, -1.16416323f, -0.0442629047f};
+static const float kL[1] = {0.375926554f};
 
 void frlq_controller_float_reset(frlq_controller_float_t* c) {
   int i;
