@@ -4,8 +4,10 @@
 # UndefinedBehaviorSanitizer including float-cast-overflow, every report fatal; see
 # scripts/build_asan.sh).
 #   FRLQ_SANITIZERS=1 scripts/test.sh   both parts
-# CI runs the first part only for now: the sanitizer stage has not yet been timed or run through
-# on an idle machine, and CI must stay within its time limit (issue 15, item 6 is open).
+# CI runs the first part only for now (issue 15 item 6 open). The first complete sanitizer run
+# (2026-12-17, at 04b1322: 22 min to build, 10.6 min for 478 tests on two loaded cores) failed 6
+# tests, none with a memory or UB report; all six are fixed (b7ccf30, 475c4be) but the fixed
+# tree has not yet had a complete sanitizer run, so the stage is not switched on in CI yet.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh --test
