@@ -271,6 +271,9 @@ evaluation:
   horizon_s: 1.0
   servo_rate_hz: 1000
 objective: feedback_disturbance
+# The metric constraints, not the default sampled ones: with them this PD finds feasible points
+# within the 40 evaluations, so the run stops on its budget, the case tested here.
+formulation: metrics
 optimizer:
   backend: nlopt
   seed: 1

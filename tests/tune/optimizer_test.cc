@@ -227,19 +227,20 @@ TEST(OptimizerTest, ThrowingProgressCallbackStopsTheRun) {
 }
 
 TEST(OptimizerTest, WallClockLimitStopsBothBackends) {
-  // Each evaluation sleeps 5 ms, so a 0.5 s limit is reached after at most ~100 evaluations,
-  // far below the evaluation budget; the assertion is on the termination type, not on speed.
-  // The limit leaves room for the backends' set-up (Ipopt's took more than 20 ms in the
-  // sanitizer build, which then stopped before its first evaluation: INFEASIBLE, not MAX_TIME).
+  // Each evaluation sleeps 20 ms, so a 0.3 s limit is reached after at most ~15 evaluations:
+  // fewer than either backend needs to converge on Rosenbrock (Ipopt: 45 requests) and far below
+  // the evaluation budget; the assertion is on the termination type, not on speed. The limit
+  // leaves room for the backends' set-up (Ipopt's took more than 20 ms in the sanitizer build,
+  // where a 20 ms limit stopped it before its first evaluation: INFEASIBLE, not MAX_TIME).
   class SlowRosenbrock : public RosenbrockProblem {
    public:
     double Objective(const Eigen::VectorXd& x) override {
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
       return RosenbrockProblem::Objective(x);
     }
   };
   OptimizerOptions options;
-  options.max_time_s = 0.5;
+  options.max_time_s = 0.3;
   options.max_evaluations = 1000000;
   for (const char* backend : {"nlopt", "ipopt"}) {
     SlowRosenbrock problem;
