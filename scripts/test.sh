@@ -1,20 +1,19 @@
 #!/usr/bin/env bash
-# Set-up (with test tools), build, then the whole CTest suite; with FRLQ_SANITIZERS=1 also the
-# same suite again in the sanitizer build (build-asan: clang, AddressSanitizer +
-# UndefinedBehaviorSanitizer including float-cast-overflow, every report fatal; see
-# scripts/build_asan.sh).
-#   FRLQ_SANITIZERS=1 scripts/test.sh   both parts
-# CI runs the first part only for now (issue 15 item 6 open). The first complete sanitizer run
-# (2026-12-17, at 04b1322: 22 min to build, 10.6 min for 478 tests on two loaded cores) failed 6
-# tests, none with a memory or UB report; all six are fixed (b7ccf30, 475c4be) but the fixed
-# tree has not yet had a complete sanitizer run, so the stage is not switched on in CI yet.
+# Set-up (with test tools), build, then the whole CTest suite twice: in the normal build (build:
+# GCC, Release) and in the sanitizer build (build-asan: clang, AddressSanitizer +
+# UndefinedBehaviorSanitizer including float-cast-overflow, every report fatal, leak checking
+# with suppressions only for Open MPI's own allocations; see scripts/build_asan.sh).
+#   scripts/test.sh                     both parts (what CI runs, issue 15 item 6)
+#   FRLQ_SANITIZERS=0 scripts/test.sh   the normal build only (a quick local check)
+# Cost of the sanitizer part on two cores: about 38 CPU-minutes to build from a cold cache
+# (ccache makes a rebuild a few minutes) and about 10 minutes for the suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh --test
 scripts/build.sh
 ctest --test-dir build --output-on-failure -j "${FRLQ_JOBS:-2}" --timeout 900
 
-if [[ "${FRLQ_SANITIZERS:-0}" == 1 ]]; then
+if [[ "${FRLQ_SANITIZERS:-1}" == 1 ]]; then
   scripts/build_asan.sh
   # Left out under the sanitizers, by label:
   #   browser  Chromium loads the HTML reports; no frlq code runs there (the C++ that writes the
