@@ -57,6 +57,12 @@ optimizer:
   num_starts: 1
   max_evaluations: 300
   nlopt: {global_algorithm: ISRES, local_algorithm: COBYLA, global_max_evaluations: 150, local_max_evaluations: 150}
+verification:                                 # optional (or --verify N): evidence the optimum is global
+  samples: 256                                # Latin-hypercube sample of the free variables (log ones in log)
+  seed: 1
+  objective_tolerance: 1.0e-3                 # a feasible sample better by more than this = finding
+  landscape: [alpha_s, q]                     # landscape.csv over two free variables, the others at the optimum
+  landscape_points: 31                        # per axis; 0 = no landscape
 )yaml";
 
 constexpr const char* kEvaluate = R"yaml(# Example `frlq evaluate` config (docs/config_reference.md, "evaluate config").

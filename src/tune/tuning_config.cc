@@ -138,6 +138,56 @@ void ReadOptimizer(const YamlView& node, TuningConfig& config) {
   }
 }
 
+// The `verification` section. The landscape names must be free variables of the design (read
+// before this), so that a typo fails here, before any tuning time is spent.
+void ReadVerification(const YamlView& node, TuningConfig& config) {
+  node.CheckKeys({"samples", "seed", "objective_tolerance", "landscape", "landscape_points"});
+  VerificationSettings& v = config.verification;
+  v.enabled = true;
+  if (node.Has("samples")) {
+    const YamlView samples = node.Required("samples");
+    v.samples = samples.AsInt();
+    if (v.samples < 1 || v.samples > kMaxVerificationSamples) {
+      samples.Fail("a sample count in [1, " + std::to_string(kMaxVerificationSamples) + "]");
+    }
+  }
+  if (node.Has("seed")) {
+    const std::optional<std::int64_t> seed =
+        IntegerInRange(node.Required("seed").AsNonNegativeDouble(), 0, std::int64_t{1} << 53);
+    if (!seed) node.Required("seed").Fail("an integer in [0, 2^53]");
+    v.seed = static_cast<std::uint64_t>(*seed);
+  }
+  if (node.Has("objective_tolerance")) {
+    const YamlView tolerance = node.Required("objective_tolerance");
+    v.objective_tolerance = tolerance.AsNonNegativeDouble();
+    if (v.objective_tolerance >= 1.0) tolerance.Fail("a relative tolerance in [0, 1)");
+  }
+  if (node.Has("landscape_points")) {
+    const YamlView points = node.Required("landscape_points");
+    v.landscape_points = points.AsInt();
+    if (v.landscape_points != 0 && (v.landscape_points < 3 || v.landscape_points > 201)) {
+      points.Fail("0 (no landscape) or a grid size in [3, 201]");
+    }
+  }
+  const std::vector<std::string> free = config.design.free_names();
+  std::string known;
+  for (const std::string& name : free) known += (known.empty() ? "" : ", ") + name;
+  if (node.Has("landscape")) {
+    const YamlView landscape = node.Required("landscape");
+    if (!landscape.IsSequence()) landscape.Fail("a list of two free design variables");
+    const std::vector<YamlView> names = landscape.Elements();
+    if (names.size() != 2) landscape.Fail("a list of two free design variables");
+    for (const YamlView& name : names) {
+      const std::string text = name.AsString();
+      if (std::find(free.begin(), free.end(), text) == free.end()) {
+        name.Fail("a free design variable (one of: " + (known.empty() ? "none" : known) + ")");
+      }
+      v.landscape.push_back(text);
+    }
+    if (v.landscape[0] == v.landscape[1]) names[1].Fail("a variable other than " + v.landscape[0]);
+  }
+}
+
 }  // namespace
 
 TuningConfig LoadTuningConfig(const std::string& path) {
@@ -149,7 +199,7 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
   root.CheckKeys({"output_directory", "problem", "parameters_file", "parameter_values",
                   "parameters", "parameter_overrides", "design_model", "design", "models",
                   "evaluation", "objective", "constraints", "formulation", "optimizer",
-                  "description", "nonlinear"});
+                  "description", "nonlinear", "verification"});
   // Free text for the reader; still text, not a structure that was meant as a key.
   if (auto description = root.Optional("description")) (void)description->AsString();
   TuningConfig config;
@@ -370,7 +420,23 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
     }
   }
   if (auto n = root.Optional("nonlinear")) config.nonlinear = LoadNonlinearVerificationSettings(*n);
+  if (auto v = root.Optional("verification")) ReadVerification(*v, config);
+  // Without named variables the landscape is over the first two free ones (none with fewer).
+  VerificationSettings& v = config.verification;
+  const std::vector<std::string> free = config.design.free_names();
+  if (v.landscape.empty() && v.landscape_points > 0 && free.size() >= 2) {
+    v.landscape = {free[0], free[1]};
+  }
   return config;
+}
+
+void EnableVerification(TuningConfig& config, long long samples) {
+  if (samples < 1 || samples > kMaxVerificationSamples) {
+    throw InputError("", "--verify", std::to_string(samples),
+                     "a sample count in [1, " + std::to_string(kMaxVerificationSamples) + "]");
+  }
+  config.verification.enabled = true;
+  config.verification.samples = static_cast<int>(samples);
 }
 
 }  // namespace frlq

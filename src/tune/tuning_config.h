@@ -22,6 +22,8 @@
 //   formulation: metrics             # metrics (NLopt default) | sampled (Ipopt default)
 //   optimizer: {backend: nlopt, seed: 1, num_starts: 4, max_evaluations: 20000,
 //               nlopt: {...}, ipopt: {...}}
+//   verification: {samples: 256, seed: 1, objective_tolerance: 1.0e-3,
+//                  landscape: [alpha_s, q], landscape_points: 31}   # optional; --verify N
 //
 // Deprecated names, accepted for one release with a warning: parameters (parameters_file),
 // parameter_overrides (parameter_values), the one-parameter sweep models.<name>s_m (models.sweep.
@@ -129,6 +131,33 @@ struct TruthModelSet {
   int validation_sample_count = 200;
 };
 
+/// `verification` section (or `frlq tune --verify N`): evidence of global optimality for small
+/// design spaces (tune/tuning_verification.h). A Latin-hypercube sample of the free design
+/// variables in the optimizer's [0, 1] coordinates (a log-scaled variable uniformly in its
+/// logarithm), judged with the optimizer's objective, constraints and constraint tolerance
+/// against the optimizer's best point; and the landscape over two free variables, the others at
+/// the optimum (landscape.csv, drawn by `frlq report`).
+struct VerificationSettings {
+  /// Set by the section's presence or by --verify.
+  bool enabled = false;
+  /// Sample points. Range [1, 100000]. Default 256 (about 0.2 s on the canonical 3-model run).
+  int samples = 256;
+  /// Seed of the sample (recorded in the result). Range [0, 2^53]. Default 1.
+  std::uint64_t seed = 1;
+  /// Relative objective tolerance of the verdict (GlobalVerificationOptions). Range [0, 1).
+  /// Default 1e-3.
+  double objective_tolerance = 1e-3;
+  /// Names of the two free design variables of the landscape; empty = the first two free
+  /// variables (no landscape with fewer than two free variables).
+  std::vector<std::string> landscape;
+  /// Grid points per landscape axis: 0 = no landscape, else [3, 201]. Default 31 (961
+  /// evaluations, about 0.6 s on the canonical 3-model run).
+  int landscape_points = 31;
+};
+
+/// Largest verification.samples (and --verify N).
+inline constexpr int kMaxVerificationSamples = 100000;
+
 /// How each design is simulated. The loop signals and the disturbance tests are the problem's
 /// (spec.yaml `signals`, `disturbances`); a signal name given here replaces the spec's.
 struct EvaluationSettings {
@@ -163,7 +192,14 @@ struct TuningConfig {
   IpoptOptions ipopt;
   /// `nonlinear` section: verification of the best design (tune/nonlinear_verification.h).
   NonlinearVerificationSettings nonlinear;
+  /// `verification` section: the global-optimality evidence (off unless given or --verify).
+  VerificationSettings verification;
 };
+
+/// `frlq tune --verify N`: enables the verification with N samples (the section's other keys,
+/// or their defaults, stay). Throws InputError naming --verify and the value unless N is in
+/// [1, kMaxVerificationSamples].
+void EnableVerification(TuningConfig& config, long long samples);
 
 /// Loads and validates; every constraint is resolved against the problem's spec.yaml (absent
 /// or "spec": the spec's value; a number: must be at least as strict, InputError otherwise).

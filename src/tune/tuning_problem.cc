@@ -404,6 +404,22 @@ void TuningProblem::AppendConstraints(const DesignEvaluation& e, Eigen::VectorXd
   }
 }
 
+ProblemEvaluation TuningProblem::EvaluateDesign(const Eigen::Ref<const Eigen::VectorXd>& design_x) {
+  Require(design_x.size() == config_.design.num_free(),
+          "TuningProblem::EvaluateDesign: design_x has size " + std::to_string(design_x.size()) +
+              ", expected " + std::to_string(config_.design.num_free()));
+  ProblemEvaluation out;
+  out.constraints.resize(num_design_constraints());
+  int row = 0;
+  out.objective = 0.0;
+  for (const auto& evaluator : evaluators_) {
+    const DesignEvaluation e = EvaluateOn(*evaluator, design_x);
+    out.objective = std::max(out.objective, ObjectiveMetric(e) / objective_reference_);
+    AppendConstraints(e, out.constraints, row);
+  }
+  return out;
+}
+
 ProblemEvaluation TuningProblem::Evaluate(const Eigen::VectorXd& x) {
   ProblemEvaluation out;
   out.constraints.resize(num_constraints_);

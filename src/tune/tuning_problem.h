@@ -78,6 +78,16 @@ class TuningProblem final : public OptimizationProblem {
   double Objective(const Eigen::VectorXd& x) override { return Evaluate(x).objective; }
   Eigen::VectorXd Constraints(const Eigen::VectorXd& x) override { return Evaluate(x).constraints; }
   ProblemEvaluation Evaluate(const Eigen::VectorXd& x) override;
+  /// The design's values without the epigraph variable: objective = the worst-case objective
+  /// over the truth models relative to objective_reference(), constraints = the spec rows of
+  /// every model (num_constraints() less the epigraph rows). design_x has size
+  /// design().num_free(). Evaluate() at the smallest feasible t gives the same values (the
+  /// global verification samples the design space through this; tuning_verification.h).
+  ProblemEvaluation EvaluateDesign(const Eigen::Ref<const Eigen::VectorXd>& design_x);
+  /// Size of EvaluateDesign's constraints: num_constraints() less the epigraph rows.
+  int num_design_constraints() const {
+    return num_constraints_ - (epigraph_ ? static_cast<int>(evaluators_.size()) : 0);
+  }
 
   /// Full evaluations of the design at optimizer point x on every truth model (with time
   /// series, poles and margins, for the results and reports).

@@ -144,6 +144,9 @@ TuningOutcome RunTuning(const TuningConfig& config, const TuningRunOptions& run_
     outcome.validation = ValidateOnIdentifiedUncertainty(config, tuning, problem.spec,
                                                          design_it->second, outcome.summary.x);
   }
+  if (config.verification.enabled) {
+    outcome.verification = VerifyTuning(config, tuning, outcome.summary.x);
+  }
   const bool all_met = outcome.spec_met_on_all_models && outcome.constraints_met_on_all_models;
   if (outcome.summary.termination == TerminationType::kInfeasible) {
     // The search ran to completion but no design met every constraint: a verdict on the design
@@ -264,6 +267,7 @@ nlohmann::json TuningOutcome::ToJson(const TuningConfig& config) const {
               {"evaluations", evaluations_json},
               {"optimizer", frlq::ToJson(summary)},
               {"robustness_validation", validation_json},
+              {"verification", verification ? verification->ToJson() : json()},
               {"warnings", warnings_json}};
 }
 
@@ -359,6 +363,9 @@ void WriteTuningResults(const TuningConfig& config, const TuningOutcome& outcome
           << "spec (" << config.problem_directory << "/spec.yaml) met on every model: "
           << (outcome.spec_met_on_all_models ? "yes" : "no") << "\n";
   if (outcome.validation) summary << "validation: " << outcome.validation->Line() << "\n";
+  if (outcome.verification) {
+    summary << "verification: " << outcome.verification->BriefReport() << "\n";
+  }
   for (const TightenedLimit& t : outcome.tightened) {
     summary << "tightened by the config: " << t.key << " = " << t.config_value << " (spec: "
             << (t.spec_value ? std::to_string(*t.spec_value) : std::string("none")) << ")\n";
@@ -369,6 +376,9 @@ void WriteTuningResults(const TuningConfig& config, const TuningOutcome& outcome
   for (const std::string& w : outcome.warnings) summary << "warning: " << w << "\n";
   directory.Write("summary.txt", summary.str());
   directory.Write("config.yaml", config.text);
+  if (outcome.verification && outcome.verification->landscape) {
+    directory.Write("landscape.csv", outcome.verification->LandscapeCsv());
+  }
   directory.Commit();
 }
 

@@ -13,6 +13,8 @@
 //   summary.txt    the verdicts, the design in physical units, a table of the metrics and the
 //                  optimizer's report (without its internal [0, 1] coordinates)
 //   config.yaml    a verbatim copy of the config
+//   landscape.csv  with `verification` (or --verify N) and a landscape: objective and feasibility
+//                  over two free variables, the others at the optimum (tuning_verification.h)
 #pragma once
 
 #include <functional>
@@ -27,6 +29,7 @@
 #include "tune/optimizer_summary.h"
 #include "tune/tuning_config.h"
 #include "tune/tuning_problem.h"
+#include "tune/tuning_verification.h"
 
 namespace frlq {
 
@@ -79,6 +82,9 @@ struct TuningOutcome {
   bool constraints_met_on_all_models = false;
   /// Present with models.from_identification and validation_samples > 0.
   std::optional<RobustnessValidation> validation;
+  /// Present with config.verification.enabled and a point from the optimizer: the sample of the
+  /// design space against the optimizer's point (a `sample_better` verdict is a finding, kept).
+  std::optional<TuningVerification> verification;
   /// The limits the config tightened (copied from TuningConstraints).
   std::vector<TightenedLimit> tightened;
   bool spec_met() const { return status == TuningStatus::kSpecMet; }

@@ -215,5 +215,69 @@ TEST(TuningConstraintsTest, TheSpecIsTheSourceAndConfigsMayOnlyTighten) {
   }
 }
 
+// The verification section (issue 10 item 5): defaults, the named landscape, and bad values as
+// InputErrors naming the key and the value; --verify N through EnableVerification.
+TEST(TuningConfigTest, VerificationKeysAreReadAndBadValuesNameKeyAndValue) {
+  const TuningConfig off = LoadTuningConfigString(Config(""), "t.yaml");
+  EXPECT_FALSE(off.verification.enabled);
+  const TuningConfig defaults = LoadTuningConfigString(Config("", "verification: {}"), "t.yaml");
+  EXPECT_TRUE(defaults.verification.enabled);
+  EXPECT_EQ(defaults.verification.samples, 256);
+  EXPECT_EQ(defaults.verification.seed, 1u);
+  EXPECT_EQ(defaults.verification.landscape_points, 31);
+  EXPECT_EQ(defaults.verification.landscape,
+            (std::vector<std::string>{"kp_per_m", "kd_per_m_s"}));  // the free ones, in order
+  const TuningConfig named = LoadTuningConfigString(
+      Config("", "verification: {samples: 64, seed: 9, objective_tolerance: 0.01, "
+                 "landscape: [kd_per_m_s, kp_per_m], landscape_points: 11}"),
+      "t.yaml");
+  EXPECT_EQ(named.verification.samples, 64);
+  EXPECT_EQ(named.verification.seed, 9u);
+  EXPECT_EQ(named.verification.objective_tolerance, 0.01);
+  EXPECT_EQ(named.verification.landscape,
+            (std::vector<std::string>{"kd_per_m_s", "kp_per_m"}));
+  EXPECT_EQ(named.verification.landscape_points, 11);
+
+  const auto expect_error = [](const std::string& section, const std::string& key,
+                               const std::string& value) {
+    try {
+      LoadTuningConfigString(Config("", "verification: " + section), "t.yaml");
+      ADD_FAILURE() << "accepted verification: " << section;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.location(), key) << e.what();
+      EXPECT_NE(std::string(e.what()).find(value), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("t.yaml"), std::string::npos) << e.what();
+    }
+  };
+  expect_error("{samples: 0}", "verification.samples", "0");
+  expect_error("{samples: -5}", "verification.samples", "-5");
+  expect_error("{samples: 2.5}", "verification.samples", "2.5");
+  expect_error("{samples: 100001}", "verification.samples", "100001");
+  expect_error("{seed: -1}", "verification.seed", "-1");
+  expect_error("{objective_tolerance: 1.5}", "verification.objective_tolerance", "1.5");
+  expect_error("{landscape_points: 2}", "verification.landscape_points", "2");
+  expect_error("{landscape: [kp_per_m, ki_per_m]}", "verification.landscape[1]", "ki_per_m");
+  expect_error("{landscape: [kp_per_m, kp_per_m]}", "verification.landscape[1]", "kp_per_m");
+  expect_error("{landscape: [kp_per_m]}", "verification.landscape", "two free design variables");
+  expect_error("{landscape: kp_per_m}", "verification.landscape", "kp_per_m");
+  expect_error("{sample: 10}", "verification.sample", "known key");
+
+  // --verify N: enables the section's settings (or the defaults) with N samples.
+  TuningConfig flagged = LoadTuningConfigString(Config(""), "t.yaml");
+  EnableVerification(flagged, 32);
+  EXPECT_TRUE(flagged.verification.enabled);
+  EXPECT_EQ(flagged.verification.samples, 32);
+  EXPECT_EQ(flagged.verification.landscape.size(), 2u);
+  for (long long bad : {0LL, -4LL, 100001LL}) {
+    try {
+      EnableVerification(flagged, bad);
+      ADD_FAILURE() << "accepted --verify " << bad;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.location(), "--verify");
+      EXPECT_EQ(e.value(), std::to_string(bad));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace frlq
