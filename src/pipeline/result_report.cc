@@ -9,6 +9,7 @@
 #include "core/result_directory.h"
 #include "core/yaml_view.h"
 #include "pipeline/design_summary.h"
+#include "pipeline/landscape_plot.h"
 #include "pipeline/spec_matrix.h"
 #include "report/continuous_phase.h"
 #include "report/html_text.h"
@@ -403,6 +404,67 @@ std::string SpecNote(const std::optional<Spec>& spec, const json& result) {
                     "unknown.";
 }
 
+// The global verification of a tune result (verification in result.json, landscape.csv), if it
+// has one: the verdict stated as result.json states it, and the landscape chart.
+void AddVerificationSection(report::HtmlReport& page, const ResultFolder& folder) {
+  const auto it = folder.result.find("verification");
+  if (it == folder.result.end() || !it->is_object()) return;
+  const json& v = *it;
+  const std::string unit = Text(v, "objective_unit", "");
+  page.AddHeading(2, "Global verification (sample of the design space)");
+  page.AddKeyValueList(
+      "verification",
+      {{"verdict", Text(v, "verdict")},
+       {"samples", Text(v, "samples") + " Latin-hypercube points (seed " + Text(v, "seed") +
+                       "), " + Text(v, "feasible_samples") + " feasible, " +
+                       Text(v, "non_finite_samples", "0") + " not evaluable (unstable or no "
+                       "synthesis)"},
+       {"feasible", "max constraint violation <= " + Text(v, "constraint_tolerance") +
+                        " (the optimizer's tolerance)"},
+       {"optimizer's objective", Text(v, "optimizer_objective_value") + " " + unit},
+       {"best feasible sample", Text(v, "best_sample_objective_value", "none") + " " + unit},
+       {"sample better by", std::isfinite(NumberOr(v, "relative_gap"))
+                                ? Number(100.0 * NumberOr(v, "relative_gap"), 3) + " %"
+                                : "-"},
+       {"objective tolerance", Number(100.0 * NumberOr(v, "objective_tolerance"), 3) + " %"}});
+  if (Text(v, "verdict") == "sample_better") {
+    page.AddParagraph("Finding: a feasible sampled design is better than the optimizer's by more "
+                      "than the tolerance: the optimizer's design is not the global optimum of "
+                      "this design space (best sample: " + v.value("best_sample_design", json()).dump() +
+                      ").");
+  }
+  const auto landscape = v.find("landscape");
+  if (landscape == v.end() || !landscape->is_object()) return;
+  const std::optional<Csv> csv = ReadCsv(folder.path / "landscape.csv");
+  const json variables = landscape->value("variables", json::array());
+  const json scales = landscape->value("scales", json::array());
+  if (!csv || !variables.is_array() || variables.size() != 2 || !variables[0].is_string() ||
+      !variables[1].is_string()) {
+    page.AddParagraph("No landscape.csv in " + Shown(folder).string() + ": no landscape chart.");
+    return;
+  }
+  LandscapeGrid grid;
+  grid.a_name = variables[0].get<std::string>();
+  grid.b_name = variables[1].get<std::string>();
+  grid.a_log = scales.size() == 2 && scales[0] == "log";
+  grid.b_log = scales.size() == 2 && scales[1] == "log";
+  grid.a = csv->Numbers(csv->Column(grid.a_name));
+  grid.b = csv->Numbers(csv->Column(grid.b_name));
+  grid.objective = csv->Numbers(csv->Column("objective_value"));
+  for (double f : csv->Numbers(csv->Column("feasible"))) grid.feasible.push_back(f == 1.0);
+  grid.objective_unit = unit;
+  const json optimum = v.value("optimizer_design", json::object());
+  grid.optimum_a = NumberOr(optimum, grid.a_name);
+  grid.optimum_b = NumberOr(optimum, grid.b_name);
+  grid.optimum_objective = NumberOr(v, "optimizer_objective_value");
+  const json best = v.value("best_sample_design", json());
+  if (best.is_object()) {
+    grid.best_sample = {NumberOr(best, grid.a_name), NumberOr(best, grid.b_name)};
+  }
+  grid.points_per_axis = static_cast<int>(NumberOr(*landscape, "points_per_axis", 0));
+  page.AddPlot(LandscapePlot(grid));
+}
+
 void AddTuneSections(report::HtmlReport& page, const ResultFolder& folder) {
   const json& r = folder.result;
   const json optimizer = r.value("optimizer", json::object());
@@ -433,6 +495,7 @@ void AddTuneSections(report::HtmlReport& page, const ResultFolder& folder) {
     for (const auto& [key, value] : it->items()) worst.push_back({key, Text(*it, key)});
     page.AddKeyValueList("worst case over the truth models (units in the key names)", worst);
   }
+  AddVerificationSection(page, folder);
   AddNonlinearSection(page, folder);
 }
 

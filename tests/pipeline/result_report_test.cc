@@ -244,6 +244,68 @@ TEST_F(ResultReportTest, TuneMatrixCellsStateTheResultsVerdicts) {
   }
 }
 
+// The global verification (issue 10 item 5): the verdict as result.json states it, a
+// sample_better verdict stated as a finding, the landscape chart from landscape.csv with the
+// optimizer's design marked; without the CSV the page says so.
+TEST_F(ResultReportTest, TuneVerificationShowsTheVerdictAndTheLandscape) {
+  std::mt19937_64 rng(5);
+  for (const std::string verdict : {"optimizer_best", "sample_better"}) {
+    const fs::path dir = TuneFolder("tune_verified_" + verdict, rng, 2);
+    json result = json::parse(ReadWholeFile(dir / "result.json"));
+    result["verification"] = {
+        {"samples", 256}, {"seed", 1}, {"feasible_samples", 12}, {"non_finite_samples", 3},
+        {"constraint_tolerance", 1e-6}, {"objective_tolerance", 1e-3},
+        {"objective_unit", "m"}, {"optimizer_objective_value", 0.0127},
+        {"optimizer_design", {{"alpha_s", 0.004}, {"q", 740.0}, {"beta_over_alpha", 23.0}}},
+        {"best_sample_objective_value", verdict == "sample_better" ? 0.0120 : 0.0130},
+        {"best_sample_design", {{"alpha_s", 0.005}, {"q", 700.0}, {"beta_over_alpha", 20.0}}},
+        {"relative_gap", verdict == "sample_better" ? 0.055 : -0.024},
+        {"verdict", verdict},
+        {"landscape",
+         {{"file", "landscape.csv"}, {"variables", {"alpha_s", "q"}}, {"scales", {"log", "log"}},
+          {"points_per_axis", 3}}}};
+    WriteText(dir / "result.json", result.dump(2));
+    std::string csv = "alpha_s,q,objective_relative,objective_value,max_constraint_violation,"
+                      "feasible\n";
+    for (double a : {0.001, 0.01, 0.1}) {
+      for (double q : {10.0, 1000.0, 100000.0}) {
+        const bool feasible = a == 0.01;
+        csv += std::to_string(a) + "," + std::to_string(q) + ",1.5," +
+               std::to_string(0.0127 * (1.0 + q / 1e5)) + "," + (feasible ? "0" : "0.3") + "," +
+               (feasible ? "1" : "0") + "\n";
+      }
+    }
+    WriteText(dir / "landscape.csv", csv);
+    const std::string html = BuildResultReport({ReadResultFolder(dir)}, "t").Render();
+    EXPECT_NE(html.find("Global verification"), std::string::npos);
+    EXPECT_NE(html.find(verdict), std::string::npos);
+    EXPECT_EQ(html.find("Finding: a feasible sampled design is better") != std::string::npos,
+              verdict == "sample_better");
+    const json specs = ChartSpecs(html);
+    const json* chart = ChartTitled(specs, "Objective landscape over alpha_s and q");
+    ASSERT_NE(chart, nullptr) << html.substr(0, 2000);
+    EXPECT_EQ((*chart)["xScale"], "logarithmic");
+    EXPECT_EQ((*chart)["yScale"], "logarithmic");
+    // 9 grid points in the bins and the infeasible series, plus the two markers.
+    int points = 0;
+    bool optimum_marked = false;
+    for (const json& d : (*chart)["datasets"]) {
+      if (d["kind"] != "points") continue;
+      points += static_cast<int>(d["x"].size());
+      if (d["label"] == "optimizer's design") {
+        optimum_marked = d["x"][0] == 0.004 && d["y"][0] == 740.0;
+      }
+    }
+    EXPECT_EQ(points, 9 + 2);
+    EXPECT_TRUE(optimum_marked) << chart->dump();
+    // Without the CSV: said, no chart.
+    fs::remove(dir / "landscape.csv");
+    const std::string bare = BuildResultReport({ReadResultFolder(dir)}, "t").Render();
+    EXPECT_NE(bare.find("No landscape.csv"), std::string::npos);
+    EXPECT_EQ(ChartTitled(ChartSpecs(bare), "Objective landscape"), nullptr);
+  }
+}
+
 TEST_F(ResultReportTest, IdentifySectionsShowParametersIdentifiabilityAndResiduals) {
   const ResultFolder folder = ReadResultFolder(IdentifyFolder());
   ASSERT_EQ(folder.kind, ResultFolderKind::kIdentify);
