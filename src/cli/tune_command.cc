@@ -19,13 +19,19 @@ void AddTuneCommand(CLI::App& root, std::vector<Command>& commands) {
       "model(s); writes results/<run>/");
   auto config_path = std::make_shared<std::string>();
   auto quiet = std::make_shared<bool>(false);
+  auto verify = std::make_shared<long long>(0);
   app->add_option("config", *config_path, "tuning config (configs/tune_*.yaml)")
       ->required()
       ->check(CLI::ExistingFile);
   app->add_flag("--quiet", *quiet, "no progress line on stderr");
+  CLI::Option* verify_option = app->add_option(
+      "--verify", *verify,
+      "N: sample the design space with N Latin-hypercube points against the optimum, and the "
+      "landscape over two variables (the config's verification section, enabled with N samples)");
   commands.push_back(
-      {app, [config_path, quiet] {
-         const TuningConfig config = LoadTuningConfig(*config_path);
+      {app, [config_path, quiet, verify, verify_option] {
+         TuningConfig config = LoadTuningConfig(*config_path);
+         if (verify_option->count() > 0) EnableVerification(config, *verify);
          // Refuse a bad output path and lock it before any computation.
          const OutputLock output_lock =
              ReserveResultFolder(config.output_directory, {config.path, "output_directory"});
@@ -48,9 +54,13 @@ void AddTuneCommand(CLI::App& root, std::vector<Command>& commands) {
          if (config.models.parameter_sample_count > 0) {
            provenance.seeds.push_back(config.models.parameter_sample_seed);
          }
+         if (config.verification.enabled) provenance.seeds.push_back(config.verification.seed);
          WriteTuningResults(config, outcome, provenance);
          std::cout << "frlq tune: " << ToString(outcome.status) << " — " << outcome.message << "\n"
                    << FormatTuningTable(outcome) << outcome.summary.BriefReport() << "\n";
+         if (outcome.verification) {
+           std::cout << "verification: " << outcome.verification->BriefReport() << "\n";
+         }
          for (const std::string& w : outcome.warnings) std::cout << "warning: " << w << "\n";
          std::cout << "results: " << config.output_directory << "/\n";
          return outcome.spec_met() ? kExitOk : kExitResultFailed;

@@ -474,6 +474,18 @@ def cases(source):
          r"x{60}\u2026'")
     case("tune_no_config_argument", ["tune"], file=None, match=r"config|required")
     case("tune_unknown_flag", T + ["--turbo"], file=None, match=r"turbo")
+    # The global verification (issue 10 item 5): --verify N and the verification section.
+    case("tune_verify_zero", T + ["--verify", "0"], file=None, match=r"--verify.*'0'")
+    case("tune_verify_negative", T + ["--verify", "-3"], file=None, match=r"--verify")
+    case("tune_verify_huge", T + ["--verify", "1000000"], file=None, match=r"--verify.*1000000")
+    case("tune_verify_text", T + ["--verify", "many"], file=None, match=r"--verify|many")
+    tune_case("verification_samples_zero", add("verification: {samples: 0}\n"),
+              match=r"verification\.samples.*'0'.*sample count")
+    tune_case("verification_samples_negative", add("verification: {samples: -8}\n"),
+              match=r"verification\.samples.*'-8'")
+    tune_case("verification_landscape_unknown",
+              add("verification: {landscape: [alpha_s, kp_per_m]}\n"),
+              match=r"verification\.landscape\[1\].*kp_per_m.*free design variable")
     case("tune_calibrated_parameters_nan", T,
          [Edit(CALIBRATED, sub(r"K_belt: [0-9.e+]+", "K_belt: .nan"))], CALIBRATED,
          r"K_belt")
