@@ -1,7 +1,7 @@
 add_executable(frlq main.cc model_command.cc evaluate_command.cc tune_command.cc
                identify_command.cc run_command.cc batch_command.cc init_command.cc
                excite_command.cc frf_command.cc
-               example_configs.cc export_command.cc report_command.cc)
+               example_configs.cc export_command.cc report_command.cc progress_line.cc)
 if(TARGET MPI::MPI_CXX)
   # libmpi must precede Ipopt's sequential MUMPS on the link line: libmumps_common_seq exports a
   # stub MPI_Init that would otherwise interpose the real one (every rank would then believe it is

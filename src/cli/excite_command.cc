@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/progress_line.h"
 #include "core/result_directory.h"
 #include "frf/excite_config.h"
 
@@ -15,13 +16,19 @@ void AddExciteCommand(CLI::App& root, std::vector<Command>& commands) {
   CLI::App* app = root.add_subcommand(
       "excite", "design an excitation (multisine, chirp, PRBS) and optionally simulate the logged experiment");
   auto config_path = std::make_shared<std::string>();
+  auto quiet = std::make_shared<bool>(false);
   app->add_option("config", *config_path, "excite config (YAML)")->required();
-  commands.push_back({app, [config_path] {
+  app->add_flag("--quiet", *quiet, "no progress line on stderr (errors still print)");
+  commands.push_back({app, [config_path, quiet] {
                         const frf::ExciteConfig config = frf::LoadExciteConfig(*config_path);
                         const OutputLock output_lock = ReserveResultFolder(
                             config.output_directory, {config.config_path, "output_directory"});
+                        // Sub-second for the shipped configs: one stage line.
+                        ProgressLine line("frlq excite: ", {DefaultProgressLineStyle(*quiet)});
+                        line.Stage("excitation design and simulation (" + config.config_path + ")");
                         const frf::ExciteOutcome outcome =
                             frf::RunExcite(config, InvocationCommandLine());
+                        line.Finish();
                         std::cout << outcome.summary_text << "Results in " << outcome.result_directory
                                   << "/\n";
                         if (outcome.saturated_samples > 0) {

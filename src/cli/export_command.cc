@@ -1,10 +1,10 @@
 // `frlq export RESULT_DIR --format c|coefficients|octave|python|all`: the tuned or evaluated
 // design as code for a servo card (src/export/export_run.h).
-#include <cstdio>
 #include <iostream>
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/progress_line.h"
 #include "core/input_error.h"
 #include "core/provenance.h"
 #include "core/result_directory.h"
@@ -38,7 +38,7 @@ void AddExportCommand(CLI::App& root, std::vector<Command>& commands) {
   app->add_option("--command-limit", a->command_limit, "|u| limit (default: the run's, else the spec's)");
   app->add_option("--word-length", a->word_length, "fixed-point coefficient bits, 8..24 (default 16)");
   app->add_flag("--no-fixed-point", a->no_fixed_point, "skip the fixed-point variant");
-  app->add_flag("--quiet", a->quiet, "no progress line on stderr");
+  app->add_flag("--quiet", a->quiet, "no progress line on stderr (errors still print)");
   commands.push_back({app, [a] {
     ExportOptions options;
     options.result_directory = a->result_directory;
@@ -63,9 +63,12 @@ void AddExportCommand(CLI::App& root, std::vector<Command>& commands) {
     if (!options.IsValid(&error)) throw InputError("command line", "", "", error);
     // Refuse a bad output path and lock it before any computation.
     const OutputLock lock = ReserveResultFolder(options.output(), {"command line", "--output"});
-    if (!a->quiet) std::fprintf(stderr, "frlq export: realisation and quantization analysis...\n");
+    ProgressLine line("frlq export: ", {DefaultProgressLineStyle(a->quiet)});
+    line.Stage("realisation and quantization analysis...");
     const ExportOutcome outcome = RunExport(options);
+    line.Stage("writing " + options.output() + "/");
     WriteExport(options, outcome, Provenance::Now(InvocationCommandLine(), "", ""));
+    line.Finish();
     const nlohmann::json& r = outcome.result;
     std::cout << "frlq export: " << r["num_states"] << " states, " << r["realization"].get<std::string>()
               << ", anti-windup " << r["anti_windup"].get<std::string>() << ", command limit "

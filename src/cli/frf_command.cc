@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/progress_line.h"
 #include "core/result_directory.h"
 #include "frf/frf_config.h"
 
@@ -16,12 +17,18 @@ void AddFrfCommand(CLI::App& root, std::vector<Command>& commands) {
   CLI::App* app = root.add_subcommand(
       "frf", "estimate a frequency response with coherence and confidence intervals from time logs");
   auto config_path = std::make_shared<std::string>();
+  auto quiet = std::make_shared<bool>(false);
   app->add_option("config", *config_path, "frf config (YAML)")->required();
-  commands.push_back({app, [config_path] {
+  app->add_flag("--quiet", *quiet, "no progress line on stderr (errors still print)");
+  commands.push_back({app, [config_path, quiet] {
                         const frf::FrfConfig config = frf::LoadFrfConfig(*config_path);
                         const OutputLock output_lock = ReserveResultFolder(
                             config.output_directory, {config.config_path, "output_directory"});
+                        // Sub-second for the shipped configs: one stage line.
+                        ProgressLine line("frlq frf: ", {DefaultProgressLineStyle(*quiet)});
+                        line.Stage("estimating the frequency response (" + config.config_path + ")");
                         const frf::FrfOutcome outcome = frf::RunFrf(config, InvocationCommandLine());
+                        line.Finish();
                         std::cout << outcome.summary_text << "Results in " << outcome.result_directory
                                   << "/\n";
                         if (outcome.estimate.status != frf::FrfStatus::kOk) {

@@ -139,9 +139,12 @@ int RunInitCommand(const std::string& directory) {
 
 void AddInitCommand(CLI::App& root, std::vector<Command>& commands) {
   auto directory = std::make_shared<std::string>();
+  auto quiet = std::make_shared<bool>(false);
   CLI::App* app = root.add_subcommand(
       "init", "Write a starter problem (model, design model, spec, README) that loads");
   app->add_option("problem_dir", *directory, "directory to create (new or empty)")->required();
+  // Accepted by every command (issue 13): init is instantaneous and prints nothing on stderr.
+  app->add_flag("--quiet", *quiet, "nothing on stderr unless an error (init has no progress)");
   commands.push_back({app, [directory] { return RunInitCommand(*directory); }});
 }
 

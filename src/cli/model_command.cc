@@ -33,6 +33,7 @@ struct ModelCommandOptions {
   double from_hz = 0.01;
   double to_hz = 1000.0;
   int points = 400;
+  bool quiet = false;  ///< --quiet: accepted, model prints nothing on stderr anyway
 };
 
 std::string Format(const char* format, double value) {
@@ -247,6 +248,8 @@ void AddModelCommand(CLI::App& root, std::vector<Command>& commands) {
       ->capture_default_str();
   app->add_option("--points", options->points, "number of log-spaced points of --bode")
       ->capture_default_str();
+  // Accepted by every command (issue 13): model is instantaneous and prints nothing on stderr.
+  app->add_flag("--quiet", options->quiet, "nothing on stderr unless an error (model has no progress)");
   commands.push_back({app, [options, bode] {
                         options->bode_given = bode->count() > 0;
                         return RunModelCommand(*options);

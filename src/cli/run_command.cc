@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/progress_line.h"
 #include "core/input_error.h"
 #include "pipeline/main_job.h"
 
@@ -16,10 +17,12 @@ void AddRunCommand(CLI::App& root, std::vector<Command>& commands) {
       "it, evaluate the tuned and reference designs, write the spec-compliance report");
   auto problem = std::make_shared<std::string>();
   auto config = std::make_shared<std::string>();
+  auto quiet = std::make_shared<bool>(false);
   app->add_option("problem", *problem, "problem directory (problems/<name>)")->required();
   app->add_option("--config", *config, "run config (default: configs/run_<problem name>.yaml)");
+  app->add_flag("--quiet", *quiet, "no progress line on stderr (errors still print)");
   commands.push_back(
-      {app, [problem, config] {
+      {app, [problem, config, quiet] {
          std::string path = *config;
          if (path.empty()) {
            path = "configs/run_" +
@@ -31,9 +34,24 @@ void AddRunCommand(CLI::App& root, std::vector<Command>& commands) {
                "a run config for problem " + *problem + " (pass --config or create this file)");
          }
          const MainJobConfig job = LoadMainJobConfig(path, *problem);
-         const MainJobOutcome outcome =
-             RunMainJob(job, InvocationCommandLine(),
-                        [](const std::string& line) { std::cerr << "frlq run: " << line << "\n"; });
+         // One line per step ("[2/4] tune 1/2: ..."), the step's fit or optimizer in between.
+         ProgressLine line("frlq run: ", {DefaultProgressLineStyle(*quiet)});
+         MainJobProgress progress;
+         if (line.enabled()) {
+           auto step = std::make_shared<std::string>();
+           progress.stage = [&line, step](const std::string& text) {
+             *step = text.substr(0, text.find(':'));
+             line.Stage(text);
+           };
+           progress.fit = [&line, step](const FitProgress& p) {
+             line.Update(*step + ": " + FormatFitProgress(p));
+           };
+           progress.tune = [&line, step](const ProgressReport& p) {
+             line.Update(*step + ": " + FormatProgressLine(p));
+           };
+         }
+         const MainJobOutcome outcome = RunMainJob(job, InvocationCommandLine(), progress);
+         line.Finish();
          std::cout << outcome.summary;
          if (outcome.status != MainJobStatus::kCompleted) {
            std::cout << "frlq run: stopped (" << ToString(outcome.status) << "): "

@@ -1,11 +1,9 @@
 // `frlq tune CONFIG`: spec-driven tuning of FRLQ weights or PD gains (src/tune/).
-#include <unistd.h>
-
-#include <cstdio>
 #include <iostream>
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/progress_line.h"
 #include "core/provenance.h"
 #include "core/result_directory.h"
 #include "tune/tuning_run.h"
@@ -23,7 +21,7 @@ void AddTuneCommand(CLI::App& root, std::vector<Command>& commands) {
   app->add_option("config", *config_path, "tuning config (configs/tune_*.yaml)")
       ->required()
       ->check(CLI::ExistingFile);
-  app->add_flag("--quiet", *quiet, "no progress line on stderr");
+  app->add_flag("--quiet", *quiet, "no progress line on stderr (errors still print)");
   CLI::Option* verify_option = app->add_option(
       "--verify", *verify,
       "N: sample the design space with N Latin-hypercube points against the optimum, and the "
@@ -36,19 +34,17 @@ void AddTuneCommand(CLI::App& root, std::vector<Command>& commands) {
          const OutputLock output_lock =
              ReserveResultFolder(config.output_directory, {config.path, "output_directory"});
          TuningRunOptions options;
-         const bool tty = ::isatty(STDERR_FILENO) != 0;
-         if (!*quiet) {
-           options.progress = [tty](const ProgressReport& report) {
-             // One progress line: iteration, best value so far, evaluations per second, time left.
-             if (tty) {
-               std::fprintf(stderr, "\r%-100s", FormatProgressLine(report).c_str());
-             } else {
-               std::fprintf(stderr, "%s\n", FormatProgressLine(report).c_str());
-             }
+         ProgressLine line("frlq tune: ", {DefaultProgressLineStyle(*quiet)});
+         if (line.enabled()) {
+           // One progress line: iteration, best value so far, evaluations per second, time left.
+           options.progress = [&line](const ProgressReport& report) {
+             line.Update(FormatProgressLine(report));
            };
          }
+         line.Stage("optimizing (" + config.path + ")");
          const TuningOutcome outcome = RunTuning(config, options);
-         if (!*quiet && tty) std::fprintf(stderr, "\n");
+         line.Stage(config.nonlinear.enabled ? "nonlinear verification and results"
+                                             : "writing results");
          Provenance provenance = Provenance::Now(InvocationCommandLine(), config.path, config.text);
          provenance.seeds = {config.optimizer.seed};
          if (config.models.parameter_sample_count > 0) {
@@ -56,6 +52,7 @@ void AddTuneCommand(CLI::App& root, std::vector<Command>& commands) {
          }
          if (config.verification.enabled) provenance.seeds.push_back(config.verification.seed);
          WriteTuningResults(config, outcome, provenance);
+         line.Finish();
          std::cout << "frlq tune: " << ToString(outcome.status) << " — " << outcome.message << "\n"
                    << FormatTuningTable(outcome) << outcome.summary.BriefReport() << "\n";
          if (outcome.verification) {

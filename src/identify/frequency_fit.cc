@@ -13,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <numbers>
+#include <exception>
 #include <random>
 #include <tuple>
 #include <sstream>
@@ -212,6 +213,36 @@ std::string ToString(FitStatus status) {
   return "unknown";
 }
 
+const char* ToString(FitProgress::Stage stage) {
+  switch (stage) {
+    case FitProgress::Stage::kSearch:
+      return "search";
+    case FitProgress::Stage::kPriorPolish:
+      return "final polish";
+    case FitProgress::Stage::kIdentifiability:
+      return "identifiability";
+  }
+  return "?";
+}
+
+std::string FormatFitProgress(const FitProgress& progress) {
+  std::ostringstream out;
+  if (progress.stage == FitProgress::Stage::kSearch) {
+    out << "start " << progress.start + 1 << "/" << progress.num_starts << " round "
+        << progress.round + 1;
+  } else {
+    out << ToString(progress.stage);
+  }
+  out << "  iter " << progress.iterations;
+  if (std::isfinite(progress.cost)) out << "  cost " << std::scientific << std::setprecision(3)
+                                        << progress.cost;
+  if (std::isfinite(progress.best_cost)) {
+    out << "  best " << std::scientific << std::setprecision(3) << progress.best_cost;
+  }
+  out << std::fixed << std::setprecision(1) << "  " << progress.elapsed_s << " s";
+  return out.str();
+}
+
 std::string ToString(FitTermination termination) {
   switch (termination) {
     case FitTermination::kConverged:
@@ -334,7 +365,64 @@ std::vector<PointResidual> CompareFrequencyResponse(const FrequencyResponseModel
 namespace {
 
 // Everything one fit needs to build its Ceres problems.
+// Forwards the fit's state to FrequencyFitOptions::progress. As a Ceres iteration callback it
+// keeps an exception of that function from crossing Ceres: the solve is aborted, and the caller
+// rethrows it (RethrowIfFailed) once Ceres has returned.
+class ProgressTracker : public ceres::IterationCallback {
+ public:
+  ProgressTracker(const FrequencyFitOptions& options,
+                  std::chrono::steady_clock::time_point start_time)
+      : callback_(options.progress), start_time_(start_time) {
+    state_.num_starts = options.num_starts;
+  }
+
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    if (summary.iteration > 0) ++state_.iterations;  // iteration 0 is the starting point
+    state_.cost = summary.cost;
+    return Report() ? ceres::SOLVER_CONTINUE : ceres::SOLVER_ABORT;
+  }
+  /// Registers this tracker on `options` when there is a callback (none: Ceres runs as before).
+  void AddTo(ceres::Solver::Options* options) {
+    if (callback_) options->callbacks.push_back(this);
+  }
+  /// A stage change (or a new scan round): reported at once; throws what the callback threw.
+  void Enter(FitProgress::Stage stage, int start, int round, double cost) {
+    state_.stage = stage;
+    state_.start = start;
+    state_.round = round;
+    state_.cost = cost;
+    Report();
+    RethrowIfFailed();
+  }
+  void FinishStart(double final_cost) {
+    if (final_cost < state_.best_cost) state_.best_cost = final_cost;
+  }
+  void RethrowIfFailed() const {
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  bool Report() {
+    if (!callback_ || error_) return !error_;
+    try {
+      state_.elapsed_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time_).count();
+      callback_(state_);
+      return true;
+    } catch (...) {
+      error_ = std::current_exception();
+      return false;
+    }
+  }
+
+  std::function<void(const FitProgress&)> callback_;
+  std::chrono::steady_clock::time_point start_time_;
+  FitProgress state_;
+  std::exception_ptr error_;
+};
+
 struct FitSetup {
+  ProgressTracker* progress = nullptr;  // never null inside FitFrequencyResponse
   const FrequencyResponseModel* model = nullptr;
   const FrequencyData* data = nullptr;
   std::vector<FitParameter> specs;
@@ -343,6 +431,7 @@ struct FitSetup {
   std::vector<double> lower, upper, theta0;
   int p = 0;
   int data_residuals = 0;  // 2 per point
+  int progress_start = 0;  // the start SearchFrom works on (for the progress report)
 };
 
 // A Ceres problem over one parameter block `theta` (p values): the data residuals (with the
@@ -491,7 +580,8 @@ struct StageResult {
 StageResult SearchFrom(const FitSetup& setup, ceres::Problem& problem, std::vector<double>& theta,
                        const std::vector<double>& start, int* evaluations) {
   const FrequencyFitOptions& options = *setup.options;
-  const ceres::Solver::Options solver_options = SolverOptions(options);
+  ceres::Solver::Options solver_options = SolverOptions(options);
+  setup.progress->AddTo(&solver_options);
   StageResult out;
   const double log_step = options.global_scan_step > 0.0 ? options.global_scan_step
                                                          : 0.5 * MedianLogSpacing(*setup.data);
@@ -503,6 +593,7 @@ StageResult SearchFrom(const FitSetup& setup, ceres::Problem& problem, std::vect
     theta = from;
     ceres::Solver::Summary summary;
     ceres::Solve(solver_options, &problem, &summary);
+    setup.progress->RethrowIfFailed();
     const bool usable = summary.IsSolutionUsable() && std::isfinite(summary.final_cost);
     return std::tuple{theta, summary, usable};
   };
@@ -515,6 +606,7 @@ StageResult SearchFrom(const FitSetup& setup, ceres::Problem& problem, std::vect
     return out;
   }
   for (int round = 0; round < rounds; ++round) {
+    setup.progress->Enter(FitProgress::Stage::kSearch, setup.progress_start, round, current_cost);
     auto [scanned, scanned_cost] =
         ScanSweep(setup, problem, theta, current, current_cost, log_step, evaluations);
     if (round > 0 && !(scanned_cost < current_cost * (1.0 - 1e-6))) {
@@ -961,7 +1053,9 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
   const auto start_time = std::chrono::steady_clock::now();
   std::string error;
   if (!options.IsValid(&error)) throw InputError("", "fit options", "", error);
+  ProgressTracker progress(options, start_time);
   FitSetup setup;
+  setup.progress = &progress;
   setup.model = &model;
   setup.data = &data;
   setup.options = &options;
@@ -1013,7 +1107,10 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
         from[i] = std::uniform_real_distribution<double>(lo, hi)(generator);
       }
     }
+    setup.progress_start = start;
+    progress.Enter(FitProgress::Stage::kSearch, start, 0, std::numeric_limits<double>::quiet_NaN());
     StageResult stage = SearchFrom(setup, *problem, theta, from, &result.num_cost_evaluations);
+    if (stage.usable) progress.FinishStart(stage.summary.final_cost);
     result.num_scan_rounds += stage.rounds;
     if (stage.converged) ++summary.num_converged_starts;
     if (!stage.usable) continue;
@@ -1063,6 +1160,7 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
   };
 
   // ---- Identifiability at the search result; null-space prior polish ----
+  progress.Enter(FitProgress::Stage::kIdentifiability, summary.best_start, 0, best_cost);
   theta = fit;
   Linearisation lin = Linearise(*data_problem);
   std::vector<bool> bound = at_bounds(fit);
@@ -1080,7 +1178,11 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
     std::unique_ptr<ceres::Problem> prior_problem =
         MakeProblem(setup, theta.data(), prior, true, options.loss);
     ceres::Solver::Summary prior_summary;
-    ceres::Solve(SolverOptions(options), prior_problem.get(), &prior_summary);
+    progress.Enter(FitProgress::Stage::kPriorPolish, summary.best_start, 0, best_cost);
+    ceres::Solver::Options prior_options = SolverOptions(options);
+    progress.AddTo(&prior_options);
+    ceres::Solve(prior_options, prior_problem.get(), &prior_summary);
+    progress.RethrowIfFailed();
     if (prior_summary.IsSolutionUsable() && std::isfinite(prior_summary.final_cost)) {
       fit = theta;
       final_ceres = prior_summary;

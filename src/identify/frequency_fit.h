@@ -67,6 +67,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -97,6 +98,27 @@ enum class GlobalSearch {
   kNone,            ///< local fits from the starts only
   kCoordinateScan,  ///< alternating 1-D scans of the cost and polishes (default)
 };
+
+/// Where a running fit is, for a progress display (FrequencyFitOptions::progress).
+struct FitProgress {
+  enum class Stage {
+    kSearch,          ///< a start's global scans and Levenberg-Marquardt polishes
+    kPriorPolish,     ///< the final polish with the null-space prior
+    kIdentifiability  ///< the identifiability analysis and covariance (no Ceres iterations)
+  };
+  Stage stage = Stage::kSearch;
+  int start = 0;       ///< 0-based index of the current start (kSearch)
+  int num_starts = 1;  ///< FrequencyFitOptions::num_starts
+  int round = 0;       ///< 0-based global-scan round of the current start (kSearch)
+  int iterations = 0;  ///< Ceres iterations so far, every solve of the fit
+  double cost = std::numeric_limits<double>::quiet_NaN();  ///< Ceres cost now (1/2 SSR)
+  /// Lowest final cost of a finished start; +infinity before the first.
+  double best_cost = std::numeric_limits<double>::infinity();
+  double elapsed_s = 0.0;  ///< wall time since FitFrequencyResponse began, seconds
+};
+const char* ToString(FitProgress::Stage stage);
+/// One line such as "start 2/4 round 3  iter 57  cost 1.234e-03  best 1.1e-03  2.1 s".
+std::string FormatFitProgress(const FitProgress& progress);
 
 struct FrequencyFitOptions {
   ResidualType residual_type = ResidualType::kLogMagnitudePhase;
@@ -184,6 +206,12 @@ struct FrequencyFitOptions {
   /// and along the null curves of the sum / product forms of combinations. 0.5 is a factor 1.65.
   /// Range > 0.
   double confirmation_step = 0.5;
+
+  /// Called after every Ceres iteration (from a ceres::IterationCallback) and at every stage
+  /// change, on the thread of FitFrequencyResponse; may be empty. It does not change the fit.
+  /// An exception it throws does not cross Ceres: the solve is aborted and the exception is
+  /// rethrown from FitFrequencyResponse.
+  std::function<void(const FitProgress&)> progress;
 
   bool IsValid(std::string* error) const;
 };

@@ -97,7 +97,8 @@ double OrNan(const std::optional<double>& value) { return value ? *value : kNan;
 }  // namespace
 
 EvaluationOutcome RunEvaluation(const EvaluationConfig& config,
-                                const std::vector<EvaluationDesign>& table_designs) {
+                                const std::vector<EvaluationDesign>& table_designs,
+                                const EvaluationRunOptions& run_options) {
   EvaluationOutcome outcome;
   const Problem problem = LoadProblem(config.problem_directory);
   const std::string design_key =
@@ -137,19 +138,33 @@ EvaluationOutcome RunEvaluation(const EvaluationConfig& config,
   }
   bool any_failure = false;
   outcome.spec_met = true;
+  EvaluationProgress progress;
+  progress.total = static_cast<int>(outcome.models.size() *
+                                    (1 + config.designs.size() + table_designs.size()));
+  const auto report = [&](const char* stage, const std::string& model, const std::string& name) {
+    if (!run_options.progress) return;
+    progress.stage = stage;
+    progress.model = model;
+    progress.design = name;
+    run_options.progress(progress);
+  };
   for (EvaluatedModel& m : outcome.models) {
     const Eigen::Index position = m.plant.OutputIndex(options.signals.position_output);
     m.velocity_constant_m_s_per_v = ComputeLowFrequencyGain(m.plant, position).velocity_constant;
     EvaluatedDesign pd;
     pd.name = "pd";
+    report("PD baseline", m.name, pd.name);
     pd.evaluation = BaselinePd(m.plant, design, spec, options, config.pd);
+    ++progress.done;
     m.designs.push_back(std::move(pd));
     const DesignEvaluator evaluator(m.plant, design, spec, options);
     for (const EvaluationDesign& d : config.designs) {
       EvaluatedDesign e;
       e.name = d.name;
       e.values = d;
+      report("design", m.name, d.name);
       e.evaluation = evaluator.Evaluate(WeightsOf(d));
+      ++progress.done;
       e.filter_form_gains = FilterFormGains(design, d);
       m.designs.push_back(std::move(e));
     }
@@ -164,7 +179,9 @@ EvaluationOutcome RunEvaluation(const EvaluationConfig& config,
       const DesignEvaluator table_evaluator(m.plant, design, spec, fast);
       std::vector<DesignEvaluation> rows;
       for (const EvaluationDesign& d : table_designs) {
+        report("designs CSV", m.name, d.name);
         rows.push_back(table_evaluator.Evaluate(WeightsOf(d)));
+        ++progress.done;
         any_failure = any_failure || Failed(rows.back());
       }
       outcome.table_designs.push_back({m.name, std::move(rows)});
@@ -177,6 +194,7 @@ EvaluationOutcome RunEvaluation(const EvaluationConfig& config,
   const DisturbanceTest* feedback = spec.FindDisturbance(DisturbanceInjection::kPositionMeasurement);
   if (feedback) {
     const EvaluatedModel& truth = outcome.models[1];
+    report("disturbance simulation", truth.name, "");
     const double T = 1.0 / options.servo_rate_hz;
     const Eigen::Index N =
         static_cast<Eigen::Index>(std::llround(config.disturbance_simulation_s / T)) + 1;

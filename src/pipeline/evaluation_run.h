@@ -19,6 +19,7 @@
 //   provenance.json, config.yaml
 #pragma once
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -77,10 +78,28 @@ struct EvaluationOutcome {
   std::string MetricsCsv() const;
 };
 
+/// Where RunEvaluation is (EvaluationRunOptions::progress).
+struct EvaluationProgress {
+  /// "PD baseline", "design", "designs CSV" (one per evaluation; synthesis, simulation and
+  /// margins of that design), or "disturbance simulation".
+  std::string stage;
+  std::string model;   ///< design_model | truth | truth_calibrated
+  std::string design;  ///< the design evaluated next ("" for the disturbance simulation)
+  int done = 0;        ///< design evaluations finished (every model: PD, designs, CSV rows)
+  int total = 0;       ///< design evaluations of the whole run
+};
+
+struct EvaluationRunOptions {
+  /// Called before each design evaluation and before the disturbance simulation, on the calling
+  /// thread (no C callback in between: what it throws leaves RunEvaluation). May be empty.
+  std::function<void(const EvaluationProgress&)> progress;
+};
+
 /// Runs the evaluation; `table_designs` are evaluated with fast metrics only (designs.csv).
 /// Throws InputError for inputs the loader could not check (problem, design model, files).
 EvaluationOutcome RunEvaluation(const EvaluationConfig& config,
-                                const std::vector<EvaluationDesign>& table_designs = {});
+                                const std::vector<EvaluationDesign>& table_designs = {},
+                                const EvaluationRunOptions& run_options = {});
 
 /// Writes config.output_directory atomically (ResultDirectory).
 void WriteEvaluationResults(const EvaluationConfig& config, const EvaluationOutcome& outcome,

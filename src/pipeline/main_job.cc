@@ -167,6 +167,16 @@ DesignEvaluator MakeRunEvaluator(const StateSpace& truth, const StateSpace& desi
 
 MainJobOutcome RunMainJob(const MainJobConfig& config, const std::string& command_line,
                           const std::function<void(const std::string&)>& log) {
+  MainJobProgress progress;
+  progress.stage = log;
+  return RunMainJob(config, command_line, progress);
+}
+
+MainJobOutcome RunMainJob(const MainJobConfig& config, const std::string& command_line,
+                          const MainJobProgress& progress) {
+  const auto log = [&progress](const std::string& line) {
+    if (progress.stage) progress.stage(line);
+  };
   MainJobOutcome outcome;
   std::ostringstream summary;
 
@@ -174,7 +184,8 @@ MainJobOutcome RunMainJob(const MainJobConfig& config, const std::string& comman
   // output is reserved (checked and locked), before the first computation; the results are staged
   // and swapped in together at the end, so a failure at any step leaves every earlier result
   // as it was.
-  const IdentificationConfig identify = LoadIdentificationConfig(config.identify_config);
+  IdentificationConfig identify = LoadIdentificationConfig(config.identify_config);
+  identify.fit.progress = progress.fit;
   std::vector<TuningConfig> tune_configs;
   for (const std::string& path : config.tune_configs) tune_configs.push_back(LoadTuningConfig(path));
   CheckChain(config, identify, tune_configs);
@@ -223,7 +234,9 @@ MainJobOutcome RunMainJob(const MainJobConfig& config, const std::string& comman
     const TuningConfig& tc = tune_configs[i];
     TuningConfig staged_tc = tc;
     staged_tc.parameters_file = staged(tc.parameters_file);
-    tunes.push_back(RunTuning(staged_tc));
+    TuningRunOptions tune_options;
+    tune_options.progress = progress.tune;
+    tunes.push_back(RunTuning(staged_tc, tune_options));
     Provenance provenance = Provenance::Now(command_line, tc.path, tc.text);
     provenance.seeds = {tc.optimizer.seed};
     // The staged config: the nonlinear verification in WriteTuningResults loads the calibrated

@@ -28,6 +28,8 @@
 
 #include "control/design_evaluator.h"
 #include "control/frequency_weight.h"
+#include "identify/frequency_fit.h"
+#include "tune/optimizer_options.h"
 #include "tune/tuning_config.h"
 
 namespace frlq {
@@ -77,8 +79,22 @@ struct MainJobOutcome {
 DesignEvaluator MakeRunEvaluator(const StateSpace& truth, const StateSpace& design_model,
                                  const Spec& spec, const EvaluationSettings& settings);
 
+/// What RunMainJob reports while it runs, on the calling thread; every member may be empty.
+struct MainJobProgress {
+  /// A new step: "[1/4] identify: configs/identify_axis.yaml", "[2/4] tune 1/2: ...",
+  /// "[3/4] evaluate ...", "[4/4] report".
+  std::function<void(const std::string&)> stage;
+  /// The identify step's fit (FrequencyFitOptions::progress; it does not change the fit).
+  std::function<void(const FitProgress&)> fit;
+  /// Each tune step's optimizer (TuningRunOptions::progress).
+  std::function<void(const ProgressReport&)> tune;
+};
+
 /// Runs the steps in order, writing each step's results directory and finally
-/// <output_directory>/report.html and run.json (atomically). `log` receives progress lines.
+/// <output_directory>/report.html and run.json (atomically), reporting to `progress`.
+MainJobOutcome RunMainJob(const MainJobConfig& config, const std::string& command_line,
+                          const MainJobProgress& progress);
+/// The same with only the step lines (MainJobProgress::stage = log).
 MainJobOutcome RunMainJob(const MainJobConfig& config, const std::string& command_line,
                           const std::function<void(const std::string&)>& log);
 

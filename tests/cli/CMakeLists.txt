@@ -15,4 +15,17 @@ if(TARGET frlq)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/new_plant_commands_test.sh
                    $<TARGET_FILE:frlq> ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli_new_plant_commands PROPERTIES TIMEOUT 120 LABELS "cli")
+  # The progress line helper of the commands (src/cli/progress_line.h; the CLI has no library).
+  frlq_add_test(cli_progress_line_test
+                SOURCES progress_line_test.cc ${PROJECT_SOURCE_DIR}/src/cli/progress_line.cc
+                LINKS frlq::core)
+  target_include_directories(cli_progress_line_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  # Progress lines and --quiet on every command (issue 13 item 6): quiet stderr empty, a stage
+  # named without it, same results either way, '\r' redraws on a terminal.
+  if(FRLQ_PYTHON3)
+    add_test(NAME cli_progress_quiet
+             COMMAND ${FRLQ_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/progress_quiet_test.py
+                     $<TARGET_FILE:frlq> ${PROJECT_SOURCE_DIR})
+    set_tests_properties(cli_progress_quiet PROPERTIES TIMEOUT 180 LABELS "cli")
+  endif()
 endif()
