@@ -1,5 +1,6 @@
 #include "cli/progress_line.h"
 
+#include <sys/ioctl.h>
 #include <unistd.h>
 
 namespace frlq::cli {
@@ -10,7 +11,15 @@ ProgressLineStyle DefaultProgressLineStyle(bool quiet) {
 }
 
 ProgressLine::ProgressLine(std::string prefix, ProgressLineOptions options, std::FILE* out)
-    : prefix_(std::move(prefix)), options_(options), out_(out) {}
+    : prefix_(std::move(prefix)), options_(options), out_(out) {
+  // A line longer than the terminal wraps, and '\r' then redraws only its last row: keep it
+  // one column short of the width (when the width is known).
+  struct winsize size {};
+  if (options_.style == ProgressLineStyle::kTerminal &&
+      ::ioctl(::fileno(out_), TIOCGWINSZ, &size) == 0 && size.ws_col > 1) {
+    max_columns_ = static_cast<std::size_t>(size.ws_col) - 1;
+  }
+}
 
 ProgressLine::~ProgressLine() {
   // Finish never throws (stdio only); a destructor must not.
@@ -18,8 +27,13 @@ ProgressLine::~ProgressLine() {
 }
 
 void ProgressLine::DrawLocked(const std::string& text) {
-  const std::string line = prefix_ + text;
+  std::string line = prefix_ + text;
   if (options_.style == ProgressLineStyle::kTerminal) {
+    if (max_columns_ > 0 && line.size() > max_columns_) {
+      std::size_t cut = max_columns_;
+      while (cut > 0 && (static_cast<unsigned char>(line[cut]) & 0xC0) == 0x80) --cut;  // UTF-8
+      line.resize(cut);
+    }
     // Blank what is left of a longer previous line instead of relying on terminal escapes.
     const std::size_t pad = open_length_ > line.size() ? open_length_ - line.size() : 0;
     std::fprintf(out_, "\r%s%*s", line.c_str(), static_cast<int>(pad), "");

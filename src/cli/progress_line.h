@@ -44,7 +44,9 @@ class ProgressLine {
   ProgressLine(const ProgressLine&) = delete;
   ProgressLine& operator=(const ProgressLine&) = delete;
 
-  /// A new stage ("simulation", "tune 1/2"): always drawn (one log line per stage).
+  /// A new stage ("simulation", "tune 1/2"): always drawn (one log line per stage). On a
+  /// terminal of known width the line is cut one column short of it (a wrapped line cannot be
+  /// redrawn with '\r').
   void Stage(const std::string& text);
   /// Progress within a stage: drawn when the style's interval has passed since the last draw;
   /// otherwise kept and drawn by the next draw or by Finish.
@@ -67,6 +69,7 @@ class ProgressLine {
   bool line_open_ = false;       ///< terminal: a line without its newline is on screen
   std::size_t open_length_ = 0;  ///< terminal: characters of that line (to blank a longer one)
   std::string pending_;          ///< an update not drawn yet
+  std::size_t max_columns_ = 0;  ///< terminal: width - 1 (0: unknown, no truncation)
 };
 
 }  // namespace frlq::cli

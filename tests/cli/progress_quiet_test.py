@@ -14,13 +14,16 @@ Then one command under a pseudo-terminal: one line redrawn with '\\r', a single 
 
 Usage: progress_quiet_test.py FRLQ SOURCE_DIR
 """
+import fcntl
 import os
 import pty
 import re
 import shutil
+import struct
 import subprocess
 import sys
 import tempfile
+import termios
 import time
 
 # A log gets every stage line plus at most ~1 update per second (ProgressLineOptions); the base
@@ -187,8 +190,11 @@ def check_errors_still_print(frlq, tree):
 
 
 def check_terminal(frlq, tree):
-    """identify under a pseudo-terminal: redraws with '\\r', ends with one newline."""
+    """identify under a 60-column pseudo-terminal: redraws with '\\r' cut to 59 columns (a
+    wrapped line cannot be redrawn), ends with one newline."""
+    columns = 60
     master, slave = pty.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, columns, 0, 0))
     p = subprocess.Popen([frlq, "identify", "configs/identify_two_mass_belt.yaml"], cwd=tree,
                          stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=slave)
     os.close(slave)
@@ -209,8 +215,12 @@ def check_terminal(frlq, tree):
     if text.count("\r") < 2 or text.count("\n") != 1 or not text.endswith("\n"):
         fail("identify on a terminal: expected '\\r' redraws and one final newline, got %r"
              % text[:400])
+    elif max(len(s) for s in text.rstrip("\n").split("\r")) > columns - 1:
+        fail("identify on a %d-column terminal: a redraw longer than %d: %r"
+             % (columns, columns - 1, text[:400]))
     else:
-        print("ok: terminal: %d redraws, one newline" % text.count("\r"))
+        print("ok: terminal: %d redraws within %d columns, one newline"
+              % (text.count("\r"), columns - 1))
 
 
 def main():
