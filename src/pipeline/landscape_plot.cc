@@ -14,8 +14,8 @@ namespace {
 // Upper edges of the feasible bins, as ratios f / f*; the last bin is open. Dark = near the
 // optimum (a sequential palette, viridis-like, readable in grey too).
 constexpr double kBinEdges[] = {1.001, 1.01, 1.05, 1.2, 1.5, 2.0};
-const char* const kBinColors[] = {"#440154", "#3b528b", "#21918c",
-                                  "#5ec962", "#b5de2b", "#fde725", "#fff3a0"};
+const char* const kBinColors[] = {"#440154", "#3b528b", "#21918c", "#5ec962",
+                                  "#b5de2b", "#fde725", "#fff3a0"};
 constexpr int kBins = 7;
 
 std::string Percent(double ratio) {
@@ -60,13 +60,13 @@ report::Plot LandscapePlot(const LandscapeGrid& g) {
                        keep_b.size() < std::set<double>(g.b.begin(), g.b.end()).size();
 
   std::vector<report::Series> bins(kBins);
-  report::Series infeasible{"infeasible (or not evaluable)", {}, {},
-                            report::SeriesStyle::kPoints, "#bdbdbd"};
+  report::Series infeasible{
+      "infeasible (or not evaluable)", {}, {}, report::SeriesStyle::kPoints, "#bdbdbd"};
   const std::string base = relative_to_grid ? "best feasible grid point" : "optimum";
   for (int i = 0; i < kBins; ++i) {
     const double lower = i == 0 ? 1.0 : kBinEdges[i - 1];
-    bins[i].label = i < kBins - 1 ? "feasible, " + Percent(lower) + " .. " +
-                                        Percent(kBinEdges[i]) + " above the " + base
+    bins[i].label = i < kBins - 1 ? "feasible, " + Percent(lower) + " .. " + Percent(kBinEdges[i]) +
+                                        " above the " + base
                                   : "feasible, more than " + Percent(lower) + " above";
     if (i == 0) bins[i].label = "feasible, within " + Percent(kBinEdges[0]) + " of the " + base;
     bins[i].style = report::SeriesStyle::kPoints;
@@ -74,8 +74,8 @@ report::Plot LandscapePlot(const LandscapeGrid& g) {
   }
   // Feasible points below the optimum (a sample better than the optimizer's design lies in
   // this plane only if the optimizer stopped early): a bin of their own, red, so they show.
-  report::Series below{"feasible, BELOW the optimizer's objective", {}, {},
-                       report::SeriesStyle::kPoints, "#d62728"};
+  report::Series below{
+      "feasible, BELOW the optimizer's objective", {}, {}, report::SeriesStyle::kPoints, "#d62728"};
   for (std::size_t k = 0; k < n; ++k) {
     if (!keep_a.count(g.a[k]) || !keep_b.count(g.b[k])) continue;
     const bool ok = g.feasible[k] && std::isfinite(g.objective[k]);
@@ -119,24 +119,28 @@ report::Plot LandscapePlot(const LandscapeGrid& g) {
                            "#ff7f0e"});
   }
   if (std::isfinite(g.optimum_a) && std::isfinite(g.optimum_b)) {
-    plot.series.push_back({"optimizer's design", {g.optimum_a}, {g.optimum_b},
-                           report::SeriesStyle::kPoints, "#000000"});
-    plot.vertical_lines.push_back({"optimizer's " + g.a_name, g.optimum_a,
-                                   report::LineStyle::kDashed, "#000000"});
-    plot.horizontal_lines.push_back({"optimizer's " + g.b_name, g.optimum_b,
-                                     report::LineStyle::kDashed, "#000000"});
+    plot.series.push_back({"optimizer's design",
+                           {g.optimum_a},
+                           {g.optimum_b},
+                           report::SeriesStyle::kPoints,
+                           "#000000"});
+    plot.vertical_lines.push_back(
+        {"optimizer's " + g.a_name, g.optimum_a, report::LineStyle::kDashed, "#000000"});
+    plot.horizontal_lines.push_back(
+        {"optimizer's " + g.b_name, g.optimum_b, report::LineStyle::kDashed, "#000000"});
   }
   plot.caption =
       "Each point is one grid design (" + std::to_string(g.points_per_axis) + " x " +
       std::to_string(g.points_per_axis) + " grid" +
-      (thinned ? ", thinned to at most " +
-                     std::to_string(kMaxLandscapePointsPerAxis) + " per axis for drawing"
+      (thinned ? ", thinned to at most " + std::to_string(kMaxLandscapePointsPerAxis) +
+                     " per axis for drawing"
                : "") +
       ") evaluated with the optimizer's objective and constraints; colour = objective relative "
-      "to the " + (relative_to_grid ? std::string("best feasible grid point")
-                                    : "optimizer's objective " +
-                                          report::FormatSignificant(g.optimum_objective, 6) +
-                                          " " + g.objective_unit) +
+      "to the " +
+      (relative_to_grid
+           ? std::string("best feasible grid point")
+           : "optimizer's objective " + report::FormatSignificant(g.optimum_objective, 6) + " " +
+                 g.objective_unit) +
       "; grey = violates a constraint beyond the optimizer's tolerance. Dashed lines cross at "
       "the optimizer's design.";
   return plot;

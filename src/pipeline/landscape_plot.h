@@ -15,7 +15,7 @@
 namespace frlq {
 
 struct LandscapeGrid {
-  std::string a_name, b_name;  ///< design variable names (x and y axes)
+  std::string a_name, b_name;         ///< design variable names (x and y axes)
   bool a_log = false, b_log = false;  ///< logarithmic search scale -> logarithmic axis
   /// One entry per grid point (any order), physical units.
   std::vector<double> a, b;

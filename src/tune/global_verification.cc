@@ -37,10 +37,8 @@ VerifiedPoint EvaluatePoint(OptimizationProblem& problem, const Eigen::VectorXd&
   VerifiedPoint p;
   p.x = x;
   p.objective = e.objective;
-  p.violation = MaxConstraintViolation(e.constraints, x, lower, upper);
-  for (Eigen::Index i = 0; i < e.constraints.size(); ++i) {
-    if (!std::isfinite(e.constraints[i])) p.violation = std::numeric_limits<double>::infinity();
-  }
+  p.violation = e.constraints.allFinite() ? MaxConstraintViolation(e.constraints, x, lower, upper)
+                                          : std::numeric_limits<double>::infinity();
   p.feasible = std::isfinite(p.objective) && p.violation <= constraint_tolerance;
   return p;
 }
@@ -135,11 +133,10 @@ GlobalVerificationSummary VerifyGlobalOptimum(OptimizationProblem& problem,
   for (int k = 0; k < options.samples; ++k) {
     x = lower + width.cwiseProduct(unit.col(k));
     const ProblemEvaluation e = problem.Evaluate(x);
-    bool finite = std::isfinite(e.objective);
-    for (Eigen::Index i = 0; i < e.constraints.size(); ++i) finite = finite && std::isfinite(e.constraints[i]);
+    const bool finite = std::isfinite(e.objective) && e.constraints.allFinite();
     if (!finite) ++s.non_finite_samples;
-    double violation = finite ? MaxConstraintViolation(e.constraints, x, lower, upper)
-                              : std::numeric_limits<double>::infinity();
+    const double violation = finite ? MaxConstraintViolation(e.constraints, x, lower, upper)
+                                    : std::numeric_limits<double>::infinity();
     if (!(finite && violation <= options.constraint_tolerance)) continue;
     ++s.feasible_samples;
     if (s.best_sample.x.size() == 0 || e.objective < s.best_sample.objective) {
@@ -159,11 +156,10 @@ GlobalVerificationSummary VerifyGlobalOptimum(OptimizationProblem& problem,
   } else if (s.optimizer.feasible) {
     s.verdict = VerificationVerdict::kOptimizerBest;  // nothing sampled is even feasible
   } else {
-    s.verdict = have_sample ? VerificationVerdict::kSampleBetter
-                            : VerificationVerdict::kNoFeasiblePoint;
+    s.verdict =
+        have_sample ? VerificationVerdict::kSampleBetter : VerificationVerdict::kNoFeasiblePoint;
   }
-  s.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  s.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return s;
 }
 
@@ -175,16 +171,14 @@ Landscape ComputeLandscape(OptimizationProblem& problem,
                            const Eigen::Ref<const Eigen::VectorXd>& center, int variable_a,
                            int variable_b, int points, double constraint_tolerance) {
   const int n = problem.num_variables();
-  Require(center.size() == n, "ComputeLandscape: center has size " +
-                                  std::to_string(center.size()) + ", expected " +
-                                  std::to_string(n));
+  Require(center.size() == n, "ComputeLandscape: center has size " + std::to_string(center.size()) +
+                                  ", expected " + std::to_string(n));
   Require(variable_a >= 0 && variable_a < n && variable_b >= 0 && variable_b < n &&
               variable_a != variable_b,
           "ComputeLandscape: coordinates " + std::to_string(variable_a) + " and " +
               std::to_string(variable_b) + ", expected two different ones in [0, " +
               std::to_string(n) + ")");
-  Require(points >= 2, "ComputeLandscape: points = " + std::to_string(points) +
-                           ", expected >= 2");
+  Require(points >= 2, "ComputeLandscape: points = " + std::to_string(points) + ", expected >= 2");
   const Eigen::VectorXd lower = problem.lower_bounds();
   const Eigen::VectorXd upper = problem.upper_bounds();
   RequireFiniteBox(lower, upper, "ComputeLandscape");

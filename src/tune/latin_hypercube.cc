@@ -30,8 +30,8 @@ std::uint64_t Below(std::mt19937_64& rng, std::uint64_t bound) {
 
 Eigen::MatrixXd LatinHypercubeSample(int dimension, int count, std::uint64_t seed) {
   Require(dimension >= 1 && count >= 1 && count <= (1 << 20),
-          "LatinHypercubeSample: dimension = " + std::to_string(dimension) +
-              " and count = " + std::to_string(count) + ", expected dimension >= 1 and count in [1, 2^20]");
+          "LatinHypercubeSample: dimension = " + std::to_string(dimension) + " and count = " +
+              std::to_string(count) + ", expected dimension >= 1 and count in [1, 2^20]");
   std::mt19937_64 rng(seed);
   Eigen::MatrixXd sample(dimension, count);
   std::vector<int> strata(count);

@@ -1,6 +1,7 @@
 #include "tune/tuning_verification.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -25,9 +26,7 @@ class DesignPartProblem final : public OptimizationProblem {
   Eigen::VectorXd initial_point() const override { return tuning_.design().initial_point(); }
   std::string name() const override { return tuning_.name() + "_design_part"; }
   double Objective(const Eigen::VectorXd& x) override { return Evaluate(x).objective; }
-  Eigen::VectorXd Constraints(const Eigen::VectorXd& x) override {
-    return Evaluate(x).constraints;
-  }
+  Eigen::VectorXd Constraints(const Eigen::VectorXd& x) override { return Evaluate(x).constraints; }
   ProblemEvaluation Evaluate(const Eigen::VectorXd& x) override {
     return tuning_.EvaluateDesign(x);
   }
@@ -98,8 +97,11 @@ TuningVerification VerifyTuning(const TuningConfig& config, TuningProblem& probl
       }
     }
     v.landscape_variables = settings.landscape;
+    const auto landscape_start = std::chrono::steady_clock::now();
     v.landscape = ComputeLandscape(part, design_x, index[0], index[1], settings.landscape_points,
                                    options.constraint_tolerance);
+    v.landscape_wall_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - landscape_start).count();
     // The axes in physical units, through the design space's own mapping.
     const auto axis = [&](int coordinate, const std::vector<double>& values) {
       std::vector<double> out;
@@ -149,7 +151,8 @@ nlohmann::json TuningVerification::ToJson() const {
                           {"feasible_points", feasible},
                           {"best_feasible_objective_value",
                            bi >= 0 ? physical(landscape->objective(bi, bj)) : json()},
-                          {"others_fixed_at", "the optimizer's point"}};
+                          {"others_fixed_at", "the optimizer's point"},
+                          {"wall_time_s", landscape_wall_time_s}};
   }
   return json{
       {"method", "latin_hypercube"},
@@ -188,8 +191,8 @@ std::string TuningVerification::LandscapeCsv() const {
   for (int i = 0; i < landscape->objective.rows(); ++i) {
     for (int j = 0; j < landscape->objective.cols(); ++j) {
       const double f = landscape->objective(i, j);
-      out << Full(landscape_a_physical[i]) << "," << Full(landscape_b_physical[j]) << "," << Full(f) << ","
-          << Full(f * objective_reference) << "," << Full(landscape->violation(i, j)) << ","
+      out << Full(landscape_a_physical[i]) << "," << Full(landscape_b_physical[j]) << "," << Full(f)
+          << "," << Full(f * objective_reference) << "," << Full(landscape->violation(i, j)) << ","
           << (landscape->Feasible(i, j) ? 1 : 0) << "\n";
     }
   }

@@ -34,6 +34,7 @@ struct TuningVerification {
   std::vector<VariableScale> landscape_scales;   ///< their search scales
   std::vector<double> landscape_a_physical;      ///< the grid of axis a in physical units
   std::vector<double> landscape_b_physical;
+  double landscape_wall_time_s = 0.0;            ///< of the landscape grid's evaluations
 
   /// result.json's `verification` object (docs/results.md).
   nlohmann::json ToJson() const;

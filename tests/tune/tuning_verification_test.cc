@@ -8,16 +8,16 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <cstdio>
 #include <random>
 #include <sstream>
 
 #include "core/provenance.h"
 #include "core/yaml_view.h"
-#include "tune/latin_hypercube.h"
 #include "model/problem.h"
+#include "tune/latin_hypercube.h"
 #include "tune/tuning_run.h"
 
 namespace frlq {
@@ -27,9 +27,9 @@ namespace fs = std::filesystem;
 
 // The box is around the feasible sliver of the raw model's design space (in the wide box of
 // tuning_test.cc, 0.3 % of a 4000-point sample is feasible; here about 8 %).
-std::string Config(const std::string& output, const std::string& optimizer,
-                   const std::string& verification,
-                   const std::string& initial = "{alpha_s: 0.00457, beta_over_alpha: 13.86, q: 577.0}") {
+std::string Config(
+    const std::string& output, const std::string& optimizer, const std::string& verification,
+    const std::string& initial = "{alpha_s: 0.00457, beta_over_alpha: 13.86, q: 577.0}") {
   const YamlView start = YamlView::LoadString(initial, "initial");
   const auto at = [&start](const char* name) {
     char text[40];
@@ -42,14 +42,18 @@ parameter_values: {amplifier_gain: 12.9}
 design:
   controller: frlq
   variables:
-    alpha_s: {initial: )" + at("alpha_s") + R"(, lower: 0.003, upper: 0.008, scale: log}
-    beta_over_alpha: {initial: )" + at("beta_over_alpha") + R"(, lower: 8.0, upper: 25.0, scale: log}
-    q: {initial: )" + at("q") + R"(, lower: 200.0, upper: 1500.0, scale: log}
+    alpha_s: {initial: )" +
+         at("alpha_s") + R"(, lower: 0.003, upper: 0.008, scale: log}
+    beta_over_alpha: {initial: )" +
+         at("beta_over_alpha") + R"(, lower: 8.0, upper: 25.0, scale: log}
+    q: {initial: )" +
+         at("q") + R"(, lower: 200.0, upper: 1500.0, scale: log}
 models: {sweep: {carriage_offset_m: [-0.2, 0.2]}}
 evaluation: {horizon_s: 1.5, servo_rate_hz: 1000}
 objective: feedback_disturbance
 constraints: {command_limit_v: 10.0}
-optimizer: )" + optimizer + "\n" + verification + "\n";
+optimizer: )" +
+         optimizer + "\n" + verification + "\n";
 }
 
 const char* kTinyBudget =
@@ -126,8 +130,8 @@ TEST(TuningVerificationTest, RunStoppedEarlyIsReportedAsSampleBetterInEveryResul
   const std::string start = WorstFeasibleDesign(
       LoadTuningConfigString(Config(output, kTinyBudget, verification), "v.yaml"));
   ASSERT_FALSE(start.empty()) << "no feasible design in the scan";
-  const TuningConfig config = LoadTuningConfigString(
-      Config(output, kTinyBudget, verification, start), "v.yaml");
+  const TuningConfig config =
+      LoadTuningConfigString(Config(output, kTinyBudget, verification, start), "v.yaml");
   const TuningOutcome outcome = RunTuning(config);
   // Two evaluations of a local search from a feasible but poor design: a stop on the budget at a
   // poor point, not an optimum; the sample must find feasible designs better by more than the
@@ -213,15 +217,15 @@ TEST(TuningVerificationTest, ConvergedOptimumIsNotBeatenBySamples) {
   EXPECT_LT(v.summary.relative_gap, 0.0);  // every feasible sample is worse
   EXPECT_FALSE(v.landscape.has_value());   // landscape_points: 0
   // The optimizer's objective as the verification re-evaluated it is the run's.
-  EXPECT_NEAR(v.summary.optimizer.objective * v.objective_reference,
-              outcome.worst_objective_metric, 1e-9 * outcome.worst_objective_metric);
+  EXPECT_NEAR(v.summary.optimizer.objective * v.objective_reference, outcome.worst_objective_metric,
+              1e-9 * outcome.worst_objective_metric);
 }
 
 TEST(TuningVerificationTest, SameSeedGivesTheSameVerification) {
-  const TuningConfig config = LoadTuningConfigString(
-      Config("/tmp/frlq_tuning_verification_unused", kTinyBudget,
-             "verification: {samples: 24, seed: 8, landscape_points: 3}"),
-      "v.yaml");
+  const TuningConfig config =
+      LoadTuningConfigString(Config("/tmp/frlq_tuning_verification_unused", kTinyBudget,
+                                    "verification: {samples: 24, seed: 8, landscape_points: 3}"),
+                             "v.yaml");
   const std::vector<TruthModel> models = BuildTruthModels(config);
   Problem problem = LoadProblem(config.problem_directory);
   TuningProblem tuning(config, models, problem.DefaultDesignModel(), problem.spec);
@@ -229,8 +233,9 @@ TEST(TuningVerificationTest, SameSeedGivesTheSameVerification) {
   nlohmann::json a = VerifyTuning(config, tuning, x).ToJson();
   nlohmann::json b = VerifyTuning(config, tuning, x).ToJson();
   for (nlohmann::json* j : {&a, &b}) {
-    j->erase("wall_time_s");  // the only value that may differ
+    j->erase("wall_time_s");  // the only values that may differ
     j->erase("line");         // it quotes the wall time
+    (*j)["landscape"].erase("wall_time_s");
   }
   EXPECT_EQ(a, b);
   // Without named variables the landscape is over the first two free ones.
