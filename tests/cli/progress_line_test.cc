@@ -55,7 +55,11 @@ TEST(ProgressLineTest, LogHasEveryStageAndTheLastUpdate) {
   for (int draw = 0; draw < 20; ++draw) {
     std::vector<std::pair<bool, std::string>> calls;  // (is stage, text)
     const int n = 1 + static_cast<int>(generator() % 30);
-    for (int i = 0; i < n; ++i) calls.push_back({generator() % 4 == 0, "t" + std::to_string(i)});
+    for (int i = 0; i < n; ++i) {
+      std::string text = "t";  // (not "t" + to_string: GCC 12 warns -Wrestrict, a false positive)
+      text += std::to_string(i);
+      calls.push_back({generator() % 4 == 0, text});
+    }
     std::string expected;
     std::string pending;
     for (std::size_t i = 0; i < calls.size(); ++i) {
