@@ -19,6 +19,10 @@ launcher=()
 if command -v ccache > /dev/null; then
   launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
   export CCACHE_BASEDIR="$PWD"
+  # -g1 makes ccache hash the working directory (debug info names it), so every clean clone
+  # would miss the cache; the paths in the debug info matter less here than rebuilding 38
+  # CPU-minutes per clone.
+  export CCACHE_NOHASHDIR=1
 fi
 # -Wno-unknown-warning-option: the warning set (cmake/FrlqHelpers.cmake) is GCC's; clang lacks
 # -Wshadow=local.
