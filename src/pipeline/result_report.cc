@@ -426,12 +426,19 @@ void AddVerificationSection(report::HtmlReport& page, const ResultFolder& folder
        {"sample better by", std::isfinite(NumberOr(v, "relative_gap"))
                                 ? Number(100.0 * NumberOr(v, "relative_gap"), 3) + " %"
                                 : "-"},
-       {"objective tolerance", Number(100.0 * NumberOr(v, "objective_tolerance"), 3) + " %"}});
+       {"objective tolerance", Number(100.0 * NumberOr(v, "objective_tolerance"), 3) + " %"},
+       {"landscape", [&v] {
+          const json l = v.value("landscape", json());
+          if (!l.is_object()) return std::string("none");
+          return Text(l, "verdict") + ": " + Text(l, "feasible_points") +
+                 " feasible grid points, best " + Text(l, "best_feasible_objective_value", "none") +
+                 " " + Text(v, "objective_unit", "");
+        }()}});
   if (Text(v, "verdict") == "sample_better") {
-    page.AddParagraph("Finding: a feasible sampled design is better than the optimizer's by more "
-                      "than the tolerance: the optimizer's design is not the global optimum of "
-                      "this design space (best sample: " + v.value("best_sample_design", json()).dump() +
-                      ").");
+    page.AddParagraph(
+        "Finding: a feasible sampled design is better than the optimizer's by more than the "
+        "tolerance: the optimizer's design is not the global optimum of this design space (best "
+        "sample: " + v.value("best_sample_design", json()).dump() + ").");
   }
   const auto landscape = v.find("landscape");
   if (landscape == v.end() || !landscape->is_object()) return;

@@ -103,6 +103,24 @@ std::string GlobalVerificationSummary::BriefReport() const {
   return line;
 }
 
+VerdictAndGap JudgeAgainstOptimizer(const VerifiedPoint& optimizer, double best_feasible_objective,
+                                    double objective_tolerance) {
+  VerdictAndGap out;
+  const bool have_candidate = !std::isnan(best_feasible_objective);
+  if (optimizer.feasible && have_candidate) {
+    const double scale = std::max(std::abs(optimizer.objective), kTiny);
+    out.relative_gap = (optimizer.objective - best_feasible_objective) / scale;
+    out.verdict = out.relative_gap > objective_tolerance ? VerificationVerdict::kSampleBetter
+                                                         : VerificationVerdict::kOptimizerBest;
+  } else if (optimizer.feasible) {
+    out.verdict = VerificationVerdict::kOptimizerBest;  // no candidate is even feasible
+  } else {
+    out.verdict =
+        have_candidate ? VerificationVerdict::kSampleBetter : VerificationVerdict::kNoFeasiblePoint;
+  }
+  return out;
+}
+
 GlobalVerificationSummary VerifyGlobalOptimum(OptimizationProblem& problem,
                                               const Eigen::Ref<const Eigen::VectorXd>& optimum,
                                               const GlobalVerificationOptions& options) {
@@ -147,24 +165,37 @@ GlobalVerificationSummary VerifyGlobalOptimum(OptimizationProblem& problem,
     }
   }
 
-  const bool have_sample = s.best_sample.x.size() > 0;
-  if (s.optimizer.feasible && have_sample) {
-    const double scale = std::max(std::abs(s.optimizer.objective), kTiny);
-    s.relative_gap = (s.optimizer.objective - s.best_sample.objective) / scale;
-    s.verdict = s.relative_gap > options.objective_tolerance ? VerificationVerdict::kSampleBetter
-                                                             : VerificationVerdict::kOptimizerBest;
-  } else if (s.optimizer.feasible) {
-    s.verdict = VerificationVerdict::kOptimizerBest;  // nothing sampled is even feasible
-  } else {
-    s.verdict =
-        have_sample ? VerificationVerdict::kSampleBetter : VerificationVerdict::kNoFeasiblePoint;
-  }
+  const VerdictAndGap judged =
+      JudgeAgainstOptimizer(s.optimizer,
+                            s.best_sample.x.size() > 0 ? s.best_sample.objective
+                                                       : std::numeric_limits<double>::quiet_NaN(),
+                            options.objective_tolerance);
+  s.verdict = judged.verdict;
+  s.relative_gap = judged.relative_gap;
   s.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return s;
 }
 
 bool Landscape::Feasible(int i, int j) const {
   return std::isfinite(objective(i, j)) && violation(i, j) <= constraint_tolerance;
+}
+
+int Landscape::FeasibleCount() const {
+  int count = 0;
+  for (int i = 0; i < objective.rows(); ++i) {
+    for (int j = 0; j < objective.cols(); ++j) count += Feasible(i, j) ? 1 : 0;
+  }
+  return count;
+}
+
+double Landscape::BestFeasibleObjective() const {
+  double best = std::numeric_limits<double>::quiet_NaN();
+  for (int i = 0; i < objective.rows(); ++i) {
+    for (int j = 0; j < objective.cols(); ++j) {
+      if (Feasible(i, j) && !(objective(i, j) >= best)) best = objective(i, j);
+    }
+  }
+  return best;
 }
 
 Landscape ComputeLandscape(OptimizationProblem& problem,

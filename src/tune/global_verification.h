@@ -78,6 +78,20 @@ struct GlobalVerificationSummary {
   std::string BriefReport() const;
 };
 
+/// The verdict and the relative gap of a set of candidate points against the optimizer's point.
+struct VerdictAndGap {
+  VerificationVerdict verdict = VerificationVerdict::kNoFeasiblePoint;
+  double relative_gap = std::numeric_limits<double>::quiet_NaN();  ///< as in the summary
+};
+
+/// The one verdict rule (VerifyGlobalOptimum's, the landscape's): `best_feasible_objective` is the
+/// smallest objective of the feasible candidates, NaN when none is feasible. Feasible optimizer:
+/// kSampleBetter when the gap exceeds objective_tolerance, else kOptimizerBest (also with no
+/// feasible candidate); infeasible optimizer: kSampleBetter with any feasible candidate, else
+/// kNoFeasiblePoint.
+VerdictAndGap JudgeAgainstOptimizer(const VerifiedPoint& optimizer, double best_feasible_objective,
+                                    double objective_tolerance);
+
 /// Samples problem's box [lower_bounds, upper_bounds] (finite: ContractError otherwise) with
 /// options.samples Latin-hypercube points, evaluates each through problem.Evaluate(), and
 /// compares the best feasible one with `optimum` (size num_variables(), evaluated once more here
@@ -99,6 +113,9 @@ struct Landscape {
   double constraint_tolerance = 0.0;
   Eigen::VectorXd center;  ///< the point the other coordinates are held at (the optimum)
   bool Feasible(int i, int j) const;
+  int FeasibleCount() const;
+  /// Smallest objective over the feasible grid points; NaN when none is feasible.
+  double BestFeasibleObjective() const;
 };
 
 /// Throws ContractError for a == b, indices outside [0, n), points < 2, infinite bounds or a

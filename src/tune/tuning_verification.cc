@@ -127,32 +127,25 @@ nlohmann::json TuningVerification::ToJson() const {
   const bool have_sample = s.best_sample.x.size() > 0;
   json landscape_json = nullptr;
   if (landscape) {
-    // Best feasible grid point: a second, denser look along the two variables.
-    int bi = -1, bj = -1;
-    int feasible = 0;
-    for (int i = 0; i < landscape->objective.rows(); ++i) {
-      for (int j = 0; j < landscape->objective.cols(); ++j) {
-        if (!landscape->Feasible(i, j)) continue;
-        ++feasible;
-        if (bi < 0 || landscape->objective(i, j) < landscape->objective(bi, bj)) {
-          bi = i;
-          bj = j;
-        }
-      }
-    }
+    // Best feasible grid point: a second, denser look along the two variables, judged by the
+    // same rule as the sample.
+    const double best = landscape->BestFeasibleObjective();
+    const VerdictAndGap judged = JudgeAgainstOptimizer(s.optimizer, best, s.objective_tolerance);
     json scales = json::array();
     for (VariableScale scale : landscape_scales) {
       scales.push_back(scale == VariableScale::kLog ? "log" : "linear");
     }
-    landscape_json = json{{"file", "landscape.csv"},
-                          {"variables", landscape_variables},
-                          {"scales", scales},
-                          {"points_per_axis", landscape->objective.rows()},
-                          {"feasible_points", feasible},
-                          {"best_feasible_objective_value",
-                           bi >= 0 ? physical(landscape->objective(bi, bj)) : json()},
-                          {"others_fixed_at", "the optimizer's point"},
-                          {"wall_time_s", landscape_wall_time_s}};
+    landscape_json =
+        json{{"file", "landscape.csv"},
+             {"variables", landscape_variables},
+             {"scales", scales},
+             {"points_per_axis", landscape->objective.rows()},
+             {"feasible_points", landscape->FeasibleCount()},
+             {"best_feasible_objective_value", std::isnan(best) ? json() : physical(best)},
+             {"relative_gap", JsonNumber(judged.relative_gap)},
+             {"verdict", ToString(judged.verdict)},
+             {"others_fixed_at", "the optimizer's point"},
+             {"wall_time_s", landscape_wall_time_s}};
   }
   return json{
       {"method", "latin_hypercube"},
@@ -218,14 +211,34 @@ std::string TuningVerification::BriefReport() const {
   if (std::isfinite(s.relative_gap)) {
     std::snprintf(gap, sizeof gap, " (sample better by %.3g %%)", 100.0 * s.relative_gap);
   }
-  char line[700];
+  // Few feasible samples are weak evidence: said, so that the verdict is not over-read.
+  const char* weak = s.feasible_samples < kFewFeasibleSamples
+                         ? " (few feasible samples: weak evidence, raise the sample count)"
+                         : "";
+  char line[900];
   std::snprintf(line, sizeof line,
                 "%s: %d Latin-hypercube samples (seed %llu) of the %d free variables, %d "
-                "feasible (violation <= %.3g); %s vs %s%s; objective tolerance %.3g %%; %.3g s",
+                "feasible (violation <= %.3g)%s; %s vs %s%s; objective tolerance %.3g %%; %.3g s",
                 ToString(s.verdict), s.samples, static_cast<unsigned long long>(s.seed),
-                s.dimension, s.feasible_samples, s.constraint_tolerance, best, optimum, gap,
+                s.dimension, s.feasible_samples, s.constraint_tolerance, weak, best, optimum, gap,
                 100.0 * s.objective_tolerance, s.wall_time_s);
-  return line;
+  std::string out = line;
+  if (landscape) {
+    const VerdictAndGap judged = JudgeAgainstOptimizer(
+        s.optimizer, landscape->BestFeasibleObjective(), s.objective_tolerance);
+    char compared[96] = "no feasible grid point compared";
+    if (std::isfinite(judged.relative_gap)) {
+      std::snprintf(compared, sizeof compared, "best grid point better by %.3g %%",
+                    100.0 * judged.relative_gap);
+    }
+    char grid[400];
+    std::snprintf(
+        grid, sizeof grid, "; landscape over %s x %s: %d/%lld grid points feasible, %s -> %s",
+        landscape_variables[0].c_str(), landscape_variables[1].c_str(), landscape->FeasibleCount(),
+        static_cast<long long>(landscape->objective.size()), compared, ToString(judged.verdict));
+    out += grid;
+  }
+  return out;
 }
 
 }  // namespace frlq

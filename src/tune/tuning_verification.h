@@ -22,6 +22,11 @@
 
 namespace frlq {
 
+/// Below this many feasible samples BriefReport calls the evidence weak (a verdict from one or
+/// two feasible points says little about a design space; the canonical first-order problem has
+/// 1 feasible point in 256, its feasible set being a thin ridge).
+inline constexpr int kFewFeasibleSamples = 10;
+
 struct TuningVerification {
   GlobalVerificationSummary summary;  ///< relative objectives (f / objective_reference)
   double objective_reference = 1.0;   ///< physical value = relative * objective_reference
@@ -34,7 +39,7 @@ struct TuningVerification {
   std::vector<VariableScale> landscape_scales;   ///< their search scales
   std::vector<double> landscape_a_physical;      ///< the grid of axis a in physical units
   std::vector<double> landscape_b_physical;
-  double landscape_wall_time_s = 0.0;            ///< of the landscape grid's evaluations
+  double landscape_wall_time_s = 0.0;  ///< of the landscape grid's evaluations
 
   /// result.json's `verification` object (docs/results.md).
   nlohmann::json ToJson() const;

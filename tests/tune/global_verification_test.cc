@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "core/input_error.h"
@@ -239,6 +240,58 @@ TEST(GlobalVerificationTest, LandscapeIsTheProblemOnTheGridWithTheOtherCoordinat
   EXPECT_THROW(ComputeLandscape(problem, centre, 1, 1, 9, tolerance), ContractError);
   EXPECT_THROW(ComputeLandscape(problem, centre, 0, 3, 9, tolerance), ContractError);
   EXPECT_THROW(ComputeLandscape(problem, centre, 0, 1, 1, tolerance), ContractError);
+}
+
+TEST(GlobalVerificationTest, VerdictRuleCoversEveryCase) {
+  VerifiedPoint feasible;
+  feasible.objective = 2.0;
+  feasible.feasible = true;
+  VerifiedPoint infeasible = feasible;
+  infeasible.feasible = false;
+  const double none = std::nan("");
+  const double tolerance = 1e-3;
+  // Better by 1 %: a finding; by 0.05 %: within the tolerance; worse: the optimizer's.
+  VerdictAndGap v = JudgeAgainstOptimizer(feasible, 1.98, tolerance);
+  EXPECT_EQ(v.verdict, VerificationVerdict::kSampleBetter);
+  EXPECT_NEAR(v.relative_gap, 0.01, 1e-15);
+  v = JudgeAgainstOptimizer(feasible, 1.999, tolerance);
+  EXPECT_EQ(v.verdict, VerificationVerdict::kOptimizerBest);
+  EXPECT_NEAR(v.relative_gap, 5e-4, 1e-15);
+  v = JudgeAgainstOptimizer(feasible, 3.0, tolerance);
+  EXPECT_EQ(v.verdict, VerificationVerdict::kOptimizerBest);
+  EXPECT_DOUBLE_EQ(v.relative_gap, -0.5);
+  v = JudgeAgainstOptimizer(feasible, none, tolerance);
+  EXPECT_EQ(v.verdict, VerificationVerdict::kOptimizerBest);
+  EXPECT_TRUE(std::isnan(v.relative_gap));
+  v = JudgeAgainstOptimizer(infeasible, 5.0, tolerance);  // feasible where the optimizer is not
+  EXPECT_EQ(v.verdict, VerificationVerdict::kSampleBetter);
+  EXPECT_TRUE(std::isnan(v.relative_gap));
+  v = JudgeAgainstOptimizer(infeasible, none, tolerance);
+  EXPECT_EQ(v.verdict, VerificationVerdict::kNoFeasiblePoint);
+}
+
+TEST(GlobalVerificationTest, LandscapeBestFeasibleIsTheSmallestFeasibleGridValue) {
+  Eigen::VectorXd c(2);
+  c << 0.9, 0.9;
+  ProjectionProblem problem(c, 1.0);
+  const Landscape l = ComputeLandscape(problem, problem.Optimum(), 0, 1, 11, 1e-9);
+  double best = std::numeric_limits<double>::infinity();
+  int feasible = 0;
+  for (int i = 0; i < 11; ++i) {
+    for (int j = 0; j < 11; ++j) {
+      if (l.a_values[i] + l.b_values[j] - 1.0 > 1e-9) continue;
+      ++feasible;
+      best = std::min(best, problem.Objective(Eigen::Vector2d(l.a_values[i], l.b_values[j])));
+    }
+  }
+  EXPECT_EQ(l.FeasibleCount(), feasible);
+  EXPECT_EQ(l.BestFeasibleObjective(), best);
+  // On the grid the optimum (0.5, 0.5) is a grid point: the best feasible value is f* = 1.32.
+  EXPECT_NEAR(best, problem.OptimalObjective(), 1e-12);
+  ConstantConstraintProblem nothing_feasible(1.0);
+  EXPECT_TRUE(
+      std::isnan(ComputeLandscape(nothing_feasible, Eigen::Vector2d(0.5, 0.5), 0, 1, 4, 1e-6)
+                     .BestFeasibleObjective()));
 }
 
 TEST(GlobalVerificationTest, InvalidOptionsAreRefusedNamingTheField) {

@@ -167,6 +167,16 @@ TEST(TuningVerificationTest, RunStoppedEarlyIsReportedAsSampleBetterInEveryResul
               v.summary.best_sample.objective * outcome.objective_reference, 1e-15);
   EXPECT_EQ(j.at("landscape").at("variables"), nlohmann::json({"alpha_s", "q"}));
   EXPECT_EQ(j.at("landscape").at("scales"), nlohmann::json({"log", "log"}));
+  // The landscape is judged by the same rule against the same optimizer point.
+  const double grid_best = v.landscape->BestFeasibleObjective();
+  EXPECT_EQ(
+      j.at("landscape").at("verdict"),
+      ToString(JudgeAgainstOptimizer(v.summary.optimizer, grid_best, v.summary.objective_tolerance)
+                   .verdict));
+  EXPECT_EQ(j.at("landscape").at("feasible_points"), v.landscape->FeasibleCount());
+  EXPECT_NE(j.at("line").get<std::string>().find("landscape over alpha_s x q"), std::string::npos);
+  EXPECT_NE(j.at("line").get<std::string>().find("weak evidence"), std::string::npos)
+      << "fewer than kFewFeasibleSamples feasible samples must be called weak evidence";
 
   std::stringstream summary;
   summary << std::ifstream(output + "/summary.txt").rdbuf();
