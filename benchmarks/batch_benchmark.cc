@@ -127,6 +127,69 @@ void BM_WriteBatchOutputs(benchmark::State& state) {
 }
 BENCHMARK(BM_WriteBatchOutputs)->Arg(10000)->Unit(benchmark::kMillisecond);
 
+// The three outputs' texts alone (no files): which of them the outputs' time goes to.
+enum class OutputText { kSummaryCsv, kBatchJson, kReportHtml };
+void BM_OutputText(benchmark::State& state, OutputText which) {
+  const Workspace workspace(static_cast<int>(state.range(0)), "texts");
+  const BatchPlan plan = frlq::batch::PlanBatch(frlq::batch::LoadBatchSpec(workspace.batch_file));
+  FinishEveryJob(plan);
+  const auto resume = frlq::batch::ScanFinishedJobs(plan, frlq::batch::FailedJobPolicy::kRetry);
+  frlq::batch::BatchSummary summary;
+  for (const auto& record : resume.reused) summary.records.push_back(*record);
+  frlq::batch::CountRecords(summary);
+  for (auto _ : state) {
+    switch (which) {
+      case OutputText::kSummaryCsv:
+        benchmark::DoNotOptimize(frlq::batch::SummaryCsvText(plan, summary));
+        break;
+      case OutputText::kBatchJson:
+        benchmark::DoNotOptimize(frlq::batch::BatchJsonText(plan, summary, "frlq batch b"));
+        break;
+      case OutputText::kReportHtml:
+        benchmark::DoNotOptimize(frlq::batch::BatchReportHtml(plan, summary, "frlq batch b"));
+        break;
+    }
+  }
+  state.counters["us_per_job"] = benchmark::Counter(
+      static_cast<double>(state.range(0)) * 1e-6,
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK_CAPTURE(BM_OutputText, summary_csv, OutputText::kSummaryCsv)
+    ->Arg(10000)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OutputText, batch_json, OutputText::kBatchJson)
+    ->Arg(10000)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OutputText, report_html, OutputText::kReportHtml)
+    ->Arg(10000)
+    ->Unit(benchmark::kMillisecond);
+
+// What `frlq batch` does on a resume with every job finished, in-process: load the batch file,
+// plan, scan, make the (no) pending configs, write the outputs (the process start-up, the lock
+// and the stale-file cleaning are left out; scripts/benchmark_batch_load.sh times the command).
+void BM_ResumeFinishedBatch(benchmark::State& state) {
+  const Workspace workspace(static_cast<int>(state.range(0)), "resume");
+  {
+    const BatchPlan plan =
+        frlq::batch::PlanBatch(frlq::batch::LoadBatchSpec(workspace.batch_file));
+    FinishEveryJob(plan);
+  }
+  for (auto _ : state) {
+    BatchPlan plan = frlq::batch::PlanBatch(frlq::batch::LoadBatchSpec(workspace.batch_file));
+    const auto resume = frlq::batch::ScanFinishedJobs(plan, frlq::batch::FailedJobPolicy::kRetry);
+    if (!resume.pending.empty()) state.SkipWithError("a finished job was not recognised");
+    frlq::batch::GenerateConfigs(plan, resume.pending);
+    frlq::batch::BatchSummary summary;
+    for (const auto& record : resume.reused) summary.records.push_back(*record);
+    frlq::batch::CountRecords(summary);
+    frlq::batch::WriteBatchOutputs(plan, summary, "frlq batch benchmark");
+  }
+  state.counters["us_per_job"] = benchmark::Counter(
+      static_cast<double>(state.range(0)) * 1e-6,
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_ResumeFinishedBatch)->Arg(10000)->Unit(benchmark::kMillisecond);
+
 // What the coordinator does with one worker record: decode it (and complete it from the plan).
 frlq::batch::JobRecord ExampleRecord(const BatchPlan& plan) {
   frlq::batch::JobOutcome outcome;

@@ -142,7 +142,7 @@ int RunBatchCommand(const BatchCommandOptions& options, std::ostream& out, std::
   }
 
   // Every rank plans: the plan is deterministic in the batch file and the base configs.
-  const BatchPlan plan = PlanBatch(LoadBatchSpec(options.batch_file));
+  BatchPlan plan = PlanBatch(LoadBatchSpec(options.batch_file));
   SubprocessJobRunnerOptions runner_options;
   runner_options.executable =
       options.job_executable.empty() ? CurrentExecutablePath() : options.job_executable;
@@ -150,6 +150,7 @@ int RunBatchCommand(const BatchCommandOptions& options, std::ostream& out, std::
 
   if (options.dry_run) {
     const ResumeState state = ScanFinishedJobs(plan, options.failed_jobs);
+    GenerateConfigs(plan, state.pending);
     CheckResultFolderPath(plan.OutputDirectory(), {plan.spec.file, "output_directory"});
     ValidateJobs(plan, state, options);
     if (launch.world_rank == 0) PrintDryRun(plan, state, out);
@@ -161,10 +162,14 @@ int RunBatchCommand(const BatchCommandOptions& options, std::ostream& out, std::
     // Only the coordinator writes the batch folder and holds its lock; every rank checks the
     // jobs (deterministically the same), so bad input stops every rank alike.
     OutputLock batch_lock;
+    const ResumeState state = ScanFinishedJobs(plan, options.failed_jobs);
+    // The configs of the jobs that will run, made before anything is written (an invalid
+    // override path stops every rank here).
+    GenerateConfigs(plan, state.pending);
     if (launch.world_rank == 0) {
-      batch_lock = ReserveBatchFolder(plan, ScanFinishedJobs(plan, options.failed_jobs), options);
+      batch_lock = ReserveBatchFolder(plan, state, options);
     } else {
-      ValidateJobs(plan, ScanFinishedJobs(plan, options.failed_jobs), options);
+      ValidateJobs(plan, state, options);
     }
     MpiSession session;
     MpiRunOptions mpi_options;
@@ -190,6 +195,7 @@ int RunBatchCommand(const BatchCommandOptions& options, std::ostream& out, std::
                             ? options.parallel_jobs
                             : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const ResumeState state = ScanFinishedJobs(plan, options.failed_jobs);
+  GenerateConfigs(plan, state.pending);  // before anything is written: may throw InputError
   const OutputLock batch_lock = ReserveBatchFolder(plan, state, options);
   ProgressReporter progress(static_cast<int>(plan.jobs.size()),
                             static_cast<int>(plan.jobs.size() - state.pending.size()), err,

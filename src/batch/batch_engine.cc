@@ -12,13 +12,32 @@
 namespace frlq::batch {
 namespace fs = std::filesystem;
 
+namespace {
+
+// Whether `record` was made from the config `job` would run now. Equal config keys mean equal
+// config texts, so the text is made only when the keys differ (a record of an older version
+// without a key, a base config edited or an override changed): the job is then reused exactly
+// when the text is the same as the one that ran (an edit of a comment in the base config
+// changes the key, not the text), as resumes did before the key.
+bool SameConfig(const BatchPlan& plan, const PlannedJob& job, const JobRecord& record) {
+  if (!record.config_key.empty() && record.config_key == job.config_key) return true;
+  if (!job.config_hash.empty()) return record.config_hash == job.config_hash;
+  try {
+    return record.config_hash == StableHash(ConfigTextOf(plan, job));
+  } catch (const InputError&) {
+    return false;  // no valid config now: it runs, and GenerateConfigs reports why
+  }
+}
+
+}  // namespace
+
 ResumeState ScanFinishedJobs(const BatchPlan& plan, FailedJobPolicy policy) {
   ResumeState state;
   state.reused.resize(plan.jobs.size());
   for (const PlannedJob& job : plan.jobs) {
     std::optional<JobRecord> record = ReadJobRecord(plan.RecordPath(job));
     bool finished = false;
-    if (record && record->id == job.id && record->config_hash == job.config_hash) {
+    if (record && record->id == job.id && SameConfig(plan, job, *record)) {
       switch (record->status) {
         case JobStatus::kOk:
         case JobStatus::kSpecNotMet:
@@ -59,7 +78,7 @@ JobRecord RunPlannedJob(const BatchPlan& plan, const PlannedJob& job, JobRunner&
     // A stale record must not outlive a rerun that is killed half-way.
     std::error_code ignored;
     fs::remove(plan.RecordPath(job), ignored);
-    WriteFileAtomically(plan.ConfigPath(job), job.config_text);
+    WriteFileAtomically(plan.ConfigPath(job), ConfigTextOf(plan, job));
     JobRequest request{job.id, plan.spec.kind, plan.ConfigPath(job), job_directory,
                        plan.ResultDirectoryOf(job)};
     outcome = runner.Run(request);

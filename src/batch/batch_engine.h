@@ -27,14 +27,17 @@ struct ResumeState {
 };
 
 /// A job is finished, and skipped, when its job.json reads back with status ok or spec_not_met
-/// (or failed under kKeep), was made from the same config (config_hash) and, unless failed, its
-/// result directory exists. Reused records keep the summary_values of job.json when they were
+/// (or failed under kKeep), was made from the same config and, unless failed, its result
+/// directory exists. Same config: job.json's config_key equals the job's (no config text is
+/// made), or else its config_hash equals the hash of the job's config text, made for this
+/// comparison (records of versions without config_key, a base config edited without changing
+/// the config, such as a comment). Reused records keep the summary_values of job.json when they were
 /// taken from the batch's result_file and summary_columns (JobRecord::summary_pointers), and get
 /// fresh ones from the result file otherwise (the columns changed since, or a record of an older
 /// version): one file read per finished job, plus one stat of its result directory.
 ResumeState ScanFinishedJobs(const BatchPlan& plan, FailedJobPolicy policy);
 
-/// Runs one job: writes config.yaml (atomically), runs it, extracts the summary values and
+/// Runs one job: writes config.yaml (atomically; ConfigTextOf), runs it, extracts the summary values and
 /// writes job.json atomically. Never throws for a failing job; an exception of the runner is
 /// recorded as a failed job too, so one job cannot stop the others.
 JobRecord RunPlannedJob(const BatchPlan& plan, const PlannedJob& job, JobRunner& runner);

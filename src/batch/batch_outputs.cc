@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 
+#include "core/input_error.h"
 #include "core/provenance.h"
 #include "core/result_directory.h"
 #include "report/html_report.h"
@@ -135,15 +136,18 @@ std::string SummaryCsvText(const BatchPlan& plan, const BatchSummary& summary) {
 
 json BatchJson(const BatchPlan& plan, const BatchSummary& summary,
                const std::string& command_line) {
+  // Built by moves: an initializer list would copy every record once more (a resume of 10,000
+  // jobs spent most of its output time copying them).
   json jobs = json::array();
+  jobs.get_ref<json::array_t&>().reserve(summary.records.size());
   for (const auto& r : summary.records) {
     json j = r.ToJson();
     j["reused"] = r.reused;
-    jobs.push_back(j);
+    jobs.push_back(std::move(j));
   }
   json summary_columns = json::object();
   for (const auto& c : plan.spec.summary_columns) summary_columns[c.name] = c.json_pointer;
-  return json{
+  json batch{
       {"batch_name", plan.spec.batch_name},
       {"kind", JobKindName(plan.spec.kind)},
       {"jobs_total", summary.records.size()},
@@ -159,8 +163,237 @@ json BatchJson(const BatchPlan& plan, const BatchSummary& summary,
       {"coordinator_jobs", summary.coordinator_jobs},
       {"parameter_columns", plan.parameter_columns},
       {"summary_columns", summary_columns},
-      {"jobs", jobs},
       {"provenance", Provenance::Now(command_line, plan.spec.file, plan.spec.text).ToJson()}};
+  batch["jobs"] = std::move(jobs);
+  return batch;
+}
+
+namespace {
+
+// batch.json is written without building its JSON document: for 10,000 records the document
+// (a std::map per record) and its dump took ~0.15 s, most of a resume's output time. The writer
+// below produces the same text as nlohmann's dump(2) of BatchJson, except that invalid UTF-8 is
+// replaced by U+FFFD where the dump would throw (batch_outputs_test compares them on random
+// summaries).
+
+// A JSON string as nlohmann writes it (ensure_ascii off): the escapes \" \\ \b \f \n \r \t,
+// other control characters as \u00xx; text with bytes >= 0x80 goes through nlohmann (UTF-8
+// checked, invalid sequences replaced).
+void AppendJsonString(std::string& out, const std::string& text) {
+  for (const char c : text) {
+    if (static_cast<unsigned char>(c) >= 0x80) {
+      out += json(text).dump(-1, ' ', false, json::error_handler_t::replace);
+      return;
+    }
+  }
+  out += '"';
+  for (const char c : text) {
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\b':
+        out += "\\b";
+        break;
+      case '\f':
+        out += "\\f";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char escaped[8];
+          std::snprintf(escaped, sizeof escaped, "\\u%04x", static_cast<unsigned>(c));
+          out += escaped;
+        } else {
+          out += c;
+        }
+    }
+  }
+  out += '"';
+}
+
+void AppendIndent(std::string& out, int indent) { out.append(static_cast<std::size_t>(indent), ' '); }
+
+// `value` as dump(2) writes it when it starts at nesting depth indent / 2.
+void AppendJson(std::string& out, const json& value, int indent) {
+  switch (value.type()) {
+    case json::value_t::object: {
+      if (value.empty()) {
+        out += "{}";
+        return;
+      }
+      out += "{\n";
+      bool first = true;
+      for (const auto& [key, element] : value.items()) {
+        if (!first) out += ",\n";
+        first = false;
+        AppendIndent(out, indent + 2);
+        AppendJsonString(out, key);
+        out += ": ";
+        AppendJson(out, element, indent + 2);
+      }
+      out += "\n";
+      AppendIndent(out, indent);
+      out += "}";
+      return;
+    }
+    case json::value_t::array: {
+      if (value.empty()) {
+        out += "[]";
+        return;
+      }
+      out += "[\n";
+      for (std::size_t i = 0; i < value.size(); ++i) {
+        if (i > 0) out += ",\n";
+        AppendIndent(out, indent + 2);
+        AppendJson(out, value[i], indent + 2);
+      }
+      out += "\n";
+      AppendIndent(out, indent);
+      out += "]";
+      return;
+    }
+    case json::value_t::string:
+      AppendJsonString(out, value.get_ref<const std::string&>());
+      return;
+    default:  // numbers (nlohmann's shortest round-trip form), booleans, null
+      out += value.dump();
+      return;
+  }
+}
+
+void AppendStrings(std::string& out, const std::vector<std::string>& texts, int indent) {
+  if (texts.empty()) {
+    out += "[]";
+    return;
+  }
+  out += "[\n";
+  for (std::size_t i = 0; i < texts.size(); ++i) {
+    if (i > 0) out += ",\n";
+    AppendIndent(out, indent + 2);
+    AppendJsonString(out, texts[i]);
+  }
+  out += "\n";
+  AppendIndent(out, indent);
+  out += "]";
+}
+
+// One job of batch.json: JobRecord::ToJson plus "reused", keys in nlohmann's (sorted) order.
+void AppendRecord(std::string& out, const JobRecord& r, int indent) {
+  const int inner = indent + 2;
+  auto key = [&](const char* name, bool first = false) {
+    if (!first) out += ",\n";
+    AppendIndent(out, inner);
+    out += '"';
+    out += name;
+    out += "\": ";
+  };
+  out += "{\n";
+  key("base_config", true);
+  AppendJsonString(out, r.base_config);
+  key("config_hash");
+  AppendJsonString(out, r.config_hash);
+  key("config_key");
+  AppendJsonString(out, r.config_key);
+  key("exit_code");
+  out += std::to_string(r.exit_code);
+  key("finished_utc");
+  AppendJsonString(out, r.finished_utc);
+  key("host");
+  AppendJsonString(out, r.host);
+  key("id");
+  AppendJsonString(out, r.id);
+  key("index");
+  out += std::to_string(r.index);
+  key("kind");
+  AppendJsonString(out, r.kind);
+  key("message");
+  AppendJsonString(out, r.message);
+  key("overrides");
+  AppendJson(out, r.overrides, inner);
+  key("reused");
+  out += r.reused ? "true" : "false";
+  key("signal");
+  out += std::to_string(r.signal);
+  key("status");
+  AppendJsonString(out, JobStatusName(r.status));
+  key("summary_source");
+  out += "{\n";
+  AppendIndent(out, inner + 2);
+  out += "\"file\": ";
+  AppendJsonString(out, r.summary_file);
+  out += ",\n";
+  AppendIndent(out, inner + 2);
+  out += "\"pointers\": ";
+  AppendStrings(out, r.summary_pointers, inner + 2);
+  out += "\n";
+  AppendIndent(out, inner);
+  out += "}";
+  key("summary_values");
+  AppendStrings(out, r.summary_values, inner);
+  key("wall_time_s");
+  out += json(r.wall_time_s).dump();
+  out += "\n";
+  AppendIndent(out, indent);
+  out += "}";
+}
+
+}  // namespace
+
+std::string BatchJsonText(const BatchPlan& plan, const BatchSummary& summary,
+                          const std::string& command_line) {
+  // Everything but the jobs through nlohmann, with a placeholder the records replace. It is
+  // found with the line break and indentation before the top-level key: a string value cannot
+  // hold a raw line break (the dump escapes it), so nothing else matches.
+  BatchSummary no_jobs;
+  no_jobs.ok = summary.ok;
+  no_jobs.spec_not_met = summary.spec_not_met;
+  no_jobs.failed = summary.failed;
+  no_jobs.ran = summary.ran;
+  no_jobs.reused = summary.reused;
+  no_jobs.wall_time_s = summary.wall_time_s;
+  no_jobs.mode = summary.mode;
+  no_jobs.processes = summary.processes;
+  no_jobs.parallel_jobs_per_process = summary.parallel_jobs_per_process;
+  no_jobs.coordinator_jobs = summary.coordinator_jobs;
+  json head = BatchJson(plan, no_jobs, command_line);
+  head["jobs_total"] = summary.records.size();
+  constexpr const char* kPlaceholder = "frlq-batch-json-jobs-placeholder";
+  head["jobs"] = kPlaceholder;
+  const std::string text = head.dump(2, ' ', false, json::error_handler_t::replace);
+  const std::string line = std::string("\n  \"jobs\": ");
+  const std::string quoted = line + "\"" + kPlaceholder + "\"";
+  const std::size_t at = text.find(quoted);
+  Require(at != std::string::npos, "BatchJsonText: placeholder not found");
+  std::string out;
+  out.reserve(text.size() + 700 * summary.records.size());
+  out.append(text, 0, at);
+  out += line;
+  if (summary.records.empty()) {
+    out += "[]";
+  } else {
+    out += "[\n";
+    for (std::size_t i = 0; i < summary.records.size(); ++i) {
+      if (i > 0) out += ",\n";
+      AppendIndent(out, 4);
+      AppendRecord(out, summary.records[i], 4);
+    }
+    out += "\n  ]";
+  }
+  out.append(text, at + quoted.size());
+  out += "\n";
+  return out;
 }
 
 std::string BatchReportHtml(const BatchPlan& plan, const BatchSummary& summary,
@@ -205,7 +438,7 @@ void WriteBatchOutputs(const BatchPlan& plan, const BatchSummary& summary,
                        const std::string& command_line) {
   const fs::path out = plan.OutputDirectory();
   WriteFileAtomically(out / "summary.csv", SummaryCsvText(plan, summary));
-  WriteFileAtomically(out / "batch.json", BatchJson(plan, summary, command_line).dump(2) + "\n");
+  WriteFileAtomically(out / "batch.json", BatchJsonText(plan, summary, command_line));
   WriteFileAtomically(out / "report.html", BatchReportHtml(plan, summary, command_line));
 }
 

@@ -20,6 +20,10 @@ std::string SummaryCsvText(const BatchPlan& plan, const BatchSummary& summary);
 /// (batch file path and text, tool version, git commit, date, command line).
 nlohmann::json BatchJson(const BatchPlan& plan, const BatchSummary& summary,
                          const std::string& command_line);
+/// The text of batch.json: BatchJson(...).dump(2) and a newline (invalid UTF-8 in a string
+/// replaced by U+FFFD, where the dump would throw), written without building the document.
+std::string BatchJsonText(const BatchPlan& plan, const BatchSummary& summary,
+                          const std::string& command_line);
 
 /// The HTML report: counts and provenance, the job table (status as pass/fail badges) and the
 /// configured plots (one series per group; non-numeric or missing points left out and counted

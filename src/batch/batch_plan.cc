@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <mutex>
 #include <optional>
 
 #include "batch/yaml_override.h"
 #include "core/input_error.h"
+#include "core/input_file.h"
 #include "core/yaml_view.h"
 
 namespace frlq::batch {
@@ -313,46 +315,134 @@ std::optional<std::string> FastConfigText(const YAML::Node& base,
   }
 }
 
-class BaseConfigs {
- public:
-  explicit BaseConfigs(const BatchSpec& spec) : spec_(spec) {}
-  const YAML::Node& Get(const std::string& path, const std::string& batch_key) {
-    auto found = cache_.find(path);
-    if (found != cache_.end()) return found->second;
-    if (!fs::is_regular_file(path)) {
-      throw InputError(spec_.file, batch_key, path,
-                       "an existing config file (relative paths are relative to the working "
-                       "directory " +
-                           fs::current_path().string() + ")");
-    }
-    const YamlView view = YamlView::LoadFile(path);
-    if (!view.IsMap()) view.Fail("a config mapping with a top-level output_directory");
-    shareable_[path] = !HasSharedNodes(view.node());
-    return cache_.emplace(path, view.node()).first->second;
+// Reads each base config once, checking it exists and is a mapping (the error names the batch
+// key that chose it).
+const BaseConfig& LoadBaseConfig(BatchPlan& plan, const std::string& path,
+                                 const std::string& batch_key) {
+  auto found = plan.base_configs.find(path);
+  if (found != plan.base_configs.end()) return found->second;
+  if (!fs::is_regular_file(path)) {
+    throw InputError(plan.spec.file, batch_key, path,
+                     "an existing config file (relative paths are relative to the working "
+                     "directory " +
+                         fs::current_path().string() + ")");
   }
-  /// Whether the (already loaded) config at `path` has no aliases, so FastConfigText applies.
-  bool Shareable(const std::string& path) const { return shareable_.at(path); }
+  const std::string text = ReadInputFile(path, InputFileKind::kConfig);
+  const YamlView view = YamlView::LoadString(text, path);
+  if (!view.IsMap()) view.Fail("a config mapping with a top-level output_directory");
+  BaseConfig base;
+  base.root = view.node();
+  base.text_hash = StableHash(text);
+  base.has_aliases = HasSharedNodes(base.root);
+  return plan.base_configs.emplace(path, std::move(base)).first->second;
+}
 
- private:
-  const BatchSpec& spec_;
-  std::map<std::string, YAML::Node> cache_;
-  std::map<std::string, bool> shareable_;
-};
+// Length-prefixed, so that no two different field lists give the same key text.
+void AppendKeyField(std::string& key, const std::string& field) {
+  key += std::to_string(field.size());
+  key += ':';
+  key += field;
+}
 
-void Finish(BatchPlan& plan, PlannedJob& job, BaseConfigs& configs, const std::string& base_key,
-            const std::vector<std::string>& override_keys) {
+// Everything of a node the emitted text depends on: type, tag, style, scalar text, children
+// in order.
+void AppendNodeKey(std::string& key, const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Undefined:
+      key += 'U';
+      return;
+    case YAML::NodeType::Null:
+      key += 'N';
+      AppendKeyField(key, node.Tag());
+      return;
+    case YAML::NodeType::Scalar:
+      key += 'S';
+      AppendKeyField(key, node.Tag());
+      AppendKeyField(key, node.Scalar());
+      return;
+    case YAML::NodeType::Sequence:
+      key += 'Q';
+      AppendKeyField(key, node.Tag());
+      key += std::to_string(static_cast<int>(node.Style()));
+      key += '[';
+      for (const auto& element : node) AppendNodeKey(key, element);
+      key += ']';
+      return;
+    case YAML::NodeType::Map:
+      key += 'M';
+      AppendKeyField(key, node.Tag());
+      key += std::to_string(static_cast<int>(node.Style()));
+      key += '{';
+      for (const auto& entry : node) {
+        AppendNodeKey(key, entry.first);
+        AppendNodeKey(key, entry.second);
+      }
+      key += '}';
+      return;
+  }
+}
+
+// PlannedJob::config_key. The version number changes whenever the way configs are generated
+// does (then every key differs and a resume compares config hashes, which stay exact).
+std::string ConfigKey(const BatchPlan& plan, const PlannedJob& job, const BaseConfig& base) {
+  std::string key = "frlq batch config key 1\n";
+  AppendKeyField(key, base.text_hash);
+  AppendKeyField(key, plan.spec.output_key);
+  AppendKeyField(key, plan.ResultDirectoryOf(job).string());
+  for (const Override& o : job.overrides) {
+    AppendKeyField(key, o.path);
+    AppendNodeKey(key, o.value);
+    // A value with anchors is emitted with them: its text tells copies from aliases.
+    if (!o.value.IsScalar() && HasSharedNodes(o.value)) AppendKeyField(key, FlowText(o.value));
+  }
+  return StableHash(key);
+}
+
+// The batch-file key of each override of `job`, for error messages: "jobs[2].overrides.PATH"
+// or "sweep.PATH[k]" (the sweep position recovered from the job index, last axis fastest).
+std::vector<std::string> OverrideKeys(const BatchPlan& plan, const PlannedJob& job) {
+  const BatchSpec& s = plan.spec;
+  std::vector<std::string> keys;
+  const auto index = static_cast<std::size_t>(job.index);
+  if (index < s.jobs.size()) {
+    for (const auto& o : job.overrides) {
+      keys.push_back("jobs[" + std::to_string(index) + "].overrides." + o.path);
+    }
+    return keys;
+  }
+  if (s.sweep.empty()) return keys;
+  std::size_t rest = index - s.jobs.size();
+  std::vector<std::size_t> position(s.sweep.size(), 0);
+  for (std::size_t a = s.sweep.size(); a-- > 0;) {
+    position[a] = rest % s.sweep[a].values.size();
+    rest /= s.sweep[a].values.size();
+  }
+  for (std::size_t a = 0; a < s.sweep.size(); ++a) {
+    if (s.sweep[a].path == kBaseConfigKey) continue;
+    keys.push_back("sweep." + s.sweep[a].path + "[" + std::to_string(position[a]) + "]");
+  }
+  return keys;
+}
+
+std::string MakeConfigText(const BatchPlan& plan, const PlannedJob& job) {
+  const auto found = plan.base_configs.find(job.base_config);
+  Require(found != plan.base_configs.end(),
+          "MakeConfigText: base config " + job.base_config + " not in the plan");
+  const BaseConfig& base = found->second;
   const YAML::Node forced_value(plan.ResultDirectoryOf(job).string());
-  const YAML::Node& base = configs.Get(job.base_config, base_key);
   std::optional<std::string> text;
-  if (configs.Shareable(job.base_config)) {
-    text = FastConfigText(base, job.overrides, plan.spec.output_key, forced_value);
+  if (!base.has_aliases) {
+    text = FastConfigText(base.root, job.overrides, plan.spec.output_key, forced_value);
   }
   if (!text) {
-    text = ConfigTextByCopies(plan, job, base, override_keys, forced_value);
+    text = ConfigTextByCopies(plan, job, base.root, OverrideKeys(plan, job), forced_value);
   }
-  job.config_text = std::move(*text);
-  job.config_hash = StableHash(job.config_text);
+  return std::move(*text);
+}
 
+void Finish(BatchPlan& plan, PlannedJob& job, const std::string& base_key) {
+  const BaseConfig& base = LoadBaseConfig(plan, job.base_config, base_key);
+  job.config_key = ConfigKey(plan, job, base);
   job.parameter_values.assign(plan.parameter_columns.size(), "");
   for (std::size_t c = 0; c < plan.parameter_columns.size(); ++c) {
     const std::string& column = plan.parameter_columns[c];
@@ -412,7 +502,6 @@ BatchPlan PlanBatch(BatchSpec spec) {
     for (const auto& o : job.overrides) add_column(o.path);
   }
 
-  BaseConfigs configs(s);
   int index = 0;
   for (std::size_t e = 0; e < s.jobs.size(); ++e) {
     const ExplicitJob& explicit_job = s.jobs[e];
@@ -422,11 +511,9 @@ BatchPlan PlanBatch(BatchSpec spec) {
     job.id = MakeId(index, SlugText(explicit_job.name));
     job.base_config = explicit_job.base_config.empty() ? s.base_config : explicit_job.base_config;
     job.overrides = explicit_job.overrides;
-    const std::string prefix = "jobs[" + std::to_string(e) + "]";
-    std::vector<std::string> keys;
-    for (const auto& o : job.overrides) keys.push_back(prefix + ".overrides." + o.path);
-    Finish(plan, job, configs,
-           explicit_job.base_config.empty() ? "base_config" : prefix + ".base_config", keys);
+    Finish(plan, job,
+           explicit_job.base_config.empty() ? "base_config"
+                                            : "jobs[" + std::to_string(e) + "].base_config");
     plan.jobs.push_back(std::move(job));
     ++index;
   }
@@ -453,26 +540,23 @@ BatchPlan PlanBatch(BatchSpec spec) {
       job.base_config = s.base_config;
       std::string slug;
       std::string base_key = "base_config";
-      std::vector<std::string> keys;
       for (std::size_t a = 0; a < s.sweep.size(); ++a) {
         const SweepAxis& axis = s.sweep[a];
         const YAML::Node& value = axis.values[position[a]];
-        const std::string key = "sweep." + axis.path + "[" + std::to_string(position[a]) + "]";
         std::string label;
         if (axis.path == kBaseConfigKey) {
           job.base_config = value.Scalar();
-          base_key = key;
+          base_key = "sweep." + axis.path + "[" + std::to_string(position[a]) + "]";
           label = fs::path(job.base_config).stem().string();
         } else {
           job.overrides.push_back({axis.path, value});
-          keys.push_back(key);
           label = LastComponent(axis.path) + "_" + SlugText(FlowText(value));
         }
         // Axes with a single value do not distinguish jobs; leave them out of the id.
         if (axis.values.size() > 1) slug += (slug.empty() ? "" : "-") + label;
       }
       job.id = MakeId(index, slug);
-      Finish(plan, job, configs, base_key, keys);
+      Finish(plan, job, base_key);
       plan.jobs.push_back(std::move(job));
       ++index;
       // Odometer increment: the last axis varies fastest.
@@ -488,10 +572,31 @@ BatchPlan PlanBatch(BatchSpec spec) {
     job.index = 0;
     job.base_config = s.base_config;
     job.id = MakeId(0, SlugText(fs::path(s.base_config).stem().string()));
-    Finish(plan, job, configs, "base_config", {});
+    Finish(plan, job, "base_config");
     plan.jobs.push_back(std::move(job));
   }
   return plan;
+}
+
+void GenerateConfigs(BatchPlan& plan, const std::vector<int>& indices) {
+  for (int index : indices) {
+    Require(index >= 0 && static_cast<std::size_t>(index) < plan.jobs.size(),
+            "GenerateConfigs: job index " + std::to_string(index) + " outside the plan");
+    PlannedJob& job = plan.jobs[static_cast<std::size_t>(index)];
+    if (!job.config_text.empty()) continue;
+    job.config_text = MakeConfigText(plan, job);
+    job.config_hash = StableHash(job.config_text);
+  }
+}
+
+std::string ConfigTextOf(const BatchPlan& plan, const PlannedJob& job) {
+  if (!job.config_text.empty()) return job.config_text;
+  // yaml-cpp documents no thread safety, not even for reading one document from several
+  // threads: one generation at a time (the common case, GenerateConfigs before the jobs start,
+  // never gets here).
+  static std::mutex generation;
+  std::lock_guard<std::mutex> lock(generation);
+  return MakeConfigText(plan, job);
 }
 
 }  // namespace frlq::batch

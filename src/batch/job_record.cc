@@ -45,6 +45,7 @@ json JobRecord::ToJson() const {
               {"base_config", base_config},
               {"overrides", overrides},
               {"config_hash", config_hash},
+              {"config_key", config_key},
               {"status", JobStatusName(status)},
               {"exit_code", exit_code},
               {"signal", signal},
@@ -65,6 +66,8 @@ JobRecord JobRecord::FromJson(const json& j) {
     r.base_config = j.at("base_config").get<std::string>();
     r.overrides = j.at("overrides");
     r.config_hash = j.at("config_hash").get<std::string>();
+    // Absent in job.json of versions before it was added: such a record is checked by hash.
+    r.config_key = j.value("config_key", std::string());
     const auto status = ParseJobStatus(j.at("status").get<std::string>());
     if (!status) throw std::runtime_error("unknown status " + j.at("status").dump());
     r.status = *status;
@@ -93,7 +96,8 @@ JobRecord PlannedJobRecord(const BatchPlan& plan, const PlannedJob& job) {
   r.kind = JobKindName(plan.spec.kind);
   r.base_config = job.base_config;
   for (const auto& o : job.overrides) r.overrides[o.path] = YamlToJson(o.value);
-  r.config_hash = job.config_hash;
+  r.config_key = job.config_key;
+  r.config_hash = job.config_hash.empty() ? StableHash(ConfigTextOf(plan, job)) : job.config_hash;
   r.summary_file = plan.spec.result_file;
   for (const auto& column : plan.spec.summary_columns) r.summary_pointers.push_back(column.json_pointer);
   return r;
@@ -324,7 +328,10 @@ json YamlToJson(const YAML::Node& node) {
 }
 
 void WriteJobRecord(const fs::path& path, const JobRecord& record) {
-  WriteFileAtomically(path, record.ToJson().dump(2) + "\n");
+  // A job's stderr tail may hold invalid UTF-8: replaced (U+FFFD), so that the record is still
+  // written (nlohmann's default is to throw, which left the job without a record).
+  WriteFileAtomically(path,
+                      record.ToJson().dump(2, ' ', false, json::error_handler_t::replace) + "\n");
 }
 
 std::optional<JobRecord> ReadJobRecord(const fs::path& path) {

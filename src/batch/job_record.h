@@ -29,6 +29,9 @@ struct JobRecord {
   std::string base_config;
   nlohmann::json overrides = nlohmann::json::object();  ///< path -> value
   std::string config_hash;  ///< PlannedJob::config_hash of the config that ran
+  /// PlannedJob::config_key of the config that ran; empty in records of versions before it
+  /// (job.json "config_key" absent), which a resume then checks by config_hash alone.
+  std::string config_key;
   JobStatus status = JobStatus::kFailed;
   int exit_code = -1;  ///< -1 when the process did not exit normally
   int signal = 0;
@@ -53,7 +56,8 @@ struct JobRecord {
 };
 
 /// A record of `job` with the fields the plan determines (id, index, kind, base_config,
-/// overrides, config_hash); the outcome fields keep their defaults.
+/// overrides, config_key, config_hash: made from ConfigTextOf when GenerateConfigs did not);
+/// the outcome fields keep their defaults.
 JobRecord PlannedJobRecord(const BatchPlan& plan, const PlannedJob& job);
 
 /// The fields of a record only the process that ran the job knows (index, status, exit_code,

@@ -127,11 +127,12 @@ TEST(BatchEngine, FailingJobsAreRecordedAndOthersComplete) {
       << summary.FullReport();
   // Every job has its config and an atomically written job.json that reads back.
   for (const PlannedJob& job : plan.jobs) {
-    EXPECT_EQ(ReadWholeFile(plan.ConfigPath(job)), job.config_text);
+    EXPECT_EQ(ReadWholeFile(plan.ConfigPath(job)), ConfigTextOf(plan, job));
     const auto record = ReadJobRecord(plan.RecordPath(job));
     ASSERT_TRUE(record) << job.id;
     EXPECT_EQ(record->id, job.id);
-    EXPECT_EQ(record->config_hash, job.config_hash);
+    EXPECT_EQ(record->config_hash, StableHash(ConfigTextOf(plan, job)));
+    EXPECT_EQ(record->config_key, job.config_key);
     EXPECT_EQ(record->status, summary.records[static_cast<std::size_t>(job.index)].status);
     for (const auto& entry : fs::directory_iterator(plan.JobDirectory(job))) {
       EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos)
@@ -207,9 +208,92 @@ TEST(BatchEngine, MissingResultDirectoryOrChangedConfigRunsAgain) {
   // A new single-valued axis keeps the ids but changes every config: every job runs again.
   const BatchPlan other = Plan(out, "sweep: {fake.value: [1, 2, 3], fake.sleep_s: [0]}\n");
   ASSERT_EQ(other.jobs[2].id, plan.jobs[2].id);
-  EXPECT_NE(other.jobs[2].config_hash, plan.jobs[2].config_hash);
+  EXPECT_NE(other.jobs[2].config_key, plan.jobs[2].config_key);
+  EXPECT_NE(ConfigTextOf(other, other.jobs[2]), ConfigTextOf(plan, plan.jobs[2]));
   EXPECT_EQ(ScanFinishedJobs(other, FailedJobPolicy::kRetry).pending.size(), 3u);
   fs::remove_all(out);
+}
+
+// Resume by config key (job.json config_key): with the base config and overrides unchanged no
+// job runs again and no config text is made for the scan; a changed base config value reruns
+// every job, a changed override value only its job; a base config edited in a comment only (key
+// changed, text not) and records of the version before the key (no config_key: compared by
+// config_hash) rerun none. After each resume the records equal a clean run's.
+TEST(BatchEngine, ConfigKeyDecidesWhichJobsRunAgain) {
+  const fs::path out = FreshDirectory("config_key");
+  const fs::path base = out.string() + "_base.yaml";
+  const std::string base_text = ReadWholeFile(kBase);
+  const std::string sweep = "sweep: {fake.value: [1, 2, 3, 4]}\n";
+  auto plan_of = [&](const std::string& text, const std::string& body) {
+    std::ofstream(base) << text;
+    const std::string batch = "batch_name: t\nkind: evaluate\nbase_config: " + base.string() +
+                              "\noutput_directory: " + out.string() +
+                              "\nsummary_columns: {value: /value, twice: /nested/list/1}\n" + body;
+    return PlanBatch(ParseBatchSpec(batch, "key.yaml"));
+  };
+  auto values = [](const BatchSummary& summary) {
+    std::vector<std::vector<std::string>> rows;
+    for (const JobRecord& r : summary.records) rows.push_back(r.summary_values);
+    return rows;
+  };
+  const BatchPlan plan = plan_of(base_text, sweep);
+  FakeRunner first;
+  const BatchSummary clean = RunAll(plan, first);
+  ASSERT_EQ(first.TotalCalls(), 4);
+
+  // Unchanged: every job finished by key; the scan makes no config text.
+  const BatchPlan again = plan_of(base_text, sweep);
+  const ResumeState state = ScanFinishedJobs(again, FailedJobPolicy::kRetry);
+  EXPECT_TRUE(state.pending.empty());
+  for (const PlannedJob& job : again.jobs) EXPECT_TRUE(job.config_text.empty()) << job.id;
+  FakeRunner unchanged;
+  EXPECT_EQ(values(RunAll(again, unchanged)), values(clean));
+  EXPECT_EQ(unchanged.TotalCalls(), 0);
+
+  // A comment in the base config: other key, same config text: reused.
+  FakeRunner commented;
+  RunAll(plan_of(base_text + "# only a comment\n", sweep), commented);
+  EXPECT_EQ(commented.TotalCalls(), 0);
+
+  // Records of the previous version (no config_key): compared by config hash, reused.
+  for (const PlannedJob& job : plan.jobs) {
+    json old = json::parse(ReadWholeFile(plan.RecordPath(job)));
+    ASSERT_EQ(old.at("config_key"), job.config_key);
+    old.erase("config_key");
+    WriteFileAtomically(plan.RecordPath(job), old.dump(2));
+  }
+  FakeRunner old_records;
+  EXPECT_EQ(values(RunAll(plan_of(base_text, sweep), old_records)), values(clean));
+  EXPECT_EQ(old_records.TotalCalls(), 0);
+
+  // One override value changed: only that job runs.
+  FakeRunner one_override;
+  const BatchSummary changed = RunAll(plan_of(base_text, "sweep: {fake.value: [1, 2, 7, 4]}\n"),
+                                      one_override);
+  EXPECT_EQ(one_override.TotalCalls(), 1);
+  EXPECT_EQ(changed.ran, 1);
+  EXPECT_EQ(changed.records[2].summary_values[0], "7.0");
+
+  // The base config's value of a key no override sets: every job runs again, and the records
+  // written now carry the new key, so the next resume reruns none.
+  std::string edited = base_text;
+  const auto at = edited.find("seed: 1");
+  ASSERT_NE(at, std::string::npos);
+  edited.replace(at, 7, "seed: 5");
+  const BatchPlan edited_plan = plan_of(edited, sweep);
+  FakeRunner rerun;
+  const BatchSummary after = RunAll(edited_plan, rerun);
+  EXPECT_EQ(rerun.TotalCalls(), 4);
+  EXPECT_EQ(values(after), values(clean));
+  for (const PlannedJob& job : edited_plan.jobs) {
+    EXPECT_EQ(ReadJobRecord(edited_plan.RecordPath(job))->config_key, job.config_key);
+    EXPECT_NE(ReadWholeFile(edited_plan.ConfigPath(job)).find("seed: 5"), std::string::npos);
+  }
+  FakeRunner settled;
+  RunAll(plan_of(edited, sweep), settled);
+  EXPECT_EQ(settled.TotalCalls(), 0);
+  fs::remove_all(out);
+  fs::remove(base);
 }
 
 TEST(BatchEngine, RunnerExceptionFailsOnlyThatJob) {

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
+#include <random>
 #include <sstream>
 
 #include "core/result_directory.h"
@@ -82,6 +84,122 @@ TEST(BatchJson, CountsJobsAndProvenance) {
   EXPECT_EQ(j["provenance"]["config_text"], plan.spec.text);
   EXPECT_EQ(j["provenance"]["command_line"], "frlq batch outputs.yaml");
   EXPECT_FALSE(j["provenance"]["git_commit"].get<std::string>().empty());
+}
+
+// batch.json is written by its own serializer (BatchJsonText, no JSON document built); its text
+// must be nlohmann's dump(2) of BatchJson, byte for byte. Property over 20 random summaries of
+// 0-12 records: strings with quotes, backslashes, every control character class, DEL, UTF-8 of
+// 2-4 bytes, empty strings; overrides nested objects/arrays of strings, integers, negative and
+// tiny and huge doubles, booleans and null; 0-3 summary values and pointers; wall times from 0
+// to 1e6 s. The provenance date is the only field allowed to differ (two clock reads).
+std::string RandomText(std::mt19937& rng) {
+  static const std::vector<std::string> kPieces = {
+      "a",  "Z9", " ", "\"", "\\", "\n", "\t", "\r", "\b", "\f", std::string(1, '\x01'),
+      std::string(1, '\x1f'), "\x7f", "\xc3\xa9", "\xe2\x82\xac", "\xf0\x9f\x98\x80", "/", "{}", ":", ","};
+  std::string text;
+  const int n = std::uniform_int_distribution<int>(0, 6)(rng);
+  for (int i = 0; i < n; ++i) {
+    text += kPieces[std::uniform_int_distribution<std::size_t>(0, kPieces.size() - 1)(rng)];
+  }
+  return text;
+}
+
+json RandomValue(std::mt19937& rng, int depth) {
+  switch (std::uniform_int_distribution<int>(0, depth > 0 ? 7 : 5)(rng)) {
+    case 0:
+      return RandomText(rng);
+    case 1:
+      return std::uniform_int_distribution<long long>(-1000000000000LL, 1000000000000LL)(rng);
+    case 2:
+      return std::uniform_real_distribution<double>(-1.0, 1.0)(rng) *
+             std::pow(10.0, std::uniform_int_distribution<int>(-12, 12)(rng));
+    case 3:
+      return std::uniform_int_distribution<int>(0, 1)(rng) == 1;
+    case 4:
+      return nullptr;
+    case 5:
+      return 0.25;
+    case 6: {
+      json array = json::array();
+      const int n = std::uniform_int_distribution<int>(0, 3)(rng);
+      for (int i = 0; i < n; ++i) array.push_back(RandomValue(rng, depth - 1));
+      return array;
+    }
+    default: {
+      json object = json::object();
+      const int n = std::uniform_int_distribution<int>(0, 3)(rng);
+      for (int i = 0; i < n; ++i) object[RandomText(rng) + "k"] = RandomValue(rng, depth - 1);
+      return object;
+    }
+  }
+}
+
+std::string WithoutDate(std::string text) {
+  const std::string key = "\"date_utc\": \"";
+  const auto at = text.find(key);
+  if (at != std::string::npos) text.erase(at + key.size(), 20);  // 2026-12-17T16:00:00Z
+  return text;
+}
+
+TEST(BatchJson, TextEqualsTheDumpOfTheDocumentOnRandomSummaries) {
+  const BatchPlan plan = Plan();
+  std::mt19937 rng(20261217);
+  for (int draw = 0; draw < 20; ++draw) {
+    BatchSummary summary;
+    const int count = std::uniform_int_distribution<int>(0, 12)(rng);
+    for (int i = 0; i < count; ++i) {
+      JobRecord r;
+      r.id = RandomText(rng);
+      r.index = std::uniform_int_distribution<int>(0, 100000)(rng);
+      r.kind = RandomText(rng);
+      r.base_config = RandomText(rng);
+      r.overrides = json::object();
+      const int overrides = std::uniform_int_distribution<int>(0, 3)(rng);
+      for (int o = 0; o < overrides; ++o) r.overrides[RandomText(rng) + "p"] = RandomValue(rng, 2);
+      r.config_hash = RandomText(rng);
+      r.config_key = RandomText(rng);
+      r.status = static_cast<JobStatus>(std::uniform_int_distribution<int>(0, 2)(rng));
+      r.exit_code = std::uniform_int_distribution<int>(-1, 255)(rng);
+      r.signal = std::uniform_int_distribution<int>(0, 64)(rng);
+      r.message = RandomText(rng) + RandomText(rng);
+      r.wall_time_s = std::uniform_int_distribution<int>(0, 3)(rng) == 0
+                          ? 0.0
+                          : std::uniform_real_distribution<double>(0.0, 1e6)(rng);
+      r.finished_utc = RandomText(rng);
+      r.host = RandomText(rng);
+      const int values = std::uniform_int_distribution<int>(0, 3)(rng);
+      for (int v = 0; v < values; ++v) r.summary_values.push_back(RandomText(rng));
+      r.summary_file = RandomText(rng);
+      const int pointers = std::uniform_int_distribution<int>(0, 3)(rng);
+      for (int v = 0; v < pointers; ++v) r.summary_pointers.push_back("/" + RandomText(rng));
+      r.reused = std::uniform_int_distribution<int>(0, 1)(rng) == 1;
+      summary.records.push_back(std::move(r));
+    }
+    CountRecords(summary);
+    summary.wall_time_s = std::uniform_real_distribution<double>(0.0, 100.0)(rng);
+    const std::string command = "frlq batch " + RandomText(rng);
+    const std::string fast = BatchJsonText(plan, summary, command);
+    const std::string reference = BatchJson(plan, summary, command).dump(2) + "\n";
+    ASSERT_EQ(WithoutDate(fast), WithoutDate(reference)) << "draw " << draw;
+    EXPECT_EQ(json::parse(fast)["jobs"].size(), static_cast<std::size_t>(count));
+  }
+}
+
+// Invalid UTF-8 (a job's stderr may hold any bytes) is replaced, never an exception that would
+// lose batch.json or the job's record.
+TEST(BatchJson, InvalidUtf8IsReplaced) {
+  const BatchPlan plan = Plan();
+  BatchSummary summary = Summary(plan);
+  summary.records[1].message = "bad \xff\xfe bytes";
+  const json j = json::parse(BatchJsonText(plan, summary, "cmd"));
+  EXPECT_EQ(j["jobs"][1]["message"], "bad \xef\xbf\xbd\xef\xbf\xbd bytes");
+  const fs::path record = fs::temp_directory_path() /
+                          ("frlq_batch_utf8_" + std::to_string(::getpid()) + ".json");
+  WriteJobRecord(record, summary.records[1]);
+  const auto back = ReadJobRecord(record);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->message, "bad \xef\xbf\xbd\xef\xbf\xbd bytes");
+  fs::remove(record);
 }
 
 TEST(BatchReport, JobTableAndGroupedPlot) {

@@ -18,13 +18,27 @@ namespace {
 
 const std::string kBase = std::string(FRLQ_SOURCE_DIR) + "/tests/data/batch/base_config.yaml";
 
+std::vector<int> AllJobs(const BatchPlan& plan) {
+  std::vector<int> indices;
+  for (const PlannedJob& job : plan.jobs) indices.push_back(job.index);
+  return indices;
+}
+
+// The plan with every job's config made (PlanBatch alone makes only the keys).
 BatchPlan Plan(const std::string& body) {
   const std::string text = "batch_name: t\nkind: evaluate\nbase_config: " + kBase +
                            "\noutput_directory: /tmp/frlq_batch_plan_test\n" + body;
-  return PlanBatch(ParseBatchSpec(text, "plan.yaml"));
+  BatchPlan plan = PlanBatch(ParseBatchSpec(text, "plan.yaml"));
+  GenerateConfigs(plan, AllJobs(plan));
+  return plan;
 }
 
 const OverrideSource kSource{"batch.yaml", "sweep.x", "base.yaml"};
+
+std::string ReadBase() {
+  std::ifstream in(kBase);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
 
 TEST(WithOverride, SetsAnExistingScalarAndLeavesTheInputAlone) {
   const YAML::Node root = YAML::Load("optimizer: {seed: 1, backend: nlopt}");
@@ -128,6 +142,8 @@ TEST(PlanBatch, SameFileGivesSameIdsAndConfigs) {
     EXPECT_EQ(first.jobs[i].id, second.jobs[i].id);
     EXPECT_EQ(first.jobs[i].config_text, second.jobs[i].config_text);
     EXPECT_EQ(first.jobs[i].config_hash, second.jobs[i].config_hash);
+    EXPECT_EQ(first.jobs[i].config_key, second.jobs[i].config_key);
+    EXPECT_EQ(first.jobs[i].config_key.size(), 16u);
     ids.insert(first.jobs[i].id);
   }
   EXPECT_EQ(ids.size(), first.jobs.size());  // unique
@@ -221,13 +237,80 @@ TEST(PlanBatch, MissingBaseConfigNamesTheBatchKey) {
   }
 }
 
-TEST(PlanBatch, OverrideIntoMissingSequenceIndexFailsAtPlanTime) {
+// PlanBatch makes no config text, so an invalid override path is found when the configs of the
+// jobs that will run are made (before `frlq batch` writes anything); the message names the
+// job's own sweep position, recovered from its index (here job 3 of a 2 x 2 sweep: [1]).
+TEST(PlanBatch, OverrideIntoMissingSequenceIndexFailsWhenConfigsAreGenerated) {
+  const std::string text = "batch_name: t\nkind: evaluate\nbase_config: " + kBase +
+                           "\noutput_directory: /tmp/frlq_batch_plan_test\n"
+                           "sweep:\n  stages.5.gain: [1, 2]\n  optimizer.seed: [1, 2]\n";
+  BatchPlan plan = PlanBatch(ParseBatchSpec(text, "plan.yaml"));
+  ASSERT_EQ(plan.jobs.size(), 4u);
+  EXPECT_TRUE(plan.jobs[3].config_text.empty());
   try {
-    Plan("sweep:\n  stages.5.gain: [1, 2]\n");
+    GenerateConfigs(plan, {3});
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("sweep.stages.5.gain[0]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sweep.stages.5.gain[1]"), std::string::npos) << e.what();
+    EXPECT_EQ(e.file(), "plan.yaml");
   }
+  EXPECT_THROW(ConfigTextOf(plan, plan.jobs[0]), InputError);
+  EXPECT_THROW(Plan("sweep:\n  stages.5.gain: [1, 2]\n"), InputError);
+}
+
+// The config key: the same for the same base config bytes, output folder and overrides; another
+// for any change of the base file (even a comment, which leaves the text alone), of an override
+// value (also of its type: quoted "3" against 3, or its style: flow against block), of the
+// output folder; ConfigTextOf makes the same text as GenerateConfigs.
+TEST(PlanBatch, ConfigKeyChangesWithEveryInputOfTheConfig) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("frlq_plan_key_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string base_text = ReadBase();
+  auto plan_with = [&](const std::string& base, const std::string& sweep,
+                       const std::string& output) {
+    std::ofstream(dir / "base.yaml") << base;
+    const std::string text = "batch_name: t\nkind: evaluate\nbase_config: " +
+                             (dir / "base.yaml").string() + "\noutput_directory: " + output +
+                             "\nsweep:\n" + sweep;
+    return PlanBatch(ParseBatchSpec(text, "plan.yaml"));
+  };
+  const std::string sweep = "  fake.value: [1, 2, '3']\n  models.carriage_offsets_m: [[0.0]]\n";
+  const BatchPlan reference = plan_with(base_text, sweep, "/tmp/o");
+  ASSERT_EQ(reference.jobs.size(), 3u);
+  std::set<std::string> keys;
+  for (const PlannedJob& job : reference.jobs) keys.insert(job.config_key);
+  EXPECT_EQ(keys.size(), 3u);
+
+  const BatchPlan same = plan_with(base_text, sweep, "/tmp/o");
+  const BatchPlan comment = plan_with(base_text + "# a comment\n", sweep, "/tmp/o");
+  const BatchPlan edited = plan_with(base_text + "extra: 1\n", sweep, "/tmp/o");
+  const BatchPlan elsewhere = plan_with(base_text, sweep, "/tmp/o2");
+  const BatchPlan quoted =
+      plan_with(base_text, "  fake.value: ['1', 2, '3']\n  models.carriage_offsets_m: [[0.0]]\n",
+                "/tmp/o");
+  const BatchPlan block = plan_with(
+      base_text, "  fake.value: [1, 2, '3']\n  models.carriage_offsets_m:\n    - - 0.0\n", "/tmp/o");
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(same.jobs[i].config_key, reference.jobs[i].config_key) << i;
+    EXPECT_NE(comment.jobs[i].config_key, reference.jobs[i].config_key) << i;
+    EXPECT_EQ(ConfigTextOf(comment, comment.jobs[i]), ConfigTextOf(reference, reference.jobs[i]));
+    EXPECT_NE(edited.jobs[i].config_key, reference.jobs[i].config_key) << i;
+    EXPECT_NE(elsewhere.jobs[i].config_key, reference.jobs[i].config_key) << i;
+    EXPECT_NE(block.jobs[i].config_key, reference.jobs[i].config_key) << i;
+  }
+  EXPECT_NE(quoted.jobs[0].config_key, reference.jobs[0].config_key);
+  EXPECT_EQ(quoted.jobs[1].config_key, reference.jobs[1].config_key);
+
+  BatchPlan generated = plan_with(base_text, sweep, "/tmp/o");
+  GenerateConfigs(generated, {0, 2});
+  EXPECT_TRUE(generated.jobs[1].config_text.empty());
+  for (int i : {0, 2}) {
+    const PlannedJob& job = generated.jobs[static_cast<std::size_t>(i)];
+    EXPECT_EQ(job.config_text, ConfigTextOf(reference, reference.jobs[static_cast<std::size_t>(i)]));
+    EXPECT_EQ(job.config_hash, StableHash(job.config_text));
+  }
+  std::filesystem::remove_all(dir);
 }
 
 // A sweep whose product passes the job limit (1,000,000) is refused before any job is expanded:
@@ -336,6 +419,7 @@ TEST(PlanBatch, ConfigTextEqualsTheCopyingDefinitionOnRandomConfigs) {
     BatchPlan plan;
     try {
       plan = PlanBatch(ParseBatchSpec(batch, "random.yaml"));
+      GenerateConfigs(plan, AllJobs(plan));
     } catch (const InputError&) {
       continue;  // an invalid path for this config (through a scalar, a missing index)
     }
