@@ -394,8 +394,9 @@ PYBIND11_MODULE(frlq, m) {
   // ---- Runs from config files ----
   m.def(
       "run_tuning",
-      [](const std::string& config_path) {
-        const TuningConfig config = LoadTuningConfig(config_path);
+      [](const std::string& config_path, std::optional<long long> verify) {
+        TuningConfig config = LoadTuningConfig(config_path);
+        if (verify) EnableVerification(config, *verify);  // as `frlq tune --verify N`
         TuningOutcome outcome;
         {
           py::gil_scoped_release release;
@@ -407,9 +408,11 @@ PYBIND11_MODULE(frlq, m) {
         d["design_values"] = outcome.design_values;
         return d;
       },
-      py::arg("config_path"),
+      py::arg("config_path"), py::arg("verify") = py::none(),
       "Runs `frlq tune CONFIG` without writing its output folder; returns result.json's content "
-      "(without provenance) as a dict plus status, message and design_values.");
+      "(without provenance) as a dict plus status, message and design_values. verify=N: the "
+      "global verification with N samples, as `frlq tune --verify N` (result['verification']; "
+      "N outside 1..100000 raises InputError).");
   m.def(
       "run_identification",
       [](const std::string& config_path) {

@@ -293,3 +293,13 @@ optimizer:
     # A budget stop is reported as such, not as convergence.
     assert out["optimizer"]["evaluations"] == 40
     assert out["optimizer"]["termination"] == "MAX_EVALUATIONS"
+    assert out["verification"] is None  # off unless asked for
+    # verify=N as `frlq tune --verify N`: the global verification, judged and seeded.
+    verified = frlq.run_tuning(str(config), verify=16)
+    v = verified["verification"]
+    assert v["samples"] == 16 and v["seed"] == 1 and v["dimension"] == 2
+    assert v["verdict"] in ("optimizer_best", "sample_better", "no_feasible_point")
+    assert v["constraint_tolerance"] == 1e-6
+    assert v["landscape"]["variables"] == ["kp_per_m", "kd_per_m_s"]
+    with pytest.raises(frlq.InputError, match="--verify"):
+        frlq.run_tuning(str(config), verify=0)
