@@ -6,7 +6,7 @@
 # then a resume of the finished local batch with one job record removed (9,999 finished).
 #
 #   scripts/benchmark_batch_load.sh [--jobs-count N] [--ranks "2 3"] [--coordinator-jobs C]
-#                                   [--sample-s S] [build_dir]
+#                                   [--sample-s S] [--resume-repeats K] [build_dir]
 #
 # --coordinator-jobs C is passed to the MPI runs (default 0: rank 0 only coordinates, so its CPU
 # is the coordination cost alone; "auto" leaves frlq's rule, under 16 ranks rank 0 runs jobs too).
@@ -18,16 +18,20 @@
 # at 10 %, 50 % and 90 % of the run and its peak (memory flat = no growth with the job count
 # beyond the job records); and whether summary.csv is right (N rows, every status ok, the value
 # column equal to the swept fake.value, the same rows locally and under MPI apart from
-# wall_time_s). At the end the three goals of issue 15 item 9 with their verdicts: coordinator
-# (rank 0) CPU per job <= 1 ms, worker RSS flat (90 % - 10 % <= 5 MB), resume < 1 s. Exit status
-# 1 when a summary is wrong or the resume takes 1 s or more.
-# FRLQ / FAKE_JOB override the programs (then nothing is built).
+# wall_time_s). The resume is repeated K (5) times, each with another job.json removed: wall and
+# CPU (user + system, /usr/bin/time) of every repeat, and the summary checked after each. At the
+# end the three goals of issue 15 item 9 with their verdicts: coordinator (rank 0) CPU per job
+# <= 1 ms, worker RSS flat (90 % - 10 % <= 5 MB), resume < 1 s wall in every repeat. Exit status
+# 1 when a summary is wrong or a resume takes 1 s or more.
+# FRLQ / FAKE_JOB override the programs (then nothing is built). Run it at low priority on a
+# shared machine: nice -n 15 scripts/benchmark_batch_load.sh build-dir.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 count=10000
 ranks="2 3"
 coordinator_jobs=0
 sample=0.1
+resume_repeats=5
 build=build
 while (($#)); do
   case "$1" in
@@ -35,12 +39,13 @@ while (($#)); do
     --ranks) ranks="$2"; shift ;;
     --coordinator-jobs) coordinator_jobs="$2"; shift ;;
     --sample-s) sample="$2"; shift ;;
+    --resume-repeats) resume_repeats="$2"; shift ;;
     *) build="$1" ;;
   esac
   shift
 done
 if [[ -z "${FRLQ:-}" ]]; then
-  cmake --build "$build" --target frlq batch_fake_frlq_job -j2 > /dev/null
+  nice -n 15 cmake --build "$build" --target frlq batch_fake_frlq_job -j1 > /dev/null
 fi
 frlq="$(realpath "${FRLQ:-$build/src/cli/frlq}")"
 fake="$(realpath "${FAKE_JOB:-$build/tests/batch/batch_fake_frlq_job}")"
@@ -161,21 +166,27 @@ for r in $ranks; do
   fi
 done
 
-# Resume: every job finished but one (its job.json removed).
+# Resume: every job finished but one (its job.json removed), repeated with another job each time.
 batch="$work/local.yaml"
-victim=$(find "$work/local/jobs" -mindepth 1 -maxdepth 1 -type d | sort | sed -n "$((count / 2))p")
-rm -f "$victim/job.json"
-start=$(date +%s.%N)
-"$frlq" batch "$batch" --job-executable "$fake" --jobs 2 > "$work/resume.out" 2> "$work/resume.err" || true
-end=$(date +%s.%N)
-resume=$(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.3f", b - a }')
-echo "resume  $((count - 1)) finished + 1 to run: $resume s; $(tail -1 "$work/resume.out")"
-check_summary resume "$work/local/summary.csv"
-if ! strip_wall_time "$work/local/summary.csv" | cmp -s - "$work/local.rows"; then
-  echo "resume summary: rows differ from the clean run"
-  status=1
-fi
-awk -v r="$resume" 'BEGIN { exit !(r < 1.0) }' || { echo "resume: $resume s, expected < 1 s"; status=1; }
+resume=0
+for ((k = 1; k <= resume_repeats; ++k)); do
+  victim=$(find "$work/local/jobs" -mindepth 1 -maxdepth 1 -type d | sort |
+             sed -n "$(((count * k) / (resume_repeats + 1) + 1))p")
+  rm -f "$victim/job.json"
+  /usr/bin/time -f "%e %U %S" -o "$work/resume.time" \
+    "$frlq" batch "$batch" --job-executable "$fake" --jobs 2 > "$work/resume.out" \
+    2> "$work/resume.err" || true
+  read -r wall user system < "$work/resume.time"
+  echo "resume $k: $((count - 1)) finished + 1 to run: wall $wall s, CPU $user user + $system system s;" \
+    "$(tail -1 "$work/resume.out")"
+  resume=$(awk -v a="$resume" -v b="$wall" 'BEGIN { print (b > a ? b : a) }')
+  check_summary "resume $k" "$work/local/summary.csv"
+  if ! strip_wall_time "$work/local/summary.csv" | cmp -s - "$work/local.rows"; then
+    echo "resume $k summary: rows differ from the clean run"
+    status=1
+  fi
+done
+awk -v r="$resume" 'BEGIN { exit !(r < 1.0) }' || { echo "resume: worst $resume s, expected < 1 s"; status=1; }
 
 # The three goals (issue 15 item 9), from the figures above.
 echo "goals:"
@@ -189,6 +200,6 @@ awk -v resume="$resume" '
     printf "  local engine: %.0f us/job\n", local_cpu
     if (workers) printf "  memory: worker RSS growth 10 -> 90 %% at most %.1f MB, local %.1f MB: %s (goal <= 5 MB)\n",
                         growth, local_growth, ((growth <= 5 && local_growth <= 5) ? "flat" : "NOT flat")
-    printf "  resume: %.3f s: %s (goal < 1 s)\n", resume, ((resume < 1) ? "met" : "NOT met")
+    printf "  resume: worst of the repeats %.3f s wall: %s (goal < 1 s)\n", resume, ((resume < 1) ? "met" : "NOT met")
   }' "$work/figures"
 exit "$status"

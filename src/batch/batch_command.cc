@@ -194,13 +194,13 @@ int RunBatchCommand(const BatchCommandOptions& options, std::ostream& out, std::
   local.parallel_jobs = options.parallel_jobs > 0
                             ? options.parallel_jobs
                             : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const ResumeState state = ScanFinishedJobs(plan, options.failed_jobs);
+  ResumeState state = ScanFinishedJobs(plan, options.failed_jobs);
   GenerateConfigs(plan, state.pending);  // before anything is written: may throw InputError
   const OutputLock batch_lock = ReserveBatchFolder(plan, state, options);
   ProgressReporter progress(static_cast<int>(plan.jobs.size()),
                             static_cast<int>(plan.jobs.size() - state.pending.size()), err,
                             DefaultProgress());
-  const BatchSummary summary = RunBatchLocally(plan, state, local, runner, &progress);
+  const BatchSummary summary = RunBatchLocally(plan, std::move(state), local, runner, &progress);
   WriteBatchOutputs(plan, summary, options.command_line);
   err << summary.FullReport();
   out << "batch " << plan.spec.batch_name << ": " << summary.BriefReport() << "; "

@@ -1,5 +1,9 @@
 #include "batch/batch_engine.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -29,20 +33,49 @@ bool SameConfig(const BatchPlan& plan, const PlannedJob& job, const JobRecord& r
   }
 }
 
+// The jobs folder, opened once for the scan (closed when done); -1 when it cannot be opened (a
+// new batch: nothing finished).
+class JobsFolder {
+ public:
+  explicit JobsFolder(const fs::path& path)
+      : fd_(::open(path.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC)) {}
+  ~JobsFolder() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  JobsFolder(const JobsFolder&) = delete;
+  JobsFolder& operator=(const JobsFolder&) = delete;
+  int fd() const { return fd_; }
+
+ private:
+  int fd_;
+};
+
 }  // namespace
 
 ResumeState ScanFinishedJobs(const BatchPlan& plan, FailedJobPolicy policy) {
   ResumeState state;
   state.reused.resize(plan.jobs.size());
+  // Paths relative to the jobs folder (plan.RecordPath and ResultDirectoryOf are below it): the
+  // kernel resolves two components per file instead of the whole path, and no fs::path is made.
+  const JobsFolder jobs(plan.OutputDirectory() / "jobs");
+  std::string relative;
   for (const PlannedJob& job : plan.jobs) {
-    std::optional<JobRecord> record = ReadJobRecord(plan.RecordPath(job));
+    std::optional<JobRecord> record;
+    if (jobs.fd() >= 0) {
+      relative.assign(job.id).append("/job.json");
+      record = ReadJobRecordAt(jobs.fd(), relative.c_str());
+    }
     bool finished = false;
     if (record && record->id == job.id && SameConfig(plan, job, *record)) {
       switch (record->status) {
         case JobStatus::kOk:
-        case JobStatus::kSpecNotMet:
-          finished = fs::is_directory(plan.ResultDirectoryOf(job));
+        case JobStatus::kSpecNotMet: {
+          relative.assign(job.id).append("/result");
+          struct stat status;
+          finished = ::fstatat(jobs.fd(), relative.c_str(), &status, 0) == 0 &&
+                     S_ISDIR(status.st_mode);
           break;
+        }
         case JobStatus::kFailed:
           finished = policy == FailedJobPolicy::kKeep;
           break;
@@ -152,7 +185,7 @@ bool LocalRunOptions::IsValid(std::string* error) const {
   return true;
 }
 
-BatchSummary RunBatchLocally(const BatchPlan& plan, const ResumeState& state,
+BatchSummary RunBatchLocally(const BatchPlan& plan, ResumeState state,
                              const LocalRunOptions& options, JobRunner& runner,
                              ProgressReporter* progress) {
   std::string error;
@@ -163,7 +196,7 @@ BatchSummary RunBatchLocally(const BatchPlan& plan, const ResumeState& state,
   BatchSummary summary;
   summary.records.resize(plan.jobs.size());
   for (std::size_t i = 0; i < plan.jobs.size(); ++i) {
-    if (state.reused[i]) summary.records[i] = *state.reused[i];
+    if (state.reused[i]) summary.records[i] = std::move(*state.reused[i]);
   }
   std::atomic<std::size_t> next{0};
   std::mutex records_mutex;

@@ -77,9 +77,10 @@ struct LocalRunOptions {
 };
 
 /// Runs `state.pending` (from ScanFinishedJobs) on `options.parallel_jobs` threads, each waiting
-/// on one job at a time, and reuses `state.reused`. `progress` may be null. Throws ContractError
+/// on one job at a time, and reuses `state.reused` (moved into the summary: pass the state with
+/// std::move when it is not needed afterwards). `progress` may be null. Throws ContractError
 /// for invalid options or a state of another plan.
-BatchSummary RunBatchLocally(const BatchPlan& plan, const ResumeState& state,
+BatchSummary RunBatchLocally(const BatchPlan& plan, ResumeState state,
                              const LocalRunOptions& options, JobRunner& runner,
                              ProgressReporter* progress);
 

@@ -245,9 +245,10 @@ JobRecord MakeJobRecord(const BatchPlan& plan, const PlannedJob& job, const JobO
 namespace {
 
 // The whole of a small file with open/read/close (no stream, no stat): nullopt when it cannot
-// be opened or read. The resume scan reads one per job.
-std::optional<std::string> ReadSmallFile(const fs::path& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+// be opened or read. The resume scan reads one per job, relative to the jobs folder
+// (`directory_fd`; AT_FDCWD for a path of its own).
+std::optional<std::string> ReadSmallFile(int directory_fd, const char* path) {
+  const int fd = ::openat(directory_fd, path, O_RDONLY | O_CLOEXEC);
   if (fd < 0) return std::nullopt;
   std::string text;
   char buffer[16384];
@@ -292,7 +293,7 @@ std::vector<std::string> ExtractSummaryValues(const fs::path& result_json,
   json result;
   // No columns: nothing to read.
   if (!columns.empty()) {
-    if (const std::optional<std::string> text = ReadSmallFile(result_json)) {
+    if (const std::optional<std::string> text = ReadSmallFile(AT_FDCWD, result_json.c_str())) {
       result = json::parse(*text, nullptr, /*allow_exceptions=*/false);
       if (result.is_discarded()) result = json();
     }
@@ -335,7 +336,11 @@ void WriteJobRecord(const fs::path& path, const JobRecord& record) {
 }
 
 std::optional<JobRecord> ReadJobRecord(const fs::path& path) {
-  const std::optional<std::string> text = ReadSmallFile(path);
+  return ReadJobRecordAt(AT_FDCWD, path.c_str());
+}
+
+std::optional<JobRecord> ReadJobRecordAt(int directory_fd, const char* path) {
+  const std::optional<std::string> text = ReadSmallFile(directory_fd, path);
   if (!text) return std::nullopt;
   try {
     return JobRecord::FromJson(json::parse(*text));

@@ -96,5 +96,9 @@ bool SummaryValuesMatch(const JobRecord& record, const BatchPlan& plan);
 /// Reads a job.json; nullopt when missing or unreadable (a torn or foreign file counts as no
 /// record, so the job runs again).
 std::optional<JobRecord> ReadJobRecord(const std::filesystem::path& path);
+/// The same for `path` relative to the open folder `directory_fd` (openat; AT_FDCWD: the working
+/// directory): the resume scan opens the jobs folder once instead of resolving its whole path
+/// for each of 10,000 records.
+std::optional<JobRecord> ReadJobRecordAt(int directory_fd, const char* path);
 
 }  // namespace frlq::batch

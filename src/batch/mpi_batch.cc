@@ -124,11 +124,11 @@ class Dispenser {
 BatchSummary Coordinate(const MpiSession& session, const BatchPlan& plan,
                         const MpiRunOptions& options, JobRunner& runner) {
   const auto start = std::chrono::steady_clock::now();
-  const ResumeState state = ScanFinishedJobs(plan, options.failed_jobs);
+  ResumeState state = ScanFinishedJobs(plan, options.failed_jobs);
   BatchSummary summary;
   summary.records.resize(plan.jobs.size());
   for (std::size_t i = 0; i < plan.jobs.size(); ++i) {
-    if (state.reused[i]) summary.records[i] = *state.reused[i];
+    if (state.reused[i]) summary.records[i] = std::move(*state.reused[i]);
   }
   ProgressReporter progress(static_cast<int>(plan.jobs.size()),
                             static_cast<int>(plan.jobs.size() - state.pending.size()), std::cerr,
