@@ -56,6 +56,10 @@ struct BatchSummary {
   /// Jobs the MPI coordinator (rank 0) ran at a time; 0: it only coordinated. Locally the same
   /// as parallel_jobs_per_process.
   int coordinator_jobs = 1;
+  /// MPI: CPU seconds rank 0's coordinating thread spent on worker messages (receiving,
+  /// decoding, storing a record, answering), its idle polling excluded: divided by the jobs run,
+  /// what each dispatch costs the coordinator, hence the job rate it can sustain. 0 locally.
+  double coordinator_message_cpu_s = 0.0;
 
   /// Every job ok.
   bool AllOk() const { return ok == static_cast<int>(records.size()); }

@@ -161,6 +161,7 @@ json BatchJson(const BatchPlan& plan, const BatchSummary& summary,
       {"processes", summary.processes},
       {"parallel_jobs_per_process", summary.parallel_jobs_per_process},
       {"coordinator_jobs", summary.coordinator_jobs},
+      {"coordinator_message_cpu_s", summary.coordinator_message_cpu_s},
       {"parameter_columns", plan.parameter_columns},
       {"summary_columns", summary_columns},
       {"provenance", Provenance::Now(command_line, plan.spec.file, plan.spec.text).ToJson()}};
@@ -367,6 +368,7 @@ std::string BatchJsonText(const BatchPlan& plan, const BatchSummary& summary,
   no_jobs.processes = summary.processes;
   no_jobs.parallel_jobs_per_process = summary.parallel_jobs_per_process;
   no_jobs.coordinator_jobs = summary.coordinator_jobs;
+  no_jobs.coordinator_message_cpu_s = summary.coordinator_message_cpu_s;
   json head = BatchJson(plan, no_jobs, command_line);
   head["jobs_total"] = summary.records.size();
   constexpr const char* kPlaceholder = "frlq-batch-json-jobs-placeholder";

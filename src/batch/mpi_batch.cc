@@ -1,5 +1,7 @@
 #include "batch/mpi_batch.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
@@ -156,6 +158,14 @@ BatchSummary Coordinate(const MpiSession& session, const BatchPlan& plan,
     });
   }
 
+  // CPU of this thread (clock_gettime(CLOCK_THREAD_CPUTIME_ID)), for the message handling's
+  // share of the coordinator's CPU (BatchSummary::coordinator_message_cpu_s).
+  auto thread_cpu_s = [] {
+    timespec now{};
+    ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+    return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+  };
+  double message_cpu_s = 0.0;
   int active_workers = session.size() - 1;
   std::string message;  // reused: no allocation per record
   const auto poll = std::chrono::duration<double>(options.poll_interval_s);
@@ -167,6 +177,7 @@ BatchSummary Coordinate(const MpiSession& session, const BatchPlan& plan,
       std::this_thread::sleep_for(poll);
       continue;
     }
+    const double handling_start = thread_cpu_s();
     const int source = status.MPI_SOURCE;
     if (status.MPI_TAG == kTagResult || status.MPI_TAG == kTagResultAndRequest) {
       int length = 0;
@@ -193,6 +204,7 @@ BatchSummary Coordinate(const MpiSession& session, const BatchPlan& plan,
                                std::to_string(status.MPI_TAG) + " from rank " +
                                std::to_string(source));
     }
+    message_cpu_s += thread_cpu_s() - handling_start;
   }
   for (auto& thread : local) thread.join();
   progress.Finish();
@@ -201,6 +213,7 @@ BatchSummary Coordinate(const MpiSession& session, const BatchPlan& plan,
   summary.processes = session.size();
   summary.parallel_jobs_per_process = options.parallel_jobs_per_rank;
   summary.coordinator_jobs = own_jobs;
+  summary.coordinator_message_cpu_s = message_cpu_s;
   summary.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   CountRecords(summary);
