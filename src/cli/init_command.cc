@@ -145,7 +145,13 @@ void AddInitCommand(CLI::App& root, std::vector<Command>& commands) {
   app->add_option("problem_dir", *directory, "directory to create (new or empty)")->required();
   // Accepted by every command (issue 13): init is instantaneous and prints nothing on stderr.
   app->add_flag("--quiet", *quiet, "nothing on stderr unless an error (init has no progress)");
-  commands.push_back({app, [directory] { return RunInitCommand(*directory); }});
+  // The closure owns the flag's storage: CLI11 writes through the reference given to add_flag
+  // while parsing, after this function has returned (a flag whose shared_ptr died here was a
+  // heap-use-after-free that ASan caught in cli_progress_quiet).
+  commands.push_back({app, [directory, quiet] {
+                        static_cast<void>(*quiet);  // nothing to silence: init has no progress
+                        return RunInitCommand(*directory);
+                      }});
 }
 
 }  // namespace frlq::cli
