@@ -321,11 +321,15 @@ const BaseConfig& LoadBaseConfig(BatchPlan& plan, const std::string& path,
                                  const std::string& batch_key) {
   auto found = plan.base_configs.find(path);
   if (found != plan.base_configs.end()) return found->second;
-  if (!fs::is_regular_file(path)) {
+  // The error_code overload: the throwing one raises filesystem_error (exit 3, "internal
+  // error") for a name the OS refuses, e.g. over 255 bytes (found by the batch_file fuzzer).
+  std::error_code error;
+  if (!fs::is_regular_file(path, error)) {
     throw InputError(plan.spec.file, batch_key, path,
                      "an existing config file (relative paths are relative to the working "
                      "directory " +
-                         fs::current_path().string() + ")");
+                         fs::current_path().string() + ")" +
+                         (error ? "; the system says: " + error.message() : std::string()));
   }
   const std::string text = ReadInputFile(path, InputFileKind::kConfig);
   const YamlView view = YamlView::LoadString(text, path);

@@ -84,7 +84,8 @@ int RunModelCommand(const ModelCommandOptions& options) {
   }
   // A bare model file (docs/model_format.md) is summarized alone; a problem directory adds its
   // design models and spec.
-  const bool bare_model = std::filesystem::is_regular_file(options.problem_directory);
+  std::error_code error;  // error_code overload: a refused name falls to LoadProblem's message
+  const bool bare_model = std::filesystem::is_regular_file(options.problem_directory, error);
   Problem problem;
   if (bare_model) {
     problem.truth = MechanicalNetwork::LoadFile(options.problem_directory);

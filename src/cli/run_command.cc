@@ -28,7 +28,8 @@ void AddRunCommand(CLI::App& root, std::vector<Command>& commands) {
            path = "configs/run_" +
                   std::filesystem::path(*problem).lexically_normal().filename().string() + ".yaml";
          }
-         if (!std::filesystem::exists(path)) {
+         std::error_code error;  // error_code overload: a refused name is bad input
+         if (!std::filesystem::exists(path, error)) {
            throw InputError(
                path, "", "",
                "a run config for problem " + *problem + " (pass --config or create this file)");

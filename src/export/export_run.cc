@@ -120,7 +120,8 @@ struct AnalysisContext {
 AnalysisContext LoadContext(const std::filesystem::path& folder) {
   AnalysisContext c;
   const std::filesystem::path config_path = folder / "config.yaml";
-  if (!std::filesystem::exists(config_path)) {
+  std::error_code error;  // error_code overloads: no filesystem_error for names the OS refuses
+  if (!std::filesystem::exists(config_path, error)) {
     c.reason = "no config.yaml in the result folder";
     return c;
   }
@@ -239,7 +240,8 @@ ExportOutcome RunExport(const ExportOptions& options) {
   if (!options.IsValid(&error)) throw InputError("command line", "", "", error);
   const std::filesystem::path folder = options.result_directory;
   const std::string controller_file = (folder / "controller.json").string();
-  if (!std::filesystem::is_regular_file(folder / "controller.json")) {
+  std::error_code status_error;  // error_code overload: a refused name is bad input, not exit 3
+  if (!std::filesystem::is_regular_file(folder / "controller.json", status_error)) {
     throw InputError(controller_file, "", options.result_directory,
                      "a result folder of `frlq tune` or `frlq evaluate` holding controller.json");
   }

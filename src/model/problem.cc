@@ -8,13 +8,18 @@ namespace frlq {
 
 Problem LoadProblem(const std::string& directory) {
   namespace fs = std::filesystem;
-  if (!fs::is_directory(directory)) {
+  // error_code overloads throughout: the throwing ones raise filesystem_error (exit 3) for a
+  // name the OS refuses, e.g. a component over 255 bytes.
+  std::error_code error;
+  if (!fs::is_directory(directory, error)) {
     throw InputError(directory, "", directory,
-                     "a problem directory containing model.yaml, design_model.yaml, spec.yaml");
+                     std::string("a problem directory containing model.yaml, design_model.yaml, "
+                                 "spec.yaml") +
+                         (error ? "; the system says: " + error.message() : std::string()));
   }
   for (const char* name : {"model.yaml", "design_model.yaml", "spec.yaml"}) {
     const fs::path file = fs::path(directory) / name;
-    if (!fs::is_regular_file(file)) {
+    if (!fs::is_regular_file(file, error)) {
       throw InputError(file.string(), "", "",
                        std::string("the problem file ") + name + " in " + directory +
                            " (missing; a problem directory needs model.yaml, design_model.yaml "

@@ -831,12 +831,11 @@ std::string WriteResultReport(const ResultReportRequest& request,
         previous_report = false;
       }
     }
-    const bool other_result = !previous_report && (fs::exists(fs::path(output) / "result.json") ||
-                                                   fs::exists(fs::path(output) / "fit.json") ||
-                                                   fs::exists(fs::path(output) / "batch.json") ||
-                                                   fs::exists(fs::path(output) / "run.json") ||
-                                                   fs::exists(fs::path(output) / "export.json") ||
-                                                   fs::exists(fs::path(output) / "frf.json"));
+    bool other_result = false;
+    for (const char* name :
+         {"result.json", "fit.json", "batch.json", "run.json", "export.json", "frf.json"}) {
+      if (!previous_report && fs::exists(fs::path(output) / name, error)) other_result = true;
+    }
     if (other_result) {
       throw InputError("command line", "--output", output,
                        "a new folder or a previous output of frlq report; this folder holds "

@@ -274,6 +274,8 @@ def cases(source):
     case("model_unknown_flag", M + ["--frobnicate"], file=None, match=r"frobnicate")
     case("model_problem_missing", ["model", "problems/no_such_problem"],
          file="problems/no_such_problem", match=r"exist|no such|missing|problem directory")
+    case("model_problem_name_too_long", ["model", "x" * 300], file=None,
+         match=r"xxxxxxxx.*problem directory")
     case("model_problem_is_file", ["model", CALIBRATED], file=CALIBRATED,
          match=r"director|folder|model.yaml|parameters")
     case("model_output_unknown", M + ["--output", "carriage_acceleration"], file=None,
@@ -763,6 +765,10 @@ def cases(source):
          r":\d+: 'reportt'")
     case("run_problem_missing", ["run", "problems/none"], file="problems/none",
          match=r"exist|no such|run config")
+    # A name over the OS limit (255 bytes): std::filesystem's throwing overloads raised
+    # filesystem_error ("File name too long"), exit 3; found by the batch_file fuzzer.
+    case("run_problem_name_too_long", ["run", "x" * 300], file=None,
+         match=r"configs/run_x+.*run config")
     case("run_output_results_root", R,
          [Edit(RUN, sub(r"^output_directory: .*$", "output_directory: results"))], RUN,
          r"output_directory|results")
@@ -773,6 +779,9 @@ def cases(source):
         case("batch_" + name, B, [Edit(BATCH, *ops)], BATCH, match, xfail=xfail)
 
     batch_case("unknown_key", add("parallel: 3\n"), match=r"parallel")
+    batch_case("base_config_name_too_long",
+               sub(r"configs/tune_iibm_frlq_peak.yaml", "configs/" + "y" * 300 + ".yaml"),
+               match=r"base_config.*existing config file.*File name too long")
     batch_case("duplicate_key", add("kind: evaluate\n"), match=r"kind.*duplicate")
     batch_case("duplicate_sweep_key", sub(r"^(  optimizer.seed: \[1, 2\])$", r"\1\n  optimizer.seed: [3]"),
                match=r"optimizer.seed.*duplicate")
