@@ -6,7 +6,7 @@
 #   scripts/test.sh                     both parts (what CI runs, issue 15 item 6)
 #   FRLQ_SANITIZERS=0 scripts/test.sh   the normal build only (a quick local check)
 # Cost of the sanitizer part on two cores: about 38 CPU-minutes to build from a cold cache
-# (ccache makes a rebuild a few minutes) and about 10 minutes for the suite.
+# (ccache makes a rebuild a few minutes) and 10-12 minutes for the suite (726 s at 0c5d2e3).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh --test

@@ -832,9 +832,11 @@ std::string WriteResultReport(const ResultReportRequest& request,
       }
     }
     bool other_result = false;
-    for (const char* name :
-         {"result.json", "fit.json", "batch.json", "run.json", "export.json", "frf.json"}) {
-      if (!previous_report && fs::exists(fs::path(output) / name, error)) other_result = true;
+    if (!previous_report) {
+      for (const char* name :
+           {"result.json", "fit.json", "batch.json", "run.json", "export.json", "frf.json"}) {
+        other_result = other_result || fs::exists(fs::path(output) / name, error);
+      }
     }
     if (other_result) {
       throw InputError("command line", "--output", output,
