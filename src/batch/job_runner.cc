@@ -193,6 +193,9 @@ JobOutcome SubprocessJobRunner::Run(const JobRequest& request) {
   for (const auto& a : options_.leading_arguments) arguments.push_back(a);
   arguments.push_back(JobKindName(request.kind));
   arguments.push_back(request.config_path.string());
+  // No progress line: a job's stderr.txt and job.json's message keep only what went wrong
+  // (every job kind, tune | evaluate | identify, takes --quiet).
+  arguments.push_back("--quiet");
   std::vector<char*> argv;
   for (auto& a : arguments) argv.push_back(a.data());
   argv.push_back(nullptr);

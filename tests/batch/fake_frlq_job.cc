@@ -19,13 +19,15 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <thread>
 
 #include "core/result_directory.h"
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::cerr << "usage: fake_frlq_job <kind> <config.yaml>\n";
+  // The batch runner passes --quiet, as it does to frlq; anything else is a runner bug.
+  if (argc != 4 || std::string(argv[3]) != "--quiet") {
+    std::cerr << "usage: fake_frlq_job <kind> <config.yaml> --quiet\n";
     return 2;
   }
   YAML::Node config;

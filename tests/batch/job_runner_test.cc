@@ -62,6 +62,20 @@ pid_t ReadPid(const fs::path& file, std::chrono::milliseconds timeout) {
   return -1;
 }
 
+// frlq <kind> <config> --quiet: without --quiet, every successful job's stderr.txt (and the
+// message in job.json) would hold its progress lines.
+TEST(SubprocessJobRunnerTest, JobGetsKindConfigAndQuiet) {
+  const fs::path dir = FreshDirectory("arguments");
+  const fs::path arguments_file = dir / "arguments.txt";
+  SubprocessJobRunner runner = ShellRunner("echo \"$#|$1|$2|$3\" > " + arguments_file.string());
+  const JobOutcome outcome = runner.Run(Request(dir));
+  ASSERT_EQ(outcome.exit_code, 0);
+  std::ifstream in(arguments_file);
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line, "3|evaluate|" + (dir / "config.yaml").string() + "|--quiet");
+}
+
 TEST(SubprocessJobRunnerTest, StrayProcessesOfAFinishedJobAreKilled) {
   const fs::path dir = FreshDirectory("stray");
   const std::string pid_file = (dir / "stray.pid").string();
