@@ -134,20 +134,15 @@ std::string SummaryCsvText(const BatchPlan& plan, const BatchSummary& summary) {
   return out;
 }
 
-json BatchJson(const BatchPlan& plan, const BatchSummary& summary,
-               const std::string& command_line) {
-  // Built by moves: an initializer list would copy every record once more (a resume of 10,000
-  // jobs spent most of its output time copying them).
-  json jobs = json::array();
-  jobs.get_ref<json::array_t&>().reserve(summary.records.size());
-  for (const auto& r : summary.records) {
-    json j = r.ToJson();
-    j["reused"] = r.reused;
-    jobs.push_back(std::move(j));
-  }
+namespace {
+
+// Every key of batch.json but "jobs", read from the summary itself (no copy of it without its
+// records that a field added later could miss).
+json BatchJsonWithoutJobs(const BatchPlan& plan, const BatchSummary& summary,
+                          const std::string& command_line) {
   json summary_columns = json::object();
   for (const auto& c : plan.spec.summary_columns) summary_columns[c.name] = c.json_pointer;
-  json batch{
+  return json{
       {"batch_name", plan.spec.batch_name},
       {"kind", JobKindName(plan.spec.kind)},
       {"jobs_total", summary.records.size()},
@@ -165,6 +160,22 @@ json BatchJson(const BatchPlan& plan, const BatchSummary& summary,
       {"parameter_columns", plan.parameter_columns},
       {"summary_columns", summary_columns},
       {"provenance", Provenance::Now(command_line, plan.spec.file, plan.spec.text).ToJson()}};
+}
+
+}  // namespace
+
+json BatchJson(const BatchPlan& plan, const BatchSummary& summary,
+               const std::string& command_line) {
+  // Built by moves: an initializer list would copy every record once more (a resume of 10,000
+  // jobs spent most of its output time copying them).
+  json jobs = json::array();
+  jobs.get_ref<json::array_t&>().reserve(summary.records.size());
+  for (const auto& r : summary.records) {
+    json j = r.ToJson();
+    j["reused"] = r.reused;
+    jobs.push_back(std::move(j));
+  }
+  json batch = BatchJsonWithoutJobs(plan, summary, command_line);
   batch["jobs"] = std::move(jobs);
   return batch;
 }
@@ -357,20 +368,7 @@ std::string BatchJsonText(const BatchPlan& plan, const BatchSummary& summary,
   // Everything but the jobs through nlohmann, with a placeholder the records replace. It is
   // found with the line break and indentation before the top-level key: a string value cannot
   // hold a raw line break (the dump escapes it), so nothing else matches.
-  BatchSummary no_jobs;
-  no_jobs.ok = summary.ok;
-  no_jobs.spec_not_met = summary.spec_not_met;
-  no_jobs.failed = summary.failed;
-  no_jobs.ran = summary.ran;
-  no_jobs.reused = summary.reused;
-  no_jobs.wall_time_s = summary.wall_time_s;
-  no_jobs.mode = summary.mode;
-  no_jobs.processes = summary.processes;
-  no_jobs.parallel_jobs_per_process = summary.parallel_jobs_per_process;
-  no_jobs.coordinator_jobs = summary.coordinator_jobs;
-  no_jobs.coordinator_message_cpu_s = summary.coordinator_message_cpu_s;
-  json head = BatchJson(plan, no_jobs, command_line);
-  head["jobs_total"] = summary.records.size();
+  json head = BatchJsonWithoutJobs(plan, summary, command_line);
   constexpr const char* kPlaceholder = "frlq-batch-json-jobs-placeholder";
   head["jobs"] = kPlaceholder;
   const std::string text = head.dump(2, ' ', false, json::error_handler_t::replace);
