@@ -7,15 +7,17 @@ takes a screenshot; the page passes when
                 number of <canvas class="frlq-chart"> in the file, and no data-chart-errors;
   * console:    Chromium logged no console message with "Uncaught" or "error" in it;
   * screenshot: the PNG (decoded here with zlib/struct) is not blank: > 1 % non-white pixels,
-                >= 16 distinct colours, and chart ink (pixels of the first two palette colours
-                of html_report.cc) present, i.e. curves were actually drawn;
+                >= 16 distinct colours, and chart ink (pixels of each of the first two palette
+                colours of html_report.cc that the page's chart data names) present, i.e.
+                curves were actually drawn;
   * content:    (with --expect-text) the DOM after the scripts ran contains each given text,
                 e.g. a section's heading or a chart's title (its canvas aria-label).
 
 Usage:
   check_report_in_browser.py PAGE.html [...]            check pages; exit 0 iff all pass
   check_report_in_browser.py --self-test --sample-program PROG --work-dir DIR
-      runs PROG DIR (tests/report/report_browser_sample.cc), requires good.html to pass and each
+      runs PROG DIR (tests/report/report_browser_sample.cc), requires good.html and
+      one_series.html (one chart, one colour) to pass and each
       deliberately broken page to fail in the check that should catch it (proves the checker
       detects a missing or throwing chart script, uncaught errors and blank pages).
 Exit status: 0 pass, 1 check failed, 2 usage error or Chromium missing.
@@ -230,8 +232,11 @@ def check_page(chromium, page, screenshot_path, expected_texts=()):
         if stats["distinct_colours"] < MIN_DISTINCT_COLOURS:
             failures["screenshot"].append(f"only {stats['distinct_colours']} distinct colours")
         if canvases > 0:
+            # Ink is required of each palette colour the page's chart data names: a report with
+            # one design draws no second (orange) series, and must not fail for it.
+            named = {name for name in INK_COLOURS if f'"color":"{name}"' in source.lower()}
             for name, count in stats["ink"].items():
-                if count < MIN_INK_PIXELS:
+                if name in named and count < MIN_INK_PIXELS:
                     failures["screenshot"].append(
                         f"no chart ink: {count} pixels of {name} (< {MIN_INK_PIXELS})")
     return {k: v for k, v in failures.items() if v}, info
@@ -305,7 +310,8 @@ def main():
         subprocess.run([args.sample_program, args.work_dir], check=True)
         broken = {"no_chart_js.html": "dom", "chart_throws.html": "dom",
                   "uncaught_error.html": "console", "blank_page.html": "screenshot"}
-        pages = [os.path.join(args.work_dir, "good.html")] + \
+        pages = [os.path.join(args.work_dir, "good.html"),
+                 os.path.join(args.work_dir, "one_series.html")] + \
             [os.path.join(args.work_dir, name) for name in broken]
         expectations = {os.path.join(args.work_dir, name): check for name, check in broken.items()}
     if not pages:

@@ -4,6 +4,8 @@
 //   chart_throws.html    Chart replaced by a constructor that throws;
 //   uncaught_error.html  charts draw, then an uncaught JavaScript error;
 //   blank_page.html      charts draw but the page is invisible (CSS), so the screenshot is blank;
+//   one_series.html      one chart with one series (a single-design report has no second
+//                        palette colour); the checker must accept it;
 // the checker must reject each of the broken pages (proves it detects those failures).
 // Usage: frlq_report_browser_sample <output directory>
 #include <cmath>
@@ -132,6 +134,22 @@ HtmlReport BuildSampleReport(const HtmlReportOptions& options) {
   return report;
 }
 
+// One chart with one series, as a report on a single design draws: only the first palette colour.
+HtmlReport BuildOneSeriesReport() {
+  HtmlReport report("Sample report with one design", {});
+  report.AddParagraph("One step response, one colour.");
+  std::vector<double> t;
+  for (int k = 0; k < 1500; ++k) t.push_back(k * 1e-3);
+  Plot step;
+  step.title = "Step response";
+  step.x_label = "time [s]";
+  step.y_label = "carriage position [mm]";
+  step.series.push_back({"tuned FRLQ", t, StepResponse(t, 0.7, 40.0, 100.0), SeriesStyle::kLine, ""});
+  step.horizontal_lines.push_back({"overshoot limit 5 %", 105.0, LineStyle::kDashed, ""});
+  report.AddPlot(step);
+  return report;
+}
+
 // Inserts `insertion` before the first occurrence of `anchor`; fails loudly if it is absent.
 std::string InsertBefore(std::string html, const std::string& anchor,
                          const std::string& insertion) {
@@ -170,7 +188,8 @@ int main(int argc, char** argv) {
     frlq::WriteFileAtomically(
         dir / "blank_page.html",
         InsertBefore(good, "</head>", "<style>body { visibility: hidden; }</style>\n"));
-    std::cout << "wrote 5 pages to " << dir.string() << " (good.html: " << good.size() << " bytes, "
+    BuildOneSeriesReport().WriteFile(dir / "one_series.html");
+    std::cout << "wrote 6 pages to " << dir.string() << " (good.html: " << good.size() << " bytes, "
               << report.plot_count() << " plots)\n";
   } catch (const std::exception& error) {
     std::cerr << "frlq_report_browser_sample: " << error.what() << "\n";
