@@ -116,6 +116,7 @@ py::dict SolutionDict(const RiccatiSolution& s) {
   d["condition_estimate"] = s.condition_estimate;
   d["forward_error_estimate"] = s.forward_error_estimate;
   d["gain_error_estimate"] = s.gain_error_estimate;
+  d["gain_error_norm_estimate"] = s.gain_error_norm_estimate;
   d["inverse_separation"] = s.inverse_separation;
   d["method"] = s.method;
   return d;

@@ -46,6 +46,9 @@ def test_care_double_integrator_closed_form():
             assert np.all(s["closed_loop_poles"].real < 0)
             assert s["relative_residual"] <= 1e-10
             assert s["method"] in ("schur", "schur-unbalanced", "newton-restart")
+            # The two gain error estimates bracket the actual error (riccati.h).
+            assert 0 <= s["gain_error_estimate"] <= s["gain_error_norm_estimate"]
+            assert rel(s["K"], expected) <= 20 * s["gain_error_norm_estimate"] + 1e-15
 
 
 def test_dare_scalar_closed_form():

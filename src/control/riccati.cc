@@ -885,7 +885,8 @@ constexpr double kNearAxisTolerance = 4 * kEps;
 
 // Condition and forward error estimates of an iterate (step 10 of the method).
 struct Assessment {
-  double condition = 0.0, forward_error = 0.0, gain_error = 0.0, theta = 0.0;
+  double condition = 0.0, forward_error = 0.0, gain_error = 0.0, gain_error_norm = 0.0,
+         theta = 0.0;
 };
 
 Assessment Assess(const Problem& p, const Eigen::VectorXd& d, const Iterate& best) {
@@ -920,29 +921,45 @@ Assessment Assess(const Problem& p, const Eigen::VectorXd& d, const Iterate& bes
   // First-order error of the gain from the same correction dX: CARE dK = R^-1 B' dX; DARE
   // dK = (R + B'XB)^-1 B' dX (A - BK). K is often far better conditioned than X (CAREX 2.8 at
   // eps = 1e-6: X error 4e-4, K error 3e-10, both predicted), and K is what a design uses.
+  //
+  // The first-order estimate takes the direction of dX from the rounded residual. When that
+  // residual is rounding noise (stiff chains, Schur X with no Newton step left to take), its
+  // direction is not the error's, and B' can annihilate most of it: measured on the chain and
+  // CAREX collections, the actual K error was up to 1e7 times the first-order estimate. The
+  // norm-based estimate ||M|| ||dX|| / ||K|| (M the map X -> K) ignores the direction; it is
+  // reported beside the first one (gain_error_norm_estimate), not used for acceptance, because
+  // it overestimates by up to ~1e5 when B' does annihilate the error (CAREX 4.1: 1.8e-5 for an
+  // actual 3.8e-9), and would then refuse good gains.
   double gain_error = std::numeric_limits<double>::infinity();
+  double gain_error_norm = std::numeric_limits<double>::infinity();
   if (solved_correction) {
     Eigen::MatrixXd dK;
     double natural_scale = 0.0;  // size of the map X -> K times ||X||
+    double correction_to_gain = 0.0;  // ||M||_F (times ||A - BK||_F for DARE)
     if (!p.discrete) {
       const Eigen::MatrixXd map = p.r_factor.solve(p.B.transpose());
       dK = map * correction;
-      natural_scale = map.norm() * x_norm;
+      correction_to_gain = map.norm();
     } else {
       Eigen::MatrixXd S = p.R + p.B.transpose() * best.X * p.B;
       S = 0.5 * (S + S.transpose()).eval();
       const Eigen::MatrixXd map = S.ldlt().solve(p.B.transpose());
       const Eigen::MatrixXd closed_loop = p.A - p.B * best.K;
       dK = map * correction * closed_loop;
-      natural_scale = map.norm() * x_norm * closed_loop.norm();
+      correction_to_gain = map.norm() * closed_loop.norm();
     }
+    natural_scale = correction_to_gain * x_norm;
     // A gain far below its natural scale (DAREX 4.1: K = 0 exactly, computed as 1e-18) has no
     // meaningful relative error; it is measured against kGainScaleFloor times that scale.
     const double k_scale = std::max(best.K.norm(), kGainScaleFloor * natural_scale);
     gain_error = k_scale > 0.0 ? dK.norm() / k_scale : 0.0;
     if (!std::isfinite(gain_error)) gain_error = std::numeric_limits<double>::infinity();
+    gain_error_norm = k_scale > 0.0 ? correction_to_gain * correction.norm() / k_scale : 0.0;
+    if (!std::isfinite(gain_error_norm)) gain_error_norm = std::numeric_limits<double>::infinity();
+    gain_error_norm = std::max(gain_error_norm, gain_error);
   }
   a.gain_error = gain_error;
+  a.gain_error_norm = gain_error_norm;
   return a;
 }
 
@@ -1336,6 +1353,7 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o, SchurPrecision p
       // The extended iterate is rounded to double on return: add that rounding (one ulp).
       extended_assessment.forward_error += kEps;
       extended_assessment.gain_error += kEps;
+      extended_assessment.gain_error_norm += kEps;
       if (extended.parts.relative <= o.relative_residual_tolerance &&
           extended_assessment.gain_error <= o.max_forward_error_estimate &&
           (would_refuse || extended_assessment.gain_error < assessment.gain_error)) {
@@ -1359,6 +1377,7 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o, SchurPrecision p
   out.solution.condition_estimate = condition;
   out.solution.forward_error_estimate = forward_error;
   out.solution.gain_error_estimate = gain_error;
+  out.solution.gain_error_norm_estimate = assessment.gain_error_norm;
   out.solution.inverse_separation = theta;
   out.solution.method = method;
 

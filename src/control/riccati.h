@@ -185,6 +185,16 @@ struct RiccatiSolution {
   /// ||A - BK||), so a gain that is zero to rounding (DAREX 4.1) is not "100% wrong".
   /// Compared with RiccatiOptions::max_forward_error_estimate.
   double gain_error_estimate = 0.0;
+  /// Norm-based estimate of the same relative gain error, ||M||_F ||dX||_F / (gain scale), with
+  /// M the map X -> K (CARE R^-1 B'; DARE (R + B'XB)^-1 B' times ||A - BK||_F); >=
+  /// gain_error_estimate. It ignores the direction of dX, which the first-order estimate takes
+  /// from the rounded residual: when that residual is rounding noise the first-order estimate
+  /// can be far too low (measured on the CAREX, chain and wide-spectrum collections: actual K
+  /// error up to 1e7 times gain_error_estimate (CAREX 2.7 at eps = 1e-9; 1.7e6 on the stiff
+  /// chains), at most 11 times this one), while this one can
+  /// be far too high (up to ~1e5 times the actual error). Read the two as a range; only
+  /// gain_error_estimate is compared with max_forward_error_estimate.
+  double gain_error_norm_estimate = 0.0;
   /// theta = ||Omega^{-1}||_2 for the closed-loop Lyapunov (Stein) operator Omega; 1/theta is
   /// the separation sep(A_c', -A_c) (discrete: sep of the Stein operator).
   double inverse_separation = 0.0;

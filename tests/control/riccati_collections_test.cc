@@ -49,6 +49,11 @@ const std::set<std::string> kKnownFalseClaims = {};
 
 // The accuracy requirement on the gain, relative Frobenius norm.
 constexpr double kGainTolerance = 1e-8;
+// The norm-based gain error estimate must not be beaten by more than this factor (it is an
+// estimate, not a rigorous bound: measured at most 11 (wide-spectrum CARE) when it was
+// introduced; the first-order gain_error_estimate alone was beaten by up to 1e7 on CAREX and
+// 1.7e6 on the chains).
+constexpr double kGainNormEstimateFactor = 20.0;
 // The reference itself is exact to ~1e-30 and then rounded to double: 1e-16 relative.
 // Symmetry: the solver symmetrizes, so X = X' to rounding.
 constexpr double kSymmetryTolerance = 1e-14;
@@ -118,12 +123,14 @@ void ExpectProperties(bool discrete, const RiccatiSolution& s, const MatrixXd& A
   // 0 (DAREX 2.3, closed-form-like data), never negative or NaN.
   EXPECT_GE(s.forward_error_estimate, 0.0);
   EXPECT_GE(s.gain_error_estimate, 0.0);
+  EXPECT_GE(s.gain_error_norm_estimate, s.gain_error_estimate);
 }
 
 // Solves every case of a collection, checks K against the reference and prints a summary.
 void CheckCollection(const std::string& file, bool discrete, int minimum_solved) {
   const nlohmann::json data = Load(file);
-  double worst = 0.0, worst_x = 0.0, worst_estimate_ratio = 0.0;
+  double worst = 0.0, worst_x = 0.0, worst_estimate_ratio = 0.0, worst_gain_ratio = 0.0,
+         worst_gain_norm_ratio = 0.0;
   std::string worst_name;
   int solved = 0;
   std::vector<std::string> refused;
@@ -176,17 +183,32 @@ void CheckCollection(const std::string& file, bool discrete, int minimum_solved)
     if (s.forward_error_estimate > 0.0) {
       worst_estimate_ratio = std::max(worst_estimate_ratio, x_error / s.forward_error_estimate);
     }
-    std::printf("  %-26s n=%3d  K err %.1e (est %.1e)  X err %.1e (est %.1e)  cond %.1e  "
-                "steps %d  %s%s\n",
-                name.c_str(), static_cast<int>(A.rows()), k_check, s.gain_error_estimate, x_error,
+    // The range [gain_error_estimate, gain_error_norm_estimate] should hold the actual error
+    // (within kGainNormEstimateFactor above; K = 0 exactly is measured on another scale).
+    if (K_ref.norm() > 0.0) {
+      EXPECT_LE(k_check, kGainNormEstimateFactor * s.gain_error_norm_estimate + 1e-300)
+          << "K error " << k_check << ", norm-based estimate " << s.gain_error_norm_estimate;
+      if (s.gain_error_estimate > 0.0) {
+        worst_gain_ratio = std::max(worst_gain_ratio, k_check / s.gain_error_estimate);
+      }
+      if (s.gain_error_norm_estimate > 0.0) {
+        worst_gain_norm_ratio =
+            std::max(worst_gain_norm_ratio, k_check / s.gain_error_norm_estimate);
+      }
+    }
+    std::printf("  %-26s n=%3d  K err %.1e (est %.1e, norm est %.1e)  X err %.1e (est %.1e)  "
+                "cond %.1e  steps %d  %s%s\n",
+                name.c_str(), static_cast<int>(A.rows()), k_check, s.gain_error_estimate,
+                s.gain_error_norm_estimate, x_error,
                 s.forward_error_estimate, s.condition_estimate, s.refinement_steps,
                 s.method.c_str(), indefinite ? "  (allow_indefinite_q)" : "");
   }
   std::printf("[%s] %s: %d/%d solved, worst relative K error %.2e (%s), worst X error %.2e, "
-              "worst (X error / forward error estimate) %.2g\n",
+              "worst (X error / forward error estimate) %.2g, worst (K error / gain error "
+              "estimate) %.2g, worst (K error / norm-based gain error estimate) %.2g\n",
               discrete ? "DARE" : "CARE", file.c_str(), solved,
               static_cast<int>(data["cases"].size()), worst, worst_name.c_str(), worst_x,
-              worst_estimate_ratio);
+              worst_estimate_ratio, worst_gain_ratio, worst_gain_norm_ratio);
   for (const std::string& r : refused) std::printf("  REFUSED %s\n", r.c_str());
   EXPECT_GE(solved, minimum_solved) << "regression: fewer cases solved than when recorded";
 }
