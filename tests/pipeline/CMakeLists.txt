@@ -58,5 +58,13 @@ if(TARGET frlq::pipeline)
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_problem_test.sh $<TARGET_FILE:frlq>
                      ${PROJECT_SOURCE_DIR} two_mass_belt)
     set_tests_properties(pipeline_run_two_mass_belt PROPERTIES TIMEOUT 600 LABELS end_to_end)
+    # `frlq evaluate` on 30 random two-mass plants, designs and rates against a closed-loop
+    # simulation that shares no code with frlq (plant written from its physics in numpy).
+    add_test(NAME pipeline_independent_evaluation_check
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/independent_evaluation_check.py
+                     $<TARGET_FILE:frlq> ${CMAKE_CURRENT_BINARY_DIR}/independent_evaluation_check
+                     --draws 30 --seed 2)
+    set_tests_properties(pipeline_independent_evaluation_check PROPERTIES TIMEOUT 600
+                         LABELS end_to_end)
   endif()
 endif()
