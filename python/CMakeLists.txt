@@ -64,5 +64,18 @@ print(frlq.__file__, frlq.solve_care(-numpy.eye(1), numpy.eye(1), numpy.eye(1), 
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(python_example_step_response PROPERTIES
                          ENVIRONMENT "${FRLQ_PYTHON_TEST_ENV}")
+    # `frlq evaluate` on 30 random 13-state IIBM plants against the independent closed-loop
+    # simulation of tests/pipeline (the plant's matrices from this module; the two-mass variant,
+    # with the plant written from its physics, is registered in tests/pipeline).
+    if(TARGET frlq)
+      add_test(NAME pipeline_independent_evaluation_check_iibm
+               COMMAND ${Python3_EXECUTABLE}
+                       ${PROJECT_SOURCE_DIR}/tests/pipeline/independent_evaluation_check.py
+                       $<TARGET_FILE:frlq> ${CMAKE_BINARY_DIR}/python/independent_evaluation_check
+                       --draws 30 --seed 3 --problem iibm_axis1
+                       --python-module-dir ${CMAKE_BINARY_DIR}/python)
+      set_tests_properties(pipeline_independent_evaluation_check_iibm PROPERTIES
+                           TIMEOUT 600 LABELS end_to_end)
+    endif()
   endif()
 endif()
