@@ -149,6 +149,17 @@ def dominant_eigenvalue(M, measure):
     return float(measure(w[i])), kappa * np.finfo(float).eps * np.linalg.norm(M, 2)
 
 
+def log_uniform(rng, low, high):
+    return math.exp(rng.uniform(math.log(low), math.log(high)))
+
+
+def log_uniform_weights(rng, alpha_range, q_range):
+    """FRLQ weights alpha in alpha_range (s), beta/alpha in [2, 50], q in q_range; r = 1."""
+    alpha = log_uniform(rng, *alpha_range)
+    return dict(alpha_s=alpha, beta_s=alpha * log_uniform(rng, 2.0, 50.0),
+                q=log_uniform(rng, *q_range))
+
+
 class TwoMassBelt:
     """problems/two_mass_belt with the plant written out here (two_mass_plant)."""
     name, design_model = "two_mass_belt", "rigid"
@@ -167,10 +178,7 @@ class TwoMassBelt:
         return two_mass_plant(parameters)
 
     def draw_designs(self, rng):
-        alpha = math.exp(rng.uniform(math.log(0.003), math.log(0.05)))
-        frlq_weights = dict(alpha_s=alpha,
-                            beta_s=alpha * math.exp(rng.uniform(math.log(2), math.log(50))),
-                            q=math.exp(rng.uniform(math.log(1e2), math.log(1e6))))
+        frlq_weights = log_uniform_weights(rng, (0.003, 0.05), (1e2, 1e6))
         pd = dict(kp_per_m=rng.uniform(20.0, 400.0), kd_per_m_s=rng.uniform(1.0, 30.0))
         return frlq_weights, pd
 
@@ -220,10 +228,7 @@ class IibmAxis:
             frlq_weights = dict(alpha_s=alpha, beta_s=alpha * 23.0 * rng.uniform(0.8, 1.25),
                                 q=742.0 * rng.uniform(0.8, 1.25))
         else:
-            alpha = math.exp(rng.uniform(math.log(0.002), math.log(0.05)))
-            frlq_weights = dict(alpha_s=alpha,
-                                beta_s=alpha * math.exp(rng.uniform(math.log(2), math.log(50))),
-                                q=math.exp(rng.uniform(math.log(1e2), math.log(1e5))))
+            frlq_weights = log_uniform_weights(rng, (0.002, 0.05), (1e2, 1e5))
         pd = dict(kp_per_m=rng.uniform(10.0, 300.0), kd_per_m_s=rng.uniform(0.5, 20.0))
         return frlq_weights, pd
 
