@@ -20,7 +20,7 @@ struct BatchCommandOptions {
   FailedJobPolicy failed_jobs = FailedJobPolicy::kRetry;
   /// List the jobs and whether each would run, write nothing.
   bool dry_run = false;
-  /// Program that runs each job as `<program> <kind> <config>`; empty: this program
+  /// Program that runs each job as `<program> <kind> <config> --quiet`; empty: this program
   /// (/proc/self/exe). For tests and for running the jobs with another frlq build.
   std::string job_executable;
   /// Recorded in batch.json and the report.
