@@ -152,6 +152,10 @@ struct DesignEvaluation {
   std::string BriefReport() const;
 };
 
+namespace internal {
+struct DesignSensitivityAccess;  // design_sensitivity.cc
+}  // namespace internal
+
 class DesignEvaluator {
  public:
   /// `plant`: continuous evaluation plant (the 13-state truth, or a design model with position
@@ -174,6 +178,9 @@ class DesignEvaluator {
   double sample_time_s() const { return sample_time_s_; }
 
  private:
+  // The exact derivatives (design_sensitivity.h) differentiate the same loop from the same
+  // precomputed plant data.
+  friend struct internal::DesignSensitivityAccess;
   void Fill(DesignEvaluation& result, const StateSpace& continuous_controller) const;
 
   StateSpace plant_;
