@@ -59,8 +59,17 @@ TimeLog ParseTimeLog(const std::string& input, const std::string& label,
           if (log.header[i] == name) found = static_cast<int>(i);
         }
         if (found < 0) {
+          // The header is the user's text: each name cut to an excerpt, at most
+          // kMaxListedColumns of them (a header line of 100,000 bytes must not become the
+          // message).
+          constexpr std::size_t kMaxListedColumns = 20;
           std::string list;
-          for (const auto& h : log.header) list += (list.empty() ? "" : ", ") + h;
+          for (std::size_t i = 0; i < log.header.size() && i < kMaxListedColumns; ++i) {
+            list += (i == 0 ? "" : ", ") + QuoteExcerpt(log.header[i], 40);
+          }
+          if (log.header.size() > kMaxListedColumns) {
+            list += ", ... (" + std::to_string(log.header.size()) + " columns)";
+          }
           throw InputError(config_file, config_key, name,
                            "a column of " + label + " (its header has: " + list + ")");
         }
