@@ -59,16 +59,21 @@ TimeLog ParseTimeLog(const std::string& input, const std::string& label,
           if (log.header[i] == name) found = static_cast<int>(i);
         }
         if (found < 0) {
-          // The header is the user's text: each name cut to an excerpt, at most
-          // kMaxListedColumns of them (a header line of 100,000 bytes must not become the
-          // message).
-          constexpr std::size_t kMaxListedColumns = 20;
+          // The header is the user's text: each name cut to an excerpt (whose escapes, \x00
+          // for a NUL, take up to 4 bytes per character), and the list stops at
+          // kMaxListedBytes (a header line of 100,000 bytes must not become the message).
+          constexpr std::size_t kMaxListedBytes = 600;
           std::string list;
-          for (std::size_t i = 0; i < log.header.size() && i < kMaxListedColumns; ++i) {
-            list += (i == 0 ? "" : ", ") + QuoteExcerpt(log.header[i], 40);
+          std::size_t listed = 0;
+          for (const std::string& h : log.header) {
+            const std::string piece = (listed == 0 ? "" : ", ") + QuoteExcerpt(h, 40);
+            if (list.size() + piece.size() > kMaxListedBytes) break;
+            list += piece;
+            ++listed;
           }
-          if (log.header.size() > kMaxListedColumns) {
-            list += ", ... (" + std::to_string(log.header.size()) + " columns)";
+          if (listed < log.header.size()) {
+            list += (listed == 0 ? "" : ", ") + std::string("... (") +
+                    std::to_string(log.header.size()) + " columns)";
           }
           throw InputError(config_file, config_key, name,
                            "a column of " + label + " (its header has: " + list + ")");
