@@ -182,6 +182,11 @@ YAML
       fail "summary lacks the result.json values: $(cat "$work/local/summary.csv")"
     "${mpirun[@]}" -n 2 "$frlq" batch "$work/mpi.yaml" > /dev/null 2> "$work/mpi.err"
     [[ $? -eq $status ]] || fail "MPI run exit status differs: $(cat "$work/mpi.err")"
+    # Jobs run with --quiet: a finished job's stderr.txt holds no progress lines (paper_table2
+    # writes none on success, so it is empty), locally and under MPI.
+    for job in "$work"/local/jobs/* "$work"/mpi/jobs/*; do
+      [[ ! -s "$job/stderr.txt" ]] || fail "$job/stderr.txt is not empty: $(head -3 "$job/stderr.txt")"
+    done
     # Job results must be the same: compare the result.json of each job (minus provenance).
     for job in "$work"/local/jobs/*; do
       id="$(basename "$job")"
