@@ -306,6 +306,12 @@ bool FrequencyFitOptions::IsValid(std::string* error) const {
   }
   if (adequacy_window < 3) return fail("adequacy_window", adequacy_window, ">= 3");
   if (!(confirmation_step > 0.0)) return fail("confirmation_step", confirmation_step, "> 0");
+  if (!(profile_step >= 0.0) || !std::isfinite(profile_step)) {
+    return fail("profile_step", profile_step, "finite and >= 0");
+  }
+  if (!(profile_level > 0.0) || !std::isfinite(profile_level)) {
+    return fail("profile_level", profile_level, "finite and > 0");
+  }
   if (!(identifiability_component_threshold > 0.0 && identifiability_component_threshold < 1.0)) {
     return fail("identifiability_component_threshold", identifiability_component_threshold,
                 "in (0, 1)");
@@ -676,6 +682,31 @@ StageResult SearchFrom(const FitSetup& setup, ceres::Problem& problem, std::vect
       current = scanned;
       current_cost = scanned_cost;
     }
+  }
+  // A parameter the search left at a bound it did not start at. Early polishes, with the modes
+  // still misplaced, can push a friction whose share of a determined sum (b_m + r^2 b_L) the
+  // data fix only weakly to its bound, where ln p has no gradient left (its effect vanishes
+  // against its partner's): the scans and polishes cannot bring it back. With the other
+  // parameters now right, a polish from its start value finds the interior minimum when there
+  // is one; it is kept unless the bound is better by more than a residual variance.
+  for (int attempt = 0; out.usable && attempt < 2; ++attempt) {
+    std::vector<double> from = out.theta;
+    bool any = false;
+    for (int i = 0; i < setup.p; ++i) {
+      if (NearBound(out.theta[i], setup.lower[i], setup.upper[i]) &&
+          !NearBound(start[i], setup.lower[i], setup.upper[i])) {
+        from[i] = start[i];
+        any = true;
+      }
+    }
+    if (!any) break;
+    auto [t, summary, usable] = polish(from);
+    const double s2 =
+        2.0 * out.summary.final_cost / std::max(1, setup.data_residuals - setup.p);
+    if (!usable || !(summary.final_cost <= out.summary.final_cost + 0.5 * s2)) break;
+    out.theta = t;
+    out.summary = summary;
+    out.converged = summary.termination_type == ceres::CONVERGENCE;
   }
   return out;
 }
@@ -1224,37 +1255,96 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
   result.correlation.assign(p, std::vector<double>(p, std::nan("")));
   const double s_final = residual_sd(lin);
   const double fit_cost = CostAt(*data_problem, theta, fit);
-  const double profile_step = options.global_scan_step > 0.0 ? options.global_scan_step
-                                                             : 0.5 * MedianLogSpacing(data);
+  const double spacing = MedianLogSpacing(data);
+  const double profile_step = options.profile_step > 0.0 ? options.profile_step : 0.1 * spacing;
+  // Cost level of the profile set: profile_level^2 / 2 residual variances (Ceres cost units).
+  const double level = 0.5 * options.profile_level * options.profile_level * s_final * s_final;
   for (int i = 0; i < p; ++i) {
     FittedParameter& fp = result.parameters[i];
     fp.identifiable = analysis.identifiable[i] && !bound[i];
     if (!fp.identifiable) continue;
     fp.local_theta_sd = std::sqrt(std::max(0.0, analysis.covariance(i, i)));
-    // Non-local check: grid points along theta_i (others fixed) within one residual variance
-    // of the fit's cost (0.5 s^2 in Ceres cost units), a factor global_scan_factor either side.
-    const double half = setup.scales[i] == ParameterScale::kLog
-                            ? std::log(options.global_scan_factor)
-                            : (options.global_scan_factor - 1.0) *
-                                  std::max(std::abs(fit[i]), 1e-12);
-    const double step = setup.scales[i] == ParameterScale::kLog
-                            ? std::max(profile_step, 2.0 * half / options.global_scan_max_points)
-                            : 2.0 * half / std::min(100, options.global_scan_max_points);
+    // Non-local check: a fine 1-D profile along theta_i (others fixed) over a factor
+    // global_scan_factor either side. Walking out from the fit, the valley is the run of grid
+    // points within `level` of the fit's cost, bridging runs of up to kSpike points above it
+    // (a mode crossing a measured point is a spike much narrower than the valley). A point
+    // within the level outside that run, more than two point spacings away (the mode moved past
+    // another measured point), is another valley the data cannot tell from this one.
+    const bool log_scale = setup.scales[i] == ParameterScale::kLog;
+    const double half = log_scale ? std::log(options.global_scan_factor)
+                                  : (options.global_scan_factor - 1.0) *
+                                        std::max(std::abs(fit[i]), 1e-12);
+    const double step = log_scale
+                            ? std::max(profile_step, half / options.global_scan_max_points)
+                            : half / std::min(200, options.global_scan_max_points);
+    const double separation = log_scale ? 2.0 * spacing : 2.0 * spacing * std::abs(fit[i]);
+    constexpr int kSpike = 2;
     std::vector<double> trial = fit;
     double width = 0.0;
-    for (int k = 1; k * step <= half; ++k) {
-      for (const double sign : {-1.0, 1.0}) {
+    double alternative_cost = std::numeric_limits<double>::infinity();
+    double alternative = std::numeric_limits<double>::quiet_NaN();
+    for (const double sign : {-1.0, 1.0}) {
+      int gap = 0;
+      bool in_valley = true;
+      for (int k = 1; k * step <= half; ++k) {
         trial[i] = fit[i] + sign * k * step;
-        if (trial[i] < setup.lower[i] || trial[i] > setup.upper[i]) continue;
+        if (trial[i] < setup.lower[i] || trial[i] > setup.upper[i]) break;
         const double c = CostAt(*data_problem, theta, trial);
         ++result.num_cost_evaluations;
-        if (c - fit_cost <= 0.5 * s_final * s_final) width = std::max(width, k * step);
+        const bool inside = c - fit_cost <= level;
+        if (in_valley) {
+          if (inside) {
+            gap = 0;
+            width = std::max(width, k * step);
+          } else if (++gap > kSpike) {
+            in_valley = false;
+          }
+        } else if (inside) {
+          if (k * step <= separation) {
+            width = std::max(width, k * step);  // the same valley, past a spike
+          } else if (c < alternative_cost) {
+            alternative_cost = c;
+            alternative = trial[i];
+          }
+        }
       }
     }
     trial[i] = fit[i];
-    fp.profile_theta_sd = width;
-    fp.theta_sd = std::max(fp.local_theta_sd, width);
+    fp.profile_theta_sd = width / options.profile_level;
+    if (std::isfinite(alternative_cost)) {
+      fp.identifiable = false;
+      fp.alternative_value = FromTheta(alternative, setup.scales[i]);
+      continue;
+    }
+    fp.theta_sd = std::max(fp.local_theta_sd, fp.profile_theta_sd);
     fp.sd = fp.scale == ParameterScale::kLog ? fp.value * fp.theta_sd : fp.theta_sd;
+  }
+  // Partners of a parameter at a bound: with it pinned, its share of a determined sum (or
+  // product) is carried by the others, which then look determined although the data cannot
+  // exclude the interior. Re-fit with the bound parameter at its start value (inside the bounds):
+  // when that costs less than the profile level, every parameter the re-fit moved gets an sd of
+  // at least |move| / profile_level (the interior point lies inside their profile set).
+  for (int j = 0; j < p; ++j) {
+    if (!bound[j] || NearBound(setup.theta0[j], setup.lower[j], setup.upper[j])) continue;
+    std::vector<double> probe = fit;
+    probe[j] = setup.theta0[j];
+    std::unique_ptr<ceres::Problem> pinned =
+        MakeProblem(setup, probe.data(), no_prior, true, options.loss);
+    pinned->SetManifold(probe.data(), new ceres::SubsetManifold(p, {j}));
+    ceres::Solver::Summary pinned_summary;
+    ceres::Solve(SolverOptions(options), pinned.get(), &pinned_summary);
+    if (!pinned_summary.IsSolutionUsable()) continue;
+    const double c = CostAt(*data_problem, theta, probe);
+    if (!(c - fit_cost <= level)) continue;
+    for (int i = 0; i < p; ++i) {
+      FittedParameter& fp = result.parameters[i];
+      if (i == j || !fp.identifiable) continue;
+      const double move = std::abs(probe[i] - fit[i]) / options.profile_level;
+      if (move <= fp.theta_sd) continue;
+      fp.profile_theta_sd = std::max(fp.profile_theta_sd, move);
+      fp.theta_sd = move;
+      fp.sd = fp.scale == ParameterScale::kLog ? fp.value * fp.theta_sd : fp.theta_sd;
+    }
   }
   for (int i = 0; i < p; ++i) {
     for (int j = 0; j < p; ++j) {

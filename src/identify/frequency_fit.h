@@ -31,7 +31,20 @@
 // moves its own modes), so 1-D scans (~100 evaluations each, ~50 us per evaluation in doubles)
 // find each valley directly, and the polish then fixes the couplings. Peak matching would need
 // the modes visible as peaks, which a sparse sweep of modes narrower than its spacing does not
-// show. Multi-start (num_starts > 1) is still available on top.
+// show. Multi-start (num_starts > 1) is still available on top. A parameter the search leaves
+// at a bound it did not start at is polished once more from its start value (the others now
+// right); the interior minimum is kept unless the bound is better by a residual variance.
+//
+// The verdict on each valley is not local (profile check, after the fit): each parameter's 1-D
+// profile (others at the fit) on a fine grid (profile_step, ~20 points per valley) gives the
+// likelihood-ratio set {cost within profile_level^2 / 2 residual variances of the fit's}. Its
+// half-width / profile_level bounds the sd from below: a lightly damped mode next to a measured
+// point makes the curvature far sharper than the valley is wide. A point of that set in ANOTHER
+// valley (past a cost barrier, the mode moved past another measured point) means the data
+// cannot tell the two values apart: the parameter is reported not identifiable, with the other
+// value (FittedParameter::alternative_value), however sharp its local curvature. A sparse sweep
+// at 2 % noise shows a structure mode of damping ~1e-3 barely, and then this is the true
+// verdict: the other valley fits the data as well as the truth does.
 //
 // After the fit, the Jacobian J of the weighted residuals with respect to theta (parameters at a
 // bound removed: they are reported `at_bound`, never "determined") gives
@@ -206,6 +219,19 @@ struct FrequencyFitOptions {
   /// and along the null curves of the sum / product forms of combinations. 0.5 is a factor 1.65.
   /// Range > 0.
   double confirmation_step = 0.5;
+  /// Grid step (in theta) of the profile check after the fit; 0: a tenth of the median
+  /// ln(omega_{k+1}/omega_k) of the data, so that a lightly damped mode (frequency ~ p^(+-1/2))
+  /// moves by 1/20 of a point spacing per step and every valley between two measured points
+  /// gets ~20 samples. The check scans each parameter over the global_scan_factor range (others
+  /// at the fit), at most 2 * global_scan_max_points points. Range >= 0.
+  double profile_step = 0.0;
+  /// Likelihood-ratio level of the profile check, in standard deviations: the profile set is
+  /// the grid points whose cost is within profile_level^2 / 2 residual variances of the fit's
+  /// (3: a 99.7 % interval for one parameter). Its half-width / profile_level is the profile
+  /// sd; a point of the set in ANOTHER valley (beyond a cost barrier and more than two point
+  /// spacings away) makes the parameter not identifiable (FittedParameter::alternative_value).
+  /// Range > 0.
+  double profile_level = 3.0;
 
   /// Called after every Ceres iteration (from a ceres::IterationCallback) and at every stage
   /// change, on the thread of FitFrequencyResponse; may be empty. It does not change the fit.
@@ -229,13 +255,21 @@ struct FittedParameter {
   /// Standard deviation of p (linearised: p * theta_sd for kLog); +infinity when not
   /// identifiable.
   double sd = std::numeric_limits<double>::infinity();
-  /// Half-width (in theta) of the set of grid points of a 1-D scan through the fit (the global
-  /// stage's grid, other parameters fixed) whose cost is within one residual variance of the
-  /// fit's: the non-local check of the uncertainty. A lightly damped model's cost is a row of
-  /// narrow valleys; when several valleys are equally good within the noise, this exceeds the
-  /// local (curvature) sd, and theta_sd = max(local, profile) is reported.
+  /// Half-width (in theta) of the fit's valley in a 1-D profile through the fit (fine grid of
+  /// FrequencyFitOptions::profile_step, other parameters fixed): the grid points whose cost is
+  /// within profile_level^2 / 2 residual variances of the fit's, divided by profile_level (a
+  /// likelihood-ratio interval, which a non-quadratic valley needs: a mode next to a measured
+  /// point makes the local curvature far sharper than the valley). When another parameter sits
+  /// at a bound and a re-fit with it at its start value stays within the profile level, at
+  /// least |move of this parameter| / profile_level (the partner of a pinned parameter is not
+  /// determined better than that). theta_sd = max(local, profile) is reported.
   double profile_theta_sd = 0.0;
   double local_theta_sd = std::numeric_limits<double>::infinity();  ///< from the covariance
+  /// A value of the parameter in another valley of its profile (the others at the fit) whose
+  /// cost is within the profile level of the fit's: the data cannot tell the two apart (e.g. a
+  /// lightly damped mode that barely shows between sparse points), so the parameter is not
+  /// identifiable although its local curvature is sharp. NaN when there is none.
+  double alternative_value = std::numeric_limits<double>::quiet_NaN();
   bool identifiable = false;
   /// Within 1e-6 (relative in theta) of a bound: excluded from the identifiability analysis
   /// (never "determined"), sd +infinity.

@@ -201,7 +201,11 @@ std::string FormatSummary(const IdentificationConfig& config, const Identificati
                                                             : "-")
       << std::setw(14) << Number(p.initial, 6)
       << (p.at_bound ? "AT A BOUND (excluded from the identifiability analysis)"
-                     : (p.identifiable ? "" : "NOT IDENTIFIABLE from these data"))
+                     : (p.identifiable ? ""
+                        : std::isfinite(p.alternative_value)
+                            ? "NOT IDENTIFIABLE from these data: " + Number(p.alternative_value, 6) +
+                                  " (another valley of its profile) fits as well within 3 sd"
+                            : std::string("NOT IDENTIFIABLE from these data")))
       << "\n";
   }
   s << "\nIdentifiability (singular directions of the weighted Jacobian in theta = ln p):\n";
@@ -535,6 +539,7 @@ IdentificationOutcome RunIdentification(const IdentificationConfig& config,
          {"theta_sd", JsonNumber(p.theta_sd)},
          {"local_theta_sd", JsonNumber(p.local_theta_sd)},
          {"profile_theta_sd", JsonNumber(p.profile_theta_sd)},
+         {"alternative_value", JsonNumber(p.alternative_value)},
          {"identifiable", p.identifiable},
          {"at_bound", p.at_bound},
          {"initial", p.initial},

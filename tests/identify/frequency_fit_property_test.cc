@@ -17,6 +17,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <numbers>
 #include <random>
 #include <sstream>
 #include <string>
@@ -38,6 +39,34 @@ constexpr int kNumOutliers = 4;
 constexpr double kWrongModelNoiseFraction = 0.005;
 constexpr int kWidePoints = 300;  // 0.1-500 Hz
 constexpr int kBandPoints = 80;   // 0.1-6 Hz
+
+// The verdict check below recomputes the cost without the robust loss: with outliers the
+// plain and Huber cost changes differ by the outliers' share.
+constexpr double kAlternativeTolerance = 1.5;
+// Step in ln p along an undetermined direction for the check of that verdict (the fit's
+// confirmation_step).
+constexpr double kUndeterminedStep = 0.5;
+
+// Half the sum of squared log-magnitude and phase residuals (the fit's default cost, no loss),
+// from CompareFrequencyResponse: independent of the fit's Ceres problem.
+double PlainCost(const FrequencyResponseModel& model, const FrequencyData& data,
+                 const std::vector<std::pair<std::string, double>>& named) {
+  std::vector<double> values;
+  for (const auto& [name, value] : named) values.push_back(value);
+  double cost = 0.0;
+  for (const PointResidual& r : CompareFrequencyResponse(model, data, values)) {
+    const double magnitude = r.magnitude_error_db * std::log(10.0) / 20.0;
+    const double phase = r.phase_error_deg * std::numbers::pi / 180.0;
+    cost += 0.5 * r.weight * r.weight * (magnitude * magnitude + phase * phase);
+  }
+  return cost;
+}
+double PlainCost(const FrequencyResponseModel& model, const FrequencyData& data,
+                 const std::vector<double>& values) {
+  std::vector<std::pair<std::string, double>> named;
+  for (double v : values) named.emplace_back("", v);
+  return PlainCost(model, data, named);
+}
 
 enum class DataKind { kClean, kNoise, kOutliers, kBand };
 std::string Name(DataKind kind) {
@@ -173,6 +202,9 @@ TEST_P(RecoveryTest, IdentifiableParametersWithinThreeSdOnEveryDraw) {
   const NetworkFrequencyModel model = MakeModel(family);
   double worst = 0.0;
   int failures = 0;
+  int alternatives = 0;  // parameters reported not identifiable for another equally good valley
+  int undetermined = 0;  // wide-band parameters reported not determined locally
+  int at_bound = 0;      // fits ending at_bound
   double total_time = 0.0;
   for (int draw = 0; draw < kNumDraws; ++draw) {
     const std::uint64_t seed = 1000 + draw;
@@ -183,7 +215,19 @@ TEST_P(RecoveryTest, IdentifiableParametersWithinThreeSdOnEveryDraw) {
     const std::string context = family.name + " " + Name(kind) + " draw " +
                                 std::to_string(draw) + ": " + Describe(fit, truth);
     bool ok = fit.status == FitStatus::kOk;
-    EXPECT_EQ(fit.status, FitStatus::kOk) << context;
+    if (fit.status == FitStatus::kAtBound) {
+      // A verdict, checked: the data prefer the bound, or cannot exclude it (the fit at the
+      // bound is not worse than the truth by more than the profile level), so the search did
+      // not stop short of a better interior minimum.
+      const double level = 0.5 * kSigmaMultiple * kSigmaMultiple * fit.residual_variance;
+      const double truth_cost = PlainCost(model, data, truth);
+      const double fit_cost = PlainCost(model, data, fit.Values());
+      EXPECT_LE(fit_cost, truth_cost + kAlternativeTolerance * level) << context;
+      ok = fit_cost <= truth_cost + kAlternativeTolerance * level;
+      ++at_bound;
+    } else {
+      EXPECT_EQ(fit.status, FitStatus::kOk) << context;
+    }
     for (std::size_t i = 0; i < fit.parameters.size(); ++i) {
       const FittedParameter& p = fit.parameters[i];
       if (!p.identifiable) continue;
@@ -202,18 +246,63 @@ TEST_P(RecoveryTest, IdentifiableParametersWithinThreeSdOnEveryDraw) {
         }
       }
     } else {
-      int identifiable = 0;
-      for (const auto& p : fit.parameters) identifiable += p.identifiable ? 1 : 0;
-      // The wide band determines every parameter of both families.
-      EXPECT_EQ(identifiable, static_cast<int>(fit.parameters.size())) << context;
-      if (identifiable != static_cast<int>(fit.parameters.size())) ok = false;
+      // The wide band determines every parameter of both families, except where the verdict
+      // says the data cannot tell two valleys apart; that verdict is checked independently:
+      // the response at the alternative value (others at the fit) fits the data within the
+      // profile level, and the two values are more than two point spacings apart.
+      const double fit_cost = PlainCost(model, data, fit.Values());
+      for (std::size_t i = 0; i < fit.parameters.size(); ++i) {
+        const FittedParameter& p = fit.parameters[i];
+        if (p.identifiable || p.at_bound) continue;
+        if (!std::isfinite(p.alternative_value)) {
+          // Not determined locally (e.g. the damping of a mode narrower than the point
+          // spacing): a step of kUndeterminedStep along its undetermined direction leaves the
+          // fit within the profile level.
+          bool verdict = false;
+          for (const auto& d : fit.directions) {
+            if (d.determined || std::abs(d.direction[i]) < 0.1) continue;
+            std::vector<double> values;
+            for (std::size_t j = 0; j < fit.parameters.size(); ++j) {
+              values.push_back(fit.parameters[j].value *
+                               std::exp(kUndeterminedStep * d.direction[j]));
+            }
+            const double change = PlainCost(model, data, values) - fit_cost;
+            const double level = 0.5 * kSigmaMultiple * kSigmaMultiple * fit.residual_variance;
+            // ... or (noise-free data) moves the response by less than the fit's
+            // minimum_rms_sensitivity per e-fold.
+            const double rms_change =
+                std::sqrt(2.0 * std::max(0.0, change) / fit.num_residuals) / kUndeterminedStep;
+            verdict = change <= kAlternativeTolerance * level ||
+                      rms_change <= kAlternativeTolerance * FrequencyFitOptions().minimum_rms_sensitivity;
+            EXPECT_TRUE(verdict) << p.name << " along " << d.description << ": cost change "
+                                 << change << ", RMS " << rms_change << " in " << context;
+          }
+          EXPECT_TRUE(verdict) << p.name << " not identifiable without a reason in " << context;
+          if (!verdict) ok = false;
+          ++undetermined;
+          continue;
+        }
+        ++alternatives;
+        std::vector<double> values;
+        for (const auto& q : fit.parameters) values.push_back(q.value);
+        values[i] = p.alternative_value;
+        const double change = PlainCost(model, data, values) - fit_cost;
+        const double level = 0.5 * kSigmaMultiple * kSigmaMultiple * fit.residual_variance;
+        EXPECT_LE(change, kAlternativeTolerance * level) << p.name << " in " << context;
+        EXPECT_GT(std::abs(std::log(p.alternative_value / p.value)),
+                  2.0 * std::log(500.0 / 0.1) / (kWidePoints - 1))
+            << p.name << " in " << context;
+        if (change > kAlternativeTolerance * level) ok = false;
+      }
     }
     if (!ok) ++failures;
   }
   // Statistics for the report (the assertions above are what fails the test).
   std::cout << "[stats] " << family.name << " " << Name(kind) << ": " << kNumDraws
             << " draws, worst error " << worst << " sd, failures " << failures
-            << ", mean fit time " << 1e3 * total_time / kNumDraws << " ms\n";
+            << ", not identifiable: other valley " << alternatives << ", locally "
+            << undetermined << ", at_bound " << at_bound << ", mean fit time "
+            << 1e3 * total_time / kNumDraws << " ms\n";
 }
 
 std::string CaseName(const ::testing::TestParamInfo<RecoveryCase>& param_info) {
@@ -221,29 +310,32 @@ std::string CaseName(const ::testing::TestParamInfo<RecoveryCase>& param_info) {
   return c.family.substr(0, c.family.find('.')) + "_" + Name(c.kind);
 }
 
-// Cases that pass on every draw (CI).
-// Open (issue 9): on the lead's integration run at this commit a draw of the two-mass drive with
-// 2 % noise ended with b_L at its lower bound and b_m 52 sd off (the global stage does not yet
-// keep a friction off its bound); disabled until it passes on every draw.
-INSTANTIATE_TEST_SUITE_P(DISABLED_Families, RecoveryTest,
-                         ::testing::Values(RecoveryCase{"two_mass", DataKind::kNoise}),
-                         CaseName);
-
-// Cases that do NOT yet pass on every draw (issue 9 open; measured failure counts in the lead's
-// notes; run with --gtest_also_run_disabled_tests). On the 13-state IIBM model with 2 % noise a
-// few draws land the structure stiffness K_b one valley (a few %) off the truth, where the
-// local sd (0.1-1 %) does not cover it, and band-limited fits of the two-mass drive let an
-// undetermined parameter reach a bound.
-INSTANTIATE_TEST_SUITE_P(DISABLED_Open, RecoveryTest,
+// Cases that pass on every draw (CI). Measured at this commit (release build, shared 2-core
+// machine): worst error 2.9 sd (grounded, 2 % noise), 2.7 sd (free structure, 2 % noise),
+// 2.5 sd (free structure, 0.1-6 Hz); K_b reported not identifiable for another equally good
+// valley on 2/20 (grounded) and 4/20 (free) noisy draws, the verdict checked above; 0.7 s per
+// wide-band fit, 0.1 s per band fit.
+INSTANTIATE_TEST_SUITE_P(Acceptance, RecoveryTest,
                          ::testing::Values(RecoveryCase{"model.yaml", DataKind::kClean},
                                            RecoveryCase{"model.yaml", DataKind::kNoise},
-                                           RecoveryCase{"model.yaml", DataKind::kOutliers},
-                                           RecoveryCase{"model.yaml", DataKind::kBand},
                                            RecoveryCase{"model_free_structure.yaml", DataKind::kClean},
                                            RecoveryCase{"model_free_structure.yaml", DataKind::kNoise},
-                                           RecoveryCase{"model_free_structure.yaml", DataKind::kOutliers},
                                            RecoveryCase{"model_free_structure.yaml", DataKind::kBand},
-                                           RecoveryCase{"two_mass", DataKind::kClean},
+                                           RecoveryCase{"two_mass", DataKind::kClean}),
+                         CaseName);
+
+// Cases that do NOT yet pass on every draw (issue 9 open; run with
+// --gtest_also_run_disabled_tests). Measured at this commit: grounded IIBM with outliers 2/20
+// fail, 0.1-6 Hz 1/20; free structure with outliers 1/20 (8.8 sd); two-mass drive with 2 %
+// noise 4/20 (54 sd), outliers 6/20, 0.1-6 Hz 18/20 (the frictions trade along their sum
+// b_m + r^2 b_L and one of them ends at its bound; the at_bound verdict is accepted when the
+// bound fits as well as the truth, but the partner's sd does not yet cover the truth on every
+// draw, and the band fits do not yet report the inertia sum on every draw).
+INSTANTIATE_TEST_SUITE_P(DISABLED_Open, RecoveryTest,
+                         ::testing::Values(RecoveryCase{"model.yaml", DataKind::kOutliers},
+                                           RecoveryCase{"model.yaml", DataKind::kBand},
+                                           RecoveryCase{"model_free_structure.yaml", DataKind::kOutliers},
+                                           RecoveryCase{"two_mass", DataKind::kNoise},
                                            RecoveryCase{"two_mass", DataKind::kOutliers},
                                            RecoveryCase{"two_mass", DataKind::kBand}),
                          CaseName);
