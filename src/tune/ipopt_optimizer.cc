@@ -293,7 +293,7 @@ IpoptOptimizer::IpoptOptimizer(const OptimizerOptions& options, const IpoptOptio
 
 OptimizationSummary IpoptOptimizer::Minimize(OptimizationProblem& problem) {
   const std::string algorithm = "ipopt(limited-memory," + ipopt_options_.linear_solver + "," +
-                                (problem.HasGradients() ? "analytic" : "finite-difference") +
+                                (problem.HasGradients() ? "exact" : "finite-difference") +
                                 " gradients)";
   const auto run_start = [this](const Eigen::VectorXd& start_point, std::uint64_t /*seed*/,
                                 ProblemEvaluator& evaluator) {

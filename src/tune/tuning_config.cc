@@ -12,6 +12,7 @@
 #include "core/input_file.h"
 #include "core/result_directory.h"
 #include "model/spec.h"
+#include "tune/design_directions.h"
 
 namespace frlq {
 namespace {
@@ -34,6 +35,18 @@ const char* ToString(TuningObjective objective) {
       return "tracking_error";
   }
   return "?";
+}
+
+const char* ToString(GradientMethod method) {
+  return method == GradientMethod::kExact ? "exact" : "finite_difference";
+}
+
+std::string ExactGradientsUnsupported(const TuningConfig& config) {
+  if (config.objective == TuningObjective::kSettlingTime) {
+    return "the settling_time objective is not differentiable (it jumps with the sample at which "
+           "the response enters the band)";
+  }
+  return DesignDirectionsUnsupported(config.design);
 }
 
 bool IsSmooth(TuningObjective objective) {
@@ -92,8 +105,14 @@ std::optional<double> ResolveLimit(const YamlView& constraints, const char* key,
 void ReadOptimizer(const YamlView& node, TuningConfig& config) {
   node.CheckKeys({"backend", "seed", "num_starts", "max_evaluations", "max_time_s",
                   "x_relative_tolerance", "f_relative_tolerance", "constraint_tolerance", "nlopt",
-                  "ipopt"});
+                  "ipopt", "gradients"});
   config.backend = node.Required("backend").AsChoice({"nlopt", "ipopt"});
+  if (node.Has("gradients")) {
+    config.gradients_explicit =
+        node.Required("gradients").AsChoice({"exact", "finite_difference"}) == "exact";
+    config.gradients = config.gradients_explicit ? GradientMethod::kExact
+                                                 : GradientMethod::kFiniteDifference;
+  }
   OptimizerOptions& o = config.optimizer;
   if (node.Has("seed")) {
     // A seed is an integer; 1.5 would silently become 1 (and 1e300 an undefined cast).
@@ -113,7 +132,7 @@ void ReadOptimizer(const YamlView& node, TuningConfig& config) {
   if (auto n = node.Optional("nlopt")) {
     n->CheckKeys({"global_algorithm", "local_algorithm", "global_max_evaluations",
                   "local_max_evaluations", "population", "local_initial_step_fraction",
-                  "polish_restarts", "polish_tolerance"});
+                  "polish_restarts", "polish_tolerance", "constraint_block_size"});
     NLoptOptions& nl = config.nlopt;
     nl.global_algorithm = n->GetString("global_algorithm", nl.global_algorithm);
     nl.local_algorithm = n->GetString("local_algorithm", nl.local_algorithm);
@@ -124,6 +143,7 @@ void ReadOptimizer(const YamlView& node, TuningConfig& config) {
         n->GetDouble("local_initial_step_fraction", nl.local_initial_step_fraction);
     nl.polish_restarts = n->GetInt("polish_restarts", nl.polish_restarts);
     nl.polish_tolerance = n->GetDouble("polish_tolerance", nl.polish_tolerance);
+    nl.constraint_block_size = n->GetInt("constraint_block_size", nl.constraint_block_size);
     if (!nl.IsValid(&error)) n->Fail("valid NLopt options (" + error + ")");
   }
   if (auto i = node.Optional("ipopt")) {
@@ -417,6 +437,13 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
     }
     if (config.formulation != ConstraintFormulation::kSampled) {
       root.Required("formulation").Fail("formulation: sampled with the Ipopt backend");
+    }
+  }
+  if (config.gradients_explicit) {
+    const std::string unsupported = ExactGradientsUnsupported(config);
+    if (!unsupported.empty()) {
+      optimizer.Required("gradients")
+          .Fail("finite_difference for this design (exact gradients: " + unsupported + ")");
     }
   }
   if (auto n = root.Optional("nonlinear")) config.nonlinear = LoadNonlinearVerificationSettings(*n);

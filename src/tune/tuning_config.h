@@ -172,6 +172,9 @@ struct EvaluationSettings {
   std::string performance_output;  ///< empty = spec.signals.performance_output
 };
 
+enum class GradientMethod { kExact, kFiniteDifference };
+const char* ToString(GradientMethod method);  ///< "exact" / "finite_difference"
+
 struct TuningConfig {
   std::string path;  ///< file the config came from
   std::string text;  ///< its full text (recorded in results)
@@ -187,6 +190,15 @@ struct TuningConfig {
   TuningConstraints constraints;
   ConstraintFormulation formulation = ConstraintFormulation::kSampled;
   std::string backend = "nlopt";
+  /// `optimizer.gradients`: how a gradient-based backend (Ipopt) gets the derivatives of the
+  /// objective and constraints. kExact (the default): the exact sensitivities
+  /// (control/design_sensitivity.h) whenever the design and objective have them
+  /// (ExactGradientsUnsupported), else finite differences; kFiniteDifference: always finite
+  /// differences (tune/finite_difference.h). Derivative-free backends (NLopt) ignore it.
+  GradientMethod gradients = GradientMethod::kExact;
+  /// True when the config wrote `gradients: exact` (then an unsupported design is an error
+  /// rather than a fallback).
+  bool gradients_explicit = false;
   OptimizerOptions optimizer;
   NLoptOptions nlopt;
   IpoptOptions ipopt;
@@ -195,6 +207,10 @@ struct TuningConfig {
   /// `verification` section: the global-optimality evidence (off unless given or --verify).
   VerificationSettings verification;
 };
+
+/// Empty when the exact gradients cover the config's design and objective; otherwise why not
+/// (the settling-time objective is not differentiable; a free integral_weight).
+std::string ExactGradientsUnsupported(const TuningConfig& config);
 
 /// `frlq tune --verify N`: enables the verification with N samples (the section's other keys,
 /// or their defaults, stay). Throws InputError naming --verify and the value unless N is in

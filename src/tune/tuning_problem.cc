@@ -12,6 +12,7 @@
 #include "core/input_error.h"
 #include "model/parameter_overrides.h"
 #include "model/problem.h"
+#include "tune/design_directions.h"
 #include "tune/identified_uncertainty.h"
 
 namespace frlq {
@@ -267,6 +268,12 @@ TuningProblem::TuningProblem(const TuningConfig& config, const std::vector<Truth
     worst = std::max(worst, ObjectiveMetric(EvaluateOn(*evaluator, x0)));
   }
   objective_reference_ = std::isfinite(worst) && worst > 0.0 ? worst : 1.0;
+
+  if (config.gradients == GradientMethod::kExact) {
+    const std::string unsupported = ExactGradientsUnsupported(config);
+    exact_gradients_ = unsupported.empty();
+    gradient_method_ = exact_gradients_ ? "exact" : "finite_difference (" + unsupported + ")";
+  }
 }
 
 int TuningProblem::num_variables() const { return config_.design.num_free() + (epigraph_ ? 1 : 0); }
@@ -484,6 +491,153 @@ std::vector<std::string> TuningProblem::ConstraintNames() const {
     for (const std::string& label : labels_) names.push_back(label + ": epigraph");
   }
   return names;
+}
+
+// ---- exact gradients ----
+// Every row below is the derivative of the same row of ObjectiveMetric / AppendConstraints,
+// through the sensitivities of the sampled response (design_sensitivity.h) along the free
+// coordinates (design_directions.h).
+
+DesignSensitivity TuningProblem::SensitivityOn(
+    const DesignEvaluator& evaluator, const Eigen::Ref<const Eigen::VectorXd>& design_x) const {
+  if (config_.design.controller() == ControllerKind::kPd) {
+    return EvaluatePdSensitivity(evaluator, config_.design.ToPdGains(design_x),
+                                 PdGainDirections(config_.design, design_x));
+  }
+  return EvaluateFrlqSensitivity(evaluator, config_.design.ToWeights(design_x),
+                                 FrlqWeightDirections(config_.design, design_x));
+}
+
+Eigen::VectorXd TuningProblem::ObjectiveMetricGradient(const DesignSensitivity& s,
+                                                       double sample_time_s) const {
+  const Eigen::Index P = s.d_position.cols();
+  switch (config_.objective) {
+    case TuningObjective::kFeedbackDisturbance:
+      return s.d_position_disturbance_response_m;
+    case TuningObjective::kForwardDisturbance:
+      return s.d_forward_disturbance_response_m;
+    case TuningObjective::kPeakCommand:
+      return s.d_peak_input;
+    case TuningObjective::kTrackingError: {
+      // ISE by the trapezoid rule on the samples (ObjectiveMetric): d/dp of 0.5 (a^2 + b^2) dt.
+      const Eigen::VectorXd& y = s.value.position_m;
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(P);
+      for (Eigen::Index k = 1; k < y.size(); ++k) {
+        g += sample_time_s * ((y[k - 1] - travel_m_) * s.d_position.row(k - 1).transpose() +
+                              (y[k] - travel_m_) * s.d_position.row(k).transpose());
+      }
+      return g;
+    }
+    case TuningObjective::kSettlingTime:
+      break;
+  }
+  return Eigen::VectorXd::Constant(P, std::numeric_limits<double>::quiet_NaN());
+}
+
+void TuningProblem::AppendConstraintGradients(const DesignSensitivity& s, Eigen::MatrixXd& J,
+                                              int& row) const {
+  const TuningConstraints& c = config_.constraints;
+  const int rows = ConstraintsPerModel();
+  const Eigen::Index nd = config_.design.num_free();
+  if (!s.ok) {
+    J.block(row, 0, rows, nd).setConstant(std::numeric_limits<double>::quiet_NaN());
+    row += rows;
+    return;
+  }
+  const DesignEvaluation& e = s.value;
+  const auto set = [&](const Eigen::VectorXd& g) { J.row(row++).head(nd) = g.transpose(); };
+  const auto sign = [](double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); };
+  if (config_.formulation == ConstraintFormulation::kMetrics) {
+    set(s.d_settling_envelope_m / c.settling_band_m);
+    set(s.d_overshoot_fraction / c.overshoot_fraction_max);
+    set(s.d_steady_state_error / c.steady_state_error_max_m);
+    if (c.command_limit) set(s.d_peak_input / *c.command_limit);
+  } else {
+    const double x_ref = travel_m_;
+    const Eigen::Index n = e.position_m.size();
+    const auto sample = [&](int k) {
+      return std::min<Eigen::Index>(static_cast<Eigen::Index>(k) * sample_stride_, n - 1);
+    };
+    for (int k = 0; k < num_sampled_; ++k) {
+      set(s.d_position.row(sample(k)).transpose() / ((1.0 + c.overshoot_fraction_max) * x_ref));
+    }
+    for (int k = first_settled_sample_; k < num_sampled_; ++k) {
+      const Eigen::VectorXd d = s.d_position.row(sample(k)).transpose() / c.settling_band_m;
+      set(d);
+      set(-d);
+    }
+    set(sign(e.position_m[n - 1] - x_ref) * s.d_position.row(n - 1).transpose() /
+        c.steady_state_error_max_m);
+    if (c.command_limit) {
+      for (int k = 0; k < num_sampled_; ++k) {
+        const Eigen::VectorXd d = s.d_command.row(sample(k)).transpose() / *c.command_limit;
+        set(d);
+        set(-d);
+      }
+    }
+  }
+  // Margin rows: lower - min(margin, 1e3) / minimum (the clip has slope 0 above 1e3).
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(nd);
+  if (c.phase_margin_deg_min) {
+    const bool active = e.margins && e.margins->phase_margin_deg < 1e3;
+    set(active ? Eigen::VectorXd(-s.d_phase_margin_deg / *c.phase_margin_deg_min) : zero);
+  }
+  if (c.gain_margin_db_min) {
+    const bool active = e.margins && e.margins->gain_margin_db < 1e3;
+    set(active ? Eigen::VectorXd(-s.d_gain_margin_db / *c.gain_margin_db_min) : zero);
+  }
+}
+
+void TuningProblem::ComputeGradients(const Eigen::VectorXd& x) {
+  Require(exact_gradients_, "TuningProblem: exact gradients are not available (" +
+                                gradient_method_ + ")");
+  if (has_gradient_cache_ && gradient_x_.size() == x.size() && gradient_x_ == x) return;
+  const Eigen::VectorXd design_x = DesignPart(x);
+  const Eigen::Index nd = config_.design.num_free();
+  const Eigen::Index nv = num_variables();
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(num_constraints_, nv);
+  Eigen::VectorXd objective_gradient = Eigen::VectorXd::Zero(nv);
+  std::vector<Eigen::VectorXd> relative_gradient(evaluators_.size());
+  int row = 0;
+  double worst = -kInfinity;
+  Eigen::Index worst_model = 0;
+  for (std::size_t i = 0; i < evaluators_.size(); ++i) {
+    const DesignSensitivity s = SensitivityOn(*evaluators_[i], design_x);
+    const double relative = ObjectiveMetric(s.value) / objective_reference_;
+    relative_gradient[i] =
+        s.ok ? Eigen::VectorXd(ObjectiveMetricGradient(s, evaluators_[i]->sample_time_s()) /
+                               objective_reference_)
+             : Eigen::VectorXd(Eigen::VectorXd::Constant(nd, std::numeric_limits<double>::quiet_NaN()));
+    if (relative > worst) {
+      worst = relative;
+      worst_model = static_cast<Eigen::Index>(i);
+    }
+    AppendConstraintGradients(s, J, row);
+  }
+  if (epigraph_) {
+    for (const Eigen::VectorXd& g : relative_gradient) {
+      J.row(row).head(nd) = g.transpose();
+      J(row, nv - 1) = -1.0;
+      ++row;
+    }
+    objective_gradient[nv - 1] = 1.0;
+  } else {
+    objective_gradient.head(nd) = relative_gradient[worst_model];
+  }
+  gradient_x_ = x;
+  objective_gradient_ = std::move(objective_gradient);
+  constraint_jacobian_ = std::move(J);
+  has_gradient_cache_ = true;
+}
+
+Eigen::VectorXd TuningProblem::ObjectiveGradient(const Eigen::VectorXd& x) {
+  ComputeGradients(x);
+  return objective_gradient_;
+}
+
+Eigen::MatrixXd TuningProblem::ConstraintJacobian(const Eigen::VectorXd& x) {
+  ComputeGradients(x);
+  return constraint_jacobian_;
 }
 
 }  // namespace frlq

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "control/design_evaluator.h"
+#include "control/design_sensitivity.h"
 #include "tune/optimizer_problem.h"
 #include "tune/tuning_config.h"
 
@@ -78,6 +79,18 @@ class TuningProblem final : public OptimizationProblem {
   double Objective(const Eigen::VectorXd& x) override { return Evaluate(x).objective; }
   Eigen::VectorXd Constraints(const Eigen::VectorXd& x) override { return Evaluate(x).constraints; }
   ProblemEvaluation Evaluate(const Eigen::VectorXd& x) override;
+  /// Exact gradients (control/design_sensitivity.h: Riccati sensitivity, forward sensitivities
+  /// of the sampled step, analytic disturbance amplitudes, implicit-function margins) when
+  /// config.gradients is exact and ExactGradientsUnsupported(config) is empty; otherwise false
+  /// and the backends use finite differences. Rows of a max (worst model, peak command, the
+  /// metrics formulation's maxima) take the active term's gradient: generalized derivatives at
+  /// ties. A point that cannot be evaluated gets NaN gradients.
+  bool HasGradients() const override { return exact_gradients_; }
+  Eigen::VectorXd ObjectiveGradient(const Eigen::VectorXd& x) override;
+  Eigen::MatrixXd ConstraintJacobian(const Eigen::VectorXd& x) override;
+  /// "exact", or "finite_difference" with the reason when exact gradients were asked for but are
+  /// not available ("finite_difference (the settling_time objective is ...)").
+  const std::string& gradient_method() const { return gradient_method_; }
   /// The design's values without the epigraph variable: objective = the worst-case objective
   /// over the truth models relative to objective_reference(), constraints = the spec rows of
   /// every model (num_constraints() less the epigraph rows). design_x has size
@@ -109,6 +122,15 @@ class TuningProblem final : public OptimizationProblem {
                               const Eigen::Ref<const Eigen::VectorXd>& design_x) const;
   int ConstraintsPerModel() const;
   void AppendConstraints(const DesignEvaluation& e, Eigen::VectorXd& g, int& row) const;
+  // Gradients: the sensitivity of the design on one truth model along every free coordinate,
+  // the objective metric's gradient and the constraint rows' (mirroring ObjectiveMetric and
+  // AppendConstraints), and the cache by x (Ipopt asks for the gradient and the Jacobian
+  // separately at the same point).
+  DesignSensitivity SensitivityOn(const DesignEvaluator& evaluator,
+                                  const Eigen::Ref<const Eigen::VectorXd>& design_x) const;
+  Eigen::VectorXd ObjectiveMetricGradient(const DesignSensitivity& s, double sample_time_s) const;
+  void AppendConstraintGradients(const DesignSensitivity& s, Eigen::MatrixXd& J, int& row) const;
+  void ComputeGradients(const Eigen::VectorXd& x);
 
   TuningConfig config_;
   std::vector<std::string> labels_;
@@ -127,6 +149,11 @@ class TuningProblem final : public OptimizationProblem {
   int sample_stride_ = 1;         // simulation samples per constraint sample
   double objective_reference_ = 1.0;
   double travel_m_ = 0.0;  // the spec's travel, m
+  bool exact_gradients_ = false;
+  std::string gradient_method_ = "finite_difference";
+  bool has_gradient_cache_ = false;
+  Eigen::VectorXd gradient_x_, objective_gradient_;
+  Eigen::MatrixXd constraint_jacobian_;
 };
 
 }  // namespace frlq

@@ -162,11 +162,10 @@ TEST_F(TuningBackendsTest, NloptAndIpoptAgreeAndMeetTheSpec) {
   }
 }
 
-// The Ipopt formulation is smooth: finite-difference gradients with steps h and h/4 agree,
-// i.e. the gradients Ipopt receives are accurate. (The gradients are by finite differences
-// because each evaluation is a closed-loop simulation whose exact sensitivities would need the
-// derivative of the Riccati solution and of the matrix exponential: 4 variables cost 8 extra
-// evaluations of ~50 µs, cheaper than the analytic route would be to maintain.)
+// The Ipopt formulation is smooth: finite-difference gradients with steps h and h/4 agree, so
+// the finite differences (optimizer.gradients: finite_difference) are accurate too. The exact
+// gradients Ipopt uses by default are checked against finite differences in
+// tuning_problem_test.cc.
 TEST(TuningProblemTest, SampledFormulationGradientsAreConsistentAcrossSteps) {
   const TuningConfig config = LoadTuningConfigString(Config("ipopt", "sampled"), "t.yaml");
   const std::vector<TruthModel> models = BuildTruthModels(config);

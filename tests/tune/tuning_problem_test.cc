@@ -1,0 +1,232 @@
+// Exact gradients of the tuning problem (src/tune/tuning_problem.h, issue 10 item 3).
+//
+// Oracles: central finite differences of TuningProblem::Evaluate (objective and every
+// constraint row) at seeded random design points and three step sizes, for each objective that
+// has exact gradients, the sampled (Ipopt) and the metrics (NLopt) formulations, the epigraph
+// form (three truth models) and a PD design; and an Ipopt run with exact gradients against one
+// with finite differences on a small problem (same optimum within 1 %).
+#include "tune/tuning_problem.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <string>
+
+#include "core/input_error.h"
+#include "model/problem.h"
+#include "tune/ipopt_optimizer.h"
+#include "tune/tuning_config.h"
+
+namespace frlq {
+namespace {
+
+// Central differences of the whole tuning problem at step h (optimizer coordinates in [0, 1]):
+// truncation O(h^2) plus the evaluation's noise over h. That noise is ~1e-13 of the command
+// (the Riccati gain is accurate to ~1e-13 relative, and a late command sample is a sum of many
+// such terms), which at h = 1e-6 is 1e-7 absolute in a row: on the late command samples, whose
+// derivative is ~5e-4 while the Jacobian's largest entries are ~30-60 (the band rows), that is
+// 2e-4 of the row. So each row is compared relative to its largest entry or a floor of 1e-3 of
+// the Jacobian's largest entry, whichever is larger; the best of h in {1e-4, 1e-5, 1e-6} must
+// agree to kGradientTolerance. The differences cannot do better than ~1e-5 on some rows: a band
+// row of the PD design has 7.1e-5 at h = 1e-4 (truncation), 2.3e-5 at 1e-5 and 2e-4 at 1e-6
+// (noise: 1e-13 m of y over h, divided by the 3.2 mm band), moving towards the exact value as h
+// shrinks until the noise takes over. Measured worst best-step error over all cases and points:
+// 2.3e-5; the median ~1e-6. (design_sensitivity_test checks the series themselves to 1e-6.)
+constexpr double kGradientTolerance = 1e-4;
+constexpr double kRowFloorFraction = 1e-3;
+// Same optimum with exact and with finite-difference gradients: the issue's 1 %.
+constexpr double kOptimumAgreement = 0.01;
+
+std::string Config(const std::string& objective, const std::string& formulation,
+                   const std::string& sweep, const std::string& gradients,
+                   const std::string& controller = "frlq") {
+  const std::string design =
+      controller == "frlq" ? R"(design:
+  controller: frlq
+  variables:
+    alpha_s: {initial: 0.02, lower: 0.002, upper: 0.2, scale: log}
+    beta_over_alpha: {initial: 10.0, lower: 1.5, upper: 100.0, scale: log}
+    q: {initial: 1000.0, lower: 10.0, upper: 1.0e6, scale: log}
+)"
+                           : R"(design:
+  controller: pd
+  variables:
+    kp_per_m: {initial: 30.0, lower: 5.0, upper: 200.0, scale: log}
+    kd_per_m_s: {initial: 1.0, lower: 0.1, upper: 5.0, scale: log}
+)";
+  return R"(output_directory: /tmp/frlq_tuning_problem_test
+problem: problems/iibm_axis1
+parameter_values: {amplifier_gain: 12.9}
+)" + design + "models: {sweep: {carriage_offset_m: " +
+         sweep + R"(}}
+evaluation: {horizon_s: 1.0, servo_rate_hz: 1000}
+objective: )" + objective +
+         R"(
+constraints:
+  settling_time_s: spec
+  overshoot_fraction_max: spec
+  steady_state_error_max_m: spec
+  command_limit_v: 10.0
+formulation: )" + formulation +
+         R"(
+optimizer:
+  backend: )" + (formulation == "sampled" ? "ipopt" : "nlopt") +
+         R"(
+  seed: 3
+  num_starts: 1
+  max_evaluations: 4000
+)" + (gradients.empty() ? "" : "  gradients: " + gradients + "\n") +
+         "  ipopt: {tol: 1.0e-7, acceptable_tol: 1.0e-5, max_iter: 150}\n";
+}
+
+struct Case {
+  std::string objective, formulation, sweep, controller;
+};
+
+std::string ToText(const Eigen::RowVectorXd& v) {
+  std::string out;
+  char buffer[32];
+  for (Eigen::Index j = 0; j < v.size(); ++j) {
+    std::snprintf(buffer, sizeof buffer, " %.10g", v[j]);
+    out += buffer;
+  }
+  return out;
+}
+
+// Worst per-row relative error of the exact Jacobian [df; dg] against central differences.
+double WorstRowError(TuningProblem& problem, const Eigen::VectorXd& x, double h) {
+  const Eigen::Index n = x.size(), m = problem.num_constraints();
+  Eigen::MatrixXd exact(1 + m, n), fd(1 + m, n);
+  exact.row(0) = problem.ObjectiveGradient(x).transpose();
+  exact.bottomRows(m) = problem.ConstraintJacobian(x);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    Eigen::VectorXd p = x, q = x;
+    p[j] += h;
+    q[j] -= h;
+    const ProblemEvaluation ep = problem.Evaluate(p), eq = problem.Evaluate(q);
+    fd(0, j) = (ep.objective - eq.objective) / (2 * h);
+    fd.col(j).tail(m) = (ep.constraints - eq.constraints) / (2 * h);
+  }
+  EXPECT_TRUE(exact.allFinite());
+  const double floor = kRowFloorFraction * std::max(fd.cwiseAbs().maxCoeff(), 1e-300);
+  double worst = 0.0;
+  Eigen::Index worst_row = 0;
+  for (Eigen::Index i = 0; i < 1 + m; ++i) {
+    const double scale = std::max({fd.row(i).cwiseAbs().maxCoeff(),
+                                   exact.row(i).cwiseAbs().maxCoeff(), floor});
+    const double error = (exact.row(i) - fd.row(i)).cwiseAbs().maxCoeff() / scale;
+    if (error > worst) worst_row = i;
+    worst = std::max(worst, error);
+  }
+  if (std::getenv("FRLQ_GRADIENT_DEBUG") != nullptr) {
+    const Eigen::Index i = worst_row;
+    std::printf("  row %ld (%s) h %.0e: error %.2e\n  exact %s\n  fd    %s\n",
+                static_cast<long>(i),
+                i == 0 ? "objective" : problem.ConstraintNames()[i - 1].c_str(), h, worst,
+                ToText(exact.row(i)).c_str(), ToText(fd.row(i)).c_str());
+  }
+  return worst;
+}
+
+TEST(TuningProblemGradientsTest, EveryObjectiveAndConstraintAgreesWithFiniteDifferences) {
+  const Problem problem = LoadProblem("problems/iibm_axis1");
+  const Case cases[] = {
+      {"feedback_disturbance", "sampled", "[0.0]", "frlq"},
+      {"feedback_disturbance", "sampled", "[-0.2794, 0.0, 0.2794]", "frlq"},  // epigraph
+      {"forward_disturbance", "sampled", "[0.0]", "frlq"},
+      {"tracking_error", "sampled", "[0.0]", "frlq"},
+      {"feedback_disturbance", "metrics", "[0.0]", "frlq"},
+      {"peak_command", "metrics", "[0.0, 0.2794]", "frlq"},
+      {"feedback_disturbance", "sampled", "[0.0]", "pd"},
+  };
+  std::mt19937_64 rng(10);
+  std::uniform_real_distribution<double> u(0.2, 0.8);
+  for (const Case& c : cases) {
+    const TuningConfig config =
+        LoadTuningConfigString(Config(c.objective, c.formulation, c.sweep, "", c.controller),
+                               "t.yaml");
+    const std::vector<TruthModel> models = BuildTruthModels(config);
+    TuningProblem tuning(config, models, problem.DefaultDesignModel(), problem.spec);
+    ASSERT_TRUE(tuning.HasGradients()) << tuning.gradient_method();
+    EXPECT_EQ(tuning.gradient_method(), "exact");
+    int checked = 0;
+    for (int point = 0; point < 3; ++point) {
+      Eigen::VectorXd x = tuning.initial_point();
+      for (Eigen::Index j = 0; j < config.design.num_free(); ++j) x[j] = u(rng);
+      const ProblemEvaluation e = tuning.Evaluate(x);
+      if (!std::isfinite(e.objective) || !e.constraints.allFinite()) continue;  // unstable draw
+      double best = 1.0;
+      for (const double h : {1e-4, 1e-5, 1e-6}) best = std::min(best, WorstRowError(tuning, x, h));
+      EXPECT_LT(best, kGradientTolerance)
+          << c.objective << "/" << c.formulation << "/" << c.sweep << "/" << c.controller
+          << " point " << point;
+      std::printf("gradient agreement %s/%s/%s/%s point %d: worst row %.2e\n", c.objective.c_str(),
+                  c.formulation.c_str(), c.sweep.c_str(), c.controller.c_str(), point, best);
+      ++checked;
+    }
+    EXPECT_GE(checked, 2) << c.objective << "/" << c.formulation;
+  }
+}
+
+TEST(TuningProblemGradientsTest, OptionSelectsTheMethodAndRefusesUnsupportedExact) {
+  const Problem problem = LoadProblem("problems/iibm_axis1");
+  const TuningConfig fd = LoadTuningConfigString(
+      Config("feedback_disturbance", "sampled", "[0.0]", "finite_difference"), "t.yaml");
+  EXPECT_EQ(fd.gradients, GradientMethod::kFiniteDifference);
+  TuningProblem fd_problem(fd, BuildTruthModels(fd), problem.DefaultDesignModel(), problem.spec);
+  EXPECT_FALSE(fd_problem.HasGradients());
+  // settling_time has no exact gradient: the default falls back (and says so), an explicit
+  // `exact` is refused at load time naming the key.
+  const TuningConfig fallback =
+      LoadTuningConfigString(Config("settling_time", "metrics", "[0.0]", ""), "t.yaml");
+  TuningProblem fallback_problem(fallback, BuildTruthModels(fallback),
+                                 problem.DefaultDesignModel(), problem.spec);
+  EXPECT_FALSE(fallback_problem.HasGradients());
+  EXPECT_NE(fallback_problem.gradient_method().find("finite_difference (the settling_time"),
+            std::string::npos);
+  try {
+    LoadTuningConfigString(Config("settling_time", "metrics", "[0.0]", "exact"), "t.yaml");
+    ADD_FAILURE() << "exact gradients for settling_time accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("gradients"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(LoadTuningConfigString(Config("feedback_disturbance", "sampled", "[0.0]", "adjoint"),
+                                      "t.yaml"),
+               InputError);
+}
+
+TEST(TuningProblemGradientsTest, IpoptReachesTheSameOptimumWithExactAndFiniteDifferences) {
+  const Problem problem = LoadProblem("problems/iibm_axis1");
+  double optimum[2];
+  std::int64_t evaluations[2];
+  int index = 0;
+  for (const char* gradients : {"exact", "finite_difference"}) {
+    const TuningConfig config =
+        LoadTuningConfigString(Config("feedback_disturbance", "sampled", "[0.0]", gradients),
+                               "t.yaml");
+    TuningProblem tuning(config, BuildTruthModels(config), problem.DefaultDesignModel(),
+                         problem.spec);
+    IpoptOptimizer optimizer(config.optimizer, config.ipopt);
+    const OptimizationSummary summary = optimizer.Minimize(tuning);
+    ASSERT_TRUE(summary.feasible) << summary.FullReport();
+    EXPECT_EQ(summary.termination, TerminationType::kConverged) << summary.FullReport();
+    EXPECT_NE(summary.algorithm.find(index == 0 ? "exact gradients" : "finite-difference"),
+              std::string::npos)
+        << summary.algorithm;
+    optimum[index] = summary.objective * tuning.objective_reference();
+    evaluations[index] = summary.num_evaluations;
+    ++index;
+  }
+  const double relative = std::abs(optimum[0] - optimum[1]) / std::min(optimum[0], optimum[1]);
+  EXPECT_LT(relative, kOptimumAgreement) << optimum[0] << " vs " << optimum[1];
+  std::printf("ipopt optimum exact %.9g m (%lld evaluations), finite differences %.9g m (%lld "
+              "evaluations), relative difference %.2e\n",
+              optimum[0], static_cast<long long>(evaluations[0]), optimum[1],
+              static_cast<long long>(evaluations[1]), relative);
+}
+
+}  // namespace
+}  // namespace frlq
