@@ -35,6 +35,20 @@ LogGrid ReadGrid(const YamlView& node) {
   return grid;
 }
 
+// The optimizer's bounds: a grid without its count (a count would be silently unused).
+LogGrid ReadBounds(const YamlView& node) {
+  if (node.Has("count")) {
+    node.Required("count").Fail("no count with method: optimizer (the search runs within min..max; "
+                                "count is method: grid's)");
+  }
+  node.CheckKeys({"min", "max"});
+  LogGrid bounds;
+  bounds.min = node.Required("min").AsPositiveDouble();
+  bounds.max = node.Required("max").AsPositiveDouble();
+  if (bounds.max <= bounds.min) node.Fail("min < max");
+  return bounds;
+}
+
 void ReadEvaluationSettings(const YamlView& e, EvaluationSettings& s) {
   e.CheckKeys({"horizon_s", "sample_time_s", "servo_rate_hz", "discretization", "position_output",
                "velocity_output", "performance_output"});
@@ -91,9 +105,15 @@ void ReadPd(const YamlView& pd, PdBaseline& out) {
     return;
   }
   if (auto s = pd.Optional("search")) {
-    s->CheckKeys({"kp_per_m", "kd_per_m_s", "target_settling_s", "max_overshoot_fraction"});
-    out.kp_grid = ReadGrid(s->Required("kp_per_m"));
-    out.kd_grid = ReadGrid(s->Required("kd_per_m_s"));
+    s->CheckKeys({"method", "kp_per_m", "kd_per_m_s", "target_settling_s",
+                  "max_overshoot_fraction"});
+    if (s->Has("method") && s->Required("method").AsChoice({"grid", "optimizer"}) == "optimizer") {
+      out.method = PdSearchMethod::kOptimizer;
+    }
+    const bool grid = out.method == PdSearchMethod::kGrid;
+    out.kp_grid = grid ? ReadGrid(s->Required("kp_per_m")) : ReadBounds(s->Required("kp_per_m"));
+    out.kd_grid =
+        grid ? ReadGrid(s->Required("kd_per_m_s")) : ReadBounds(s->Required("kd_per_m_s"));
     out.target_settling_s = s->Required("target_settling_s").AsPositiveDouble();
     out.max_overshoot_fraction = s->Required("max_overshoot_fraction").AsNonNegativeDouble();
     return;

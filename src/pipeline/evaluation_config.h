@@ -12,9 +12,11 @@
 //   pd:                             # the PD baseline evaluated on every model, either
 //     gains: {kp_per_m: 30, kd_per_m_s: 1}
 //   # or a search per model: the gains with overshoot <= max_overshoot_fraction whose settling
-//   # time is closest to target_settling_s (log-spaced grids)
-//   #   search: {kp_per_m: {min: 5, max: 2000, count: 60}, kd_per_m_s: {min: 0.05, max: 100,
-//   #            count: 60}, target_settling_s: 0.4, max_overshoot_fraction: 0.001}
+//   # time is closest to target_settling_s (tune/pd_search.h), by the optimizer within the
+//   # bounds min..max (method: optimizer) or over log-spaced grids (method: grid, the default,
+//   # with count points per gain)
+//   #   search: {method: optimizer, kp_per_m: {min: 5, max: 2000}, kd_per_m_s: {min: 0.05,
+//   #            max: 100}, target_settling_s: 0.4, max_overshoot_fraction: 0.001}
 //   designs:                        # FRLQ designs (first-order weight r (beta s+1)/(alpha s+1))
 //     - {name: reference, alpha_s: 0.02, beta_s: 0.2, r: 1, q: 1000}
 //   designs_file: designs.csv       # optional CSV (name,alpha_s,beta_s,r,q), fast metrics only
@@ -32,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "tune/pd_search.h"
 #include "tune/tuning_config.h"
 
 namespace frlq {
@@ -53,11 +56,13 @@ struct LogGrid {
   std::vector<double> Values() const;
 };
 
-/// The PD baseline: fixed gains, or a grid search per model.
+/// The PD baseline: fixed gains, or a search per model.
 struct PdBaseline {
   std::optional<double> kp_per_m;    ///< fixed gains (both set) ...
   std::optional<double> kd_per_m_s;
-  LogGrid kp_grid, kd_grid;          ///< ... or the search grids
+  /// ... or a search: by the optimizer or on the grids (tune/pd_search.h).
+  PdSearchMethod method = PdSearchMethod::kGrid;
+  LogGrid kp_grid, kd_grid;          ///< search bounds (min, max); count: the grid's only
   double target_settling_s = 0.0;    ///< search: settling time aimed at, s
   double max_overshoot_fraction = 0.0;  ///< search: overshoot allowed (fraction)
   bool fixed() const { return kp_per_m.has_value(); }

@@ -37,11 +37,13 @@ FrlqWeights WeightsOf(const EvaluationDesign& d) {
   return MakePaperWeights(d.alpha_s, d.beta_s, d.r, d.q);
 }
 
-// The PD baseline on one model: the fixed gains, or the grid point with overshoot <= the
-// allowed fraction whose settling time is closest to the target. The search uses a fast
-// evaluator (no margins, series or poles: the criterion needs the step metrics only).
+// The PD baseline on one model: the fixed gains, or the searched ones (tune/pd_search.h: the
+// gains with overshoot <= the allowed fraction whose settling time is closest to the target).
+// The search uses a fast evaluator (no margins, series or poles: the criterion needs the step
+// metrics only); the chosen gains are then evaluated in full.
 DesignEvaluation BaselinePd(const StateSpace& plant, const StateSpace& design, const Spec& spec,
-                            const EvaluationOptions& options, const PdBaseline& pd) {
+                            const EvaluationOptions& options, const PdBaseline& pd,
+                            std::optional<PdSearchResult>& search_record) {
   if (pd.fixed()) {
     const DesignEvaluator evaluator(plant, design, spec, options);
     return evaluator.EvaluatePd(*pd.kp_per_m, *pd.kd_per_m_s);
@@ -54,28 +56,29 @@ DesignEvaluation BaselinePd(const StateSpace& plant, const StateSpace& design, c
   search_spec.phase_margin_deg_min.reset();
   search_spec.gain_margin_db_min.reset();
   const DesignEvaluator search(plant, design, search_spec, fast);
-  double best_distance = std::numeric_limits<double>::infinity();
-  double best_kp = kNan, best_kd = kNan;
-  for (double kp : pd.kp_grid.Values()) {
-    for (double kd : pd.kd_grid.Values()) {
-      const DesignEvaluation e = search.EvaluatePd(kp, kd);
-      if (!e.evaluated() || !e.step.settling_time_absolute_s ||
-          e.step.overshoot_fraction > pd.max_overshoot_fraction) {
-        continue;
-      }
-      const double distance = std::abs(*e.step.settling_time_absolute_s - pd.target_settling_s);
-      if (distance < best_distance) best_distance = distance, best_kp = kp, best_kd = kd;
-    }
-  }
+  PdSearchOptions search_options;
+  search_options.method = pd.method;
+  search_options.kp_min = pd.kp_grid.min;
+  search_options.kp_max = pd.kp_grid.max;
+  search_options.kd_min = pd.kd_grid.min;
+  search_options.kd_max = pd.kd_grid.max;
+  search_options.kp_count = pd.kp_grid.count;
+  search_options.kd_count = pd.kd_grid.count;
+  search_options.target_settling_s = pd.target_settling_s;
+  search_options.max_overshoot_fraction = pd.max_overshoot_fraction;
+  search_record = SearchPdGains(search, search_options);
+  const PdSearchResult& result = *search_record;
   const DesignEvaluator evaluator(plant, design, spec, options);
-  if (!std::isfinite(best_kp)) {
-    // Nothing in the grid qualifies: report the grid's first point, marked in the message.
+  if (!result.found) {
+    // Nothing qualifies: report the bounds' first point, marked in the message.
     DesignEvaluation e = evaluator.EvaluatePd(pd.kp_grid.min, pd.kd_grid.min);
-    e.message = "no PD gains in the search grid settle with overshoot <= " +
-                std::to_string(pd.max_overshoot_fraction) + "; " + e.message;
+    e.message = std::string("no PD gains in the search ") +
+                (pd.method == PdSearchMethod::kGrid ? "grid" : "bounds") +
+                " settle with overshoot <= " + std::to_string(pd.max_overshoot_fraction) + "; " +
+                e.message;
     return e;
   }
-  return evaluator.EvaluatePd(best_kp, best_kd);
+  return evaluator.EvaluatePd(result.kp_per_m, result.kd_per_m_s);
 }
 
 std::optional<PaperGains> FilterFormGains(const StateSpace& design, const EvaluationDesign& d) {
@@ -154,7 +157,7 @@ EvaluationOutcome RunEvaluation(const EvaluationConfig& config,
     EvaluatedDesign pd;
     pd.name = "pd";
     report("PD baseline", m.name, pd.name);
-    pd.evaluation = BaselinePd(m.plant, design, spec, options, config.pd);
+    pd.evaluation = BaselinePd(m.plant, design, spec, options, config.pd, pd.pd_search);
     ++progress.done;
     m.designs.push_back(std::move(pd));
     const DesignEvaluator evaluator(m.plant, design, spec, options);
@@ -243,6 +246,21 @@ nlohmann::json EvaluationOutcome::ToJson(const EvaluationConfig& config) const {
       } else {
         entry["values"] = {{"kp_per_m", JsonNumber(d.evaluation.pd.kp_per_m)},
                            {"kd_per_m_s", JsonNumber(d.evaluation.pd.kd_per_m_s)}};
+        if (d.pd_search) {
+          const PdSearchResult& r = *d.pd_search;
+          entry["search"] = {{"method", ToString(r.method)},
+                             {"termination", ToString(r.termination)},
+                             {"message", r.message},
+                             {"found", r.found},
+                             {"kp_per_m", JsonNumber(r.kp_per_m)},
+                             {"kd_per_m_s", JsonNumber(r.kd_per_m_s)},
+                             {"settling_time_s", JsonNumber(r.settling_time_s)},
+                             {"distance_to_target_s", JsonNumber(r.distance_s)},
+                             {"evaluations", r.evaluations},
+                             {"starts", r.num_starts},
+                             {"converged_starts", r.num_converged_starts},
+                             {"start_spread_log10", JsonNumber(r.start_spread_log10)}};
+        }
       }
       if (d.filter_form_gains) {
         const PaperGains& g = *d.filter_form_gains;

@@ -42,6 +42,8 @@ struct EvaluatedDesign {
   /// Gains in the filter form e = -[Kz Kx Kv][z; x] when the design has one first-order weight
   /// section and a two-state design model (frlq_synthesis.h); unset otherwise.
   std::optional<PaperGains> filter_form_gains;
+  /// The PD baseline's search (method, termination, evaluations) when its gains were searched.
+  std::optional<PdSearchResult> pd_search;
 };
 
 struct EvaluatedModel {

@@ -29,6 +29,7 @@ using internal::StartOutcome;
 struct CallbackData {
   ProblemEvaluator* evaluator = nullptr;
   nlopt_opt outer = nullptr;  // the optimizer whose nlopt_optimize() is running
+  int block = 1;              // NLopt's constraint i = max of the problem's [i*block, (i+1)*block)
 };
 
 // Objective callback. Derivative-free algorithms only, so `gradient` is always
@@ -74,9 +75,25 @@ void ConstraintCallback(unsigned m, double* result, unsigned n, const double* x,
       nlopt_force_stop(d->outer);
       return;
     }
+    // Each of NLopt's m constraints is the largest of a block of the problem's (block 1: the
+    // constraint itself); argmax[i] is the problem's row that gave it.
+    const Eigen::Index full = evaluation->constraints.size();
+    std::vector<Eigen::Index> argmax(m);
     for (unsigned i = 0; i < m; ++i) {
-      const double value = evaluation->constraints[i];
-      result[i] = std::isfinite(value) ? value : HUGE_VAL;
+      const Eigen::Index first = static_cast<Eigen::Index>(i) * d->block;
+      const Eigen::Index last = std::min<Eigen::Index>(first + d->block, full);
+      double largest = -HUGE_VAL;
+      argmax[i] = first;
+      for (Eigen::Index k = first; k < last; ++k) {
+        const double value = evaluation->constraints[k];
+        if (!std::isfinite(value)) {
+          largest = HUGE_VAL;
+          argmax[i] = k;
+          break;
+        }
+        if (value > largest) largest = value, argmax[i] = k;
+      }
+      result[i] = largest;
     }
     if (gradient != nullptr) {
       const internal::GradientEvaluation* gradients = d->evaluator->Gradients(point);
@@ -84,9 +101,12 @@ void ConstraintCallback(unsigned m, double* result, unsigned n, const double* x,
         nlopt_force_stop(d->outer);
         return;
       }
-      // NLopt wants gradient[i*n + j] = d c_i / d x_j (row-major).
-      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-          gradient, m, n) = gradients->constraint_jacobian;
+      // NLopt wants gradient[i*n + j] = d c_i / d x_j (row-major); a block's maximum has the
+      // gradient of its largest row (a subgradient where rows tie).
+      for (unsigned i = 0; i < m; ++i) {
+        Eigen::Map<Eigen::RowVectorXd>(gradient + static_cast<std::size_t>(i) * n, n) =
+            gradients->constraint_jacobian.row(argmax[i]);
+      }
     }
   } catch (...) {
     std::fill(result, result + m, HUGE_VAL);
@@ -173,7 +193,9 @@ class NLoptStartRunner {
       stage_name = StageName(nlopt_options_.local_algorithm, evaluator.num_constraints());
       last = RunStage(LocalAlgorithm(nlopt_options_.local_algorithm),
                       nlopt_options_.local_max_evaluations, /*is_global=*/false, x, evaluator);
-      if (Translate(last.result) == TerminationType::kConverged && !evaluator.StopRequested()) {
+      // A stop value reached is the target met: nothing for a restart to confirm.
+      if (Translate(last.result) == TerminationType::kConverged && !evaluator.StopRequested() &&
+          last.result != NLOPT_STOPVAL_REACHED) {
         return Polish(stage_name, last, evaluator);
       }
     }
@@ -246,7 +268,9 @@ class NLoptStartRunner {
   StageResult RunStage(nlopt_algorithm algorithm, int stage_budget, bool is_global,
                        Eigen::VectorXd& x, ProblemEvaluator& evaluator) {
     const unsigned n = static_cast<unsigned>(evaluator.num_variables());
-    const unsigned m = static_cast<unsigned>(evaluator.num_constraints());
+    // NLopt's constraints: blocks of the problem's (NLoptOptions::constraint_block_size).
+    const int block = nlopt_options_.constraint_block_size;
+    const unsigned m = static_cast<unsigned>((evaluator.num_constraints() + block - 1) / block);
     const int budget =
         static_cast<int>(std::min<std::int64_t>(stage_budget, evaluator.remaining_evaluations()));
     const bool wrap = m > 0 && algorithm != NLOPT_GN_ISRES && algorithm != NLOPT_LN_COBYLA;
@@ -254,7 +278,7 @@ class NLoptStartRunner {
     OptPtr inner(nlopt_create(algorithm, n));
     OptPtr outer(wrap ? nlopt_create(NLOPT_AUGLAG, n) : nullptr);
     nlopt_opt main = wrap ? outer.get() : inner.get();
-    CallbackData data{&evaluator, main};
+    CallbackData data{&evaluator, main, block};
 
     nlopt_set_lower_bounds(main, evaluator.lower().data());
     nlopt_set_upper_bounds(main, evaluator.upper().data());
@@ -264,6 +288,9 @@ class NLoptStartRunner {
       nlopt_add_inequality_mconstraint(main, m, ConstraintCallback, &data, tolerances.data());
     }
     nlopt_set_maxeval(main, std::max(1, budget));
+    if (std::isfinite(options_.objective_stop_value)) {
+      nlopt_set_stopval(main, options_.objective_stop_value);
+    }
     if (options_.max_time_s > 0.0) nlopt_set_maxtime(main, evaluator.remaining_time_s());
 
     // The algorithm proper (the AUGLAG subproblem solver when wrapped).

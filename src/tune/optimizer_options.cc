@@ -50,6 +50,9 @@ bool OptimizerOptions::IsValid(std::string* error) const {
     return Invalid(error, o, "f_relative_tolerance", f_relative_tolerance, "must be >= 0");
   if (!(f_absolute_tolerance >= 0.0))
     return Invalid(error, o, "f_absolute_tolerance", f_absolute_tolerance, "must be >= 0");
+  if (std::isnan(objective_stop_value) || objective_stop_value == HUGE_VAL)
+    return Invalid(error, o, "objective_stop_value", objective_stop_value,
+                   "must be a number < +inf (-inf disables)");
   if (!(constraint_tolerance > 0.0 && constraint_tolerance < 1.0))
     return Invalid(error, o, "constraint_tolerance", constraint_tolerance, "must be in (0, 1)");
   if (num_starts < 1 || num_starts > 10000)
@@ -88,6 +91,9 @@ bool NLoptOptions::IsValid(std::string* error) const {
     return Invalid(error, o, "polish_restarts", polish_restarts, "must be in [0, 100]");
   if (!(polish_tolerance > 0.0 && polish_tolerance < 1.0))
     return Invalid(error, o, "polish_tolerance", polish_tolerance, "must be in (0, 1)");
+  if (constraint_block_size < 1 || constraint_block_size > 100000)
+    return Invalid(error, o, "constraint_block_size", constraint_block_size,
+                   "must be in [1, 100000]");
   return true;
 }
 

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 
 namespace frlq {
@@ -56,6 +57,10 @@ struct OptimizerOptions {
   /// Stop when f changes by less than this absolute amount. Range >= 0 (0
   /// disables). NLopt ftol_abs. Default 0. Ipopt ignores it.
   double f_absolute_tolerance = 0.0;
+  /// Stop a start as converged once a feasible point has f <= this value (a target met: a
+  /// criterion such as |t_s - target| that cannot usefully go lower). -infinity disables (the
+  /// default). NLopt stopval (the polishing restarts are then skipped); Ipopt ignores it.
+  double objective_stop_value = -std::numeric_limits<double>::infinity();
   /// A point is feasible when max_i g_i(x) <= constraint_tolerance (in the
   /// units of g). Range (0, 1). Default 1e-6. Passed to NLopt as the constraint
   /// tolerance and to Ipopt as constr_viol_tol.
@@ -126,6 +131,15 @@ struct NLoptOptions {
   /// confirms the point.
   /// Range (0, 1). Default 1e-5 (a hundredth of the 0.1 % the tuned designs are compared at).
   double polish_tolerance = 1e-5;
+
+  /// NLopt sees each run of this many consecutive constraints as one, their maximum (the last
+  /// run may be shorter): the feasible set is the same, and COBYLA, whose every iteration costs
+  /// O(m n^2) in the number m of constraints it is given, runs m/size times cheaper. Range
+  /// [1, 100000]; 1 = every constraint on its own (the default). For problems whose
+  /// consecutive constraints are samples of one smooth signal (the tuning problem's sampled
+  /// formulation: a step response at every millisecond, ~6500 rows per model), the max over
+  /// a few tens of samples stays a continuous, piecewise smooth function of x.
+  int constraint_block_size = 1;
 
   /// True when every field is valid; otherwise false with *error naming field,
   /// value and constraint (error may be nullptr).

@@ -535,12 +535,19 @@ def cases(source):
     eval_case("evaluation_duplicate_key", sub(r"^(  horizon_s: 1.5)", r"\1\n  horizon_s: 2"),
               match=r"horizon_s.*duplicate")
     eval_case("margins_section", add("margins: {num_points: 1000000000}\n"), match=r"margins")
-    eval_case("pd_count_huge", sub(r"kp_per_m: \{min: 5, max: 2000, count: 60\}",
-                                   "kp_per_m: {min: 5, max: 2000, count: 1000000000}"),
+    to_grid = sub(r"method: optimizer", "method: grid")
+    eval_case("pd_count_huge", to_grid, sub(r"kp_per_m: \{min: 5, max: 2000\}",
+                                            "kp_per_m: {min: 5, max: 2000, count: 1000000000}"),
               match=r"kp_per_m.*count")
-    eval_case("pd_count_fraction", sub(r"kp_per_m: \{min: 5, max: 2000, count: 60\}",
-                                       "kp_per_m: {min: 5, max: 2000, count: 60.5}"),
+    eval_case("pd_count_fraction", to_grid, sub(r"kp_per_m: \{min: 5, max: 2000\}",
+                                                "kp_per_m: {min: 5, max: 2000, count: 60.5}"),
               match=r"kp_per_m.*count|count.*integer")
+    eval_case("pd_grid_without_count", to_grid, match=r"kp_per_m.*count.*missing|count")
+    eval_case("pd_optimizer_with_count", sub(r"kp_per_m: \{min: 5, max: 2000\}",
+                                             "kp_per_m: {min: 5, max: 2000, count: 60}"),
+              match=r"kp_per_m.count.*method")
+    eval_case("pd_method_unknown", sub(r"method: optimizer", "method: bisection"),
+              match=r"method.*bisection|bisection")
     eval_case("pd_min_above_max", sub(r"kp_per_m: \{min: 5, max: 2000",
                                       "kp_per_m: {min: 5000, max: 2000"),
               match=r"kp_per_m")
