@@ -138,7 +138,11 @@ struct NLoptOptions {
   /// [1, 100000]; 1 = every constraint on its own (the default). For problems whose
   /// consecutive constraints are samples of one smooth signal (the tuning problem's sampled
   /// formulation: a step response at every millisecond, ~6500 rows per model), the max over
-  /// a few tens of samples stays a continuous, piecewise smooth function of x.
+  /// a few tens of samples stays a continuous, piecewise smooth function of x. But its kinks
+  /// cost COBYLA reliability: on configs/tune_iibm_frlq.yaml (issue 10 item 7, 2026-12-17),
+  /// sizes 5-100 cut the time per evaluation to ~0.5 ms from ~1 ms, yet in 5 of 7 runs one start
+  /// ended infeasible on its budget or on a round-off failure (size 1: 0 of 6). Keep 1 unless
+  /// measured on the problem at hand.
   int constraint_block_size = 1;
 
   /// True when every field is valid; otherwise false with *error naming field,
