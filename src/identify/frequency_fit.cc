@@ -1217,7 +1217,10 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
     if (prior_summary.IsSolutionUsable() && std::isfinite(prior_summary.final_cost)) {
       fit = theta;
       final_ceres = prior_summary;
-      if (prior_summary.termination_type != ceres::CONVERGENCE) best.converged = false;
+      // The reported point is this polish's: it converged or not, whatever the search's last
+      // polish did (a search polish that ran out of iterations along a flat direction the
+      // prior now holds still ends converged here).
+      best.converged = prior_summary.termination_type == ceres::CONVERGENCE;
       theta = fit;
       lin = Linearise(*data_problem);
       bound = at_bounds(fit);

@@ -40,8 +40,8 @@ constexpr double kWrongModelNoiseFraction = 0.005;
 constexpr int kWidePoints = 300;  // 0.1-500 Hz
 constexpr int kBandPoints = 80;   // 0.1-6 Hz
 
-// The verdict check below recomputes the cost without the robust loss: with outliers the
-// plain and Huber cost changes differ by the outliers' share.
+// Margin of the verdict checks below over the fit's own level (its residual variance is the
+// loss-weighted one, recomputed here from the responses).
 constexpr double kAlternativeTolerance = 1.5;
 // Step in ln p along an undetermined direction for the check of that verdict (the fit's
 // confirmation_step).
@@ -49,23 +49,28 @@ constexpr double kUndeterminedStep = 0.5;
 
 // Half the sum of squared log-magnitude and phase residuals (the fit's default cost, no loss),
 // from CompareFrequencyResponse: independent of the fit's Ceres problem.
+// With `huber_scale` > 0 each point's squared norm s is replaced by the Huber rho(s) = s for
+// s <= a^2, 2 a sqrt(s) - a^2 above (Ceres' HuberLoss, the fit's cost with RobustLoss::kHuber).
 double PlainCost(const FrequencyResponseModel& model, const FrequencyData& data,
-                 const std::vector<std::pair<std::string, double>>& named) {
+                 const std::vector<std::pair<std::string, double>>& named,
+                 double huber_scale = 0.0) {
   std::vector<double> values;
   for (const auto& [name, value] : named) values.push_back(value);
   double cost = 0.0;
   for (const PointResidual& r : CompareFrequencyResponse(model, data, values)) {
     const double magnitude = r.magnitude_error_db * std::log(10.0) / 20.0;
     const double phase = r.phase_error_deg * std::numbers::pi / 180.0;
-    cost += 0.5 * r.weight * r.weight * (magnitude * magnitude + phase * phase);
+    const double s = r.weight * r.weight * (magnitude * magnitude + phase * phase);
+    const double a = huber_scale;
+    cost += 0.5 * (a > 0.0 && s > a * a ? 2.0 * a * std::sqrt(s) - a * a : s);
   }
   return cost;
 }
 double PlainCost(const FrequencyResponseModel& model, const FrequencyData& data,
-                 const std::vector<double>& values) {
+                 const std::vector<double>& values, double huber_scale = 0.0) {
   std::vector<std::pair<std::string, double>> named;
   for (double v : values) named.emplace_back("", v);
-  return PlainCost(model, data, named);
+  return PlainCost(model, data, named, huber_scale);
 }
 
 enum class DataKind { kClean, kNoise, kOutliers, kBand };
@@ -211,6 +216,9 @@ TEST_P(RecoveryTest, IdentifiableParametersWithinThreeSdOnEveryDraw) {
     const std::vector<double> truth = DrawTruth(family, seed);
     const FrequencyData data = MakeData(model, truth, kind, seed + 7);
     const FrequencyFitResult fit = FitFrequencyResponse(model, data, family.specs, OptionsFor(kind));
+    // The verdict checks recompute the fit's own cost (Huber with outliers).
+    const double huber =
+        OptionsFor(kind).loss == RobustLoss::kHuber ? OptionsFor(kind).loss_scale : 0.0;
     total_time += fit.summary.total_time_s;
     const std::string context = family.name + " " + Name(kind) + " draw " +
                                 std::to_string(draw) + ": " + Describe(fit, truth);
@@ -220,8 +228,8 @@ TEST_P(RecoveryTest, IdentifiableParametersWithinThreeSdOnEveryDraw) {
       // bound is not worse than the truth by more than the profile level), so the search did
       // not stop short of a better interior minimum.
       const double level = 0.5 * kSigmaMultiple * kSigmaMultiple * fit.residual_variance;
-      const double truth_cost = PlainCost(model, data, truth);
-      const double fit_cost = PlainCost(model, data, fit.Values());
+      const double truth_cost = PlainCost(model, data, truth, huber);
+      const double fit_cost = PlainCost(model, data, fit.Values(), huber);
       EXPECT_LE(fit_cost, truth_cost + kAlternativeTolerance * level) << context;
       ok = fit_cost <= truth_cost + kAlternativeTolerance * level;
       ++at_bound;
@@ -250,7 +258,7 @@ TEST_P(RecoveryTest, IdentifiableParametersWithinThreeSdOnEveryDraw) {
       // says the data cannot tell two valleys apart; that verdict is checked independently:
       // the response at the alternative value (others at the fit) fits the data within the
       // profile level, and the two values are more than two point spacings apart.
-      const double fit_cost = PlainCost(model, data, fit.Values());
+      const double fit_cost = PlainCost(model, data, fit.Values(), huber);
       for (std::size_t i = 0; i < fit.parameters.size(); ++i) {
         const FittedParameter& p = fit.parameters[i];
         if (p.identifiable || p.at_bound) continue;
@@ -266,7 +274,7 @@ TEST_P(RecoveryTest, IdentifiableParametersWithinThreeSdOnEveryDraw) {
               values.push_back(fit.parameters[j].value *
                                std::exp(kUndeterminedStep * d.direction[j]));
             }
-            const double change = PlainCost(model, data, values) - fit_cost;
+            const double change = PlainCost(model, data, values, huber) - fit_cost;
             const double level = 0.5 * kSigmaMultiple * kSigmaMultiple * fit.residual_variance;
             // ... or (noise-free data) moves the response by less than the fit's
             // minimum_rms_sensitivity per e-fold.
@@ -286,7 +294,7 @@ TEST_P(RecoveryTest, IdentifiableParametersWithinThreeSdOnEveryDraw) {
         std::vector<double> values;
         for (const auto& q : fit.parameters) values.push_back(q.value);
         values[i] = p.alternative_value;
-        const double change = PlainCost(model, data, values) - fit_cost;
+        const double change = PlainCost(model, data, values, huber) - fit_cost;
         const double level = 0.5 * kSigmaMultiple * kSigmaMultiple * fit.residual_variance;
         EXPECT_LE(change, kAlternativeTolerance * level) << p.name << " in " << context;
         EXPECT_GT(std::abs(std::log(p.alternative_value / p.value)),
@@ -310,14 +318,17 @@ std::string CaseName(const ::testing::TestParamInfo<RecoveryCase>& param_info) {
   return c.family.substr(0, c.family.find('.')) + "_" + Name(c.kind);
 }
 
-// Cases that pass on every draw (CI). Measured at this commit (release build, shared 2-core
-// machine): worst error 2.9 sd (grounded, 2 % noise), 2.7 sd (free structure, 2 % noise),
-// 2.5 sd (free structure, 0.1-6 Hz); K_b reported not identifiable for another equally good
-// valley on 2/20 (grounded) and 4/20 (free) noisy draws, the verdict checked above; 0.7 s per
+// Cases that pass on every draw (CI). Measured (release build, shared 2-core machine): worst
+// error 2.92 sd (grounded, 2 % noise), 2.05 sd (grounded, outliers), 2.52 sd (grounded,
+// 0.1-6 Hz), 2.75 sd (free structure, 2 % noise), 2.47 sd (free structure, 0.1-6 Hz); K_b
+// reported not identifiable for another equally good valley on 2/20 (grounded, noise), 5/20
+// (grounded, outliers) and 4/20 (free, noise) draws, each verdict checked above; 0.5-1 s per
 // wide-band fit, 0.1 s per band fit.
 INSTANTIATE_TEST_SUITE_P(Acceptance, RecoveryTest,
                          ::testing::Values(RecoveryCase{"model.yaml", DataKind::kClean},
                                            RecoveryCase{"model.yaml", DataKind::kNoise},
+                                           RecoveryCase{"model.yaml", DataKind::kOutliers},
+                                           RecoveryCase{"model.yaml", DataKind::kBand},
                                            RecoveryCase{"model_free_structure.yaml", DataKind::kClean},
                                            RecoveryCase{"model_free_structure.yaml", DataKind::kNoise},
                                            RecoveryCase{"model_free_structure.yaml", DataKind::kBand},
@@ -325,16 +336,15 @@ INSTANTIATE_TEST_SUITE_P(Acceptance, RecoveryTest,
                          CaseName);
 
 // Cases that do NOT yet pass on every draw (issue 9 open; run with
-// --gtest_also_run_disabled_tests). Measured at this commit: grounded IIBM with outliers 2/20
-// fail, 0.1-6 Hz 1/20; free structure with outliers 1/20 (8.8 sd); two-mass drive with 2 %
-// noise 4/20 (54 sd), outliers 6/20, 0.1-6 Hz 18/20 (the frictions trade along their sum
-// b_m + r^2 b_L and one of them ends at its bound; the at_bound verdict is accepted when the
-// bound fits as well as the truth, but the partner's sd does not yet cover the truth on every
-// draw, and the band fits do not yet report the inertia sum on every draw).
+// --gtest_also_run_disabled_tests). Measured: free structure with outliers 1/20 (K_b 8.8 sd:
+// with the Huber loss the 1-D profile, others fixed, is narrower than the truth's distance; a
+// profile that re-fits the others would be wider); two-mass drive with 2 % noise 4/20 (54 sd),
+// outliers 6/20, 0.1-6 Hz 18/20 (the frictions trade along their sum b_m + r^2 b_L and one of
+// them ends at its bound; the at_bound verdict is accepted when the bound fits as well as the
+// truth, but the partner's sd does not yet cover the truth on every draw, and the band fits do
+// not yet report the inertia sum on every draw).
 INSTANTIATE_TEST_SUITE_P(DISABLED_Open, RecoveryTest,
-                         ::testing::Values(RecoveryCase{"model.yaml", DataKind::kOutliers},
-                                           RecoveryCase{"model.yaml", DataKind::kBand},
-                                           RecoveryCase{"model_free_structure.yaml", DataKind::kOutliers},
+                         ::testing::Values(RecoveryCase{"model_free_structure.yaml", DataKind::kOutliers},
                                            RecoveryCase{"two_mass", DataKind::kNoise},
                                            RecoveryCase{"two_mass", DataKind::kOutliers},
                                            RecoveryCase{"two_mass", DataKind::kBand}),
@@ -414,13 +424,18 @@ std::string WrongCaseName(const ::testing::TestParamInfo<WrongModelCase>& param_
 INSTANTIATE_TEST_SUITE_P(
     Models, WrongModelTest,
     ::testing::Values(WrongModelCase{"model.yaml", "model_free_structure.yaml"},
-                      WrongModelCase{"model_free_structure.yaml", "model.yaml"}),
+                      WrongModelCase{"model_free_structure.yaml", "model.yaml"},
+                      WrongModelCase{"model.yaml", "missing_damper"}),
     WrongCaseName);
 
-// Not yet measured on every draw (see the recovery cases above).
+// Open (issue 9): the two-mass drive without its belt damper ends fit_inadequate on 1/20 draws
+// (0.5 % noise). The belt mode's damping is barely determined by these sweeps (the full model's
+// c_belt has a relative sd of ~0.9 at 2 % noise, and is reported not determined on some draws):
+// the mode is narrower than the point spacing, so the undamped model may well explain the data
+// within the noise, and the test would then demand a false verdict. It needs data that resolve
+// the mode (or a check that the full model determines c_belt) before it can be enabled.
 INSTANTIATE_TEST_SUITE_P(DISABLED_Open, WrongModelTest,
-                         ::testing::Values(WrongModelCase{"model.yaml", "missing_damper"},
-                                           WrongModelCase{"two_mass", "missing_damper"}),
+                         ::testing::Values(WrongModelCase{"two_mass", "missing_damper"}),
                          WrongCaseName);
 
 }  // namespace
