@@ -255,20 +255,6 @@ struct EvaluationWorkspace {
   Eigen::VectorXcd loop_gain;
 };
 
-// L(ω) = -(C_p P_p + C_v P_v) from the plant's modal response and the controller's.
-class PlantLoopGain : public LoopGainFunction {
- public:
-  PlantLoopGain(const BlockDiagonalFrequencyResponse& plant, const ControllerFrequencyResponse& controller)
-      : plant_(plant), controller_(controller) {}
-  std::complex<double> operator()(double omega) const override {
-    const auto c = controller_.Evaluate(omega);
-    return -(c[0] * plant_.Evaluate(omega, 0) + c[1] * plant_.Evaluate(omega, 1));
-  }
-
- private:
-  const BlockDiagonalFrequencyResponse& plant_;
-  const ControllerFrequencyResponse& controller_;
-};
 EvaluationWorkspace& ThreadWorkspace() {
   thread_local EvaluationWorkspace workspace;
   return workspace;
@@ -438,7 +424,7 @@ void DesignEvaluator::Fill(DesignEvaluation& result,
   // damped closed-loop poles (where |S| spikes), refined on the exact loop ----
   if (options_.compute_margins) {
     const ControllerFrequencyResponse controller_response(controller);
-    const PlantLoopGain exact(margin_plant_, controller_response);
+    const PlantControllerLoopGain exact(margin_plant_, controller_response);
     const Eigen::Index G = margin_grid_.size();
     std::vector<double>& extra = ws.extra;
     extra = LightlyDampedFrequencies(poles, sampled ? T : 0.0, margin_grid_[0],

@@ -10,6 +10,7 @@
 #include "linear/discretization.h"
 #include "linear/frequency_response.h"
 #include "linear/block_diagonal_response.h"
+#include "linear/complex_reciprocal.h"
 
 namespace frlq {
 namespace {
@@ -499,14 +500,17 @@ ControllerFrequencyResponse::ControllerFrequencyResponse(const StateSpace& contr
 
 std::array<std::complex<double>, 2> ControllerFrequencyResponse::Evaluate(
     double omega_rad_s) const {
-  const std::complex<double> s = sample_time_s_ > 0.0
-                                     ? std::polar(1.0, omega_rad_s * sample_time_s_)
-                                     : std::complex<double>(0.0, omega_rad_s);
+  return EvaluateAt(sample_time_s_ > 0.0 ? std::polar(1.0, omega_rad_s * sample_time_s_)
+                                         : std::complex<double>(0.0, omega_rad_s));
+}
+
+std::array<std::complex<double>, 2> ControllerFrequencyResponse::EvaluateAt(
+    std::complex<double> s) const {
   std::complex<double> cp = dp_, cv = dv_;
   if (nc_ == 0) return {cp, cv};
   if (modal_) {
     for (Eigen::Index i = 0; i < nc_; ++i) {
-      const std::complex<double> g = left_[i] / (s - lambda_[i]);
+      const std::complex<double> g = left_[i] * ComplexReciprocal(s - lambda_[i]);
       cp += g * right_(i, 0);
       cv += g * right_(i, 1);
     }
@@ -556,24 +560,22 @@ Eigen::VectorXcd LoopGainAtPlantInput(const StateSpace& plant, const StateSpace&
   return LoopGainFromPlantResponse(controller, omega_rad_s, Pp, Pv);
 }
 
-namespace {
-
-// L(ω) of a plant in modal form (u -> y_p, y_v) and a controller, exact at any frequency.
-class ModalLoopGain : public LoopGainFunction {
- public:
-  ModalLoopGain(const BlockDiagonalFrequencyResponse& plant, const StateSpace& controller)
-      : plant_(plant), controller_(controller) {}
-  std::complex<double> operator()(double omega) const override {
-    const auto c = controller_.Evaluate(omega);
-    return -(c[0] * plant_.Evaluate(omega, 0) + c[1] * plant_.Evaluate(omega, 1));
+std::complex<double> PlantControllerLoopGain::operator()(double omega) const {
+  // One point for both when they are sampled alike (the sampled-data loop, or both continuous):
+  // e^{jωT} costs a sincos, 10 % of an evaluation with margins when computed twice.
+  std::array<std::complex<double>, 2> c, p;
+  if (controller_.sample_time_s() == plant_.sample_time_s()) {
+    const double T = plant_.sample_time_s();
+    const std::complex<double> point =
+        T > 0.0 ? std::polar(1.0, omega * T) : std::complex<double>(0.0, omega);
+    c = controller_.EvaluateAt(point);
+    p = plant_.EvaluatePairAt(point, 0, 1);  // one resolvent for both outputs
+  } else {
+    c = controller_.Evaluate(omega);
+    p = plant_.EvaluatePair(omega, 0, 1);
   }
-
- private:
-  const BlockDiagonalFrequencyResponse& plant_;
-  const ControllerFrequencyResponse controller_;
-};
-
-}  // namespace
+  return -(c[0] * p[0] + c[1] * p[1]);
+}
 
 LoopMargins ComputeLoopMargins(const StateSpace& plant, const StateSpace& controller,
                                const FeedbackSignals& signals, const MarginOptions& options) {
@@ -592,7 +594,8 @@ LoopMargins ComputeLoopMargins(const StateSpace& plant, const StateSpace& contro
   const std::vector<double> closed = LightlyDampedFrequencies(loop.poles, T, lo, hi, options);
   extra.insert(extra.end(), closed.begin(), closed.end());
   const Eigen::VectorXd omega = MarginGridWithModes(base, extra);
-  const ModalLoopGain exact(response, controller);
+  const ControllerFrequencyResponse controller_response(controller);
+  const PlantControllerLoopGain exact(response, controller_response);
   Eigen::VectorXcd L(omega.size());
   for (Eigen::Index k = 0; k < omega.size(); ++k) L[k] = exact(omega[k]);
   LoopMargins margins = ComputeMarginsRefined(omega, L, exact, loop.stability, options);

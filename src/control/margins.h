@@ -45,6 +45,7 @@
 #include <vector>
 
 #include "control/closed_loop.h"
+#include "linear/block_diagonal_response.h"
 #include "linear/state_space.h"
 
 namespace frlq {
@@ -159,6 +160,10 @@ class ControllerFrequencyResponse {
  public:
   explicit ControllerFrequencyResponse(const StateSpace& controller);
   std::array<std::complex<double>, 2> Evaluate(double omega_rad_s) const;
+  /// At an arbitrary complex point s (or z for a discrete controller).
+  std::array<std::complex<double>, 2> EvaluateAt(std::complex<double> point) const;
+  /// 0 for a continuous controller, else its sample time.
+  double sample_time_s() const { return sample_time_s_; }
 
  private:
   const StateSpace* controller_ = nullptr;
@@ -168,6 +173,21 @@ class ControllerFrequencyResponse {
   bool modal_ = false;
   Eigen::VectorXcd lambda_, left_;
   Eigen::MatrixXcd right_;
+};
+
+/// L(ω) = -(C_p(ω) P_p(ω) + C_v(ω) P_v(ω)) of a plant in block-diagonal form whose outputs 0 and
+/// 1 are the measured position and velocity, closed by a controller; exact at every frequency
+/// (what margin refinement probes). Keeps references to both, which must outlive it.
+class PlantControllerLoopGain : public LoopGainFunction {
+ public:
+  PlantControllerLoopGain(const BlockDiagonalFrequencyResponse& plant,
+                          const ControllerFrequencyResponse& controller)
+      : plant_(plant), controller_(controller) {}
+  std::complex<double> operator()(double omega) const override;
+
+ private:
+  const BlockDiagonalFrequencyResponse& plant_;
+  const ControllerFrequencyResponse& controller_;
 };
 
 /// L(jω) from the plant's responses P_p, P_v (u -> measured position, velocity) at omega_rad_s

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/input_error.h"
+#include "linear/complex_reciprocal.h"
 
 namespace frlq {
 namespace {
@@ -133,6 +134,7 @@ BlockDiagonalFrequencyResponse::BlockDiagonalFrequencyResponse(const Eigen::Ref<
   }
 }
 
+
 std::complex<double> BlockDiagonalFrequencyResponse::Evaluate(double omega_rad_s,
                                                       Eigen::Index output) const {
   const std::complex<double> point =
@@ -143,31 +145,51 @@ std::complex<double> BlockDiagonalFrequencyResponse::Evaluate(double omega_rad_s
 
 std::complex<double> BlockDiagonalFrequencyResponse::EvaluateAt(std::complex<double> s,
                                                         Eigen::Index output) const {
-  std::complex<double> sum = 0.0;
-  const double* c = C_.data() + output;  // row `output`, column stride C_.rows()
+  return EvaluatePairAt(s, output, output)[0];
+}
+
+std::array<std::complex<double>, 2> BlockDiagonalFrequencyResponse::EvaluatePair(
+    double omega_rad_s, Eigen::Index first_output, Eigen::Index second_output) const {
+  const std::complex<double> point =
+      sample_time_s_ > 0.0 ? std::polar(1.0, omega_rad_s * sample_time_s_)
+                           : std::complex<double>(0.0, omega_rad_s);
+  return EvaluatePairAt(point, first_output, second_output);
+}
+
+std::array<std::complex<double>, 2> BlockDiagonalFrequencyResponse::EvaluatePairAt(
+    std::complex<double> s, Eigen::Index first_output, Eigen::Index second_output) const {
+  std::complex<double> sum0 = 0.0, sum1 = 0.0;
+  const double* c0 = C_.data() + first_output;  // row, column stride C_.rows()
+  const double* c1 = C_.data() + second_output;
   const Eigen::Index ld = C_.rows();
   for (std::size_t j = 0; j < block_size_.size(); ++j) {
     const Eigen::Index o = block_offset_[j];
     const int size = block_size_[j];
     if (size == 1) {
-      sum += c[o * ld] * b_[o] / (s - T_(o, o));
+      const std::complex<double> x = b_[o] * ComplexReciprocal(s - T_(o, o));
+      sum0 += c0[o * ld] * x;
+      sum1 += c1[o * ld] * x;
     } else if (size == 2) {
       // (sI - T_j)^{-1} b_j for T_j = [a b; c d]: adjugate over determinant.
       const std::complex<double> p = s - T_(o, o), q = s - T_(o + 1, o + 1);
       const double t12 = T_(o, o + 1), t21 = T_(o + 1, o);
-      const std::complex<double> det = p * q - t12 * t21;
-      const std::complex<double> x0 = (q * b_[o] + t12 * b_[o + 1]) / det;
-      const std::complex<double> x1 = (t21 * b_[o] + p * b_[o + 1]) / det;
-      sum += c[o * ld] * x0 + c[(o + 1) * ld] * x1;
+      const std::complex<double> inverse_det = ComplexReciprocal(p * q - t12 * t21);
+      const std::complex<double> x0 = (q * b_[o] + t12 * b_[o + 1]) * inverse_det;
+      const std::complex<double> x1 = (t21 * b_[o] + p * b_[o + 1]) * inverse_det;
+      sum0 += c0[o * ld] * x0 + c0[(o + 1) * ld] * x1;
+      sum1 += c1[o * ld] * x0 + c1[(o + 1) * ld] * x1;
     } else {
       const Eigen::MatrixXcd M = s * Eigen::MatrixXcd::Identity(size, size) -
                                  T_.block(o, o, size, size).cast<std::complex<double>>();
       const Eigen::VectorXcd x =
           M.partialPivLu().solve(b_.segment(o, size).cast<std::complex<double>>());
-      for (int i = 0; i < size; ++i) sum += c[(o + i) * ld] * x[i];
+      for (int i = 0; i < size; ++i) {
+        sum0 += c0[(o + i) * ld] * x[i];
+        sum1 += c1[(o + i) * ld] * x[i];
+      }
     }
   }
-  return sum;
+  return {sum0, sum1};
 }
 
 }  // namespace frlq

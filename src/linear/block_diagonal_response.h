@@ -16,6 +16,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <array>
 #include <complex>
 #include <vector>
 
@@ -44,6 +45,17 @@ class BlockDiagonalFrequencyResponse {
   std::complex<double> Evaluate(double omega_rad_s, Eigen::Index output) const;
   /// At an arbitrary complex point s (or z for a discrete system).
   std::complex<double> EvaluateAt(std::complex<double> point, Eigen::Index output) const;
+  /// Two outputs at one frequency for about the cost of one Evaluate: the resolvent
+  /// (sI - T_j)^{-1} b_j of each block is shared by both (the margin refinement's loop gain
+  /// needs the position and velocity responses at every frequency it probes).
+  std::array<std::complex<double>, 2> EvaluatePair(double omega_rad_s, Eigen::Index first_output,
+                                                   Eigen::Index second_output) const;
+  /// EvaluatePair at an arbitrary complex point s (or z for a discrete system).
+  std::array<std::complex<double>, 2> EvaluatePairAt(std::complex<double> point,
+                                                     Eigen::Index first_output,
+                                                     Eigen::Index second_output) const;
+  /// 0 for a continuous system, else the sample time T of z = e^{jωT}.
+  double sample_time_s() const { return sample_time_s_; }
 
   /// Sizes of the diagonal blocks (sum = n).
   const std::vector<int>& block_sizes() const { return block_size_; }
