@@ -1,0 +1,50 @@
+// The two backends on the canonical first-order configs themselves (issue 10 item 4):
+// configs/tune_iibm_frlq.yaml (NLopt) and configs/tune_iibm_frlq_ipopt.yaml (Ipopt, the same
+// problem) converge, by their tolerance tests, to the same optimum within 1 %, and NLopt's starts
+// agree with each other. LONG: about 1 s for NLopt and 10-15 s for Ipopt on one core (measured
+// 2026-12-17 on the shared 2-core VM); tests/tune/tuning_test.cc has the quick variant on a
+// one-model problem.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "tune/tuning_config.h"
+#include "tune/tuning_run.h"
+
+namespace frlq {
+namespace {
+
+// The issue's agreement tolerance between backends (relative, on the worst-case objective in
+// its physical unit); measured: 2.8e-7 (NLopt 0.012703956 m, Ipopt 0.012703959 m).
+constexpr double kBackendAgreement = 0.01;
+
+TuningOutcome RunConfig(const std::string& path) {
+  return RunTuning(LoadTuningConfig(std::string(FRLQ_SOURCE_DIR) + "/" + path));
+}
+
+TEST(BackendAgreementLongTest, CanonicalFirstOrderConfigsConvergeToTheSameOptimum) {
+  const TuningOutcome nlopt = RunConfig("configs/tune_iibm_frlq.yaml");
+  const TuningOutcome ipopt = RunConfig("configs/tune_iibm_frlq_ipopt.yaml");
+  for (const TuningOutcome* o : {&nlopt, &ipopt}) {
+    ASSERT_EQ(o->status, TuningStatus::kSpecMet) << o->summary.FullReport();
+    // Converged on the backend's tolerance test, not stopped on a budget.
+    EXPECT_EQ(o->summary.termination, TerminationType::kConverged) << o->summary.FullReport();
+    EXPECT_GE(o->summary.num_converged_starts, 1);
+  }
+  // NLopt's starts found the same point (both converged, objectives within 1e-4).
+  EXPECT_EQ(nlopt.summary.num_converged_starts, static_cast<int>(nlopt.summary.starts.size()));
+  EXPECT_LT(nlopt.summary.start_objective_spread, 1e-4) << nlopt.summary.FullReport();
+  const double a = nlopt.worst_objective_metric;
+  const double b = ipopt.worst_objective_metric;
+  EXPECT_LT(std::abs(a - b) / std::min(a, b), kBackendAgreement)
+      << "nlopt " << a << " m, ipopt " << b << " m";
+  std::printf("canonical first-order configs: nlopt %.9g m (%lld evaluations), ipopt %.9g m "
+              "(%lld evaluations), relative difference %.2e (limit %.0e)\n",
+              a, static_cast<long long>(nlopt.summary.num_evaluations), b,
+              static_cast<long long>(ipopt.summary.num_evaluations),
+              std::abs(a - b) / std::min(a, b), kBackendAgreement);
+}
+
+}  // namespace
+}  // namespace frlq
