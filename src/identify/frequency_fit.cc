@@ -1311,6 +1311,18 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
           }
         }
       }
+      // The valley reaches the end of the scan (a weakly determined parameter, e.g. the damping
+      // of a mode narrower than the point spacing): follow it further in growing steps.
+      for (double offset = 1.5 * half; in_valley && gap == 0 && width >= half - step &&
+                                       offset <= 16.0 * half;
+           offset *= 1.5) {
+        trial[i] = fit[i] + sign * offset;
+        if (trial[i] < setup.lower[i] || trial[i] > setup.upper[i]) break;
+        const double c = CostAt(*data_problem, theta, trial);
+        ++result.num_cost_evaluations;
+        if (!(c - fit_cost <= level)) break;
+        width = std::max(width, offset);
+      }
     }
     trial[i] = fit[i];
     fp.profile_theta_sd = width / options.profile_level;
@@ -1324,29 +1336,47 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
   }
   // Partners of a parameter at a bound: with it pinned, its share of a determined sum (or
   // product) is carried by the others, which then look determined although the data cannot
-  // exclude the interior. Re-fit with the bound parameter at its start value (inside the bounds):
-  // when that costs less than the profile level, every parameter the re-fit moved gets an sd of
-  // at least |move| / profile_level (the interior point lies inside their profile set).
+  // exclude the interior. Re-fit with the bound parameter pinned at its start value and beyond
+  // (inside the bounds): while that costs less than the profile level, every parameter the
+  // re-fit moved gets an sd of at least |move| / profile_level (the point lies inside their
+  // profile set, the others re-fitted: a profile likelihood along the pinned parameter).
   for (int j = 0; j < p; ++j) {
-    if (!bound[j] || NearBound(setup.theta0[j], setup.lower[j], setup.upper[j])) continue;
+    // Also a parameter left locally undetermined on a plateau (a friction whose effect vanishes
+    // against its partner's, just off its bound): its partners look determined the same way.
+    const bool plateau = !bound[j] && !analysis.identifiable[j];
+    if (!(bound[j] || plateau) || NearBound(setup.theta0[j], setup.lower[j], setup.upper[j])) {
+      continue;
+    }
+    if (std::abs(setup.theta0[j] - fit[j]) < 1e-3) continue;
+    // Probes: the start value, then further from the fit in steps of ln(2) / 4 (log scale) or a
+    // quarter of the start's distance (linear), while the re-fit stays within the level (at
+    // most a factor 8 beyond the start).
+    const double away = setup.theta0[j] > fit[j] ? 1.0 : -1.0;
+    const double increment = setup.scales[j] == ParameterScale::kLog
+                                 ? 0.25 * std::log(2.0)
+                                 : 0.25 * std::abs(setup.theta0[j] - fit[j]);
     std::vector<double> probe = fit;
-    probe[j] = setup.theta0[j];
-    std::unique_ptr<ceres::Problem> pinned =
-        MakeProblem(setup, probe.data(), no_prior, true, options.loss);
-    pinned->SetManifold(probe.data(), new ceres::SubsetManifold(p, {j}));
-    ceres::Solver::Summary pinned_summary;
-    ceres::Solve(SolverOptions(options), pinned.get(), &pinned_summary);
-    if (!pinned_summary.IsSolutionUsable()) continue;
-    const double c = CostAt(*data_problem, theta, probe);
-    if (!(c - fit_cost <= level)) continue;
-    for (int i = 0; i < p; ++i) {
-      FittedParameter& fp = result.parameters[i];
-      if (i == j || !fp.identifiable) continue;
-      const double move = std::abs(probe[i] - fit[i]) / options.profile_level;
-      if (move <= fp.theta_sd) continue;
-      fp.profile_theta_sd = std::max(fp.profile_theta_sd, move);
-      fp.theta_sd = move;
-      fp.sd = fp.scale == ParameterScale::kLog ? fp.value * fp.theta_sd : fp.theta_sd;
+    for (int k = 0; k < 12; ++k) {
+      const double target = setup.theta0[j] + away * k * increment;
+      if (target <= setup.lower[j] || target >= setup.upper[j]) break;
+      probe[j] = target;
+      std::unique_ptr<ceres::Problem> pinned =
+          MakeProblem(setup, probe.data(), no_prior, true, options.loss);
+      pinned->SetManifold(probe.data(), new ceres::SubsetManifold(p, {j}));
+      ceres::Solver::Summary pinned_summary;
+      ceres::Solve(SolverOptions(options), pinned.get(), &pinned_summary);
+      if (!pinned_summary.IsSolutionUsable()) break;
+      const double c = CostAt(*data_problem, theta, probe);
+      if (!(c - fit_cost <= level)) break;
+      for (int i = 0; i < p; ++i) {
+        FittedParameter& fp = result.parameters[i];
+        if (i == j || !fp.identifiable) continue;
+        const double move = std::abs(probe[i] - fit[i]) / options.profile_level;
+        if (move <= fp.theta_sd) continue;
+        fp.profile_theta_sd = std::max(fp.profile_theta_sd, move);
+        fp.theta_sd = move;
+        fp.sd = fp.scale == ParameterScale::kLog ? fp.value * fp.theta_sd : fp.theta_sd;
+      }
     }
   }
   for (int i = 0; i < p; ++i) {

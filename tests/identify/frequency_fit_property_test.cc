@@ -323,7 +323,10 @@ std::string CaseName(const ::testing::TestParamInfo<RecoveryCase>& param_info) {
 // 0.1-6 Hz), 2.75 sd (free structure, 2 % noise), 2.47 sd (free structure, 0.1-6 Hz); K_b
 // reported not identifiable for another equally good valley on 2/20 (grounded, noise), 5/20
 // (grounded, outliers) and 4/20 (free, noise) draws, each verdict checked above; 0.5-1 s per
-// wide-band fit, 0.1 s per band fit.
+// wide-band fit, 0.1 s per band fit. Two-mass drive with 2 % noise: worst 2.36 sd, with
+// outliers 1.87 sd; 10/20 draws of each end at_bound (a friction of the sum b_m + r^2 b_L at
+// its bound, fitting at least as well as the truth: the verdict checked above), the partner's
+// sd from the re-fits with the bound parameter pinned inside.
 INSTANTIATE_TEST_SUITE_P(Acceptance, RecoveryTest,
                          ::testing::Values(RecoveryCase{"model.yaml", DataKind::kClean},
                                            RecoveryCase{"model.yaml", DataKind::kNoise},
@@ -332,21 +335,19 @@ INSTANTIATE_TEST_SUITE_P(Acceptance, RecoveryTest,
                                            RecoveryCase{"model_free_structure.yaml", DataKind::kClean},
                                            RecoveryCase{"model_free_structure.yaml", DataKind::kNoise},
                                            RecoveryCase{"model_free_structure.yaml", DataKind::kBand},
-                                           RecoveryCase{"two_mass", DataKind::kClean}),
+                                           RecoveryCase{"two_mass", DataKind::kClean},
+                                           RecoveryCase{"two_mass", DataKind::kNoise},
+                                           RecoveryCase{"two_mass", DataKind::kOutliers}),
                          CaseName);
 
 // Cases that do NOT yet pass on every draw (issue 9 open; run with
 // --gtest_also_run_disabled_tests). Measured: free structure with outliers 1/20 (K_b 8.8 sd:
 // with the Huber loss the 1-D profile, others fixed, is narrower than the truth's distance; a
-// profile that re-fits the others would be wider); two-mass drive with 2 % noise 4/20 (54 sd),
-// outliers 6/20, 0.1-6 Hz 18/20 (the frictions trade along their sum b_m + r^2 b_L and one of
-// them ends at its bound; the at_bound verdict is accepted when the bound fits as well as the
-// truth, but the partner's sd does not yet cover the truth on every draw, and the band fits do
-// not yet report the inertia sum on every draw).
+// profile that re-fits the others would be wider); two-mass drive 0.1-6 Hz 9/20 (12/20 end
+// at_bound with a friction of the sum b_m + r^2 b_L at its bound; not every draw reports the
+// inertia sum or covers the truth).
 INSTANTIATE_TEST_SUITE_P(DISABLED_Open, RecoveryTest,
                          ::testing::Values(RecoveryCase{"model_free_structure.yaml", DataKind::kOutliers},
-                                           RecoveryCase{"two_mass", DataKind::kNoise},
-                                           RecoveryCase{"two_mass", DataKind::kOutliers},
                                            RecoveryCase{"two_mass", DataKind::kBand}),
                          CaseName);
 
