@@ -181,29 +181,40 @@ DesignSensitivity DesignSensitivityAccess::Compute(
     for (Eigen::Index j = 0; j < P; ++j) dF[j] = ExponentialTangent(G, dF[j] * T);
     F = MatrixExponential(G);
   }
-  MatrixXd dF_stacked(P * m, m);
-  for (Eigen::Index j = 0; j < P; ++j) dF_stacked.middleRows(j * m, m) = dF[j];
+  // Sampled-data loop: the plant rows of dF^j are b times the command row's derivative dU^j
+  // (F's plant block is Ap + b u_row), so dF^j w = [b (dU^j w); (controller rows of dF^j) w] and
+  // only the nc controller rows need a product. The continuous loop's dF = d expm is dense.
+  const Eigen::Index dense_rows = sampled ? nc : m;
+  const Eigen::Index first_row = sampled ? n : 0;
+  MatrixXd dF_stacked(P * dense_rows, m);
+  for (Eigen::Index j = 0; j < P; ++j) {
+    dF_stacked.middleRows(j * dense_rows, dense_rows) = dF[j].middleRows(first_row, dense_rows);
+  }
 
   // ---- forward sensitivities of the step ----
-  Eigen::RowVectorXd z_row = Eigen::RowVectorXd::Zero(m);
-  z_row.head(n) = ev.cz_;
   MatrixXd W = MatrixXd::Zero(m, P + 1), next(m, P + 1);
   W(m - 1, 0) = r;
   Eigen::VectorXd y(N), u(N);
   out.d_position.resize(N, P);
   out.d_command.resize(N, P);
-  Eigen::VectorXd dFw(P * m);
+  Eigen::VectorXd dFw(P * dense_rows), dUw(P);
+  Eigen::RowVectorXd zy(P + 1), uu(P + 1);
   for (Eigen::Index k = 0; k < N; ++k) {
-    const Eigen::RowVectorXd zy = z_row * W;  // [y, dy^1..dy^P]
-    const Eigen::RowVectorXd uu = u_row * W;
+    // No allocation in this loop: every product goes into storage sized above.
+    zy.noalias() = ev.cz_ * W.topRows(n);  // [y, dy^1..dy^P]
+    uu.noalias() = u_row * W;
+    dUw.noalias() = dU * W.col(0);
     y[k] = zy[0];
     u[k] = uu[0];
     out.d_position.row(k) = zy.tail(P);
-    out.d_command.row(k) = uu.tail(P) + (dU * W.col(0)).transpose();
+    out.d_command.row(k) = uu.tail(P) + dUw.transpose();
     if (k + 1 == N) break;
-    next.noalias() = F * W;
+    next.noalias() = F.lazyProduct(W);
     dFw.noalias() = dF_stacked * W.col(0);
-    for (Eigen::Index j = 0; j < P; ++j) next.col(j + 1) += dFw.segment(j * m, m);
+    for (Eigen::Index j = 0; j < P; ++j) {
+      next.col(j + 1).segment(first_row, dense_rows) += dFw.segment(j * dense_rows, dense_rows);
+      if (sampled) next.col(j + 1).head(n) += dUw[j] * ev.b_;
+    }
     W.swap(next);
   }
 

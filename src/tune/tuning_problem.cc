@@ -545,46 +545,47 @@ void TuningProblem::AppendConstraintGradients(const DesignSensitivity& s, Eigen:
     return;
   }
   const DesignEvaluation& e = s.value;
-  const auto set = [&](const Eigen::VectorXd& g) { J.row(row++).head(nd) = g.transpose(); };
+  // Row vectors (1 x nd) straight into J: no temporary per row (the sampled formulation has
+  // thousands of rows).
+  const auto set = [&](const auto& g) { J.row(row++).head(nd) = g; };
   const auto sign = [](double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); };
   if (config_.formulation == ConstraintFormulation::kMetrics) {
-    set(s.d_settling_envelope_m / c.settling_band_m);
-    set(s.d_overshoot_fraction / c.overshoot_fraction_max);
-    set(s.d_steady_state_error / c.steady_state_error_max_m);
-    if (c.command_limit) set(s.d_peak_input / *c.command_limit);
+    set(s.d_settling_envelope_m.transpose() / c.settling_band_m);
+    set(s.d_overshoot_fraction.transpose() / c.overshoot_fraction_max);
+    set(s.d_steady_state_error.transpose() / c.steady_state_error_max_m);
+    if (c.command_limit) set(s.d_peak_input.transpose() / *c.command_limit);
   } else {
     const double x_ref = travel_m_;
     const Eigen::Index n = e.position_m.size();
     const auto sample = [&](int k) {
       return std::min<Eigen::Index>(static_cast<Eigen::Index>(k) * sample_stride_, n - 1);
     };
-    for (int k = 0; k < num_sampled_; ++k) {
-      set(s.d_position.row(sample(k)).transpose() / ((1.0 + c.overshoot_fraction_max) * x_ref));
-    }
+    const double overshoot_scale = 1.0 / ((1.0 + c.overshoot_fraction_max) * x_ref);
+    for (int k = 0; k < num_sampled_; ++k) set(s.d_position.row(sample(k)) * overshoot_scale);
     for (int k = first_settled_sample_; k < num_sampled_; ++k) {
-      const Eigen::VectorXd d = s.d_position.row(sample(k)).transpose() / c.settling_band_m;
-      set(d);
-      set(-d);
+      set(s.d_position.row(sample(k)) / c.settling_band_m);
+      set(s.d_position.row(sample(k)) / -c.settling_band_m);
     }
-    set(sign(e.position_m[n - 1] - x_ref) * s.d_position.row(n - 1).transpose() /
-        c.steady_state_error_max_m);
+    set(s.d_position.row(n - 1) *
+        (sign(e.position_m[n - 1] - x_ref) / c.steady_state_error_max_m));
     if (c.command_limit) {
       for (int k = 0; k < num_sampled_; ++k) {
-        const Eigen::VectorXd d = s.d_command.row(sample(k)).transpose() / *c.command_limit;
-        set(d);
-        set(-d);
+        set(s.d_command.row(sample(k)) / *c.command_limit);
+        set(s.d_command.row(sample(k)) / -*c.command_limit);
       }
     }
   }
   // Margin rows: lower - min(margin, 1e3) / minimum (the clip has slope 0 above 1e3).
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(nd);
+  const Eigen::RowVectorXd zero = Eigen::RowVectorXd::Zero(nd);
   if (c.phase_margin_deg_min) {
     const bool active = e.margins && e.margins->phase_margin_deg < 1e3;
-    set(active ? Eigen::VectorXd(-s.d_phase_margin_deg / *c.phase_margin_deg_min) : zero);
+    set(active ? Eigen::RowVectorXd(-s.d_phase_margin_deg.transpose() / *c.phase_margin_deg_min)
+               : zero);
   }
   if (c.gain_margin_db_min) {
     const bool active = e.margins && e.margins->gain_margin_db < 1e3;
-    set(active ? Eigen::VectorXd(-s.d_gain_margin_db / *c.gain_margin_db_min) : zero);
+    set(active ? Eigen::RowVectorXd(-s.d_gain_margin_db.transpose() / *c.gain_margin_db_min)
+               : zero);
   }
 }
 
