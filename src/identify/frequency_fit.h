@@ -260,9 +260,10 @@ struct FittedParameter {
   /// within profile_level^2 / 2 residual variances of the fit's, divided by profile_level (a
   /// likelihood-ratio interval, which a non-quadratic valley needs: a mode next to a measured
   /// point makes the local curvature far sharper than the valley). When another parameter sits
-  /// at a bound and a re-fit with it at its start value stays within the profile level, at
-  /// least |move of this parameter| / profile_level (the partner of a pinned parameter is not
-  /// determined better than that). theta_sd = max(local, profile) is reported.
+  /// at a bound (or is locally undetermined) and re-fits with it pinned at its start value and
+  /// beyond stay within the profile level, at least |move of this parameter| / profile_level
+  /// (the partner of a pinned parameter is not determined better than that). theta_sd =
+  /// max(local, profile) is reported.
   double profile_theta_sd = 0.0;
   double local_theta_sd = std::numeric_limits<double>::infinity();  ///< from the covariance
   /// A value of the parameter in another valley of its profile (the others at the fit) whose
