@@ -1,4 +1,5 @@
 # Calibrated by frlq identify (configs/identify_iibm_synthetic.yaml, status ok) from problems/iibm_axis1/data/synthetic_sweep_0p1_500hz.csv.
+# K_b is not identifiable from these data; written moved back towards its initial value along the undetermined directions (determined combinations kept).
 parameters:
   K_b: 20198.362440932029
   K_belt: 13003449.144684246

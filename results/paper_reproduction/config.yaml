@@ -12,10 +12,11 @@ evaluation:
   servo_rate_hz: 1000              # PMAC servo loop (sampled data); 0 = the paper's continuous SIMULINK model
   discretization: zoh
   horizon_s: 1.5
-pd:                                # the paper's "well-tuned PD" gains are not printed: a grid search
+pd:                                # the paper's "well-tuned PD" gains are not printed: a search
   search:
-    kp_per_m: {min: 5, max: 2000, count: 60}
-    kd_per_m_s: {min: 0.05, max: 100, count: 60}
+    method: optimizer              # COBYLA within the bounds (method: grid takes a count per gain)
+    kp_per_m: {min: 5, max: 2000}
+    kd_per_m_s: {min: 0.05, max: 100}
     target_settling_s: 0.4         # the paper's PD settles in ~0.4 s without overshoot (Fig. 8)
     max_overshoot_fraction: 0.001
 designs:

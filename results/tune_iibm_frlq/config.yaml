@@ -33,7 +33,10 @@ optimizer:
   nlopt:
     global_algorithm: ISRES
     local_algorithm: COBYLA
-    global_max_evaluations: 1500
+    # One ISRES generation (population 20(n+1) = 80) picks COBYLA's start: measured (issue 10
+    # item 7) the same optimum as with 1500 to 4e-7 relative, both starts converged, in a fifth
+    # of the evaluations (713 instead of 3610 on this problem).
+    global_max_evaluations: 100
     local_max_evaluations: 1000
 # Nonlinear verification of the design(s) (docs/config_reference.md, `nonlinear`): the step with
 # the spec's command limit as saturation, an ASSUMED 20 N Coulomb friction in the carriage's

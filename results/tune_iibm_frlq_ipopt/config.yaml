@@ -3,7 +3,7 @@
 # (the paper's Fig. 10 test) subject to the step spec, on the calibrated 13th-order model at
 # three carriage positions along the stroke (the belt stiffness changes with position); the
 # design is judged on the worst of them.
-description: tuned first-order FRLQ (Ipopt, sampled-response constraints, finite-difference gradients)
+description: tuned first-order FRLQ (Ipopt, sampled-response constraints, exact gradients)
 output_directory: results/tune_iibm_frlq_ipopt
 problem: problems/iibm_axis1
 parameters_file: results/identify_iibm/calibrated_parameters.yaml

@@ -4,14 +4,14 @@
 #include <math.h>
 
 static const double kA[1][1] = {
-  {0.9827111881929369},
+  {0.98271176425591644},
 };
 static const double kB[1][3] = {
-  {0.43763989309386958, -0.43763989309386958, -0.016639601803502102},
+  {0.43761971917884795, -0.43761971917884795, -0.016638767690882097},
 };
-static const double kC[1] = {0.61913991020011494};
-static const double kD[3] = {1.1641632466230851, -1.1641632466230851, -0.04426290464778404};
-static const double kL[1] = {0.37592656731205154};
+static const double kC[1] = {0.61911136786414989};
+static const double kD[3] = {1.1653203060366359, -1.1653203060366359, -0.044306718842546139};
+static const double kL[1] = {0.37553599376229341};
 
 void frlq_controller_reset(frlq_controller_t* c) {
   int i;

@@ -16,16 +16,16 @@ static const int32_t kA[1][1] = {
   {32201},
 };
 static const int32_t kB[1][3] = {
-  {28681, -28681, -17448},
+  {28680, -28680, -17447},
 };
 static const int32_t kC[1][1] = {
-  {20288},
+  {20287},
 };
 static const int32_t kD[1][3] = {
-  {19074, -19074, -11603},
+  {19093, -19093, -11615},
 };
 static const int32_t kL[1][1] = {
-  {24637},
+  {24611},
 };
 
 void frlq_controller_fixed_reset(frlq_controller_fixed_t* c) {

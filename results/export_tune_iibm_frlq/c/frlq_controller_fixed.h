@@ -8,7 +8,7 @@
  * [[s, w], [-w, s]] per complex pair s +- jw; each block is a section whose own
  * coefficients place its pole, so coefficient rounding moves each pole by about the
  * rounding itself; sections scaled to equal input and output norms).
- * Poles (z): 0.982711+0j
+ * Poles (z): 0.982712+0j
  * Command limit: |u_sat| <= command_limit (default 10, the run's command limit; set the field after init to change it).
  * Anti-windup (field anti_windup, default clamping), applied only
  * when u was clipped:
@@ -28,7 +28,7 @@
  *   input position_m: F = 24 (LSB 5.96046e-08)
  *   input velocity_m_s: F = 20 (LSB 9.53674e-07)
  *   command (returned): F = 23 (LSB 1.19209e-07)
- *   state x[0]: F = 23 (range +-77.8957)
+ *   state x[0]: F = 23 (range +-77.8928)
  */
 #ifndef FRLQ_CONTROLLER_FIXED_H_
 #define FRLQ_CONTROLLER_FIXED_H_

@@ -4,14 +4,14 @@
 #include <math.h>
 
 static const float kA[1][1] = {
-  {0.982711196f},
+  {0.982711792f},
 };
 static const float kB[1][3] = {
-  {0.437639892f, -0.437639892f, -0.0166396014f},
+  {0.437619716f, -0.437619716f, -0.016638767f},
 };
-static const float kC[1] = {0.61913991f};
-static const float kD[3] = {1.16416323f, -1.16416323f, -0.0442629047f};
-static const float kL[1] = {0.375926554f};
+static const float kC[1] = {0.619111359f};
+static const float kD[3] = {1.16532028f, -1.16532028f, -0.0443067178f};
+static const float kL[1] = {0.375535995f};
 
 void frlq_controller_float_reset(frlq_controller_float_t* c) {
   int i;

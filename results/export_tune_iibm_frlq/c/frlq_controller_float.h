@@ -8,7 +8,7 @@
  * [[s, w], [-w, s]] per complex pair s +- jw; each block is a section whose own
  * coefficients place its pole, so coefficient rounding moves each pole by about the
  * rounding itself; sections scaled to equal input and output norms).
- * Poles (z): 0.982711+0j
+ * Poles (z): 0.982712+0j
  * Command limit: |u_sat| <= command_limit (default 10, the run's command limit; set the field after init to change it).
  * Anti-windup (field anti_windup, default clamping), applied only
  * when u was clipped:
