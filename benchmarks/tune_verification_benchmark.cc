@@ -18,29 +18,15 @@
 #include "tune/latin_hypercube.h"
 #include "tune/tuning_config.h"
 #include "tune/tuning_problem.h"
+#include "tuning_problem_fixture.h"
 
 namespace {
 
-struct Fixture {
-  frlq::TuningConfig config;
-  std::vector<frlq::TruthModel> models;
-  std::unique_ptr<frlq::TuningProblem> problem;
-};
+using Fixture = frlq::benchmarks::TuningProblemFixture;
 
 Fixture& Shared() {
-  static Fixture* fixture = [] {
-    auto* f = new Fixture;
-    const char* env = std::getenv("FRLQ_TUNE_CONFIG");
-    f->config = frlq::LoadTuningConfig(env ? env : "configs/tune_iibm_frlq.yaml");
-    f->models = frlq::BuildTruthModels(f->config);
-    const frlq::Problem problem =
-        frlq::LoadProblem(f->config.problem_directory, f->config.parameters_file);
-    const std::string design =
-        f->config.design_model.empty() ? problem.default_design_model : f->config.design_model;
-    f->problem = std::make_unique<frlq::TuningProblem>(
-        f->config, f->models, problem.design_models.at(design), problem.spec);
-    return f;
-  }();
+  static Fixture* fixture =
+      frlq::benchmarks::MakeTuningProblemFixture("configs/tune_iibm_frlq.yaml").release();
   return *fixture;
 }
 
