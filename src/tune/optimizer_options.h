@@ -139,7 +139,8 @@ struct NLoptOptions {
   /// consecutive constraints are samples of one smooth signal (the tuning problem's sampled
   /// formulation: a step response at every millisecond, ~6500 rows per model), the max over
   /// a few tens of samples stays a continuous, piecewise smooth function of x. But its kinks
-  /// cost COBYLA reliability: on configs/tune_iibm_frlq.yaml (issue 10 item 7, 2026-12-17),
+  /// cost COBYLA reliability: on the canonical first-order tuning config (three 13-state truth
+  /// models; issue 10 item 7, 2026-12-17),
   /// sizes 5-100 cut the time per evaluation to ~0.5 ms from ~1 ms, yet in 5 of 7 runs one start
   /// ended infeasible on its budget or on a round-off failure (size 1: 0 of 6). Keep 1 unless
   /// measured on the problem at hand.
