@@ -191,7 +191,7 @@ struct RiccatiSolution {
   /// from the rounded residual: when that residual is rounding noise the first-order estimate
   /// can be far too low (measured on the CAREX, chain and wide-spectrum collections: actual K
   /// error up to 1e7 times gain_error_estimate (CAREX 2.7 at eps = 1e-9; 1.7e6 on the stiff
-  /// chains), at most 11 times this one), while this one can
+  /// chains), at most 11 times this one under GCC 12 -O3 and 32 times under clang 14 -O1), while this one can
   /// be far too high (up to ~1e5 times the actual error). Read the two as a range; only
   /// gain_error_estimate is compared with max_forward_error_estimate.
   double gain_error_norm_estimate = 0.0;

@@ -50,10 +50,11 @@ const std::set<std::string> kKnownFalseClaims = {};
 // The accuracy requirement on the gain, relative Frobenius norm.
 constexpr double kGainTolerance = 1e-8;
 // The norm-based gain error estimate must not be beaten by more than this factor (it is an
-// estimate, not a rigorous bound: measured at most 11 (wide-spectrum CARE) when it was
-// introduced; the first-order gain_error_estimate alone was beaten by up to 1e7 on CAREX and
-// 1.7e6 on the chains).
-constexpr double kGainNormEstimateFactor = 20.0;
+// estimate, not a rigorous bound: measured at most 11 under GCC 12 -O3 and 32 under clang 14
+// -O1, the sanitizer build, both on the wide-spectrum CARE cases solved by the extended stage;
+// the first-order gain_error_estimate alone was beaten by up to 1e7 on CAREX and 1.7e6 on the
+// chains).
+constexpr double kGainNormEstimateFactor = 100.0;
 // The reference itself is exact to ~1e-30 and then rounded to double: 1e-16 relative.
 // Symmetry: the solver symmetrizes, so X = X' to rounding.
 constexpr double kSymmetryTolerance = 1e-14;

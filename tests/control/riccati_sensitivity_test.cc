@@ -117,7 +117,7 @@ TEST(RiccatiSensitivityTest, AgreesWithCentralDifferencesOnRandomSystems) {
     const ContinuousRiccatiSensitivity sensitivity(care.A, care.B, care.R, solution.X, solution.K);
     // One direction in all data at once (scaled to the data so that the relative step means the
     // same for every matrix).
-    const auto direction_like = [&](const MatrixXd& M) {
+    const auto direction_like = [&](const MatrixXd& M) -> MatrixXd {  // not an expression of the local D
       MatrixXd D(M.rows(), M.cols());
       for (Eigen::Index i = 0; i < D.size(); ++i) D(i) = normal(rng);
       return D * (M.norm() / std::max(D.norm(), 1e-300));
