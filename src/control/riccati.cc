@@ -240,21 +240,31 @@ void ReorderStableFirst(ComplexMatrixT<Scalar>& T, ComplexMatrixT<Scalar>& U) {
 }
 
 // Complex Schur form of a closed-loop matrix, shared by the Lyapunov/Stein solves of one step.
-struct ClosedLoopSchur {
-  Eigen::MatrixXcd T, U;
-  double scale = 0.0;
+// Templated on the real scalar like the Hamiltonian machinery: double for every ordinary step,
+// long double for the certified near-axis solve (CertifiedExtendedSolve), whose closed loop is
+// stable by less than double precision resolves, so its Lyapunov operator is singular in double.
+template <typename Scalar>
+struct ClosedLoopSchurT {
+  ComplexMatrixT<Scalar> T, U;
+  Scalar scale = 0;
   bool ok = false;
 };
+using ClosedLoopSchur = ClosedLoopSchurT<double>;
 
-ClosedLoopSchur ComputeClosedLoopSchur(const Eigen::MatrixXd& Ac) {
-  ClosedLoopSchur s;
-  Eigen::ComplexSchur<Eigen::MatrixXcd> schur(Ac.cast<Complex>());
+template <typename Scalar>
+ClosedLoopSchurT<Scalar> ComputeClosedLoopSchurT(const MatrixT<Scalar>& Ac) {
+  ClosedLoopSchurT<Scalar> s;
+  Eigen::ComplexSchur<ComplexMatrixT<Scalar>> schur(Ac.template cast<std::complex<Scalar>>());
   if (schur.info() != Eigen::Success) return s;
   s.T = schur.matrixT();
   s.U = schur.matrixU();
-  s.scale = std::max(s.T.cwiseAbs().maxCoeff(), std::numeric_limits<double>::min());
+  s.scale = std::max(s.T.cwiseAbs().maxCoeff(), std::numeric_limits<Scalar>::min());
   s.ok = true;
   return s;
+}
+
+ClosedLoopSchur ComputeClosedLoopSchur(const Eigen::MatrixXd& Ac) {
+  return ComputeClosedLoopSchurT<double>(Ac);
 }
 
 // Bartels-Stewart for Ac'Y + Y Ac = -C (continuous) with Ac = U T U^H: T^H Z + Z T = F,
@@ -262,46 +272,54 @@ ClosedLoopSchur ComputeClosedLoopSchur(const Eigen::MatrixXd& Ac) {
 // Discrete (Stein) Y - Ac'Y Ac = C: Z - T^H Z T = F, F = U^H C U, column by column:
 // (I - t_jj T^H) z_j = f_j + T^H sum_{k<j} z_k t_kj. Both are lower triangular systems.
 // Returns false when a pivot vanishes (Ac not stable to working precision).
-bool SolveClosedLoopEquation(const ClosedLoopSchur& s, const Eigen::MatrixXd& C, bool discrete,
-                             Eigen::MatrixXd& Y) {
+template <typename Scalar>
+bool SolveClosedLoopEquationT(const ClosedLoopSchurT<Scalar>& s, const MatrixT<Scalar>& C,
+                              bool discrete, MatrixT<Scalar>& Y) {
+  using ScalarComplex = std::complex<Scalar>;
+  constexpr Scalar eps = std::numeric_limits<Scalar>::epsilon();
   if (!s.ok) return false;
-  const Eigen::MatrixXcd& T = s.T;
-  const Eigen::MatrixXcd& U = s.U;
+  const ComplexMatrixT<Scalar>& T = s.T;
+  const ComplexMatrixT<Scalar>& U = s.U;
   const int n = static_cast<int>(T.rows());
-  Eigen::MatrixXcd Z = U.adjoint() * C * U;
+  ComplexMatrixT<Scalar> Z = U.adjoint() * C * U;
   if (!discrete) Z = -Z;
-  Eigen::VectorXcd carry(n);
+  Eigen::Matrix<ScalarComplex, Eigen::Dynamic, 1> carry(n);
   for (int j = 0; j < n; ++j) {
     if (discrete) {
       carry.setZero();
       for (int k = 0; k < j; ++k) carry += Z.col(k) * T(k, j);
       // f_j + T^H carry, T^H lower triangular
       for (int i = 0; i < n; ++i) {
-        Complex sum = 0.0;
+        ScalarComplex sum = Scalar(0);
         for (int l = 0; l <= i; ++l) sum += std::conj(T(l, i)) * carry(l);
         Z(i, j) += sum;
       }
       for (int i = 0; i < n; ++i) {
-        Complex sum = Z(i, j);
+        ScalarComplex sum = Z(i, j);
         for (int l = 0; l < i; ++l) sum += T(j, j) * std::conj(T(l, i)) * Z(l, j);
-        const Complex pivot = 1.0 - T(j, j) * std::conj(T(i, i));
-        if (std::abs(pivot) <= kEps) return false;
+        const ScalarComplex pivot = Scalar(1) - T(j, j) * std::conj(T(i, i));
+        if (std::abs(pivot) <= eps) return false;
         Z(i, j) = sum / pivot;
       }
     } else {
       for (int k = 0; k < j; ++k) Z.col(j) -= Z.col(k) * T(k, j);
       for (int i = 0; i < n; ++i) {
-        Complex sum = Z(i, j);
+        ScalarComplex sum = Z(i, j);
         for (int l = 0; l < i; ++l) sum -= std::conj(T(l, i)) * Z(l, j);
-        const Complex pivot = std::conj(T(i, i)) + T(j, j);
-        if (std::abs(pivot) <= kEps * s.scale) return false;
+        const ScalarComplex pivot = std::conj(T(i, i)) + T(j, j);
+        if (std::abs(pivot) <= eps * s.scale) return false;
         Z(i, j) = sum / pivot;
       }
     }
   }
   Y = (U * Z * U.adjoint()).real();
-  Y = 0.5 * (Y + Y.transpose()).eval();
+  Y = (Scalar(0.5) * (Y + Y.transpose())).eval();
   return Y.allFinite();
+}
+
+bool SolveClosedLoopEquation(const ClosedLoopSchur& s, const Eigen::MatrixXd& C, bool discrete,
+                             Eigen::MatrixXd& Y) {
+  return SolveClosedLoopEquationT<double>(s, C, discrete, Y);
 }
 
 struct ResidualParts {
@@ -701,10 +719,14 @@ bool BuildSubspaceMatrix(const Problem& p, const Blocks<Scalar>& b, MatrixT<Scal
 // Returns an empty string on success (X finite), else the reason; sets *property when the
 // reason is a property of the spectrum (eigenvalues on the boundary / wrong count).
 // Scalar = long double: the extended-precision Schur retry (blocks formed in long double from
-// the exact double data; X rounded to double on return).
+// the exact double data; X rounded to double on return). axis_roundoff_factor: |Re lambda| up to
+// this times eps ||H~||_1 counts as on the boundary (kAxisRoundoffFactor everywhere except the
+// certified near-axis solve, which certifies its closed loop afterwards and so needs only the
+// sign of each eigenvalue, see CertifiedExtendedSolve).
 template <typename Scalar>
 std::string SchurSolve(const Problem& p, const Blocks<Scalar>& blocks, const RiccatiOptions& o,
-                       bool balance, Eigen::MatrixXd& X, Eigen::VectorXd& d, bool* on_boundary) {
+                       bool balance, Eigen::MatrixXd& X, Eigen::VectorXd& d, bool* on_boundary,
+                       double axis_roundoff_factor = kAxisRoundoffFactor) {
   using Matrix = MatrixT<Scalar>;
   using ComplexMatrix = ComplexMatrixT<Scalar>;
   constexpr double eps = static_cast<double>(std::numeric_limits<Scalar>::epsilon());
@@ -720,7 +742,7 @@ std::string SchurSolve(const Problem& p, const Blocks<Scalar>& blocks, const Ric
   d = Eigen::VectorXd::Ones(n);
   if (balance) d = BalanceHamiltonian<Scalar>(H, static_cast<int>(n));
   const double h_norm = static_cast<double>(H.cwiseAbs().colwise().sum().maxCoeff());
-  const double roundoff = kAxisRoundoffFactor * eps * h_norm;
+  const double roundoff = axis_roundoff_factor * eps * h_norm;
   Eigen::RealSchur<Matrix> schur(H);
   if (schur.info() != Eigen::Success) return "Schur (QR) iteration did not converge";
   ComplexMatrix T, U;
@@ -1123,7 +1145,11 @@ bool NearAxisRetry(const Problem& p, const RiccatiOptions& o, SchurPrecision pre
   near.imaginary_axis_tolerance = kNearAxisTolerance;
   CoreResult retry = SolveCore(p, near, precision);
   if (retry.status != RiccatiStatus::kSuccess) return false;
-  retry.solution.method += "-near-axis";
+  const std::string suffix = "-near-axis";  // the certified solve (nested) already has it
+  const std::string& m = retry.solution.method;
+  if (m.size() < suffix.size() || m.compare(m.size() - suffix.size(), suffix.size(), suffix) != 0) {
+    retry.solution.method += suffix;
+  }
   *result = std::move(retry);
   return true;
 }
@@ -1150,6 +1176,214 @@ bool ExtendedSchurRetry(const Problem& p, const RiccatiOptions& o, SchurPrecisio
   }
   retry.solution.method = "long-double-" + retry.solution.method;
   *result = std::move(retry);
+  return true;
+}
+
+// ---- Certified near-axis solve in long double ----
+// CAREX 2.8 at eps = 1e-8: the PBH tests cannot decide stabilizability in double (sigma_min 1.4e-8
+// at the tolerance), long double shows the problem stabilizable, and the Hamiltonian eigenvalues
+// are -5e-17 +- i: the optimal closed loop is stable by 5e-17. Double precision cannot resolve
+// that margin (eigenvalues of A - BK computed in double carry errors of ~1e-16, the closed-loop
+// Lyapunov operator has sep ~1e-16, so Newton corrections and error estimates in double are
+// noise), which is why every double-precision path refuses the case. Long double (eps 1.1e-19)
+// resolves it, so the solution is computed AND certified there:
+//  1. the Hamiltonian (Cayley matrix) is Schur-decomposed in long double with the boundary
+//     threshold at rounding level (4 eps_long relative, 1 x eps_long ||H~||): only the sign of
+//     each eigenvalue matters, because step 3 certifies the result;
+//  2. Newton-Kleinman (Hewer) steps with X, K, the residual AND the Lyapunov (Stein) correction
+//     in long double, until the correction stops shrinking; the last correction dX is the
+//     first-order error estimate (as in Assess, now resolved: sep ~1e-16 >> eps_long);
+//  3. certification of the gain actually returned (K rounded to double): the eigenvalues of
+//     A - B K are computed in long double from the exact double data, each with its condition
+//     number kappa_i = ||y_i|| ||x_i|| / |y_i' x_i| (rows of V^-1 are the left eigenvectors), and
+//     the loop is accepted only when Re lambda_i + c kappa_i eps_long ||A - BK||_F < 0 (discrete:
+//     |lambda_i| + ... < 1) for every i, c = kCertificationFactor x n: the first-order
+//     (Wilkinson) perturbation bound for a backward error c eps_long ||A_c|| of the QR
+//     eigensolver, with a margin of about 10 over its usual n eps ||A|| backward error. For
+//     CAREX 2.8 at 1e-8: kappa = 1.0 for the pair at -5.006e-17 +- i, bound 1.9e-17 (measured
+//     with mpmath at 200 bits: the eigenvalues of A - B K for the rounded K are -5.006e-17 +- i).
+//  4. the same acceptance as every other path: relative residual (in long double), X >= 0, gain
+//     error estimate <= max_forward_error_estimate.
+// A stable X of the CARE (DARE) that satisfies the equation is the unique stabilizing solution,
+// so 3 + 4 certify the result whatever step 1 picked. Method "long-double-schur-near-axis";
+// closed_loop_poles are the long double eigenvalues rounded to double (a double eigenvalue
+// solver applied to A - BK may see them on either side of the axis). Runs only on the refusal
+// paths where no property of the problem is confirmed, after every double and extended retry.
+constexpr double kCertificationFactor = 10.0;
+constexpr double kLongNearAxisTolerance = 4 * static_cast<double>(kLongEps);
+
+bool CertifiedExtendedSolve(const Problem& p, const RiccatiOptions& o, CoreResult* result,
+                            std::string* why) {
+  using LongComplex = std::complex<long double>;
+  using LongComplexMatrix = ComplexMatrixT<long double>;
+  if (!o.resolve_near_axis || !o.extended_precision_refinement || o.max_refinement_steps <= 0) {
+    *why = "certified long double solve disabled by the options";
+    return false;
+  }
+  const Eigen::Index n = p.A.rows();
+  RiccatiOptions near = o;
+  near.imaginary_axis_tolerance = kLongNearAxisTolerance;
+  Eigen::MatrixXd X_schur;
+  Eigen::VectorXd d;
+  bool on_boundary = false;
+  const std::string schur_error =
+      SchurSolve<long double>(p, ExtendedBlocks(p), near, o.scale_hamiltonian, X_schur, d,
+                              &on_boundary, /*axis_roundoff_factor=*/1.0);
+  if (!schur_error.empty()) {
+    *why = "long double Schur at rounding-level threshold: " + schur_error;
+    return false;
+  }
+  ExtendedProblem e;
+  e.A = p.A.cast<long double>();
+  e.E = p.E.cast<long double>();
+  e.B = p.B.cast<long double>();
+  e.Q = p.Q.cast<long double>();
+  e.R = p.R.cast<long double>();
+  e.N = p.N.cast<long double>();
+  e.r_factor.compute(e.R);
+  if (e.r_factor.info() != Eigen::Success) {
+    *why = "R not factorizable in long double";
+    return false;
+  }
+  const LongMatrix D = d.cast<long double>().asDiagonal();
+  const LongMatrix D_inv = d.cwiseInverse().cast<long double>().asDiagonal();
+  // Step 2: Newton in long double; keep the iterate whose correction is smallest.
+  LongMatrix X = X_schur.cast<long double>();
+  LongMatrix best_X, best_K, best_residual, best_dX;
+  ResidualParts best_parts;
+  long double best_dX_norm = std::numeric_limits<long double>::infinity();
+  int steps = 0, best_steps = 0;
+  for (int iteration = 0; iteration <= kMaxExtendedSteps; ++iteration) {
+    LongMatrix K, residual;
+    if (!X.allFinite() || !ExtendedGain(p, e, X, K)) break;
+    const ResidualParts parts = ExtendedResidual(p, e, X, K, residual);
+    const ClosedLoopSchurT<long double> schur =
+        ComputeClosedLoopSchurT<long double>(D_inv * (e.A - e.B * K) * D);
+    LongMatrix dX;
+    if (!SolveClosedLoopEquationT<long double>(schur, LongMatrix(D * residual * D), p.discrete,
+                                               dX)) {
+      break;
+    }
+    dX = (D_inv * dX * D_inv).eval();
+    const long double dX_norm = dX.norm();
+    if (!(dX_norm < best_dX_norm)) break;
+    best_X = X;
+    best_K = K;
+    best_residual = residual;
+    best_dX = dX;
+    best_parts = parts;
+    best_dX_norm = dX_norm;
+    best_steps = steps;
+    if (dX_norm <= kLongEps * X.norm()) break;
+    X = X + dX;
+    X = (0.5L * (X + X.transpose())).eval();
+    ++steps;
+  }
+  if (!std::isfinite(static_cast<double>(best_dX_norm))) {
+    *why = "no long double iterate with a solvable closed-loop Lyapunov equation";
+    return false;
+  }
+  Iterate it;
+  it.X = best_X.cast<double>();
+  it.X = 0.5 * (it.X + it.X.transpose()).eval();
+  it.K = best_K.cast<double>();
+  it.residual = best_residual.cast<double>();
+  it.parts = best_parts;
+  it.steps = best_steps;
+  // Step 3: certify the closed loop of the returned (double) gain in long double.
+  const LongMatrix Ac = e.A - e.B * it.K.cast<long double>();
+  Eigen::ComplexEigenSolver<LongMatrix> eigen(Ac, /*computeEigenvectors=*/true);
+  if (eigen.info() != Eigen::Success) {
+    *why = "long double eigenvalues of A - BK did not converge";
+    return false;
+  }
+  const LongComplexMatrix& V = eigen.eigenvectors();
+  Eigen::PartialPivLU<LongComplexMatrix> v_factor(V);
+  const LongComplexMatrix W = v_factor.inverse();
+  const long double ac_norm = Ac.norm();
+  it.poles.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const LongComplex lambda = eigen.eigenvalues()(i);
+    const long double kappa = W.row(i).norm() * V.col(i).norm();
+    const long double bound = static_cast<long double>(kCertificationFactor) *
+                              static_cast<long double>(n) * kLongEps * ac_norm * kappa;
+    const long double excess = p.discrete ? std::abs(lambda) + bound - 1.0L : lambda.real() + bound;
+    it.poles(i) = Complex(static_cast<double>(lambda.real()), static_cast<double>(lambda.imag()));
+    if (!std::isfinite(static_cast<double>(kappa)) || !(excess < 0.0L)) {
+      *why = "closed-loop pole " + Num(it.poles(i)) + " of the long double solution not certified " +
+             (p.discrete ? "inside the unit circle" : "in the open left half-plane") +
+             " (eigenvalue condition " + Num(static_cast<double>(kappa)) + ", bound " +
+             Num(static_cast<double>(bound)) + ")";
+      return false;
+    }
+  }
+  it.stable = true;
+  // Step 4: estimates from the last long double correction, acceptance as in SolveCore.
+  const double x_norm = std::max(it.X.norm(), std::numeric_limits<double>::min());
+  const ClosedLoopSchurT<long double> final_schur =
+      ComputeClosedLoopSchurT<long double>(D_inv * Ac * D);
+  LongMatrix Y;
+  const bool solved_identity = SolveClosedLoopEquationT<long double>(
+      final_schur, LongMatrix(D * D), p.discrete, Y);
+  const double theta = solved_identity ? static_cast<double>((D_inv * Y * D_inv).norm())
+                                       : std::numeric_limits<double>::infinity();
+  const double a_norm = p.A.norm(), g_norm = p.G.norm(), q_norm = p.Q.norm();
+  const double numerator =
+      p.discrete ? q_norm + a_norm * a_norm * x_norm + a_norm * a_norm * g_norm * x_norm * x_norm
+                 : q_norm + 2.0 * a_norm * x_norm + g_norm * x_norm * x_norm;
+  LongMatrix dK;
+  long double correction_to_gain = 0;
+  if (!p.discrete) {
+    const LongMatrix map = e.r_factor.solve(e.B.transpose());
+    dK = map * best_dX;
+    correction_to_gain = map.norm();
+  } else {
+    LongMatrix S = e.R + e.B.transpose() * best_X * e.B;
+    S = (0.5L * (S + S.transpose())).eval();
+    const LongMatrix map = S.ldlt().solve(e.B.transpose());
+    dK = map * best_dX * Ac;
+    correction_to_gain = map.norm() * ac_norm;
+  }
+  const double natural_scale = static_cast<double>(correction_to_gain) * x_norm;
+  const double k_scale = std::max(it.K.norm(), kGainScaleFloor * natural_scale);
+  // The returned X and K are rounded to double: one ulp added, as in the extended refinement.
+  const double gain_error =
+      (k_scale > 0.0 ? static_cast<double>(dK.norm()) / k_scale : 0.0) + kEps;
+  const double gain_error_norm = std::max(
+      gain_error,
+      (k_scale > 0.0 ? static_cast<double>(correction_to_gain * best_dX_norm) / k_scale : 0.0) +
+          kEps);
+  const double forward_error = static_cast<double>(best_dX_norm) / x_norm + kEps;
+  if (it.parts.relative > o.relative_residual_tolerance ||
+      !(gain_error <= o.max_forward_error_estimate)) {
+    *why = "long double solution: relative residual " + Num(it.parts.relative) +
+           ", gain error estimate " + Num(gain_error);
+    return false;
+  }
+  if (!o.allow_indefinite_q) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> x_eigen(it.X, Eigen::EigenvaluesOnly);
+    const double x_min = x_eigen.eigenvalues().minCoeff();
+    const double x_max = x_eigen.eigenvalues().cwiseAbs().maxCoeff();
+    if (x_min < -kPsdTolerance * std::max(x_max, std::numeric_limits<double>::min())) {
+      *why = "long double solution: X not positive semidefinite";
+      return false;
+    }
+  }
+  CoreResult out;
+  out.status = RiccatiStatus::kSuccess;
+  out.solution.X = it.X;
+  out.solution.K = it.K;
+  out.solution.closed_loop_poles = it.poles;
+  out.solution.residual_norm = it.parts.norm;
+  out.solution.relative_residual = it.parts.relative;
+  out.solution.refinement_steps = it.steps;
+  out.solution.condition_estimate = std::max(1.0, theta * numerator / x_norm);
+  out.solution.forward_error_estimate = forward_error;
+  out.solution.gain_error_estimate = gain_error;
+  out.solution.gain_error_norm_estimate = gain_error_norm;
+  out.solution.inverse_separation = theta;
+  out.solution.method = "long-double-schur-near-axis";
+  *result = std::move(out);
   return true;
 }
 
@@ -1278,9 +1512,14 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o, SchurPrecision p
       if (CoreResult retry; NearAxisRetry(p, o, precision, &retry)) return retry;
       CoreResult extended;
       if (ExtendedSchurRetry(p, o, precision, &extended)) return extended;
-      // CAREX 2.8 at eps = 1e-8: in long double the Hamiltonian eigenvalues are -5e-17 +- i, so
-      // a stabilizing solution exists, but its closed loop is stable by 5e-17: below what double
-      // precision resolves (its K in double cannot be certified as stabilizing), hence refused.
+      std::string certified_why;
+      if (CoreResult certified; precision == SchurPrecision::kDouble &&
+                                CertifiedExtendedSolve(p, o, &certified, &certified_why)) {
+        return certified;
+      }
+      // CAREX 2.8 at eps = 1e-8 (Hamiltonian eigenvalues -5e-17 +- i) is solved by the certified
+      // solve above. What reaches this refusal has a margin the long double certification cannot
+      // resolve either (CAREX 2.8 at eps = 1e-9: 5e-19), or failed another of its checks.
       return fail(RiccatiStatus::kIllConditioned,
                   "numerically undecidable at double precision (no property of the problem is "
                   "confirmed in long double): " + diagnosis.undecidable + "; " +
@@ -1290,7 +1529,8 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o, SchurPrecision p
                        ? std::string("; the long double Schur retry did not pass the checks")
                        : "; in long double: " + extended.schur_error +
                              " (a stabilizing solution whose closed-loop stability margin is "
-                             "below the double precision threshold)"));
+                             "below the double precision threshold)") +
+                  "; certified long double solve: " + certified_why);
     }
     if (on_boundary && o.allow_indefinite_q) {
       // With an indefinite Q, boundary eigenvalues are possible for a stabilizable and
@@ -1309,12 +1549,18 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o, SchurPrecision p
       // (residual, stable loop, X >= 0, gain error estimate), which is what guards accuracy.
       if (CoreResult retry; NearAxisRetry(p, o, precision, &retry)) return retry;
       if (CoreResult retry; ExtendedSchurRetry(p, o, precision, &retry)) return retry;
+      std::string certified_why;
+      if (CoreResult certified; precision == SchurPrecision::kDouble &&
+                                CertifiedExtendedSolve(p, o, &certified, &certified_why)) {
+        return certified;
+      }
       return fail(RiccatiStatus::kIllConditioned,
                   "numerical failure (ill-conditioned): " + schur_error +
                       ", yet every mode on or outside the " + BoundaryName(p.discrete) +
                       " passes the PBH stabilizability and detectability tests, so a stabilizing "
                       "solution exists but is too close to the boundary to be resolved in double "
-                      "precision (lower RiccatiOptions::imaginary_axis_tolerance to try)");
+                      "precision (lower RiccatiOptions::imaginary_axis_tolerance to try); "
+                      "certified long double solve: " + certified_why);
     }
     std::string why = !schur_error.empty() ? schur_error : std::string();
     if (why.empty()) {
@@ -1469,16 +1715,70 @@ bool RiccatiOptions::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+
+// The pieces the two solver classes share (they differ only in the equation they name).
+enum class Equation { kContinuous, kDiscrete };
+
+const char* SolverName(Equation equation) {
+  return equation == Equation::kContinuous ? "ContinuousRiccatiSolver" : "DiscreteRiccatiSolver";
+}
+
+void RequireValidOptions(const RiccatiOptions& options) {
+  std::string error;
+  Require(options.IsValid(&error), error);
+}
+
+CoreResult SolveEquation(Equation equation, const Eigen::Ref<const Eigen::MatrixXd>& A,
+                         const Eigen::Ref<const Eigen::MatrixXd>& B,
+                         const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                         const Eigen::Ref<const Eigen::MatrixXd>& R,
+                         const Eigen::Ref<const Eigen::MatrixXd>& N,
+                         const RiccatiOptions& options) {
+  Problem p;
+  p.discrete = equation == Equation::kDiscrete;
+  std::string error = Prepare(A, B, Q, R, N, options.allow_indefinite_q, p);
+  if (!error.empty()) {
+    CoreResult invalid;
+    invalid.status = RiccatiStatus::kInvalidInput;
+    invalid.message = std::move(error);
+    return invalid;
+  }
+  return SolveCore(p, options, SchurPrecision::kDouble);
+}
+
+void RequireSuccess(Equation equation, RiccatiStatus status, const std::string& message) {
+  Require(status == RiccatiStatus::kSuccess,
+          std::string(SolverName(equation)) + "::solution() called with status '" +
+              ToString(status) + "': " + message);
+}
+
+// Drake-style convenience functions: the solution or a std::runtime_error with the message.
+template <typename Solver>
+RiccatiSolution SolveOrThrow(const char* function, const Eigen::Ref<const Eigen::MatrixXd>& A,
+                             const Eigen::Ref<const Eigen::MatrixXd>& B,
+                             const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                             const Eigen::Ref<const Eigen::MatrixXd>& R,
+                             const Eigen::Ref<const Eigen::MatrixXd>& N,
+                             const RiccatiOptions& options) {
+  Solver solver(options);
+  solver.compute(A, B, Q, R, N);
+  if (solver.info() != RiccatiStatus::kSuccess) {
+    throw std::runtime_error(std::string(function) + ": " + ToString(solver.info()) + ": " +
+                             solver.message());
+  }
+  return solver.solution();
+}
+
+}  // namespace
+
 ContinuousRiccatiSolver::ContinuousRiccatiSolver(const RiccatiOptions& options)
     : options_(options) {
-  std::string error;
-  Require(options_.IsValid(&error), error);
+  RequireValidOptions(options_);
 }
 
 const RiccatiSolution& ContinuousRiccatiSolver::solution() const {
-  Require(status_ == RiccatiStatus::kSuccess,
-          std::string("ContinuousRiccatiSolver::solution() called with status '") +
-              ToString(status_) + "': " + message_);
+  RequireSuccess(Equation::kContinuous, status_, message_);
   return solution_;
 }
 
@@ -1486,15 +1786,7 @@ ContinuousRiccatiSolver& ContinuousRiccatiSolver::compute(
     const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
     const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
     const Eigen::Ref<const Eigen::MatrixXd>& N) {
-  Problem p;
-  p.discrete = false;
-  std::string error = Prepare(A, B, Q, R, N, options_.allow_indefinite_q, p);
-  if (!error.empty()) {
-    status_ = RiccatiStatus::kInvalidInput;
-    message_ = std::move(error);
-    return *this;
-  }
-  CoreResult result = SolveCore(p, options_, SchurPrecision::kDouble);
+  CoreResult result = SolveEquation(Equation::kContinuous, A, B, Q, R, N, options_);
   status_ = result.status;
   message_ = std::move(result.message);
   solution_ = std::move(result.solution);
@@ -1507,24 +1799,15 @@ RiccatiSolution SolveContinuousRiccati(const Eigen::Ref<const Eigen::MatrixXd>& 
                                        const Eigen::Ref<const Eigen::MatrixXd>& R,
                                        const Eigen::Ref<const Eigen::MatrixXd>& N,
                                        const RiccatiOptions& options) {
-  ContinuousRiccatiSolver solver(options);
-  solver.compute(A, B, Q, R, N);
-  if (solver.info() != RiccatiStatus::kSuccess) {
-    throw std::runtime_error(std::string("SolveContinuousRiccati: ") + ToString(solver.info()) +
-                             ": " + solver.message());
-  }
-  return solver.solution();
+  return SolveOrThrow<ContinuousRiccatiSolver>("SolveContinuousRiccati", A, B, Q, R, N, options);
 }
 
 DiscreteRiccatiSolver::DiscreteRiccatiSolver(const RiccatiOptions& options) : options_(options) {
-  std::string error;
-  Require(options_.IsValid(&error), error);
+  RequireValidOptions(options_);
 }
 
 const RiccatiSolution& DiscreteRiccatiSolver::solution() const {
-  Require(status_ == RiccatiStatus::kSuccess,
-          std::string("DiscreteRiccatiSolver::solution() called with status '") +
-              ToString(status_) + "': " + message_);
+  RequireSuccess(Equation::kDiscrete, status_, message_);
   return solution_;
 }
 
@@ -1532,15 +1815,7 @@ DiscreteRiccatiSolver& DiscreteRiccatiSolver::compute(
     const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
     const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
     const Eigen::Ref<const Eigen::MatrixXd>& N) {
-  Problem p;
-  p.discrete = true;
-  std::string error = Prepare(A, B, Q, R, N, options_.allow_indefinite_q, p);
-  if (!error.empty()) {
-    status_ = RiccatiStatus::kInvalidInput;
-    message_ = std::move(error);
-    return *this;
-  }
-  CoreResult result = SolveCore(p, options_, SchurPrecision::kDouble);
+  CoreResult result = SolveEquation(Equation::kDiscrete, A, B, Q, R, N, options_);
   status_ = result.status;
   message_ = std::move(result.message);
   solution_ = std::move(result.solution);
@@ -1553,13 +1828,7 @@ RiccatiSolution SolveDiscreteRiccati(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                      const Eigen::Ref<const Eigen::MatrixXd>& R,
                                      const Eigen::Ref<const Eigen::MatrixXd>& N,
                                      const RiccatiOptions& options) {
-  DiscreteRiccatiSolver solver(options);
-  solver.compute(A, B, Q, R, N);
-  if (solver.info() != RiccatiStatus::kSuccess) {
-    throw std::runtime_error(std::string("SolveDiscreteRiccati: ") + ToString(solver.info()) +
-                             ": " + solver.message());
-  }
-  return solver.solution();
+  return SolveOrThrow<DiscreteRiccatiSolver>("SolveDiscreteRiccati", A, B, Q, R, N, options);
 }
 
 }  // namespace frlq

@@ -47,11 +47,16 @@
 //    double confirms it. Otherwise the problem is "numerically undecidable at double precision"
 //    (kIllConditioned, the message gives both sigma_min values, the margin and the tolerances):
 //    the whole solve is first repeated with the Schur step in long double (method prefix
-//    "long-double-") and returned if it passes every check. Why one case stays refused: CAREX 2.8
-//    at eps = 1e-8 has a stabilizing solution, but its Hamiltonian eigenvalues are -5e-17 +- i
-//    (long double resolves them, double cannot), i.e. the optimal closed loop is stable by 5e-17,
-//    far below the imaginary_axis_tolerance margin and below what a gain rounded to double and
-//    a double eigenvalue check can certify; it is refused as undecidable, not as unstabilizable.
+//    "long-double-") and returned if it passes every check. If not, a certified long double solve
+//    follows (method "long-double-schur-near-axis", with resolve_near_axis and
+//    extended_precision_refinement): Schur step, Newton steps with their Lyapunov (Stein)
+//    corrections, and the closed-loop eigenvalues of the returned double K all in long double,
+//    each eigenvalue accepted only with a margin above its first-order perturbation bound
+//    10 n kappa_i eps_long ||A - BK||. CAREX 2.8 at eps = 1e-8 (optimal loop stable by 5e-17,
+//    which double precision cannot resolve) is solved so to K error 8e-13; its closed_loop_poles
+//    come from long double, and a double eigensolver applied to A - BK may put them on either
+//    side of the axis. Margins below the bound (CAREX 2.8 at eps = 1e-9: 5e-19) stay refused as
+//    kIllConditioned, never as a property of the problem.
 //  * Condition estimate (as SLICOT SB02RD's sep-based estimate): theta = ||Omega^{-1}||_2 of the
 //    closed-loop Lyapunov (Stein) operator, exact for this positive operator as
 //    ||Omega^{-1}(I)||_2 (one extra triangular solve), and
@@ -200,7 +205,9 @@ struct RiccatiSolution {
   double inverse_separation = 0.0;
   /// How the solution was obtained: "schur", "schur-unbalanced" (fallback) or "newton-restart",
   /// with the suffixes "-near-axis" / "-extended" (see RiccatiOptions) and the prefix
-  /// "long-double-" for the extended-precision Schur retry (see the header comment).
+  /// "long-double-" for the extended-precision Schur retry, or "long-double-schur-near-axis" for
+  /// the certified long double solve, whose loop stability is certified in long double only
+  /// (see the header comment).
   std::string method;
 };
 

@@ -36,9 +36,9 @@ using Eigen::MatrixXd;
 // Cases with a stabilizing solution that the solver refuses claiming a property of the problem:
 // none any more (kept so a regression names the case).
 // CAREX 2.8 at eps = 1e-8 (formerly "not stabilizable": the pair 1e-8 +- i is controllable with
-// sigma_min[A - lambda I, B] = 1.4e-8, at the PBH tolerance) is now refused as numerically
-// undecidable (the long double PBH test sees 1.4e-8 > 2.2e-10 x 3), see
-// CarexNearUncontrollableIsUndecidableNotUnstabilizable. CAREX 2.6 at eps = 1e8 (Q with
+// sigma_min[A - lambda I, B] = 1.4e-8, at the PBH tolerance; then refused as numerically
+// undecidable in double) is now solved by the certified long double solve, see
+// CarexNearUncontrollableIsSolvedAndCertifiedInLongDouble. CAREX 2.6 at eps = 1e8 (Q with
 // eigenvalues 1e-8, 1, 1e8; the mode is seen at 1.5e-16 of ||Q||, rounding level of double) is
 // solved, the undetectability verdict being confirmed in long double before a refusal (K error
 // 8.6e-11). DAREX 2.5 at tau = 1e12 (A(1,1) = 1 - 1e-12, B(1) = 1e-12, closed-loop pole 2.2e-12
@@ -109,15 +109,31 @@ Outcome Solve(bool discrete, const MatrixXd& A, const MatrixXd& B, const MatrixX
   return out;
 }
 
+// The certified near-axis solve (riccati.cc, CertifiedExtendedSolve) returns loops stable by less
+// than double precision resolves; their stability is checked here in long double.
+constexpr const char* kCertifiedMethod = "long-double-schur-near-axis";
+
 // Properties every returned solution has: X symmetric, K consistent with X, closed loop stable.
 void ExpectProperties(bool discrete, const RiccatiSolution& s, const MatrixXd& A,
                       const MatrixXd& B) {
   EXPECT_LE((s.X - s.X.transpose()).norm(), kSymmetryTolerance * std::max(1.0, s.X.norm()));
-  Eigen::EigenSolver<MatrixXd> cl(A - B * s.K, /*computeEigenvectors=*/false);
-  if (discrete) {
-    EXPECT_LT(cl.eigenvalues().cwiseAbs().maxCoeff(), 1.0);
+  if (s.method == kCertifiedMethod) {
+    using LongMatrix = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+    const LongMatrix Ac = A.cast<long double>() - B.cast<long double>() * s.K.cast<long double>();
+    Eigen::ComplexEigenSolver<LongMatrix> cl(Ac, /*computeEigenvectors=*/false);
+    ASSERT_EQ(cl.info(), Eigen::Success);
+    if (discrete) {
+      EXPECT_LT(cl.eigenvalues().cwiseAbs().maxCoeff(), 1.0L);
+    } else {
+      EXPECT_LT(cl.eigenvalues().real().maxCoeff(), 0.0L);
+    }
   } else {
-    EXPECT_LT(cl.eigenvalues().real().maxCoeff(), 0.0);
+    Eigen::EigenSolver<MatrixXd> cl(A - B * s.K, /*computeEigenvectors=*/false);
+    if (discrete) {
+      EXPECT_LT(cl.eigenvalues().cwiseAbs().maxCoeff(), 1.0);
+    } else {
+      EXPECT_LT(cl.eigenvalues().real().maxCoeff(), 0.0);
+    }
   }
   EXPECT_GE(s.condition_estimate, 1.0);
   // The estimates are sizes of the next Newton correction: exactly 0 when the residual rounds to
@@ -254,31 +270,84 @@ TEST(RiccatiCollections, ExtendedPrecisionStageSolvesTheNumericalRefusals) {
   EXPECT_EQ(checked, 4);
 }
 
-// CAREX 2.8 at eps = 1e-8 has a stabilizing solution (60-digit reference), but its Hamiltonian
-// eigenvalues are -5e-17 +- i (long double sees them there, mpmath agrees): the optimal closed
-// loop is stable by 5e-17, below what double precision certifies. The refusal must be numerical
-// ("numerically undecidable", with the PBH margin and both tolerances), never "not stabilizable".
-TEST(RiccatiCollections, CarexNearUncontrollableIsUndecidableNotUnstabilizable) {
+// CAREX 2.8 at eps = 1e-8 has a stabilizing solution (60-digit reference) whose optimal loop is
+// stable by 5e-17: the stable Hamiltonian eigenvalues are -5.0000000000000005842e-17 +- i
+// (mpmath 1.3.0, 60 digits, eig of the Hamiltonian; = -eps^2 / 2). Double precision cannot resolve
+// that margin, so every double path refuses it as "numerically undecidable"; the certified long
+// double solve computes and certifies it. Checked: success with the certified method, K within
+// kGainTolerance of the reference, closed-loop poles at the reference to kPoleMarginResolution of
+// the margin, and, without the near-axis solve, the old numerical refusal (never "not
+// stabilizable").
+// The certified poles must resolve the 5e-17 margin to this fraction (the long double eigenvalue
+// error measured with mpmath at 64 bits is ~2e-20, 4e-4 of the margin).
+constexpr double kPoleMarginResolution = 0.1;
+TEST(RiccatiCollections, CarexNearUncontrollableIsSolvedAndCertifiedInLongDouble) {
   const nlohmann::json data = Load("carex_mp.json");
   int checked = 0;
   for (const auto& c : data["cases"]) {
     if (c["name"].get<std::string>() != "carex2.8_eps1e-08") continue;
     ++checked;
-    const Outcome out =
-        Solve(false, Mat(c["A"]), Mat(c["B"]), Mat(c["Q"]), Mat(c["R"]), Mat(c["N"]), {});
-    EXPECT_EQ(out.status, RiccatiStatus::kIllConditioned) << out.message;
-    EXPECT_NE(out.message.find("numerically undecidable at double precision"), std::string::npos)
-        << out.message;
-    EXPECT_NE(out.message.find("margin"), std::string::npos) << out.message;
-    EXPECT_NE(out.message.find("in long double sigma_min = 1.41e-08"), std::string::npos)
-        << out.message;
-    EXPECT_EQ(out.message.find("not stabilizable"), std::string::npos) << out.message;
-    std::printf("  carex2.8_eps1e-08 -> [%s] %s\n", ToString(out.status), out.message.c_str());
+    const MatrixXd A = Mat(c["A"]), B = Mat(c["B"]), Q = Mat(c["Q"]), R = Mat(c["R"]),
+                   N = Mat(c["N"]), K_ref = Mat(c["K"]);
+    const Outcome out = Solve(false, A, B, Q, R, N, {});
+    ASSERT_EQ(out.status, RiccatiStatus::kSuccess) << out.message;
+    EXPECT_EQ(out.solution.method, kCertifiedMethod);
+    const double k_error = (out.solution.K - K_ref).norm() / K_ref.norm();
+    EXPECT_LE(k_error, kGainTolerance);
+    EXPECT_LE(k_error, kGainNormEstimateFactor * out.solution.gain_error_norm_estimate);
+    ExpectProperties(false, out.solution, A, B);
+    constexpr double kReferenceMargin = -5.0000000000000005842e-17;
+    int near_axis = 0;
+    for (Eigen::Index i = 0; i < out.solution.closed_loop_poles.size(); ++i) {
+      const std::complex<double> pole = out.solution.closed_loop_poles(i);
+      if (std::abs(std::abs(pole.imag()) - 1.0) > 1e-6) continue;
+      ++near_axis;
+      EXPECT_LT(pole.real(), 0.0);
+      EXPECT_NEAR(pole.real(), kReferenceMargin, kPoleMarginResolution * -kReferenceMargin);
+    }
+    EXPECT_EQ(near_axis, 2);
+    std::printf("  carex2.8_eps1e-08 -> [%s] %s: K err %.1e (est %.1e), poles %.4e +- %.4fi\n",
+                ToString(out.status), out.solution.method.c_str(), k_error,
+                out.solution.gain_error_estimate, out.solution.closed_loop_poles(0).real(),
+                out.solution.closed_loop_poles(0).imag());
+
+    RiccatiOptions no_near_axis;
+    no_near_axis.resolve_near_axis = false;
+    const Outcome refused = Solve(false, A, B, Q, R, N, no_near_axis);
+    EXPECT_EQ(refused.status, RiccatiStatus::kIllConditioned) << refused.message;
+    EXPECT_NE(refused.message.find("numerically undecidable at double precision"),
+              std::string::npos)
+        << refused.message;
+    EXPECT_NE(refused.message.find("in long double sigma_min = 1.41e-08"), std::string::npos)
+        << refused.message;
+    EXPECT_EQ(refused.message.find("not stabilizable"), std::string::npos) << refused.message;
   }
   EXPECT_EQ(checked, 1);
 }
 
-TEST(RiccatiCollections, CarexDefaultAndExtremeParameters) { CheckCollection("carex_mp.json", false, 39); }
+// Beyond long double: CAREX 2.8 at eps = 3e-9 and 1e-9 still has a stabilizing solution, but its
+// margin is eps^2 / 2 = 4.5e-18 and 5e-19 (mpmath 1.3.0, 60 digits), below the certification
+// bound (~2e-17) and near the long double rounding level (eps_long 1.1e-19). No precision the
+// solver has can certify such a gain, so it must be refused as a numerical failure that names the
+// certification, never as a property of the problem. (At eps = 1e-10 the mode -1e-10 +- i is at
+// the default imaginary_axis_tolerance and its PBH distance 1.4e-10 is below the long double PBH
+// tolerance, so by the options' definitions it is an uncontrollable mode on the axis and the
+// refusal says "not stabilizable" with both numbers; not asserted here.)
+TEST(RiccatiCollections, CarexMarginBelowLongDoubleIsRefusedNumerically) {
+  for (const double eps : {3e-9, 1e-9}) {
+    SCOPED_TRACE(eps);
+    MatrixXd A(4, 4);
+    A << -eps, 1, 0, 0, -1, -eps, 0, 0, 0, 0, eps, 1, 0, 0, -1, eps;
+    const MatrixXd B = MatrixXd::Ones(4, 1), Q = MatrixXd::Ones(4, 4), R = MatrixXd::Ones(1, 1);
+    const Outcome out = Solve(false, A, B, Q, R, MatrixXd(), {});
+    EXPECT_EQ(out.status, RiccatiStatus::kIllConditioned) << out.message;
+    EXPECT_NE(out.message.find("certified long double solve"), std::string::npos) << out.message;
+    EXPECT_EQ(out.message.find("not stabilizable"), std::string::npos) << out.message;
+    std::printf("  carex2.8 eps=%g -> [%s] %s\n", eps, ToString(out.status), out.message.c_str());
+  }
+}
+
+TEST(RiccatiCollections, CarexDefaultAndExtremeParameters) { CheckCollection("carex_mp.json", false, 40); }
 
 TEST(RiccatiCollections, StiffLightlyDampedChains) { CheckCollection("chains_mp.json", false, 20); }
 
