@@ -347,6 +347,69 @@ TEST(RiccatiCollections, CarexMarginBelowLongDoubleIsRefusedNumerically) {
   }
 }
 
+// Property over random near-uncontrollable problems of the CAREX 2.8 kind (two rotation blocks
+// at the same frequency w, damped by -eps and +eps, one input, rank-one Q, in random orthonormal
+// coordinates): a stabilizing solution exists for every eps > 0, with a margin of about
+// eps^2 / 2 (2e-18 .. 5e-15 here). Every draw must either be solved with a certificate checked
+// here independently in long double (relative residual of the returned X, K at the long double
+// level of the double-rounded pair, X >= 0, closed loop stable) or be refused as a numerical
+// failure -- never as a property of the problem. The solved count is a floor.
+constexpr int kNearUncontrollableDraws = 20;
+constexpr int kNearUncontrollableMinimumSolved = 14;
+// The returned X and K are rounded to double: their CARE residual, evaluated in long double, is
+// at the rounding level of double relative to the terms (measured <= 2e-16).
+constexpr double kRoundedResidualTolerance = 1e-14;
+TEST(RiccatiCollections, NearUncontrollablePairsAreSolvedOrRefusedNumerically) {
+  using LongMatrix = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  std::mt19937 rng(20261217);
+  std::uniform_real_distribution<double> frequency(0.5, 2.0), exponent(-8.7, -7.0),
+      entry(-1.0, 1.0);
+  int solved = 0, certified = 0;
+  for (int draw = 0; draw < kNearUncontrollableDraws; ++draw) {
+    const double w = frequency(rng), eps = std::pow(10.0, exponent(rng));
+    SCOPED_TRACE("draw " + std::to_string(draw) + ": w = " + std::to_string(w) +
+                 ", eps = " + std::to_string(eps));
+    MatrixXd A0(4, 4);
+    A0 << -eps, w, 0, 0, -w, -eps, 0, 0, 0, 0, eps, w, 0, 0, -w, eps;
+    MatrixXd M(4, 4);
+    for (int i = 0; i < 16; ++i) M(i) = entry(rng);
+    const MatrixXd T = Eigen::HouseholderQR<MatrixXd>(M).householderQ();
+    const MatrixXd A = T * A0 * T.transpose();
+    const MatrixXd B = T * MatrixXd::Ones(4, 1);
+    const MatrixXd C = MatrixXd::Ones(1, 4) * T.transpose();
+    const MatrixXd Q = C.transpose() * C, R = MatrixXd::Ones(1, 1);
+    const Outcome out = Solve(false, A, B, Q, R, MatrixXd(), {});
+    if (out.status != RiccatiStatus::kSuccess) {
+      EXPECT_TRUE(out.status == RiccatiStatus::kIllConditioned ||
+                  out.status == RiccatiStatus::kNotConverged)
+          << ToString(out.status) << ": " << out.message;
+      std::printf("  draw %2d: w = %.3f, eps = %.2e (margin ~%.1e) refused [%s]\n", draw, w, eps,
+                  eps * eps / 2, ToString(out.status));
+      continue;
+    }
+    ++solved;
+    if (out.solution.method == kCertifiedMethod) ++certified;
+    const RiccatiSolution& s = out.solution;
+    ExpectProperties(false, s, A, B);
+    const LongMatrix Al = A.cast<long double>(), Bl = B.cast<long double>(),
+                     Ql = Q.cast<long double>(), Xl = s.X.cast<long double>(),
+                     Kl = s.K.cast<long double>();
+    const LongMatrix XA = Xl * Al, quadratic = Xl * Bl * Kl;
+    const LongMatrix residual = XA + XA.transpose() - quadratic + Ql;
+    const long double scale = Ql.norm() + 2 * XA.norm() + quadratic.norm();
+    EXPECT_LE(static_cast<double>(residual.norm() / scale), kRoundedResidualTolerance);
+    EXPECT_LE(static_cast<double>((Kl - Bl.transpose() * Xl).norm() / Kl.norm()),
+              kRoundedResidualTolerance);
+    Eigen::SelfAdjointEigenSolver<MatrixXd> x_eigen(s.X, Eigen::EigenvaluesOnly);
+    EXPECT_GE(x_eigen.eigenvalues().minCoeff(), -1e-10 * x_eigen.eigenvalues().maxCoeff());
+  }
+  std::printf("  near-uncontrollable pairs: %d/%d solved (%d by the certified long double "
+              "solve), the rest refused numerically\n",
+              solved, kNearUncontrollableDraws, certified);
+  EXPECT_GE(solved, kNearUncontrollableMinimumSolved);
+  EXPECT_GE(certified, 1);
+}
+
 TEST(RiccatiCollections, CarexDefaultAndExtremeParameters) { CheckCollection("carex_mp.json", false, 40); }
 
 TEST(RiccatiCollections, StiffLightlyDampedChains) { CheckCollection("chains_mp.json", false, 20); }
