@@ -1008,6 +1008,19 @@ struct ExtendedProblem {
   Eigen::LLT<LongMatrix> r_factor;
 };
 
+// The problem data in long double (exact: they are doubles); check r_factor.info() before use.
+ExtendedProblem MakeExtendedProblem(const Problem& p) {
+  ExtendedProblem e;
+  e.A = p.A.cast<long double>();
+  e.E = p.E.cast<long double>();
+  e.B = p.B.cast<long double>();
+  e.Q = p.Q.cast<long double>();
+  e.R = p.R.cast<long double>();
+  e.N = p.N.cast<long double>();
+  e.r_factor.compute(e.R);
+  return e;
+}
+
 bool ExtendedGain(const Problem& p, const ExtendedProblem& e, const LongMatrix& X,
                   LongMatrix& K) {
   if (!p.discrete) {
@@ -1045,14 +1058,7 @@ bool AllPolesStable(const Problem& p, const RiccatiOptions& o, const Eigen::Matr
 // stabilizing iterate with a finite gain came out.
 bool ExtendedRefine(const Problem& p, const RiccatiOptions& o, const Eigen::VectorXd& d,
                     Iterate& it) {
-  ExtendedProblem e;
-  e.A = p.A.cast<long double>();
-  e.E = p.E.cast<long double>();
-  e.B = p.B.cast<long double>();
-  e.Q = p.Q.cast<long double>();
-  e.R = p.R.cast<long double>();
-  e.N = p.N.cast<long double>();
-  e.r_factor.compute(e.R);
+  const ExtendedProblem e = MakeExtendedProblem(p);
   if (e.r_factor.info() != Eigen::Success) return false;
   const Eigen::VectorXd d_inv = d.cwiseInverse();
   LongMatrix X = it.X.cast<long double>(), K, residual;
@@ -1233,14 +1239,7 @@ bool CertifiedExtendedSolve(const Problem& p, const RiccatiOptions& o, CoreResul
     *why = "long double Schur at rounding-level threshold: " + schur_error;
     return false;
   }
-  ExtendedProblem e;
-  e.A = p.A.cast<long double>();
-  e.E = p.E.cast<long double>();
-  e.B = p.B.cast<long double>();
-  e.Q = p.Q.cast<long double>();
-  e.R = p.R.cast<long double>();
-  e.N = p.N.cast<long double>();
-  e.r_factor.compute(e.R);
+  const ExtendedProblem e = MakeExtendedProblem(p);
   if (e.r_factor.info() != Eigen::Success) {
     *why = "R not factorizable in long double";
     return false;
