@@ -435,23 +435,39 @@ std::string BoundaryName(bool discrete) {
 
 // sigma_min of the PBH matrix [A_s - lambda I, M] (controllability, M = G~ scaled) or
 // [A_s - lambda I; M] (observability, M = Q~ scaled) recomputed in long double from the same
-// double data, at the eigenvalue of A_s computed in long double that is closest to lambda.
+// double data, at the eigenvalue of A_s computed in long double that is closest to lambda, and
+// that eigenvalue's condition number kappa = ||y|| ||x|| / |y'x| (rows of V^-1 are the left
+// eigenvectors; infinite when V is singular, i.e. a Jordan block).
 // A near-multiple eigenvalue is resolved to sqrt(eps_long) = 2.3e-10 instead of sqrt(eps) = 1.5e-8,
 // and so is the singular value.
-double ExtendedPbhSigma(const Eigen::MatrixXd& A_s, const Eigen::MatrixXd& M, Complex lambda,
-                        bool controllability) {
+struct ExtendedPbh {
+  double sigma = 0.0;
+  double kappa = std::numeric_limits<double>::infinity();
+};
+
+ExtendedPbh ExtendedPbhSigma(const Eigen::MatrixXd& A_s, const Eigen::MatrixXd& M, Complex lambda,
+                             bool controllability) {
   using LongComplex = std::complex<long double>;
   using LongComplexMatrix = ComplexMatrixT<long double>;
+  ExtendedPbh out;
   const Eigen::Index n = A_s.rows();
   const MatrixT<long double> A_l = A_s.cast<long double>();
-  Eigen::ComplexEigenSolver<MatrixT<long double>> eigen(A_l, /*computeEigenvectors=*/false);
-  if (eigen.info() != Eigen::Success) return 0.0;
+  Eigen::ComplexEigenSolver<MatrixT<long double>> eigen(A_l, /*computeEigenvectors=*/true);
+  if (eigen.info() != Eigen::Success) return out;
   const LongComplex target(lambda.real(), lambda.imag());
-  LongComplex mode = eigen.eigenvalues()(0);
+  Eigen::Index closest = 0;
   for (Eigen::Index i = 1; i < n; ++i) {
-    if (std::abs(eigen.eigenvalues()(i) - target) < std::abs(mode - target)) {
-      mode = eigen.eigenvalues()(i);
+    if (std::abs(eigen.eigenvalues()(i) - target) <
+        std::abs(eigen.eigenvalues()(closest) - target)) {
+      closest = i;
     }
+  }
+  const LongComplex mode = eigen.eigenvalues()(closest);
+  Eigen::PartialPivLU<LongComplexMatrix> v_factor(eigen.eigenvectors());
+  const LongComplexMatrix W = v_factor.inverse();
+  const long double kappa = W.row(closest).norm() * eigen.eigenvectors().col(closest).norm();
+  if (W.allFinite() && std::isfinite(static_cast<double>(kappa))) {
+    out.kappa = static_cast<double>(kappa);
   }
   LongComplexMatrix shifted = A_l.cast<LongComplex>();
   shifted.diagonal().array() -= mode;
@@ -464,14 +480,28 @@ double ExtendedPbhSigma(const Eigen::MatrixXd& A_s, const Eigen::MatrixXd& M, Co
     pbh.resize(2 * n, n);
     pbh << shifted, M_l;
   }
-  return static_cast<double>(Eigen::JacobiSVD<LongComplexMatrix>(pbh).singularValues()(n - 1));
+  out.sigma =
+      static_cast<double>(Eigen::JacobiSVD<LongComplexMatrix>(pbh).singularValues()(n - 1));
+  return out;
 }
 
 // PBH tolerance in long double: pbh_tolerance is sqrt(eps)-based (see RiccatiOptions), so it
-// scales with sqrt(eps_long / eps) = 0.0156.
+// scales with sqrt(eps_long / eps) = 0.0156. For a well-conditioned mode this is still far above
+// what the data can support: the data are exact doubles, their rounding (eps ||A~||) moves the
+// eigenvalue by kappa eps ||A~|| and sigma_min by at most about (1 + kappa) eps (||A~|| + |lambda|),
+// so a sigma_min above kPbhRoundingFactor n (1 + kappa) eps is a property of the data as given
+// (controllable), however small. The confirmation threshold is the smaller of the two: a Jordan
+// block (kappa infinite) keeps the sqrt-based one. CAREX 2.8 at eps = 1e-10 (normal A, kappa = 1,
+// sigma_min 1.4e-10) was confirmed "not stabilizable" by the sqrt threshold alone (6.6e-10),
+// although it is stabilizable; with the data-rounding threshold (1.8e-13) it is undecidable.
+constexpr double kPbhRoundingFactor = 100.0;
 double ExtendedPbhTolerance(const RiccatiOptions& o) {
   return o.pbh_tolerance *
          std::sqrt(static_cast<double>(std::numeric_limits<long double>::epsilon()) / kEps);
+}
+double ExtendedPbhTolerance(const RiccatiOptions& o, const ExtendedPbh& pbh, Eigen::Index n) {
+  return std::min(ExtendedPbhTolerance(o), kPbhRoundingFactor * static_cast<double>(n) *
+                                               (1.0 + pbh.kappa) * kEps);
 }
 
 struct Diagnosis {
@@ -500,9 +530,8 @@ Diagnosis DiagnoseByPbh(const Problem& p, const Eigen::VectorXd& d, const Riccat
   Diagnosis out;
   if (eigen.info() != Eigen::Success) return out;
   const char* a_name = p.has_cross_term ? "A - B R^-1 N'" : "A";
-  const double long_tolerance = ExtendedPbhTolerance(o);
   auto undecidable = [&](const std::string& test, Complex lambda, double sigma, double sigma_long,
-                         double reference) {
+                         double long_tolerance, double reference) {
     if (!out.undecidable.empty()) return;
     out.undecidable = "the " + test + " of mode " + Num(lambda) + " of " + a_name +
                       " cannot be decided in double precision: PBH sigma_min = " + Num(sigma) +
@@ -528,7 +557,9 @@ Diagnosis DiagnoseByPbh(const Problem& p, const Eigen::VectorXd& d, const Riccat
     ctrb << shifted, G_scaled.cast<Complex>();
     const double sigma_c = Eigen::JacobiSVD<Eigen::MatrixXcd>(ctrb).singularValues()(n - 1);
     if (sigma_c <= o.pbh_tolerance * reference) {
-      const double sigma_long = ExtendedPbhSigma(A_s, G_scaled, lambda, /*controllability=*/true);
+      const ExtendedPbh pbh = ExtendedPbhSigma(A_s, G_scaled, lambda, /*controllability=*/true);
+      const double sigma_long = pbh.sigma;
+      const double long_tolerance = ExtendedPbhTolerance(o, pbh, n);
       if (sigma_long <= long_tolerance * reference) {
         out.cause = "not stabilizable: mode " + Num(lambda) + " of " + a_name + " is " +
                     (on_boundary ? "on the " + BoundaryName(p.discrete) : "unstable") +
@@ -538,15 +569,17 @@ Diagnosis DiagnoseByPbh(const Problem& p, const Eigen::VectorXd& d, const Riccat
                     " <= " + Num(long_tolerance) + " x " + Num(reference) + ")";
         return out;
       }
-      undecidable("stabilizability", lambda, sigma_c, sigma_long, reference);
+      undecidable("stabilizability", lambda, sigma_c, sigma_long, long_tolerance, reference);
     }
     if (on_boundary && detect_failure.empty()) {
       Eigen::MatrixXcd obsv(2 * n, n);
       obsv << shifted, Q_scaled.cast<Complex>();
       const double sigma_o = Eigen::JacobiSVD<Eigen::MatrixXcd>(obsv).singularValues()(n - 1);
       if (sigma_o <= o.pbh_tolerance * reference) {
-        const double sigma_long =
+        const ExtendedPbh pbh =
             ExtendedPbhSigma(A_s, Q_scaled, lambda, /*controllability=*/false);
+        const double sigma_long = pbh.sigma;
+        const double long_tolerance = ExtendedPbhTolerance(o, pbh, n);
         if (sigma_long <= long_tolerance * reference) {
           detect_failure = "not detectable: mode " + Num(lambda) + " of " + a_name + " on the " +
                            BoundaryName(p.discrete) +
@@ -556,7 +589,7 @@ Diagnosis DiagnoseByPbh(const Problem& p, const Eigen::VectorXd& d, const Riccat
                            Num(sigma_long) + " <= " + Num(long_tolerance) + " x " +
                            Num(reference) + ")";
         } else {
-          undecidable("detectability", lambda, sigma_o, sigma_long, reference);
+          undecidable("detectability", lambda, sigma_o, sigma_long, long_tolerance, reference);
         }
       }
     }

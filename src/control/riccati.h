@@ -128,8 +128,11 @@ struct RiccatiOptions {
   /// (||A~|| + |lambda|). Used only to diagnose, never to refuse a problem the Schur path solved.
   /// Range (0, 1). Default 1e-8 (square root of eps: the accuracy to which a singular value of a
   /// matrix perturbed by rounding can be resolved near a multiple eigenvalue). A failed test is
-  /// confirmed in long double at this tolerance times sqrt(eps_long / eps) = 0.0156 before a
-  /// property is claimed (else the refusal is kIllConditioned, "numerically undecidable").
+  /// confirmed in long double at this tolerance times sqrt(eps_long / eps) = 0.0156 -- or, when
+  /// smaller, at the data-rounding level 100 n (1 + kappa) eps, kappa the mode's eigenvalue
+  /// condition number (a well-conditioned mode's sigma_min above it is a property of the data as
+  /// given) -- before a property is claimed (else the refusal is kIllConditioned, "numerically
+  /// undecidable").
   double pbh_tolerance = 1e-8;
   /// A solution whose first-order relative error estimate of the GAIN (gain_error_estimate)
   /// exceeds this is refused as kIllConditioned instead of being returned. The gain, not X, is

@@ -325,16 +325,16 @@ TEST(RiccatiCollections, CarexNearUncontrollableIsSolvedAndCertifiedInLongDouble
   EXPECT_EQ(checked, 1);
 }
 
-// Beyond long double: CAREX 2.8 at eps = 3e-9 and 1e-9 still has a stabilizing solution, but its
-// margin is eps^2 / 2 = 4.5e-18 and 5e-19 (mpmath 1.3.0, 60 digits), below the certification
-// bound (~2e-17) and near the long double rounding level (eps_long 1.1e-19). No precision the
-// solver has can certify such a gain, so it must be refused as a numerical failure that names the
-// certification, never as a property of the problem. (At eps = 1e-10 the mode -1e-10 +- i is at
-// the default imaginary_axis_tolerance and its PBH distance 1.4e-10 is below the long double PBH
-// tolerance, so by the options' definitions it is an uncontrollable mode on the axis and the
-// refusal says "not stabilizable" with both numbers; not asserted here.)
+// Beyond long double: CAREX 2.8 at eps = 3e-9, 1e-9 and 1e-10 still has a stabilizing solution,
+// but its margin is eps^2 / 2 = 4.5e-18, 5e-19 and 5e-21 (mpmath 1.3.0, 60 digits), below the
+// certification bound (~2e-17) and down to below the long double rounding level (eps_long
+// 1.1e-19). No precision the solver has can certify such a gain, so it must be refused as a
+// numerical failure that names the certification, never as a property of the problem. At
+// eps = 1e-10 the PBH distance 1.4e-10 was below the sqrt-based long double PBH tolerance
+// (6.6e-10) and the refusal said "not stabilizable"; the mode is well conditioned (A is normal,
+// kappa = 1), so the data-rounding threshold (riccati.cc, kPbhRoundingFactor) now applies.
 TEST(RiccatiCollections, CarexMarginBelowLongDoubleIsRefusedNumerically) {
-  for (const double eps : {3e-9, 1e-9}) {
+  for (const double eps : {3e-9, 1e-9, 1e-10}) {
     SCOPED_TRACE(eps);
     MatrixXd A(4, 4);
     A << -eps, 1, 0, 0, -1, -eps, 0, 0, 0, 0, eps, 1, 0, 0, -1, eps;
