@@ -298,18 +298,20 @@ TEST(RiccatiCollections, CarexNearUncontrollableIsSolvedAndCertifiedInLongDouble
     ExpectProperties(false, out.solution, A, B);
     constexpr double kReferenceMargin = -5.0000000000000005842e-17;
     int near_axis = 0;
+    std::complex<double> near_axis_pole;
     for (Eigen::Index i = 0; i < out.solution.closed_loop_poles.size(); ++i) {
       const std::complex<double> pole = out.solution.closed_loop_poles(i);
       if (std::abs(std::abs(pole.imag()) - 1.0) > 1e-6) continue;
       ++near_axis;
+      near_axis_pole = pole;
       EXPECT_LT(pole.real(), 0.0);
       EXPECT_NEAR(pole.real(), kReferenceMargin, kPoleMarginResolution * -kReferenceMargin);
     }
     EXPECT_EQ(near_axis, 2);
     std::printf("  carex2.8_eps1e-08 -> [%s] %s: K err %.1e (est %.1e), poles %.4e +- %.4fi\n",
                 ToString(out.status), out.solution.method.c_str(), k_error,
-                out.solution.gain_error_estimate, out.solution.closed_loop_poles(0).real(),
-                out.solution.closed_loop_poles(0).imag());
+                out.solution.gain_error_estimate, near_axis_pole.real(),
+                std::abs(near_axis_pole.imag()));
 
     RiccatiOptions no_near_axis;
     no_near_axis.resolve_near_axis = false;
