@@ -385,7 +385,8 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
                                    : YamlView::LoadString("{}", file_label + " (constraints)");
   constraints.CheckKeys({"settling_time_s", "settling_band_m", "overshoot_fraction_max",
                          "steady_state_error_max_m", "command_limit_v", "phase_margin_deg_min",
-                         "gain_margin_db_min", "constraint_sample_time_s", "constraint_margin"});
+                         "gain_margin_db_min", "constraint_sample_time_s", "constraint_margin",
+                         "constraint_window_s"});
   TuningConstraints& c = config.constraints;
   std::vector<TightenedLimit>& t = c.tightened;
   c.settling_time_s =
@@ -404,6 +405,14 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
                                       LimitKind::kMinimum, t);
   c.constraint_sample_time_s =
       constraints.GetPositiveDouble("constraint_sample_time_s", c.constraint_sample_time_s);
+  if (constraints.Has("constraint_window_s")) {
+    c.constraint_window_s = constraints.Required("constraint_window_s").AsNonNegativeDouble();
+    if (*c.constraint_window_s > config.evaluation.horizon_s) {
+      constraints.Required("constraint_window_s")
+          .Fail("a window no longer than the horizon (evaluation.horizon_s = " +
+                std::to_string(config.evaluation.horizon_s) + "); 0 = every sample its own row");
+    }
+  }
   if (constraints.Has("constraint_margin")) {
     c.constraint_margin = constraints.Required("constraint_margin").AsNonNegativeDouble();
     if (c.constraint_margin >= 0.1)
@@ -455,6 +464,13 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
     v.landscape = {free[0], free[1]};
   }
   return config;
+}
+
+double EffectiveConstraintWindowS(const TuningConfig& config) {
+  if (config.constraints.constraint_window_s) return *config.constraints.constraint_window_s;
+  // Per-sample rows for NLopt: COBYLA's linear models lose reliability on the kinks of a
+  // maximum (measured with NLoptOptions::constraint_block_size, optimizer_options.h).
+  return config.backend == "ipopt" ? kDefaultIpoptConstraintWindowS : 0.0;
 }
 
 void EnableVerification(TuningConfig& config, long long samples) {

@@ -78,6 +78,14 @@ struct TightenedLimit {
   double config_value = 0.0;
 };
 
+/// Default constraint window of the sampled formulation with the Ipopt backend, s
+/// (TuningConstraints::constraint_window_s). 0.1 s: about half a period of the slowest
+/// lightly damped closed-loop oscillation expected at these bandwidths, so that a window
+/// rarely holds two separate peaks of one sign (where its maximum would switch between them
+/// with a jump of the gradient); the canonical three-model problem then gives Ipopt about 200
+/// rows instead of about 19,500 (measured: see tuning_problem.cc).
+inline constexpr double kDefaultIpoptConstraintWindowS = 0.1;
+
 /// The limits the optimizer enforces: the spec's, each possibly tightened by the config. No
 /// defaults of their own: LoadTuningConfig fills every field from the problem's spec.
 struct TuningConstraints {
@@ -96,6 +104,16 @@ struct TuningConstraints {
   /// the band too, so Ipopt's constraints and the metric (interpolated settling time) agree; a
   /// coarser grid lets the optimum leave the band between constraint samples.
   double constraint_sample_time_s = 0.001;
+  /// Length of the windows over which the sampled formulation aggregates its constraint samples,
+  /// s: each signal's rows (overshoot, band upper and lower from the settling time on, command
+  /// upper and lower) are cut into consecutive windows of this length (rounded to a whole number
+  /// of constraint samples, at least one; the last window of a signal may be shorter), and each
+  /// window is one row, the maximum of its samples' rows. The feasible set is exactly the
+  /// per-sample one (max_k g_k <= 0 iff every g_k <= 0); the row is continuous and piecewise
+  /// smooth in the weights (its gradient is the active sample's, a generalized gradient where
+  /// two samples tie). Range [0, horizon]; 0 = every sample its own row. Unset = the backend's
+  /// default, kDefaultIpoptConstraintWindowS for Ipopt and 0 for NLopt (see tuning_problem.cc).
+  std::optional<double> constraint_window_s;
   /// Relative safety margin on every limit (g = value/limit - (1 - margin)). Range [0, 0.1).
   /// Default 1e-4: 100 times the optimizer's default constraint tolerance (1e-6), so that a design
   /// the optimizer accepts as feasible meets the spec strictly, not only to within the tolerance.
@@ -207,6 +225,10 @@ struct TuningConfig {
   /// `verification` section: the global-optimality evidence (off unless given or --verify).
   VerificationSettings verification;
 };
+
+/// The constraint window in effect (TuningConstraints::constraint_window_s, or the backend's
+/// default when unset), s; 0 = one row per constraint sample.
+double EffectiveConstraintWindowS(const TuningConfig& config);
 
 /// Empty when the exact gradients cover the config's design and objective; otherwise why not
 /// (the settling-time objective is not differentiable; a free integral_weight).

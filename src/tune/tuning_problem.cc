@@ -256,6 +256,25 @@ TuningProblem::TuningProblem(const TuningConfig& config, const std::vector<Truth
         break;
       }
     }
+    // Windows: why aggregate at all. Ipopt's cost on the per-sample rows is not the evaluations
+    // but its own linear algebra: every constraint row is a slack variable and a row of the KKT
+    // system, and with ~19,500 dense rows (3 models x 6500) MUMPS, its ordering and the
+    // memset/page faults of the dense Jacobian were 94 % of a 9-10 s run whose 60 evaluations
+    // and gradient sets took 0.2 s (perf, issue 10 item 7). A window's maximum has exactly the
+    // feasible set of its samples, so the optimum does not move (unlike a KS or p-norm
+    // aggregate, which is conservative by up to log(m)/rho and would need that bound carried
+    // into the spec margin). Its kinks: where the maximum moves between adjacent samples of one
+    // smooth lobe the two gradients differ by O(dt) of the lobe's curvature (a continuous
+    // peak, sampled); a jump of the gradient needs two separate peaks of one sign in one
+    // window, which a window shorter than the slow oscillation's half period rarely holds.
+    const double window_s = EffectiveConstraintWindowS(config);
+    const double constraint_dt = sample_stride_ * dt;
+    window_samples_ =
+        window_s > 0.0
+            ? static_cast<int>(std::max<std::int64_t>(
+                  1, CheckedInteger(std::round(window_s / constraint_dt), 0, kMaxTimeSamples,
+                                    "constraint_window_s / constraint_sample_time_s")))
+            : 1;
   }
   epigraph_ = config.formulation == ConstraintFormulation::kSampled && models.size() > 1;
   num_constraints_ = ConstraintsPerModel() * static_cast<int>(models.size()) +
@@ -348,11 +367,29 @@ int TuningProblem::ConstraintsPerModel() const {
   if (config_.formulation == ConstraintFormulation::kMetrics) {
     rows = 3 + (c.command_limit ? 1 : 0);
   } else {
-    rows = num_sampled_ + 2 * (num_sampled_ - first_settled_sample_) + 1 +
-           (c.command_limit ? 2 * num_sampled_ : 0);
+    rows = NumWindows(0) + 2 * NumWindows(first_settled_sample_) + 1 +
+           (c.command_limit ? 2 * NumWindows(0) : 0);
   }
   rows += (c.phase_margin_deg_min ? 1 : 0) + (c.gain_margin_db_min ? 1 : 0);
   return rows;
+}
+
+int TuningProblem::NumWindows(int begin) const {
+  return (num_sampled_ - begin + window_samples_ - 1) / window_samples_;
+}
+
+int TuningProblem::ArgMaxSample(const Eigen::VectorXd& v, int begin, int end, double sign) const {
+  const Eigen::Index n = v.size();
+  int best = begin;
+  double best_value = sign * v[SeriesIndex(begin, n)];
+  for (int k = begin + 1; k < end; ++k) {
+    const double value = sign * v[SeriesIndex(k, n)];
+    if (value > best_value) {
+      best_value = value;
+      best = k;
+    }
+  }
+  return best;
 }
 
 void TuningProblem::AppendConstraints(const DesignEvaluation& e, Eigen::VectorXd& g,
@@ -379,25 +416,32 @@ void TuningProblem::AppendConstraints(const DesignEvaluation& e, Eigen::VectorXd
     g[row++] = m.steady_state_error / c.steady_state_error_max_m - upper;
     if (c.command_limit) g[row++] = m.peak_input / *c.command_limit - upper;
   } else {
+    // Every row is the maximum over its window's samples (one sample when window_samples_ is
+    // 1); the limits are positive, so the maximum of the scaled rows is the scaled maximum.
     const double x_ref = travel_m_;
     const Eigen::Index n = e.position_m.size();
-    const auto sample = [&](int k) {
-      return std::min<Eigen::Index>(static_cast<Eigen::Index>(k) * sample_stride_, n - 1);
-    };
-    for (int k = 0; k < num_sampled_; ++k) {
-      g[row++] = e.position_m[sample(k)] / ((1.0 + c.overshoot_fraction_max) * x_ref) - upper;
+    const int w = window_samples_;
+    const auto at = [&](const Eigen::VectorXd& v, int k) { return v[SeriesIndex(k, n)]; };
+    for (int a = 0; a < num_sampled_; a += w) {
+      const int b = std::min(a + w, num_sampled_);
+      const double y = at(e.position_m, ArgMaxSample(e.position_m, a, b, 1.0));
+      g[row++] = y / ((1.0 + c.overshoot_fraction_max) * x_ref) - upper;
     }
-    for (int k = first_settled_sample_; k < num_sampled_; ++k) {
-      const double error = e.position_m[sample(k)] - x_ref;
-      g[row++] = error / c.settling_band_m - upper;
-      g[row++] = -error / c.settling_band_m - upper;
+    for (int a = first_settled_sample_; a < num_sampled_; a += w) {
+      const int b = std::min(a + w, num_sampled_);
+      const double high = at(e.position_m, ArgMaxSample(e.position_m, a, b, 1.0)) - x_ref;
+      const double low = at(e.position_m, ArgMaxSample(e.position_m, a, b, -1.0)) - x_ref;
+      g[row++] = high / c.settling_band_m - upper;
+      g[row++] = -low / c.settling_band_m - upper;
     }
     g[row++] = std::abs(e.position_m[n - 1] - x_ref) / c.steady_state_error_max_m - upper;
     if (c.command_limit) {
-      for (int k = 0; k < num_sampled_; ++k) {
-        const double u = e.command[sample(k)];
-        g[row++] = u / *c.command_limit - upper;
-        g[row++] = -u / *c.command_limit - upper;
+      for (int a = 0; a < num_sampled_; a += w) {
+        const int b = std::min(a + w, num_sampled_);
+        const double high = at(e.command, ArgMaxSample(e.command, a, b, 1.0));
+        const double low = at(e.command, ArgMaxSample(e.command, a, b, -1.0));
+        g[row++] = high / *c.command_limit - upper;
+        g[row++] = -low / *c.command_limit - upper;
       }
     }
   }
@@ -470,17 +514,23 @@ std::vector<std::string> TuningProblem::ConstraintNames() const {
       names.push_back(label + ": steady-state error");
       if (c.command_limit) names.push_back(label + ": peak command");
     } else {
-      for (int k = 0; k < num_sampled_; ++k)
-        names.push_back(label + ": overshoot sample " + std::to_string(k));
-      for (int k = first_settled_sample_; k < num_sampled_; ++k) {
-        names.push_back(label + ": band upper sample " + std::to_string(k));
-        names.push_back(label + ": band lower sample " + std::to_string(k));
+      // "sample 17" per sample; "samples 100-199" (constraint samples, inclusive) per window.
+      const int w = window_samples_;
+      const auto where = [&](int a) {
+        const int b = std::min(a + w, num_sampled_);
+        return b - a == 1 ? " sample " + std::to_string(a)
+                          : " samples " + std::to_string(a) + "-" + std::to_string(b - 1);
+      };
+      for (int a = 0; a < num_sampled_; a += w) names.push_back(label + ": overshoot" + where(a));
+      for (int a = first_settled_sample_; a < num_sampled_; a += w) {
+        names.push_back(label + ": band upper" + where(a));
+        names.push_back(label + ": band lower" + where(a));
       }
       names.push_back(label + ": steady-state error");
       if (c.command_limit) {
-        for (int k = 0; k < num_sampled_; ++k) {
-          names.push_back(label + ": command upper sample " + std::to_string(k));
-          names.push_back(label + ": command lower sample " + std::to_string(k));
+        for (int a = 0; a < num_sampled_; a += w) {
+          names.push_back(label + ": command upper" + where(a));
+          names.push_back(label + ": command lower" + where(a));
         }
       }
     }
@@ -555,23 +605,28 @@ void TuningProblem::AppendConstraintGradients(const DesignSensitivity& s, Eigen:
     set(s.d_steady_state_error.transpose() / c.steady_state_error_max_m);
     if (c.command_limit) set(s.d_peak_input.transpose() / *c.command_limit);
   } else {
+    // The active sample of each window (the same ArgMaxSample as AppendConstraints, on the
+    // same series): its row's derivative is the window's (generalized at ties).
     const double x_ref = travel_m_;
     const Eigen::Index n = e.position_m.size();
-    const auto sample = [&](int k) {
-      return std::min<Eigen::Index>(static_cast<Eigen::Index>(k) * sample_stride_, n - 1);
+    const int w = window_samples_;
+    const auto index = [&](const Eigen::VectorXd& v, int a, double sgn) {
+      return SeriesIndex(ArgMaxSample(v, a, std::min(a + w, num_sampled_), sgn), n);
     };
     const double overshoot_scale = 1.0 / ((1.0 + c.overshoot_fraction_max) * x_ref);
-    for (int k = 0; k < num_sampled_; ++k) set(s.d_position.row(sample(k)) * overshoot_scale);
-    for (int k = first_settled_sample_; k < num_sampled_; ++k) {
-      set(s.d_position.row(sample(k)) / c.settling_band_m);
-      set(s.d_position.row(sample(k)) / -c.settling_band_m);
+    for (int a = 0; a < num_sampled_; a += w) {
+      set(s.d_position.row(index(e.position_m, a, 1.0)) * overshoot_scale);
+    }
+    for (int a = first_settled_sample_; a < num_sampled_; a += w) {
+      set(s.d_position.row(index(e.position_m, a, 1.0)) / c.settling_band_m);
+      set(s.d_position.row(index(e.position_m, a, -1.0)) / -c.settling_band_m);
     }
     set(s.d_position.row(n - 1) *
         (sign(e.position_m[n - 1] - x_ref) / c.steady_state_error_max_m));
     if (c.command_limit) {
-      for (int k = 0; k < num_sampled_; ++k) {
-        set(s.d_command.row(sample(k)) / *c.command_limit);
-        set(s.d_command.row(sample(k)) / -*c.command_limit);
+      for (int a = 0; a < num_sampled_; a += w) {
+        set(s.d_command.row(index(e.command, a, 1.0)) / *c.command_limit);
+        set(s.d_command.row(index(e.command, a, -1.0)) / -*c.command_limit);
       }
     }
   }

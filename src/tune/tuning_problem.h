@@ -12,7 +12,13 @@
 //            [peak |u| / limit - 1], [1 - phase margin / minimum], [1 - gain margin / minimum]
 //   sampled: per constraint sample t_k: y_k / ((1 + overshoot) x_ref) - 1; for t_k >= settling
 //            time: (y_k - x_ref)/band - 1 and (x_ref - y_k)/band - 1; [±u_k / limit - 1];
-//            the steady-state error and margin rows as in metrics.
+//            the steady-state error and margin rows as in metrics. With a constraint window
+//            (EffectiveConstraintWindowS > 0; the Ipopt default) each signal's samples are cut
+//            into consecutive windows of that many constraint samples and every window is one
+//            row, the maximum of its samples' rows, in the same order (per window: overshoot;
+//            band upper, band lower; command upper, command lower). Same feasible set; about
+//            200 rows instead of ~19,500 on a 3-model, 1.5 s, 1 kHz problem. The row's gradient
+//            is the active (first maximal) sample's.
 // A design that cannot be synthesized or whose loop is unstable gets +infinity everywhere (the
 // optimizers never accept a non-finite point as best; Ipopt cuts its step back).
 #pragma once
@@ -121,6 +127,14 @@ class TuningProblem final : public OptimizationProblem {
   DesignEvaluation EvaluateOn(const DesignEvaluator& evaluator,
                               const Eigen::Ref<const Eigen::VectorXd>& design_x) const;
   int ConstraintsPerModel() const;
+  // Rows of one sampled signal over constraint samples [begin, num_sampled_): its windows.
+  int NumWindows(int begin) const;
+  // The constraint sample in window [begin, end) with the largest sign * v at it (the first on
+  // ties); v is a simulated series (position or command).
+  int ArgMaxSample(const Eigen::VectorXd& v, int begin, int end, double sign) const;
+  Eigen::Index SeriesIndex(int k, Eigen::Index n) const {
+    return std::min<Eigen::Index>(static_cast<Eigen::Index>(k) * sample_stride_, n - 1);
+  }
   void AppendConstraints(const DesignEvaluation& e, Eigen::VectorXd& g, int& row) const;
   // Gradients: the sensitivity of the design on one truth model along every free coordinate,
   // the objective metric's gradient and the constraint rows' (mirroring ObjectiveMetric and
@@ -147,6 +161,7 @@ class TuningProblem final : public OptimizationProblem {
   int num_sampled_ = 0;           // constraint samples over the horizon
   int first_settled_sample_ = 0;  // first constraint sample at or after the settling time
   int sample_stride_ = 1;         // simulation samples per constraint sample
+  int window_samples_ = 1;        // constraint samples per row (1 = no aggregation)
   double objective_reference_ = 1.0;
   double travel_m_ = 0.0;  // the spec's travel, m
   bool exact_gradients_ = false;

@@ -1,6 +1,7 @@
 #include "tune/tuning_run.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -45,6 +46,20 @@ std::string RobustnessValidation::Line() const {
 
 namespace {
 
+// Wall-clock seconds since the last Lap() (or construction).
+class StageClock {
+ public:
+  double Lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double seconds = std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+    return seconds;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
 RobustnessValidation ValidateOnIdentifiedUncertainty(const TuningConfig& config,
                                                      const TuningProblem& tuning, const Spec& spec,
                                                      const StateSpace& design_model,
@@ -86,6 +101,10 @@ RobustnessValidation ValidateOnIdentifiedUncertainty(const TuningConfig& config,
 
 TuningOutcome RunTuning(const TuningConfig& config, const TuningRunOptions& run_options) {
   TuningOutcome outcome;
+  StageClock clock;
+  const auto lap = [&](const char* stage) {
+    outcome.stage_wall_time_s.emplace_back(stage, clock.Lap());
+  };
   const Problem problem = LoadProblem(config.problem_directory);
   const std::string design_name =
       config.design_model.empty() ? problem.default_design_model : config.design_model;
@@ -111,14 +130,21 @@ TuningOutcome RunTuning(const TuningConfig& config, const TuningRunOptions& run_
         "degenerate along r -> c r, q -> c^2 q");
   }
 
+  lap("truth_models");
   TuningProblem tuning(config, outcome.models, design_it->second, problem.spec);
   outcome.objective_reference = tuning.objective_reference();
+  outcome.constraint_rows = tuning.num_constraints();
+  outcome.constraint_window_s =
+      config.formulation == ConstraintFormulation::kSampled ? EffectiveConstraintWindowS(config)
+                                                            : 0.0;
+  lap("problem");
 
   OptimizerOptions options = config.optimizer;
   options.progress_callback = run_options.progress;
   std::unique_ptr<Optimizer> optimizer =
       MakeOptimizer(config.backend, options, config.nlopt, config.ipopt);
   outcome.summary = optimizer->Minimize(tuning);
+  lap("optimizer");
 
   if (outcome.summary.x.size() != tuning.num_variables()) {
     outcome.status = TuningStatus::kOptimizerFailed;
@@ -140,12 +166,15 @@ TuningOutcome RunTuning(const TuningConfig& config, const TuningRunOptions& run_
     outcome.worst_objective_metric =
         std::max(outcome.worst_objective_metric, tuning.ObjectiveMetric(e));
   }
+  lap("detailed_evaluation");
   if (!config.models.identification_file.empty() && config.models.validation_sample_count > 0) {
     outcome.validation = ValidateOnIdentifiedUncertainty(config, tuning, problem.spec,
                                                          design_it->second, outcome.summary.x);
+    lap("validation");
   }
   if (config.verification.enabled) {
     outcome.verification = VerifyTuning(config, tuning, outcome.summary.x);
+    lap("verification");
   }
   const bool all_met = outcome.spec_met_on_all_models && outcome.constraints_met_on_all_models;
   if (outcome.summary.termination == TerminationType::kInfeasible) {
@@ -248,6 +277,8 @@ nlohmann::json TuningOutcome::ToJson(const TuningConfig& config) const {
                            {"not_sampled", validation->not_sampled},
                            {"line", validation->Line()}};
   }
+  json stages = json::object();
+  for (const auto& [stage, seconds] : stage_wall_time_s) stages[stage] = JsonNumber(seconds);
   return json{{"schema", "frlq.tuning_result"},
               {"schema_version", kTuningResultSchemaVersion},
               {"status", ToString(status)},
@@ -259,6 +290,9 @@ nlohmann::json TuningOutcome::ToJson(const TuningConfig& config) const {
               {"controller", ToString(config.design.controller())},
               {"objective", ToString(config.objective)},
               {"formulation", ToString(config.formulation)},
+              {"constraint_rows", constraint_rows},
+              {"constraint_window_s", JsonNumber(constraint_window_s)},
+              {"stage_wall_time_s", stages},
               {"objective_value", JsonNumber(worst_objective_metric)},
               {"objective_unit", ObjectiveUnit(config.objective)},
               {"objective_reference", JsonNumber(objective_reference)},
@@ -285,6 +319,16 @@ const char* ObjectiveUnit(TuningObjective objective) {
   }
   return "?";
 }
+
+namespace {
+
+std::string FormatSeconds(double seconds) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.3g s", seconds);
+  return buffer;
+}
+
+}  // namespace
 
 std::string FormatDesignValues(const TuningConfig& config, const TuningOutcome& outcome) {
   std::ostringstream out;
@@ -336,9 +380,13 @@ void WriteTuningResults(const TuningConfig& config, const TuningOutcome& outcome
                         const Provenance& provenance) {
   ResultDirectory directory(config.output_directory);
   nlohmann::json result = outcome.ToJson(config);
+  std::vector<std::pair<std::string, double>> stages = outcome.stage_wall_time_s;
   if (config.nonlinear.enabled) {
+    StageClock clock;
     result["nonlinear_verification"] =
         NonlinearVerificationOfTuning(config, outcome.models, outcome.evaluations);
+    stages.emplace_back("nonlinear_verification", clock.Lap());
+    result["stage_wall_time_s"]["nonlinear_verification"] = JsonNumber(stages.back().second);
   }
   result["provenance"] = provenance.ToJson();
   directory.Write("result.json", result.dump(2) + "\n");
@@ -363,6 +411,18 @@ void WriteTuningResults(const TuningConfig& config, const TuningOutcome& outcome
           << "spec (" << config.problem_directory << "/spec.yaml) met on every model: "
           << (outcome.spec_met_on_all_models ? "yes" : "no") << "\n";
   if (outcome.validation) summary << "validation: " << outcome.validation->Line() << "\n";
+  summary << "optimizer rows: " << outcome.constraint_rows << " constraints";
+  if (config.formulation == ConstraintFormulation::kSampled) {
+    summary << (outcome.constraint_window_s > 0.0
+                    ? " (sampled, maxima over " + FormatSeconds(outcome.constraint_window_s) +
+                          " windows)"
+                    : std::string(" (sampled, one per constraint sample)"));
+  }
+  summary << "\nstage wall times:";
+  for (const auto& [stage, seconds] : stages) {
+    summary << " " << stage << " " << FormatSeconds(seconds);
+  }
+  summary << "\n";
   if (outcome.verification) {
     summary << "verification: " << outcome.verification->BriefReport() << "\n";
   }

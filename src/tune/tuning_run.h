@@ -87,6 +87,14 @@ struct TuningOutcome {
   std::optional<TuningVerification> verification;
   /// The limits the config tightened (copied from TuningConstraints).
   std::vector<TightenedLimit> tightened;
+  /// Rows the optimizer saw (TuningProblem::num_constraints) and the constraint window in effect
+  /// (EffectiveConstraintWindowS, s; 0 = one row per constraint sample).
+  int constraint_rows = 0;
+  double constraint_window_s = 0.0;
+  /// Wall time of each stage of RunTuning, s, in run order: truth_models, problem (evaluators
+  /// and the reference objective), optimizer, detailed_evaluation, validation, verification
+  /// (absent stages are left out); WriteTuningResults appends nonlinear_verification.
+  std::vector<std::pair<std::string, double>> stage_wall_time_s;
   bool spec_met() const { return status == TuningStatus::kSpecMet; }
   /// result.json content without provenance.
   nlohmann::json ToJson(const TuningConfig& config) const;

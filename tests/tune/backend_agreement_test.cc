@@ -1,9 +1,10 @@
 // The two backends on the canonical first-order configs themselves (issue 10 item 4):
 // configs/tune_iibm_frlq.yaml (NLopt) and configs/tune_iibm_frlq_ipopt.yaml (Ipopt, the same
 // problem) converge, by their tolerance tests, to the same optimum within 1 % (NLopt's starts'
-// spread is printed). LONG: about 1 s for NLopt and 10-15 s for Ipopt on one core (measured
-// 2026-12-17 on the shared 2-core VM); tests/tune/tuning_test.cc has the quick variant on a
-// one-model problem.
+// spread is printed). About 0.9 s for NLopt and 0.4-0.6 s for Ipopt on one core (measured
+// 2026-12-17 on the shared 2-core VM at load 4; Ipopt took 10-15 s before its sampled rows were
+// aggregated over 0.1 s windows, constraints.constraint_window_s); tests/tune/tuning_test.cc has
+// the quick variant on a one-model problem.
 #include <gtest/gtest.h>
 
 #include <cmath>

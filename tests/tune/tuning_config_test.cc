@@ -215,6 +215,35 @@ TEST(TuningConstraintsTest, TheSpecIsTheSourceAndConfigsMayOnlyTighten) {
   }
 }
 
+// constraints.constraint_window_s: the backend's default when absent (Ipopt windows, NLopt one
+// row per sample), a given value for either backend, and bad values as InputErrors naming the key.
+TEST(TuningConfigTest, ConstraintWindowDefaultsByBackendAndRejectsBadValues) {
+  const std::string nlopt = Config("");
+  std::string ipopt = nlopt;
+  ipopt.replace(ipopt.find("backend: nlopt"), 14, "backend: ipopt");
+  const TuningConfig n = LoadTuningConfigString(nlopt, "n.yaml");
+  const TuningConfig i = LoadTuningConfigString(ipopt, "i.yaml");
+  EXPECT_FALSE(n.constraints.constraint_window_s.has_value());
+  EXPECT_EQ(EffectiveConstraintWindowS(n), 0.0);
+  EXPECT_EQ(EffectiveConstraintWindowS(i), kDefaultIpoptConstraintWindowS);
+  const TuningConfig given =
+      LoadTuningConfigString(Config("", "constraints: {constraint_window_s: 0.05}"), "g.yaml");
+  EXPECT_EQ(EffectiveConstraintWindowS(given), 0.05);
+  std::string ipopt_zero = ipopt;
+  ipopt_zero.replace(ipopt_zero.find("objective: feedback_disturbance"), 31,
+                     "objective: feedback_disturbance\nconstraints: {constraint_window_s: 0}");
+  EXPECT_EQ(EffectiveConstraintWindowS(LoadTuningConfigString(ipopt_zero, "z.yaml")), 0.0);
+  for (const std::string bad : {"-0.1", "2.0", "abc", ".nan"}) {  // horizon is 1.5 s
+    try {
+      LoadTuningConfigString(Config("", "constraints: {constraint_window_s: " + bad + "}"),
+                             "t.yaml");
+      ADD_FAILURE() << "accepted constraint_window_s " << bad;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.location(), "constraints.constraint_window_s") << e.what();
+    }
+  }
+}
+
 // The verification section (issue 10 item 5): defaults, the named landscape, and bad values as
 // InputErrors naming the key and the value; --verify N through EnableVerification.
 TEST(TuningConfigTest, VerificationKeysAreReadAndBadValuesNameKeyAndValue) {

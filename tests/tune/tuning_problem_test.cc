@@ -4,13 +4,18 @@
 // constraint row) at seeded random design points and three step sizes, for each objective that
 // has exact gradients, the sampled (Ipopt) and the metrics (NLopt) formulations, the epigraph
 // form (three truth models) and a PD design; and an Ipopt run with exact gradients against one
-// with finite differences on a small problem (same optimum within 1 %).
+// with finite differences on a small problem (same optimum within 1 %). The sampled formulation
+// both per sample and aggregated over constraint windows (the Ipopt default); for the windows
+// also the property that a window's row is the maximum of its samples' rows, so that the
+// feasible set is the per-sample one.
 #include "tune/tuning_problem.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <cstdlib>
 #include <random>
 #include <string>
@@ -42,7 +47,7 @@ constexpr double kOptimumAgreement = 0.01;
 
 std::string Config(const std::string& objective, const std::string& formulation,
                    const std::string& sweep, const std::string& gradients,
-                   const std::string& controller = "frlq") {
+                   const std::string& controller = "frlq", const std::string& window = "") {
   const std::string design =
       controller == "frlq" ? R"(design:
   controller: frlq
@@ -70,7 +75,8 @@ constraints:
   overshoot_fraction_max: spec
   steady_state_error_max_m: spec
   command_limit_v: 10.0
-formulation: )" + formulation +
+)" + (window.empty() ? "" : "  constraint_window_s: " + window + "\n") +
+         "formulation: " + formulation +
          R"(
 optimizer:
   backend: )" + (formulation == "sampled" ? "ipopt" : "nlopt") +
@@ -84,6 +90,7 @@ optimizer:
 
 struct Case {
   std::string objective, formulation, sweep, controller;
+  std::string window;  ///< constraints.constraint_window_s; "" = the backend's default
 };
 
 std::string ToText(const Eigen::RowVectorXd& v) {
@@ -134,20 +141,26 @@ double WorstRowError(TuningProblem& problem, const Eigen::VectorXd& x, double h)
 TEST(TuningProblemGradientsTest, EveryObjectiveAndConstraintAgreesWithFiniteDifferences) {
   const Problem problem = LoadProblem("problems/iibm_axis1");
   const Case cases[] = {
-      {"feedback_disturbance", "sampled", "[0.0]", "frlq"},
-      {"feedback_disturbance", "sampled", "[-0.2794, 0.0, 0.2794]", "frlq"},  // epigraph
-      {"forward_disturbance", "sampled", "[0.0]", "frlq"},
-      {"tracking_error", "sampled", "[0.0]", "frlq"},
-      {"feedback_disturbance", "metrics", "[0.0]", "frlq"},
-      {"peak_command", "metrics", "[0.0, 0.2794]", "frlq"},
-      {"feedback_disturbance", "sampled", "[0.0]", "pd"},
+      // The sampled cases run with Ipopt: windows of kDefaultIpoptConstraintWindowS unless
+      // "0" (one row per sample) or another window is given.
+      {"feedback_disturbance", "sampled", "[0.0]", "frlq", "0"},
+      {"feedback_disturbance", "sampled", "[0.0]", "frlq", ""},
+      {"feedback_disturbance", "sampled", "[0.0]", "frlq", "0.013"},
+      {"feedback_disturbance", "sampled", "[-0.2794, 0.0, 0.2794]", "frlq", "0"},  // epigraph
+      {"feedback_disturbance", "sampled", "[-0.2794, 0.0, 0.2794]", "frlq", ""},
+      {"forward_disturbance", "sampled", "[0.0]", "frlq", ""},
+      {"tracking_error", "sampled", "[0.0]", "frlq", ""},
+      {"feedback_disturbance", "metrics", "[0.0]", "frlq", ""},
+      {"peak_command", "metrics", "[0.0, 0.2794]", "frlq", ""},
+      {"feedback_disturbance", "sampled", "[0.0]", "pd", "0"},
+      {"feedback_disturbance", "sampled", "[0.0]", "pd", ""},
   };
   std::mt19937_64 rng(10);
   std::uniform_real_distribution<double> u(0.2, 0.8);
   for (const Case& c : cases) {
     const TuningConfig config =
-        LoadTuningConfigString(Config(c.objective, c.formulation, c.sweep, "", c.controller),
-                               "t.yaml");
+        LoadTuningConfigString(
+            Config(c.objective, c.formulation, c.sweep, "", c.controller, c.window), "t.yaml");
     const std::vector<TruthModel> models = BuildTruthModels(config);
     TuningProblem tuning(config, models, problem.DefaultDesignModel(), problem.spec);
     ASSERT_TRUE(tuning.HasGradients()) << tuning.gradient_method();
@@ -162,12 +175,96 @@ TEST(TuningProblemGradientsTest, EveryObjectiveAndConstraintAgreesWithFiniteDiff
       for (const double h : {1e-4, 1e-5, 1e-6}) best = std::min(best, WorstRowError(tuning, x, h));
       EXPECT_LT(best, kGradientTolerance)
           << c.objective << "/" << c.formulation << "/" << c.sweep << "/" << c.controller
-          << " point " << point;
-      std::printf("gradient agreement %s/%s/%s/%s point %d: worst row %.2e\n", c.objective.c_str(),
-                  c.formulation.c_str(), c.sweep.c_str(), c.controller.c_str(), point, best);
+          << "/window " << c.window << " point " << point;
+      std::printf("gradient agreement %s/%s/%s/%s/window %s: %d rows, point %d: worst row %.2e\n",
+                  c.objective.c_str(), c.formulation.c_str(), c.sweep.c_str(),
+                  c.controller.c_str(), c.window.c_str(), tuning.num_constraints(), point, best);
       ++checked;
     }
     EXPECT_GE(checked, 2) << c.objective << "/" << c.formulation;
+  }
+}
+
+// The window rows against the per-sample rows of the same problem at 20 seeded random points:
+// every window row is exactly the maximum of its samples' rows (the same doubles, so ==), the
+// steady-state, margin and epigraph rows are untouched, and the largest row (feasibility) is the
+// same. Row counts: ceil(samples / window) per signal.
+TEST(TuningProblemWindowsTest, EveryWindowRowIsTheMaximumOfItsSamplesRows) {
+  const Problem problem = LoadProblem("problems/iibm_axis1");
+  const std::string sweep = "[-0.2794, 0.2794]";
+  for (const char* window : {"0.1", "0.037"}) {
+    const TuningConfig per_sample = LoadTuningConfigString(
+        Config("feedback_disturbance", "sampled", sweep, "", "frlq", "0"), "t.yaml");
+    const TuningConfig windowed = LoadTuningConfigString(
+        Config("feedback_disturbance", "sampled", sweep, "", "frlq", window), "t.yaml");
+    const std::vector<TruthModel> models = BuildTruthModels(per_sample);
+    TuningProblem a(per_sample, models, problem.DefaultDesignModel(), problem.spec);
+    TuningProblem b(windowed, models, problem.DefaultDesignModel(), problem.spec);
+    // 1.0 s at 1 kHz: 1001 samples, 501 from the settling time (0.5 s) on; the window in samples.
+    const int w = static_cast<int>(std::lround(std::stod(window) / 1e-3));
+    const int N = 1001, S = 501;
+    const auto windows = [w](int count) { return (count + w - 1) / w; };
+    const int margin_rows = (per_sample.constraints.phase_margin_deg_min ? 1 : 0) +
+                            (per_sample.constraints.gain_margin_db_min ? 1 : 0);
+    const int per_model_a = N + 2 * S + 1 + 2 * N + margin_rows;
+    const int per_model_b = windows(N) + 2 * windows(S) + 1 + 2 * windows(N) + margin_rows;
+    ASSERT_EQ(a.num_constraints(), 2 * per_model_a + 2);  // + the two epigraph rows
+    ASSERT_EQ(b.num_constraints(), 2 * per_model_b + 2);
+    ASSERT_EQ(b.ConstraintNames().size(), static_cast<std::size_t>(b.num_constraints()));
+    std::mt19937_64 rng(77);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    int compared = 0;
+    for (int point = 0; point < 20; ++point) {
+      Eigen::VectorXd x = a.initial_point();
+      for (Eigen::Index j = 0; j < x.size(); ++j) x[j] = u(rng) * a.upper_bounds()[j];
+      const ProblemEvaluation ea = a.Evaluate(x), eb = b.Evaluate(x);
+      ASSERT_EQ(ea.objective, eb.objective);
+      if (!ea.constraints.allFinite()) {
+        EXPECT_FALSE(eb.constraints.allFinite());
+        continue;
+      }
+      int ra = 0, rb = 0;
+      const auto window_max = [&](int count, int stride_rows, int offset) {
+        // Rows of one signal: count samples, stride_rows rows per sample (1 or 2 interleaved).
+        for (int s0 = 0; s0 < count; s0 += w) {
+          double m = -std::numeric_limits<double>::infinity();
+          for (int s1 = s0; s1 < std::min(s0 + w, count); ++s1) {
+            m = std::max(m, ea.constraints[ra + s1 * stride_rows + offset]);
+          }
+          EXPECT_EQ(eb.constraints[rb], m) << "window " << window << " row " << rb;
+          rb += stride_rows;
+        }
+      };
+      for (int model = 0; model < 2; ++model) {
+        window_max(N, 1, 0);  // overshoot
+        ra += N;
+        // Band: per sample upper, lower interleaved; per window upper, lower interleaved.
+        const int band_b = rb;
+        window_max(S, 2, 0);
+        rb = band_b + 1;
+        window_max(S, 2, 1);
+        rb = band_b + 2 * windows(S);
+        ra += 2 * S;
+        EXPECT_EQ(eb.constraints[rb++], ea.constraints[ra++]);  // steady-state error
+        const int command_b = rb;
+        window_max(N, 2, 0);
+        rb = command_b + 1;
+        window_max(N, 2, 1);
+        rb = command_b + 2 * windows(N);
+        ra += 2 * N;
+        for (int k = 0; k < margin_rows; ++k) {
+          EXPECT_EQ(eb.constraints[rb++], ea.constraints[ra++]);  // margins
+        }
+      }
+      ASSERT_EQ(rb, b.num_constraints() - 2);
+      ASSERT_EQ(ra, a.num_constraints() - 2);
+      EXPECT_EQ(eb.constraints.tail(2), ea.constraints.tail(2));  // epigraph
+      EXPECT_EQ(eb.constraints.maxCoeff(), ea.constraints.maxCoeff());
+      ++compared;
+    }
+    EXPECT_GE(compared, 10) << "window " << window;
+    std::printf("window %s s: %d rows instead of %d, %d points compared\n", window,
+                b.num_constraints(), a.num_constraints(), compared);
   }
 }
 
