@@ -51,5 +51,22 @@ TEST(BackendAgreementLongTest, CanonicalFirstOrderConfigsConvergeToTheSameOptimu
               std::abs(a - b) / std::min(a, b), kBackendAgreement);
 }
 
+// The first-order + peak config (six free variables, Ipopt with exact gradients over 0.1 s
+// constraint windows): every start converges on its tolerance test, and the starts agree on the
+// optimum to the backend-agreement tolerance (measured 2026-12-17: 3 of 3 within 4.7e-6,
+// 10.5 counts, 1.8 s; NLopt's COBYLA stopped on its budget with its starts 32 % apart).
+TEST(BackendAgreementLongTest, PeakConfigConvergesFromEveryStartToOneOptimum) {
+  const TuningOutcome peak = RunConfig("configs/tune_iibm_frlq_peak.yaml");
+  ASSERT_EQ(peak.status, TuningStatus::kSpecMet) << peak.summary.FullReport();
+  EXPECT_EQ(peak.summary.termination, TerminationType::kConverged) << peak.summary.FullReport();
+  EXPECT_EQ(peak.summary.num_converged_starts, static_cast<int>(peak.summary.starts.size()))
+      << peak.summary.FullReport();
+  EXPECT_LT(peak.summary.start_objective_spread, kBackendAgreement) << peak.summary.FullReport();
+  std::printf("peak config: %d of %zu starts converged, spread %.2e, %.9g m, %lld evaluations\n",
+              peak.summary.num_converged_starts, peak.summary.starts.size(),
+              peak.summary.start_objective_spread, peak.worst_objective_metric,
+              static_cast<long long>(peak.summary.num_evaluations));
+}
+
 }  // namespace
 }  // namespace frlq
