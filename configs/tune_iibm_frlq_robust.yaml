@@ -32,6 +32,12 @@ evaluation:
 objective: feedback_disturbance
 # Limits: problems/iibm_axis1/spec.yaml (settling, band, overshoot, error, the 10 V command
 # limit and the 30 deg / 6 dB margin minima); a number here may only tighten one.
+# Nine truth models give COBYLA 58,581 per-sample rows, and its own linear algebra over them was
+# most of the optimizer's 3.5 s; as maxima over 0.1 s windows (666 rows, the same feasible set)
+# the optimizer takes 1.2 s and reaches the same optimum (1.47934 relative; measured 2026-12-17,
+# issue 10 item 7).
+constraints:
+  constraint_window_s: 0.1
 optimizer:
   backend: nlopt
   seed: 1
