@@ -71,19 +71,32 @@ RobustnessValidation ValidateOnIdentifiedUncertainty(const TuningConfig& config,
   v.not_sampled = LoadIdentifiedUncertainty(config.models.identification_file, config.path,
                                             "models.from_identification.file")
                       .unsampled_names();
-  // The verdict of `frlq evaluate` (the spec, margins included), without time series.
-  EvaluationOptions options = MakeEvaluationOptions(config, spec);
+  // The verdict of `frlq evaluate` (the spec, margins included), without time series. In two
+  // passes, because an evaluator with margins costs about 4 ms to build (the plant's response
+  // over the margin grid), 30 times its evaluation, and each plant is evaluated once: first
+  // without margins, which decides every plant that fails a step item (a plant failing one is
+  // not met whatever its margins; the step metrics and the objective do not depend on them),
+  // then with margins only for the plants whose step items all pass.
+  EvaluationOptions step_options = MakeEvaluationOptions(config, spec);
+  step_options.compute_margins = false;  // (on by default, and whenever the spec has minima)
+  EvaluationOptions options = step_options;
   options.compute_margins = true;
   const Eigen::VectorXd design_x = tuning.DesignPart(x);
+  const auto evaluate = [&](const DesignEvaluator& evaluator) {
+    return config.design.controller() == ControllerKind::kPd
+               ? evaluator.EvaluatePd(config.design.ToPdGains(design_x).kp_per_m,
+                                      config.design.ToPdGains(design_x).kd_per_m_s)
+               : evaluator.Evaluate(config.design.ToWeights(design_x));
+  };
   for (const TruthModel& m : BuildValidationModels(config)) {
-    const DesignEvaluator evaluator(m.plant, design_model, spec, options);
-    const DesignEvaluation e =
-        config.design.controller() == ControllerKind::kPd
-            ? evaluator.EvaluatePd(config.design.ToPdGains(design_x).kp_per_m,
-                                   config.design.ToPdGains(design_x).kd_per_m_s)
-            : evaluator.Evaluate(config.design.ToWeights(design_x));
+    const DesignEvaluation e = evaluate(DesignEvaluator(m.plant, design_model, spec, step_options));
+    const SpecCheck& c = e.spec;
+    const bool step_items_met = e.evaluated() && c.settled_in_time && c.overshoot_ok &&
+                                c.steady_state_ok && c.command_limit_ok;
     ++v.plants;
-    if (e.ok()) ++v.spec_met;
+    if (step_items_met && evaluate(DesignEvaluator(m.plant, design_model, spec, options)).ok()) {
+      ++v.spec_met;
+    }
     const double settling = e.evaluated() && e.step.settling_time_absolute_s
                                 ? *e.step.settling_time_absolute_s
                                 : std::numeric_limits<double>::infinity();

@@ -5,12 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
 
 #include "core/input_error.h"
+#include "model/problem.h"
 #include "tune/tuning_config.h"
 #include "tune/tuning_problem.h"
 #include "tune/tuning_run.h"
@@ -221,6 +223,52 @@ optimizer: {backend: nlopt, seed: 1}
     EXPECT_NE(std::string(e.what()).find("from_identification.samples"), std::string::npos)
         << e.what();
   }
+}
+
+// The spec yield of a tuning run (RunTuning's validation, which builds an evaluator with
+// margins only for plants that pass every step item) against the direct count: every
+// validation plant evaluated with margins, as `frlq evaluate` judges it: 40 draws from the
+// shipped identification at two positions, for the canonical tuned design (which sits on the
+// settling limit, so that both verdicts occur; 331 of 600 plants met in the robust run).
+TEST(IdentifiedUncertaintyTest, SpecYieldEqualsTheDirectCountWithMarginsOnEveryPlant) {
+  const std::string fit = "results/identify_iibm/fit.json";
+  const std::string parameters = "results/identify_iibm/calibrated_parameters.yaml";
+  if (!fs::exists(fit) || !fs::exists(parameters)) GTEST_SKIP() << fit << " not generated";
+  const std::string text = R"(output_directory: /tmp/frlq_identified_uncertainty_test/yield
+problem: problems/iibm_axis1
+parameters_file: results/identify_iibm/calibrated_parameters.yaml
+design:
+  controller: frlq
+  variables:
+    alpha_s: {value: 0.0039686}
+    beta_over_alpha: {value: 23.374}
+    q: {initial: 741.9, lower: 740.0, upper: 744.0}
+models:
+  sweep: {carriage_offset_m: [-0.2, 0.2]}
+  from_identification: {file: )" + fit + R"(, samples: 0, seed: 9, validation_samples: 40}
+evaluation: {horizon_s: 1.5, servo_rate_hz: 1000}
+objective: feedback_disturbance
+optimizer: {backend: nlopt, seed: 1, num_starts: 1, max_evaluations: 30}
+)";
+  const TuningConfig config = LoadTuningConfigString(text, "t.yaml");
+  const TuningOutcome outcome = RunTuning(config);
+  ASSERT_TRUE(outcome.validation.has_value()) << outcome.message;
+  const Problem problem = LoadProblem(config.problem_directory);
+  EvaluationOptions options = MakeEvaluationOptions(config, problem.spec);
+  options.compute_margins = true;
+  const Eigen::VectorXd design_x = outcome.summary.x.head(config.design.num_free());
+  int met = 0, plants = 0;
+  for (const TruthModel& m : BuildValidationModels(config)) {
+    const DesignEvaluator evaluator(m.plant, problem.DefaultDesignModel(), problem.spec, options);
+    met += evaluator.Evaluate(config.design.ToWeights(design_x)).ok() ? 1 : 0;
+    ++plants;
+  }
+  EXPECT_EQ(outcome.validation->plants, plants);
+  EXPECT_EQ(outcome.validation->spec_met, met);
+  EXPECT_GT(met, 0);
+  EXPECT_LT(met, plants);
+  std::printf("spec yield %d/%d (direct count %d)\n", outcome.validation->spec_met,
+              outcome.validation->plants, met);
 }
 
 }  // namespace
