@@ -28,7 +28,13 @@ evaluation:
 objective: feedback_disturbance
 # Limits: problems/iibm_axis1/spec.yaml (settling, band, overshoot, error, the 10 V command
 # limit and the 30 deg / 6 dB margin minima); a number here may only tighten one.
-# Ipopt with exact gradients (the sampled rows as maxima over 0.1 s windows, the default): on
+# The sampled rows as maxima over 0.25 s windows (105 rows; the same feasible set as per sample):
+# measured 2026-12-17 at load 4, 244 evaluations and 2.3-2.4 s in two runs against 372 and
+# 3.8-4.0 s with the Ipopt default of 0.1 s (222 rows), the same optimum; the difference is
+# mostly the starts' paths (1.8 s with 0.1 s windows on an earlier build of the same code).
+constraints:
+  constraint_window_s: 0.25
+# Ipopt with exact gradients: on
 # this six-variable design NLopt's COBYLA did not converge (measured 2026-12-17, issue 10 item
 # 7: ISRES 2500 + COBYLA 1500 per start stopped on the 8000-evaluation budget after 7.5-10 s,
 # its two starts 32 % apart; with ISRES 200, 3400-3700 evaluations, still budget stops), while

@@ -51,10 +51,11 @@ TEST(BackendAgreementLongTest, CanonicalFirstOrderConfigsConvergeToTheSameOptimu
               std::abs(a - b) / std::min(a, b), kBackendAgreement);
 }
 
-// The first-order + peak config (six free variables, Ipopt with exact gradients over 0.1 s
+// The first-order + peak config (six free variables, Ipopt with exact gradients over 0.25 s
 // constraint windows): every start converges on its tolerance test, and the starts agree on the
-// optimum to the backend-agreement tolerance (measured 2026-12-17: 3 of 3 within 4.7e-6,
-// 10.5 counts, 1.8 s; NLopt's COBYLA stopped on its budget with its starts 32 % apart).
+// optimum to the backend-agreement tolerance (measured 2026-12-17: 3 of 3 within 1e-6,
+// 10.5 counts, 244 evaluations, 1.6-2.4 s at load 4; NLopt's COBYLA stopped on its budget with
+// its starts 32 % apart).
 TEST(BackendAgreementLongTest, PeakConfigConvergesFromEveryStartToOneOptimum) {
   const TuningOutcome peak = RunConfig("configs/tune_iibm_frlq_peak.yaml");
   ASSERT_EQ(peak.status, TuningStatus::kSpecMet) << peak.summary.FullReport();
