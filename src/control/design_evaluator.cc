@@ -11,6 +11,7 @@
 #include "core/input_error.h"
 #include "linear/discretization.h"
 #include "linear/frequency_response.h"
+#include "linear/real_eigenvalues.h"
 #include "linear/simulation.h"
 #include "linear/step_metrics.h"
 
@@ -23,10 +24,20 @@ std::complex<double> EvaluationPoint(double omega_rad_s, double sample_time_s) {
 }
 
 // C(s) [r, y_p, y_v] -> u at one point, by a direct solve (controllers have 0-4 states).
+constexpr int kSmallController = 8;
 Eigen::RowVector3cd ControllerResponseAt(const StateSpace& controller, std::complex<double> s) {
   const Eigen::Index nc = controller.num_states();
   Eigen::RowVector3cd response = controller.D.row(0).cast<std::complex<double>>();
   if (nc == 0) return response;
+  if (nc <= kSmallController) {  // fixed capacity: no allocation on the usual path
+    using Small = Eigen::Matrix<std::complex<double>, Eigen::Dynamic, Eigen::Dynamic, 0,
+                                kSmallController, kSmallController>;
+    using SmallB = Eigen::Matrix<std::complex<double>, Eigen::Dynamic, 3, 0, kSmallController, 3>;
+    const Small M = s * Small::Identity(nc, nc) - controller.A.cast<std::complex<double>>();
+    const SmallB X = M.partialPivLu().solve(SmallB(controller.B.cast<std::complex<double>>()));
+    response += controller.C.row(0).cast<std::complex<double>>() * X;
+    return response;
+  }
   const Eigen::MatrixXcd M =
       s * Eigen::MatrixXcd::Identity(nc, nc) - controller.A.cast<std::complex<double>>();
   const Eigen::MatrixXcd X = M.partialPivLu().solve(controller.B.cast<std::complex<double>>());
@@ -171,6 +182,7 @@ DesignEvaluator::DesignEvaluator(const StateSpace& plant, const StateSpace& desi
   cp_ = loop_plant.C.row(ports_.position_output);
   cv_ = loop_plant.C.row(ports_.velocity_output);
   cz_ = loop_plant.C.row(ports_.performance_output);
+  ReduceToControllerHessenberg();
 
   // Frequency responses of the plant as the controller sees it.
   const bool sampled = options_.implementation == ControllerImplementation::kSampledData;
@@ -199,6 +211,44 @@ DesignEvaluator::DesignEvaluator(const StateSpace& plant, const StateSpace& desi
     margin_Pp_ = response.Evaluate(margin_grid_, 0, 0);
     margin_Pv_ = response.Evaluate(margin_grid_, 1, 0);
   }
+}
+
+// Qh = P0 Qhess: P0 the Householder reflector with P0 b = beta e1, Qhess the Hessenberg
+// reduction of P0 Ap P0, whose reflectors act on rows/columns 1..n-1 and so keep e1. Checked by
+// its residual (orthogonal reductions are backward stable, so the check only catches the
+// impossible; then the dense loop is used).
+void DesignEvaluator::ReduceToControllerHessenberg() {
+  const Eigen::Index n = Ap_.rows();
+  hessenberg_A_.resize(0, 0);
+  if (n == 0 || !Ap_.allFinite() || !b_.allFinite()) return;
+  Eigen::MatrixXd P = Eigen::MatrixXd::Identity(n, n);
+  Eigen::MatrixXd A1 = Ap_;
+  double beta = b_[0];
+  if (n > 1) {
+    Eigen::VectorXd essential(n - 1);
+    double tau = 0.0;
+    b_.makeHouseholder(essential, tau, beta);
+    Eigen::VectorXd work(n);
+    A1.applyHouseholderOnTheLeft(essential, tau, work.data());
+    A1.applyHouseholderOnTheRight(essential, tau, work.data());
+    P.applyHouseholderOnTheRight(essential, tau, work.data());
+  }
+  const Eigen::HessenbergDecomposition<Eigen::MatrixXd> hessenberg(A1);
+  const Eigen::MatrixXd Q = P * Eigen::MatrixXd(hessenberg.matrixQ());
+  Eigen::MatrixXd H = hessenberg.matrixH();  // zeros below the subdiagonal
+  Eigen::VectorXd beta_e1 = Eigen::VectorXd::Zero(n);
+  beta_e1[0] = beta;
+  const double scale = std::max({1.0, Ap_.norm(), b_.norm()});
+  const double residual = (Q * H * Q.transpose() - Ap_).norm() + (Q * beta_e1 - b_).norm() +
+                          (Q.transpose() * Q - Eigen::MatrixXd::Identity(n, n)).norm() * scale;
+  if (!(residual <=
+        1e3 * static_cast<double>(n) * std::numeric_limits<double>::epsilon() * scale)) {
+    return;
+  }
+  hessenberg_A_ = std::move(H);
+  hessenberg_b_ = beta;
+  hessenberg_cp_ = cp_ * Q;
+  hessenberg_cv_ = cv_ * Q;
 }
 
 DesignEvaluation DesignEvaluator::Evaluate(const FrlqWeights& weights) const {
@@ -250,6 +300,9 @@ struct EvaluationWorkspace {
   Eigen::MatrixXd outputs;  // rows: performance output, command (in w)
   Eigen::VectorXd w0;
   AutonomousOutputPropagator propagator;
+  Eigen::MatrixXd structured_loop;  // [xc; x~] closed loop in controller-Hessenberg form
+  RealEigenvalueSolver eigenvalues;
+  Eigen::VectorXcd dense_poles;  // fallback (Eigen::EigenSolver on the loop)
   std::vector<double> extra;  // closed-loop mode frequencies for the margin grid
   Eigen::VectorXd omega;      // margin grid of this design
   Eigen::VectorXcd loop_gain;
@@ -305,10 +358,12 @@ void DesignEvaluator::Fill(DesignEvaluation& result,
                            const StateSpace& continuous_controller) const {
   const bool sampled = options_.implementation == ControllerImplementation::kSampledData;
   result.controller = continuous_controller;
-  const StateSpace controller =
-      sampled ? DiscretizeController(continuous_controller, options_.servo_rate_hz,
-                                     options_.discretization)
-              : continuous_controller;
+  StateSpace sampled_controller;  // only the sampled-data loop needs a copy
+  if (sampled) {
+    sampled_controller = DiscretizeController(continuous_controller, options_.servo_rate_hz,
+                                              options_.discretization);
+  }
+  const StateSpace& controller = sampled ? sampled_controller : continuous_controller;
   const Eigen::Index n = Ap_.rows();
   const Eigen::Index nc = controller.num_states();
   const Eigen::Index m = n + nc + 1;
@@ -330,8 +385,32 @@ void DesignEvaluator::Fill(DesignEvaluation& result,
   F.block(n, m - 1, nc, 1) = controller.B.col(0);
 
   // ---- stability: eigenvalues of the closed loop ----
-  const Eigen::VectorXcd poles =
-      Eigen::EigenSolver<Eigen::MatrixXd>(F.topLeftCorner(n + nc, n + nc), false).eigenvalues();
+  // In the coordinates [xc; x~] (x = Qh x~, see ReduceToControllerHessenberg) the loop is
+  //   [ Ac              Bc_p cp~ + Bc_v cv~ ]
+  //   [ beta e1 Cc      H + beta e1 kx~     ],   kx~ = dp cp~ + dv cv~,
+  // an orthogonal similarity of F's [x; xc] block, upper Hessenberg except in the controller
+  // rows (exactly Hessenberg for nc <= 1), so the eigenvalue solver's reduction has little or
+  // nothing to do and its QR sweeps touch only the active window.
+  const Eigen::VectorXcd* poles_found = nullptr;
+  if (hessenberg_A_.rows() == n) {
+    Eigen::MatrixXd& M = ws.structured_loop;
+    M.resize(nc + n, nc + n);
+    M.topLeftCorner(nc, nc) = controller.A;
+    M.topRightCorner(nc, n).noalias() = controller.B.col(1) * hessenberg_cp_;
+    M.topRightCorner(nc, n).noalias() += controller.B.col(2) * hessenberg_cv_;
+    M.bottomLeftCorner(n, nc).setZero();
+    M.block(nc, 0, 1, nc) = hessenberg_b_ * controller.C.row(0);
+    M.bottomRightCorner(n, n) = hessenberg_A_;
+    M.row(nc).tail(n) +=
+        (hessenberg_b_ * dp) * hessenberg_cp_ + (hessenberg_b_ * dv) * hessenberg_cv_;
+    if (ws.eigenvalues.compute(M) == Eigen::Success) poles_found = &ws.eigenvalues.eigenvalues();
+  }
+  if (poles_found == nullptr) {
+    ws.dense_poles =
+        Eigen::EigenSolver<Eigen::MatrixXd>(F.topLeftCorner(n + nc, n + nc), false).eigenvalues();
+    poles_found = &ws.dense_poles;
+  }
+  const Eigen::VectorXcd& poles = *poles_found;
   const PoleStability classification =
       Classify(poles, sampled, options_.closed_loop.stability_tolerance);
   std::string hidden_modes_note;

@@ -182,6 +182,7 @@ class DesignEvaluator {
   // precomputed plant data.
   friend struct internal::DesignSensitivityAccess;
   void Fill(DesignEvaluation& result, const StateSpace& continuous_controller) const;
+  void ReduceToControllerHessenberg();
 
   StateSpace plant_;
   StateSpace design_model_;
@@ -195,6 +196,15 @@ class DesignEvaluator {
   Eigen::MatrixXd Ap_;
   Eigen::VectorXd b_;
   Eigen::RowVectorXd cp_, cv_, cz_;
+  // The same plant in controller-Hessenberg coordinates x = Qh x~ (Qh orthogonal):
+  // hessenberg_A_ = Qh' Ap Qh upper Hessenberg, Qh' b = hessenberg_b_ e1, rows cp Qh, cv Qh.
+  // With the controller states first, the closed loop [xc; x~] is then upper Hessenberg except
+  // in the controller's rows, so its eigenvalues (the stability verdict) need no reduction of
+  // the whole loop (see Fill). Empty when the reduction failed its residual check (then the
+  // dense loop is used).
+  Eigen::MatrixXd hessenberg_A_;
+  double hessenberg_b_ = 0.0;
+  Eigen::RowVectorXd hessenberg_cp_, hessenberg_cv_;
   StateSpace sampled_plant_;  // ZOH plant in original coordinates
   // Frequency responses of the (sampled, for kSampledData) plant: exact at any frequency
   // (margin refinement) and precomputed on the margin grid.

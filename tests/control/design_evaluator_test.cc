@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <thread>
+#include <vector>
 
 #include "control/closed_loop.h"
 #include "control/margins.h"
@@ -228,6 +230,83 @@ TEST_F(DesignEvaluatorTest, PaperDesignOnDesignModelIsStable) {
   // Measured: the paper design overshoots by about 2.2 % on the rounded design model sampled at
   // 1 kHz (the paper reports none on the 13th-order model); it stays within the 5 % spec.
   EXPECT_LT(e.step.overshoot_fraction, problem_->spec.overshoot_fraction_max);
+}
+
+// The stability verdict comes from the closed loop in controller-Hessenberg coordinates
+// (RealEigenvalueSolver on an orthogonally similar matrix); it must give the poles of the dense
+// loop (Eigen::EigenSolver on CloseLoop's A, the former path) on random designs: 24 seeded FRLQ
+// weight draws and 8 random controllers of 0..3 states, both modes, raw and calibrated plant.
+// Tolerance: both are backward stable on matrices of norm ~1e3 (continuous) or ~10 (sampled);
+// measured agreement below 1e-12 relative to the loop's norm.
+TEST_F(DesignEvaluatorTest, StructuredStabilityVerdictMatchesDenseEigenvalues) {
+  const StateSpace raw = problem_->truth.AssembleStateSpace();
+  const StateSpace calibrated =
+      LoadProblem(testing::IibmProblemDirectory(),
+                  std::string(FRLQ_SOURCE_DIR) + "/results/identify_iibm/calibrated_parameters.yaml")
+          .truth.AssembleStateSpace();
+  std::mt19937 rng(1217);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> normal;
+  int compared = 0;
+  for (const ControllerImplementation implementation :
+       {ControllerImplementation::kSampledData, ControllerImplementation::kContinuous}) {
+    const bool sampled = implementation == ControllerImplementation::kSampledData;
+    for (const StateSpace* plant : {&raw, &calibrated}) {
+      EvaluationOptions options;
+      options.implementation = implementation;
+      options.compute_margins = false;
+      options.record_poles = true;
+      const DesignEvaluator evaluator(*plant, problem_->DefaultDesignModel(), problem_->spec,
+                                      options);
+      for (int draw = 0; draw < 8; ++draw) {
+        DesignEvaluation e;
+        if (draw < 6) {
+          const double alpha = std::pow(10.0, -3.0 + 2.0 * unit(rng));
+          const double q = std::pow(10.0, 1.0 + 4.0 * unit(rng));
+          e = evaluator.Evaluate(MakePaperWeights(alpha, alpha * (1.5 + 10.0 * unit(rng)), 1.0, q));
+        } else {
+          const int nc = static_cast<int>(4 * unit(rng));
+          StateSpace c = MakeStateSpace(
+              -10.0 * Eigen::MatrixXd::Identity(nc, nc) +
+                  Eigen::MatrixXd::NullaryExpr(nc, nc, [&] { return normal(rng); }),
+              Eigen::MatrixXd::NullaryExpr(nc, 3, [&] { return normal(rng); }),
+              Eigen::MatrixXd::NullaryExpr(1, nc, [&] { return normal(rng); }),
+              Eigen::MatrixXd::NullaryExpr(1, 3, [&] { return 5.0 * normal(rng); }));
+          e = evaluator.EvaluateController(c, "random");
+        }
+        if (e.status == EvaluationStatus::kSynthesisFailed) continue;
+        const StateSpace controller =
+            sampled ? DiscretizeController(e.controller, options.servo_rate_hz,
+                                           options.discretization)
+                    : e.controller;
+        const ClosedLoop loop = CloseLoop(*plant, controller, options.signals);
+        const Eigen::MatrixXd& A = loop.system.A;
+        const Eigen::VectorXcd dense = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+        ASSERT_EQ(e.closed_loop_poles.size(), dense.size());
+        const double tolerance = 1e-10 * A.norm();
+        std::vector<bool> used(static_cast<std::size_t>(dense.size()), false);
+        double dense_measure = -1e300, worst = 0.0;
+        for (Eigen::Index i = 0; i < dense.size(); ++i) {
+          dense_measure = std::max(dense_measure, sampled ? std::abs(dense[i]) : dense[i].real());
+          std::size_t best = 0;
+          double distance = 1e300;
+          for (Eigen::Index j = 0; j < dense.size(); ++j) {
+            const double d = std::abs(e.closed_loop_poles[j] - dense[i]);
+            if (!used[static_cast<std::size_t>(j)] && d < distance) {
+              distance = d;
+              best = static_cast<std::size_t>(j);
+            }
+          }
+          used[best] = true;
+          worst = std::max(worst, distance);
+        }
+        EXPECT_LE(worst, tolerance) << ToString(implementation) << " draw " << draw;
+        EXPECT_NEAR(e.spectral_abscissa, dense_measure, tolerance) << draw;
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GE(compared, 28);
 }
 
 // Issue 11, item 8: the structure as the paper prints it (not tied to ground) has a closed-loop
