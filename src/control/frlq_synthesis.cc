@@ -23,10 +23,12 @@
 #include "control/frlq_synthesis.h"
 
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
 #include "control/controller.h"
+#include "control/small_riccati.h"
 #include "core/input_error.h"
 
 namespace frlq {
@@ -58,13 +60,17 @@ std::string FormatPoles(const Eigen::VectorXcd& poles) {
 const FirstOrderWeightSection& RequirePaperStructure(Eigen::Index num_plant_states,
                                                      const FrlqWeights& weights,
                                                      const std::string& caller) {
-  Require(num_plant_states == 2, caller + ": the design model must have 2 states [x; v], has " +
-                                     std::to_string(num_plant_states));
-  Require(weights.input.sections.size() == 1 &&
-              std::holds_alternative<FirstOrderWeightSection>(weights.input.sections[0]),
-          caller + ": the input weight must be a single first-order section (eq. 5)");
-  Require(!weights.output.has_integral_action(),
-          caller + ": the paper's design has no integral action");
+  if (!(num_plant_states == 2)) {
+    throw ContractError(caller + ": the design model must have 2 states [x; v], has " +
+                        std::to_string(num_plant_states));
+  }
+  if (!(weights.input.sections.size() == 1 &&
+        std::holds_alternative<FirstOrderWeightSection>(weights.input.sections[0]))) {
+    throw ContractError(caller + ": the input weight must be a single first-order section (eq. 5)");
+  }
+  if (weights.output.has_integral_action()) {
+    throw ContractError(caller + ": the paper's design has no integral action");
+  }
   return std::get<FirstOrderWeightSection>(weights.input.sections[0]);
 }
 
@@ -147,7 +153,9 @@ std::string FrlqSynthesis::FullReport() const {
 FrlqSynthesis SynthesizeFrlq(const StateSpace& design_model, const FrlqWeights& weights,
                              const FrlqSynthesisOptions& options) {
   std::string error;
-  Require(options.IsValid(&error), "SynthesizeFrlq: invalid options: " + error);
+  if (!options.IsValid(&error)) {
+    throw ContractError("SynthesizeFrlq: invalid options: " + error);
+  }
   FrlqSynthesis result;
   result.weights = weights;
   if (!weights.IsValid(&error)) {
@@ -178,15 +186,26 @@ FrlqSynthesis SynthesizeFrlq(const StateSpace& design_model, const FrlqWeights& 
 
   result.augmented = AugmentPlant(design_model, weights);
   const AugmentedPlant& aug = result.augmented;
+  // Small, well-conditioned equations (the usual FRLQ case) take the fast path, which returns
+  // only solutions that pass the full solver's acceptance tests; everything else, refusals
+  // and their diagnoses included, goes to the full solver (small_riccati.h).
+  std::optional<RiccatiSolution> fast = TrySolveSmallContinuousRiccati(
+      aug.system.A, aug.system.B, aug.Q, aug.R, aug.N, options.riccati);
   ContinuousRiccatiSolver solver(options.riccati);
-  solver.compute(aug.system.A, aug.system.B, aug.Q, aug.R, aug.N);
-  if (solver.info() != RiccatiStatus::kSuccess) {
-    result.status = FrlqStatus::kRiccatiFailed;
-    result.message = std::string(ToString(solver.info())) + ": " + solver.message();
-    return result;
+  if (!fast) {
+    solver.compute(aug.system.A, aug.system.B, aug.Q, aug.R, aug.N);
+    if (solver.info() != RiccatiStatus::kSuccess) {
+      result.status = FrlqStatus::kRiccatiFailed;
+      result.message = std::string(ToString(solver.info())) + ": " + solver.message();
+      return result;
+    }
   }
-  const RiccatiSolution& solution = solver.solution();
-  const Eigen::VectorXcd poles = (aug.system.A - aug.system.B * solution.K).eigenvalues();
+  const RiccatiSolution& solution = fast ? *fast : solver.solution();
+  // The fast path's poles are the eigenvalues of exactly this matrix (computed in its
+  // acceptance test); for the full solver's result they are computed here, as before.
+  const Eigen::VectorXcd poles =
+      fast ? fast->closed_loop_poles
+           : Eigen::VectorXcd((aug.system.A - aug.system.B * solution.K).eigenvalues());
   double slowest = -INFINITY;
   for (Eigen::Index i = 0; i < poles.size(); ++i) slowest = std::max(slowest, poles(i).real());
   if (!(slowest < -options.stability_margin_rad_s)) {
@@ -224,9 +243,10 @@ StateSpace MakePaperDesignModel(PaperDesignModel variant) {
 }
 
 PaperGains PaperTable2Gains(const FrlqSynthesis& synthesis) {
-  Require(synthesis.ok(), "PaperTable2Gains: the synthesis did not succeed (" +
-                              std::string(ToString(synthesis.status)) + ": " + synthesis.message +
-                              ")");
+  if (!synthesis.ok()) {
+    throw ContractError("PaperTable2Gains: the synthesis did not succeed (" +
+                        std::string(ToString(synthesis.status)) + ": " + synthesis.message + ")");
+  }
   const FirstOrderWeightSection& section = RequirePaperStructure(
       synthesis.augmented.num_plant_states, synthesis.weights, "PaperTable2Gains");
   PaperGains gains;
@@ -244,9 +264,12 @@ PaperGains PaperTable2Gains(const FrlqSynthesis& synthesis) {
 
 PaperGains SolvePaperEquation7(const StateSpace& design_model, const FrlqWeights& weights) {
   std::string error;
-  Require(weights.IsValid(&error), "SolvePaperEquation7: invalid weights: " + error);
-  Require(design_model.num_inputs() == 1 && design_model.num_outputs() == 1,
-          "SolvePaperEquation7: the design model must be SISO");
+  if (!weights.IsValid(&error)) {
+    throw ContractError("SolvePaperEquation7: invalid weights: " + error);
+  }
+  if (!(design_model.num_inputs() == 1 && design_model.num_outputs() == 1)) {
+    throw ContractError("SolvePaperEquation7: the design model must be SISO");
+  }
   const FirstOrderWeightSection& section =
       RequirePaperStructure(design_model.num_states(), weights, "SolvePaperEquation7");
   PaperGains gains;
