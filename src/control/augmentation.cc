@@ -25,15 +25,23 @@ namespace frlq {
 
 AugmentedPlant AugmentPlant(const StateSpace& design_model, const FrlqWeights& weights) {
   std::string error;
-  Require(design_model.IsValid(&error), "AugmentPlant: invalid design model: " + error);
-  Require(!design_model.is_discrete(), "AugmentPlant: the design model must be continuous");
-  Require(design_model.num_inputs() == 1 && design_model.num_outputs() == 1,
-          "AugmentPlant: the design model must have one input and one output, has " +
-              std::to_string(design_model.num_inputs()) + " inputs and " +
-              std::to_string(design_model.num_outputs()) + " outputs");
-  Require(design_model.D.cwiseAbs().maxCoeff() == 0.0,
-          "AugmentPlant: the design model must be strictly proper (D = 0)");
-  Require(weights.IsValid(&error), "AugmentPlant: invalid weights: " + error);
+  if (!design_model.IsValid(&error)) {
+    throw ContractError("AugmentPlant: invalid design model: " + error);
+  }
+  if (design_model.is_discrete()) {
+    throw ContractError("AugmentPlant: the design model must be continuous");
+  }
+  if (!(design_model.num_inputs() == 1 && design_model.num_outputs() == 1)) {
+    throw ContractError("AugmentPlant: the design model must have one input and one output, has " +
+                        std::to_string(design_model.num_inputs()) + " inputs and " +
+                        std::to_string(design_model.num_outputs()) + " outputs");
+  }
+  if (!(design_model.D.cwiseAbs().maxCoeff() == 0.0)) {
+    throw ContractError("AugmentPlant: the design model must be strictly proper (D = 0)");
+  }
+  if (!weights.IsValid(&error)) {
+    throw ContractError("AugmentPlant: invalid weights: " + error);
+  }
 
   const StateSpace weight = weights.input.Realization();
   const Eigen::Index n = design_model.num_states();

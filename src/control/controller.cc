@@ -21,8 +21,9 @@
 namespace frlq {
 Eigen::VectorXd RestStateWithUnitOutput(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                         const Eigen::Ref<const Eigen::MatrixXd>& C) {
-  Require(A.rows() == A.cols() && C.rows() == 1 && C.cols() == A.rows(),
-          "RestStateWithUnitOutput: A must be n x n and C 1 x n");
+  if (!(A.rows() == A.cols() && C.rows() == 1 && C.cols() == A.rows())) {
+    throw ContractError("RestStateWithUnitOutput: A must be n x n and C 1 x n");
+  }
   const Eigen::Index n = A.rows();
   Eigen::MatrixXd M(n + 1, n);
   M.topRows(n) = A;
@@ -65,13 +66,17 @@ StateSpace MakeFrlqController(const AugmentedPlant& augmented,
   const Eigen::Index nw = augmented.num_weight_states;
   const Eigen::Index ni = augmented.num_integrator_states;
   const Eigen::Index na = augmented.num_states();
-  Require(n + nw + ni == na && augmented.weight_state_offset == n &&
-              augmented.integrator_state_offset == n + nw,
-          "MakeFrlqController: augmented plant offsets are inconsistent");
-  Require(K.rows() == 1 && K.cols() == na, "MakeFrlqController: K must be 1x" + std::to_string(na) +
-                                               ", is " + std::to_string(K.rows()) + "x" +
-                                               std::to_string(K.cols()));
-  Require(K.allFinite(), "MakeFrlqController: K has non-finite entries");
+  if (!(n + nw + ni == na && augmented.weight_state_offset == n &&
+        augmented.integrator_state_offset == n + nw)) {
+    throw ContractError("MakeFrlqController: augmented plant offsets are inconsistent");
+  }
+  if (!(K.rows() == 1 && K.cols() == na)) {
+    throw ContractError("MakeFrlqController: K must be 1x" + std::to_string(na) + ", is " +
+                        std::to_string(K.rows()) + "x" + std::to_string(K.cols()));
+  }
+  if (!K.allFinite()) {
+    throw ContractError("MakeFrlqController: K has non-finite entries");
+  }
 
   const Eigen::MatrixXd A = augmented.system.A.topLeftCorner(n, n);
   const Eigen::MatrixXd C = augmented.system.C.block(0, 0, 1, n);
@@ -83,10 +88,12 @@ StateSpace MakeFrlqController(const AugmentedPlant& augmented,
 
   Eigen::VectorXd d = RestStateWithUnitOutput(A, C);
   if (d.size() == 0) {
-    Require(ni == 1,
-            "MakeFrlqController: the design model has no rest state with unit output (A d = 0, "
-            "C d = 1: no free integrator), so a reference can only be tracked with integral "
-            "action (OutputWeight::integral_weight > 0)");
+    if (!(ni == 1)) {
+      throw ContractError(
+          "MakeFrlqController: the design model has no rest state with unit output (A d = 0, "
+          "C d = 1: no free integrator), so a reference can only be tracked with integral "
+          "action (OutputWeight::integral_weight > 0)");
+    }
     d = Eigen::VectorXd::Zero(n);
   }
 
@@ -133,7 +140,9 @@ bool PdGains::IsValid(std::string* error) const {
 
 StateSpace MakePdController(const PdGains& gains) {
   std::string error;
-  Require(gains.IsValid(&error), "MakePdController: invalid gains: " + error);
+  if (!gains.IsValid(&error)) {
+    throw ContractError("MakePdController: invalid gains: " + error);
+  }
   StateSpace controller;
   controller.A = Eigen::MatrixXd::Zero(0, 0);
   controller.B = Eigen::MatrixXd::Zero(0, 3);
@@ -148,11 +157,16 @@ StateSpace MakePdController(const PdGains& gains) {
 StateSpace DiscretizeController(const StateSpace& controller, double rate_hz,
                                 ControllerDiscretization method) {
   std::string error;
-  Require(controller.IsValid(&error), "DiscretizeController: invalid controller: " + error);
-  Require(!controller.is_discrete(), "DiscretizeController: the controller is already discrete");
-  Require(
-      std::isfinite(rate_hz) && rate_hz > 0.0,
-      "DiscretizeController: rate_hz = " + std::to_string(rate_hz) + ": must be finite and > 0");
+  if (!controller.IsValid(&error)) {
+    throw ContractError("DiscretizeController: invalid controller: " + error);
+  }
+  if (controller.is_discrete()) {
+    throw ContractError("DiscretizeController: the controller is already discrete");
+  }
+  if (!(std::isfinite(rate_hz) && rate_hz > 0.0)) {
+    throw ContractError("DiscretizeController: rate_hz = " + std::to_string(rate_hz) +
+                        ": must be finite and > 0");
+  }
   const double sample_time_s = 1.0 / rate_hz;
   if (controller.num_states() == 0) {
     // A static gain is the same law at any rate (and under either method).

@@ -121,7 +121,9 @@ std::complex<double> EvaluateSection(const WeightSection& section, double omega_
 
 StateSpace SectionRealization(const WeightSection& section) {
   std::string error;
-  Require(IsSectionValid(section, &error), "SectionRealization: invalid section: " + error);
+  if (!IsSectionValid(section, &error)) {
+    throw ContractError("SectionRealization: invalid section: " + error);
+  }
   if (const auto* first = std::get_if<FirstOrderWeightSection>(&section)) {
     const double a = first->alpha_s;
     const double b = first->beta_s;
@@ -179,7 +181,9 @@ double InputWeight::HighFrequencyGain() const {
 
 StateSpace InputWeight::Realization() const {
   std::string error;
-  Require(IsValid(&error), "InputWeight::Realization: invalid weight: " + error);
+  if (!IsValid(&error)) {
+    throw ContractError("InputWeight::Realization: invalid weight: " + error);
+  }
   StateSpace result = MakeStateSpace(Eigen::MatrixXd::Zero(0, 0), Eigen::MatrixXd::Zero(0, 1),
                                      Eigen::MatrixXd::Zero(1, 0), Eigen::MatrixXd::Identity(1, 1));
   for (const auto& section : sections) result = SeriesSiso(result, SectionRealization(section));

@@ -94,13 +94,18 @@ Eigen::MatrixXd ExpmScalingSquaring(const Eigen::MatrixXd& A) {
 void RequireContinuousAndPeriod(const StateSpace& continuous, double sample_time_s,
                                 const char* function) {
   std::string error;
-  Require(continuous.IsValid(&error), std::string(function) + ": invalid system: " + error);
-  Require(!continuous.is_discrete(),
-          std::string(function) + ": system is already discrete (sample_time_s = " +
-              std::to_string(continuous.sample_time_s) + "); expected a continuous system");
-  Require(std::isfinite(sample_time_s) && sample_time_s > 0.0,
-          std::string(function) + ": sample_time_s = " + std::to_string(sample_time_s) +
-              "; expected a finite positive period");
+  if (!continuous.IsValid(&error)) {
+    throw ContractError(std::string(function) + ": invalid system: " + error);
+  }
+  if (continuous.is_discrete()) {
+    throw ContractError(std::string(function) + ": system is already discrete (sample_time_s = " +
+                        std::to_string(continuous.sample_time_s) +
+                        "); expected a continuous system");
+  }
+  if (!(std::isfinite(sample_time_s) && sample_time_s > 0.0)) {
+    throw ContractError(std::string(function) + ": sample_time_s = " +
+                        std::to_string(sample_time_s) + "; expected a finite positive period");
+  }
 }
 
 }  // namespace
@@ -111,9 +116,13 @@ void RequireContinuousAndPeriod(const StateSpace& continuous, double sample_time
 // (Higham 2009 notes cases where it increases it), so the balanced matrix is used only when its
 // norm is smaller. D has power-of-2 entries, so the back transformation is exact.
 Eigen::MatrixXd MatrixExponential(const Eigen::Ref<const Eigen::MatrixXd>& M) {
-  Require(M.rows() == M.cols(), "MatrixExponential: M must be square, got " +
-                                    std::to_string(M.rows()) + "x" + std::to_string(M.cols()));
-  Require(M.allFinite(), "MatrixExponential: M has non-finite entries");
+  if (!(M.rows() == M.cols())) {
+    throw ContractError("MatrixExponential: M must be square, got " + std::to_string(M.rows()) +
+                        "x" + std::to_string(M.cols()));
+  }
+  if (!M.allFinite()) {
+    throw ContractError("MatrixExponential: M has non-finite entries");
+  }
   if (M.rows() == 0) return Eigen::MatrixXd(0, 0);
   const Eigen::MatrixXd A = M;
   const BalancedMatrix balanced = BalanceMatrix(A);
@@ -151,10 +160,11 @@ StateSpace DiscretizeZeroOrderHold(const StateSpace& continuous, double sample_t
 StateSpace DiscretizeTustin(const StateSpace& continuous, double sample_time_s,
                             double prewarp_rad_s) {
   RequireContinuousAndPeriod(continuous, sample_time_s, "DiscretizeTustin");
-  Require(std::isfinite(prewarp_rad_s) && prewarp_rad_s >= 0.0 &&
-              prewarp_rad_s * sample_time_s < std::numbers::pi,
-          "DiscretizeTustin: prewarp_rad_s = " + std::to_string(prewarp_rad_s) +
-              "; expected 0 (none) or a frequency in (0, pi / sample_time_s)");
+  if (!(std::isfinite(prewarp_rad_s) && prewarp_rad_s >= 0.0 &&
+        prewarp_rad_s * sample_time_s < std::numbers::pi)) {
+    throw ContractError("DiscretizeTustin: prewarp_rad_s = " + std::to_string(prewarp_rad_s) +
+                        "; expected 0 (none) or a frequency in (0, pi / sample_time_s)");
+  }
   double h = sample_time_s;
   if (prewarp_rad_s > 0.0) {
     h = 2.0 * std::tan(prewarp_rad_s * sample_time_s / 2.0) / prewarp_rad_s;
@@ -172,9 +182,10 @@ StateSpace DiscretizeTustin(const StateSpace& continuous, double sample_time_s,
   // C M^{-1} = (M^{-T} C^T)^T.
   discrete.C = M.transpose().partialPivLu().solve(continuous.C.transpose()).transpose();
   discrete.D = continuous.D + (h / 2.0) * continuous.C * MinvB;
-  Require(discrete.A.allFinite() && discrete.B.allFinite() && discrete.C.allFinite(),
-          "DiscretizeTustin: I - (h/2) A is singular (A has an eigenvalue at 2/h = " +
-              std::to_string(2.0 / h) + " rad/s)");
+  if (!(discrete.A.allFinite() && discrete.B.allFinite() && discrete.C.allFinite())) {
+    throw ContractError("DiscretizeTustin: I - (h/2) A is singular (A has an eigenvalue at 2/h = " +
+                        std::to_string(2.0 / h) + " rad/s)");
+  }
   return discrete;
 }
 

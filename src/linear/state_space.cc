@@ -91,12 +91,16 @@ Eigen::Index StateSpace::StateIndex(const std::string& name) const {
 StateSpace StateSpace::Subsystem(const std::vector<Eigen::Index>& outputs,
                                  const std::vector<Eigen::Index>& inputs) const {
   for (Eigen::Index o : outputs) {
-    Require(o >= 0 && o < num_outputs(), "Subsystem: output index " + std::to_string(o) +
-                                             " outside [0, " + std::to_string(num_outputs()) + ")");
+    if (!(o >= 0 && o < num_outputs())) {
+      throw ContractError("Subsystem: output index " + std::to_string(o) + " outside [0, " +
+                          std::to_string(num_outputs()) + ")");
+    }
   }
   for (Eigen::Index i : inputs) {
-    Require(i >= 0 && i < num_inputs(), "Subsystem: input index " + std::to_string(i) +
-                                            " outside [0, " + std::to_string(num_inputs()) + ")");
+    if (!(i >= 0 && i < num_inputs())) {
+      throw ContractError("Subsystem: input index " + std::to_string(i) + " outside [0, " +
+                          std::to_string(num_inputs()) + ")");
+    }
   }
   StateSpace sub;
   sub.A = A;
@@ -134,7 +138,9 @@ StateSpace MakeStateSpace(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
   system.C = C;
   system.D = D;
   std::string error;
-  Require(system.IsValid(&error), "MakeStateSpace: " + error);
+  if (!system.IsValid(&error)) {
+    throw ContractError("MakeStateSpace: " + error);
+  }
   return system;
 }
 
@@ -144,14 +150,21 @@ StateSpace MakeStateSpace(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
 //   y   = C2 x2 + D2 C1 x1 + D2 D1 u
 StateSpace Series(const StateSpace& first, const StateSpace& second) {
   std::string error;
-  Require(first.IsValid(&error), "Series: first system invalid: " + error);
-  Require(second.IsValid(&error), "Series: second system invalid: " + error);
-  Require(first.num_outputs() == second.num_inputs(),
-          "Series: first has " + std::to_string(first.num_outputs()) + " outputs but second has " +
-              std::to_string(second.num_inputs()) + " inputs");
-  Require(first.sample_time_s == second.sample_time_s,
-          "Series: sample times differ (" + std::to_string(first.sample_time_s) + " vs " +
-              std::to_string(second.sample_time_s) + ")");
+  if (!first.IsValid(&error)) {
+    throw ContractError("Series: first system invalid: " + error);
+  }
+  if (!second.IsValid(&error)) {
+    throw ContractError("Series: second system invalid: " + error);
+  }
+  if (!(first.num_outputs() == second.num_inputs())) {
+    throw ContractError("Series: first has " + std::to_string(first.num_outputs()) +
+                        " outputs but second has " + std::to_string(second.num_inputs()) +
+                        " inputs");
+  }
+  if (!(first.sample_time_s == second.sample_time_s)) {
+    throw ContractError("Series: sample times differ (" + std::to_string(first.sample_time_s) +
+                        " vs " + std::to_string(second.sample_time_s) + ")");
+  }
   const Eigen::Index n1 = first.num_states(), n2 = second.num_states();
   StateSpace s;
   s.sample_time_s = first.sample_time_s;
@@ -183,12 +196,15 @@ StateSpace Series(const StateSpace& first, const StateSpace& second) {
 // algorithm's error is proportional to ||A||, and balancing can reduce that by many orders of
 // magnitude for stiff mechanical models.
 Eigen::VectorXcd Poles(const StateSpace& system) {
-  Require(system.A.rows() == system.A.cols(),
-          "Poles: A must be square, got " + ShapeText(system.A));
+  if (!(system.A.rows() == system.A.cols())) {
+    throw ContractError("Poles: A must be square, got " + ShapeText(system.A));
+  }
   if (system.A.rows() == 0) return Eigen::VectorXcd();
   const BalancedMatrix balanced = BalanceMatrix(system.A);
   Eigen::EigenSolver<Eigen::MatrixXd> solver(balanced.balanced, /*computeEigenvectors=*/false);
-  Require(solver.info() == Eigen::Success, "Poles: eigenvalue iteration did not converge");
+  if (!(solver.info() == Eigen::Success)) {
+    throw ContractError("Poles: eigenvalue iteration did not converge");
+  }
   return solver.eigenvalues();
 }
 
