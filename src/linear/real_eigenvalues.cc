@@ -271,31 +271,40 @@ bool RealEigenvalueSolver::HessenbergQr() {
         }
         if (tau == 0.0) continue;
         const double v2 = v[1], t2 = tau * v2;
+        // Raw column pointers (column-major, leading dimension n): the left update walks rows
+        // k..k+2 across the window's columns, the right one runs down three contiguous columns,
+        // which the compiler vectorizes once it knows they do not alias.
+        double* const h = H.data();
+        double* __restrict c0 = h + k * n;
+        double* __restrict c1 = c0 + n;
         if (order == 3) {
           const double v3 = v[2], t3 = tau * v3;
           for (Eigen::Index j = k; j <= i; ++j) {
-            const double sum = H(k, j) + v2 * H(k + 1, j) + v3 * H(k + 2, j);
-            H(k, j) -= sum * tau;
-            H(k + 1, j) -= sum * t2;
-            H(k + 2, j) -= sum * t3;
+            double* col = h + j * n + k;
+            const double sum = col[0] + v2 * col[1] + v3 * col[2];
+            col[0] -= sum * tau;
+            col[1] -= sum * t2;
+            col[2] -= sum * t3;
           }
+          double* __restrict c2 = c1 + n;
           const Eigen::Index row_end = std::min(k + 3, i);
           for (Eigen::Index j = l; j <= row_end; ++j) {
-            const double sum = H(j, k) + v2 * H(j, k + 1) + v3 * H(j, k + 2);
-            H(j, k) -= sum * tau;
-            H(j, k + 1) -= sum * t2;
-            H(j, k + 2) -= sum * t3;
+            const double sum = c0[j] + v2 * c1[j] + v3 * c2[j];
+            c0[j] -= sum * tau;
+            c1[j] -= sum * t2;
+            c2[j] -= sum * t3;
           }
         } else {
           for (Eigen::Index j = k; j <= i; ++j) {
-            const double sum = H(k, j) + v2 * H(k + 1, j);
-            H(k, j) -= sum * tau;
-            H(k + 1, j) -= sum * t2;
+            double* col = h + j * n + k;
+            const double sum = col[0] + v2 * col[1];
+            col[0] -= sum * tau;
+            col[1] -= sum * t2;
           }
           for (Eigen::Index j = l; j <= i; ++j) {
-            const double sum = H(j, k) + v2 * H(j, k + 1);
-            H(j, k) -= sum * tau;
-            H(j, k + 1) -= sum * t2;
+            const double sum = c0[j] + v2 * c1[j];
+            c0[j] -= sum * tau;
+            c1[j] -= sum * t2;
           }
         }
       }
