@@ -24,6 +24,10 @@ namespace frlq {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+// Levenberg-Marquardt iterations of each re-fit of the profile-likelihood walk (the others
+// re-fitted with one parameter pinned, warm-started from the previous probe). Enough to follow
+// a valley a few sd from the fit; a re-fit stopped by it only bounds the profile from above.
+constexpr int kProfileRefitIterations = 60;
 
 std::string FormatNumber(double value, int precision = 4) {
   std::ostringstream out;
@@ -269,6 +273,9 @@ bool FrequencyFitOptions::IsValid(std::string* error) const {
   if (num_starts < 1) return fail("num_starts", num_starts, ">= 1");
   if (!(start_spread > 0.0)) return fail("start_spread", start_spread, "> 0");
   if (max_iterations < 1) return fail("max_iterations", max_iterations, ">= 1");
+  if (final_polish_max_iterations < 1) {
+    return fail("final_polish_max_iterations", final_polish_max_iterations, ">= 1");
+  }
   if (!(function_tolerance > 0.0)) return fail("function_tolerance", function_tolerance, "> 0");
   if (!(parameter_tolerance > 0.0)) return fail("parameter_tolerance", parameter_tolerance, "> 0");
   if (!(gradient_tolerance > 0.0)) return fail("gradient_tolerance", gradient_tolerance, "> 0");
@@ -793,17 +800,22 @@ DirectionAnalysis AnalyseDirections(const FitSetup& setup, const Eigen::MatrixXd
       // The direction stays undetermined when the RMS change of the weighted residuals per
       // unit step stays below the sensitivity threshold and the step's sd-equivalent
       // (sqrt(2 dcost) / s / step) stays above 1 / maximum_determined_sd.
-      double worst = 0.0;
+      // The data must bound the combination on BOTH sides: a one-sided wall (e.g. a stiffness
+      // the band sees only as "not softer than ...", flat towards rigid) is a bound, not a
+      // determination, so the smaller of the two changes decides.
+      double least = std::numeric_limits<double>::infinity();
       for (double sign_step : {-1.0, 1.0}) {
         std::vector<double> trial = fit;
         for (int j = 0; j < p; ++j) {
           trial[j] = std::clamp(fit[j] + sign_step * options.confirmation_step * full[j],
                                 setup.lower[j], setup.upper[j]);
         }
+        if (trial == fit) continue;  // both sides clipped by a bound
         const double c = CostAt(data_problem, theta, trial);
-        worst = std::max(worst, std::isfinite(c) ? c - base_cost : 1e300);
+        least = std::min(least, std::isfinite(c) ? c - base_cost : 1e300);
       }
-      const double change = std::sqrt(2.0 * std::max(0.0, worst)) / options.confirmation_step;
+      if (!std::isfinite(least)) least = 0.0;
+      const double change = std::sqrt(2.0 * std::max(0.0, least)) / options.confirmation_step;
       const bool rms_ok = change / weight_norm < options.minimum_rms_sensitivity;
       const bool sd_ok = change <= 0.0 || s / change > options.maximum_determined_sd;
       if (!(rms_ok || sd_ok) && d.relative_singular_value >= options.relative_singular_value_threshold) {
@@ -838,8 +850,17 @@ DirectionAnalysis AnalyseDirections(const FitSetup& setup, const Eigen::MatrixXd
       }
       undetermined.push_back(full);
     }
-    if (d.relative_singular_value >= options.relative_singular_value_threshold && sigma(i) > 0.0) {
-      out.covariance += (s * s / (sigma(i) * sigma(i))) * full * full.transpose();
+    {
+      // Each direction enters the covariance with its sd: a determined one with the sd the
+      // verdict used (for one determined by the finite step, that step's: the local s / sigma_i
+      // of a nearly flat curvature would be e^several); an undetermined one with
+      // maximum_determined_sd, the least spread its verdict allows. Its local s / sigma_i (up to
+      // 1e6 times the others) would leak through components below
+      // identifiability_component_threshold and give parameters reported as determined sds of
+      // e^several; leaving it out would let a determined parameter ignore how it trades with
+      // one the data do not fix (a gain with the belt stiffness a low band cannot see).
+      const double direction_sd = d.determined ? d.sd : options.maximum_determined_sd;
+      out.covariance += direction_sd * direction_sd * full * full.transpose();
     }
     out.directions.push_back(d);
   }
@@ -977,7 +998,14 @@ ModelAdequacy AssessAdequacy(const std::vector<PointResidual>& points,
   sp = std::max(sp, options.residual_floor);
   out.noise_level_magnitude = sm;
   out.noise_level_phase = sp;
-  constexpr double kClip = 16.0;  // a 4-sigma residual
+  // With a robust loss the data are declared to hold gross errors, and a point counts at most as
+  // a 4-sigma residual (z^2 = 16), as the loss weighs it. Without one the data are declared
+  // Gaussian and nothing is clipped: a lightly damped mode narrower than the point spacing is
+  // misfitted at the one or two points next to its resonance only, and a clip would let such a
+  // misfit pass as an outlier (a missing damper showed a window mean of 77 noise variances,
+  // clipped to under 5).
+  const double kClip = options.loss == RobustLoss::kNone ? std::numeric_limits<double>::infinity()
+                                                         : 16.0;
   std::vector<double> zm(n), zp(n), clipped(n);
   double total = 0.0;
   for (std::size_t k = 0; k < n; ++k) {
@@ -1211,9 +1239,36 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
     ceres::Solver::Summary prior_summary;
     progress.Enter(FitProgress::Stage::kPriorPolish, summary.best_start, 0, best_cost);
     ceres::Solver::Options prior_options = SolverOptions(options);
+    prior_options.max_num_iterations = options.final_polish_max_iterations;
     progress.AddTo(&prior_options);
-    ceres::Solve(prior_options, prior_problem.get(), &prior_summary);
-    progress.RethrowIfFailed();
+    // First from the fit with the undetermined directions moved to the prior mean,
+    // theta + U U'(theta_0 - theta): the null set of a determined sum is curved in theta (J_m
+    // near its bound with M_L carrying the sum, say), and a polish from the fit would creep
+    // along it under the weak prior for hundreds of iterations; from the projected point the
+    // determined combinations need only a few steps to return. Kept when it ends at least as low
+    // (data + prior) as the fit itself; otherwise the polish runs from the fit.
+    bool polished = false;
+    if (analysis.undetermined.cols() > 0) {
+      const double fit_objective = CostAt(*prior_problem, theta, fit);
+      Eigen::VectorXd delta(p);
+      for (int i = 0; i < p; ++i) delta[i] = setup.theta0[i] - fit[i];
+      const Eigen::VectorXd move =
+          analysis.undetermined * (analysis.undetermined.transpose() * delta);
+      std::vector<double> projected = fit;
+      for (int i = 0; i < p; ++i) {
+        projected[i] = std::clamp(fit[i] + move[i], setup.lower[i], setup.upper[i]);
+      }
+      theta = projected;
+      ceres::Solve(prior_options, prior_problem.get(), &prior_summary);
+      progress.RethrowIfFailed();
+      polished = prior_summary.IsSolutionUsable() && std::isfinite(prior_summary.final_cost) &&
+                 prior_summary.final_cost <= fit_objective;
+    }
+    if (!polished) {
+      theta = fit;
+      ceres::Solve(prior_options, prior_problem.get(), &prior_summary);
+      progress.RethrowIfFailed();
+    }
     if (prior_summary.IsSolutionUsable() && std::isfinite(prior_summary.final_cost)) {
       fit = theta;
       final_ceres = prior_summary;
@@ -1262,6 +1317,14 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
   const double profile_step = options.profile_step > 0.0 ? options.profile_step : 0.1 * spacing;
   // Cost level of the profile set: profile_level^2 / 2 residual variances (Ceres cost units).
   const double level = 0.5 * options.profile_level * options.profile_level * s_final * s_final;
+  // A parameter is itself a combination (a unit direction): when its sd (local, or from the
+  // profile with the others re-fitted) exceeds maximum_determined_sd, the data do not determine
+  // it, whatever the directions said; profile_theta_sd keeps the width found.
+  const auto MarkWideAsUndetermined = [&](FittedParameter& fp) {
+    if (fp.theta_sd <= options.maximum_determined_sd) return;
+    fp.identifiable = false;
+    fp.theta_sd = fp.sd = std::numeric_limits<double>::infinity();
+  };
   for (int i = 0; i < p; ++i) {
     FittedParameter& fp = result.parameters[i];
     fp.identifiable = analysis.identifiable[i] && !bound[i];
@@ -1286,6 +1349,7 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
     double width = 0.0;
     double alternative_cost = std::numeric_limits<double>::infinity();
     double alternative = std::numeric_limits<double>::quiet_NaN();
+    std::vector<std::pair<double, double>> samples[2];  // per side: (offset, cost)
     for (const double sign : {-1.0, 1.0}) {
       int gap = 0;
       bool in_valley = true;
@@ -1294,6 +1358,7 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
         if (trial[i] < setup.lower[i] || trial[i] > setup.upper[i]) break;
         const double c = CostAt(*data_problem, theta, trial);
         ++result.num_cost_evaluations;
+        samples[sign > 0.0].emplace_back(k * step, c);
         const bool inside = c - fit_cost <= level;
         if (in_valley) {
           if (inside) {
@@ -1325,6 +1390,117 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
       }
     }
     trial[i] = fit[i];
+    // Profile likelihood with the others re-fitted. The 1-D profile above holds the others at
+    // the fit, and the covariance is local; near a lightly damped mode both can be far narrower
+    // than the set the data allow once the others adapt (a stiffness moves its mode, the gain
+    // and the other stiffness follow). Re-fits with theta_i pinned (others warm-started, at
+    // most kProfileRefitIterations: a re-fit stopped early still bounds the profile from above,
+    // so a probe it finds inside the level is inside) at
+    //   - just past the edge of the reported interval (1.25 profile_level sd) on each side,
+    //     growing by 1.5 while inside, then one probe between the last inside and the first
+    //     outside (a weakly determined parameter, e.g. a damping that may be zero); when the
+    //     first probe is already outside, the secant of the profile to it gives the sd;
+    //   - the lowest local minimum of the 1-D profile past the valley and within `separation`
+    //     on each side, within kCandidateLevels levels (the mode on the other side of a measured
+    //     point, which re-fitting the others can bring within the level): it widens the valley.
+    //     Other valleys further away are found by the 1-D profile only (their alternative value
+    //     is checked with the others at the fit).
+    if (!std::isfinite(alternative_cost)) {
+      constexpr double kCandidateLevels = 10.0;
+      std::vector<double> probe = fit;
+      std::unique_ptr<ceres::Problem> pinned =
+          MakeProblem(setup, probe.data(), no_prior, true, options.loss);
+      if (p > 1) pinned->SetManifold(probe.data(), new ceres::SubsetManifold(p, {i}));
+      ceres::Solver::Options refit_options = SolverOptions(options);
+      refit_options.max_num_iterations = kProfileRefitIterations;
+      // Re-fitted cost with theta_i = fit_i + offset, from `from` (others); +inf outside bounds.
+      // When that lands above the level, once more with the parameters the data do not
+      // determine (or that sit at a bound) back at their start values: a local re-fit cannot
+      // travel far along their flat directions, and the fit may sit at a corner of them (a belt
+      // softened until its mode fits the noise) where a partner of theta_i looks determined.
+      std::vector<double> reset_from = fit;
+      bool any_reset = false;
+      for (int j = 0; j < p; ++j) {
+        if (j == i || (analysis.identifiable[j] && !bound[j])) continue;
+        const double margin = 1e-3 * (setup.upper[j] - setup.lower[j]);
+        reset_from[j] = std::isfinite(margin) && margin > 0.0
+                            ? std::clamp(setup.theta0[j], setup.lower[j] + margin,
+                                         setup.upper[j] - margin)
+                            : setup.theta0[j];
+        any_reset = any_reset || reset_from[j] != fit[j];
+      }
+      const auto refit_once = [&](double offset, const std::vector<double>& from,
+                                  std::vector<double>* result_theta) {
+        probe = from;
+        probe[i] = fit[i] + offset;
+        if (probe[i] <= setup.lower[i] || probe[i] >= setup.upper[i]) {
+          return std::numeric_limits<double>::infinity();
+        }
+        ceres::Solver::Summary pinned_summary;
+        ceres::Solve(refit_options, pinned.get(), &pinned_summary);
+        ++result.num_profile_refits;
+        if (!pinned_summary.IsSolutionUsable()) return std::numeric_limits<double>::infinity();
+        *result_theta = probe;
+        const double c = CostAt(*data_problem, theta, probe);
+        return std::isfinite(c) ? c : std::numeric_limits<double>::infinity();
+      };
+      const auto refit = [&](double offset, const std::vector<double>& from,
+                             std::vector<double>* result_theta) {
+        const double c = refit_once(offset, from, result_theta);
+        if (c - fit_cost <= level || !any_reset) return c;
+        std::vector<double> other;
+        const double c_reset = refit_once(offset, reset_from, &other);
+        if (c_reset < c) *result_theta = other;
+        return std::min(c, c_reset);
+      };
+      // The first probe, in reported interval half-widths: an interval whose edge is too narrow
+      // by more than this is widened (the probe lands inside the level).
+      constexpr double kFirstProbe = 1.25;
+      double refit_width = width;
+      for (const double sign : {-1.0, 1.0}) {
+        std::vector<double> others = fit, found;
+        double offset = std::max(kFirstProbe * options.profile_level *
+                                     std::max(fp.local_theta_sd, fp.profile_theta_sd),
+                                 step);
+        double last_inside = 0.0;
+        double rise = std::numeric_limits<double>::infinity();  // at the first probe outside
+        while (offset <= 16.0 * half) {
+          rise = refit(sign * offset, others, &found) - fit_cost;
+          if (!(rise <= level)) break;
+          last_inside = offset;
+          others = found;
+          offset *= 1.5;
+        }
+        if (last_inside > 0.0 && offset <= 16.0 * half) {
+          const double middle = std::sqrt(last_inside * offset);
+          if (refit(sign * middle, others, &found) - fit_cost <= level) last_inside = middle;
+        } else if (last_inside == 0.0 && std::isfinite(rise) && rise > 0.0) {
+          // The first probe is outside: the secant of the re-fitted profile from the fit to it,
+          // offset * s / sqrt(2 rise), is the profile's sd where it is quadratic (the probe just
+          // outside the level, the edge between the reported one and the probe).
+          last_inside = options.profile_level * offset * s_final / std::sqrt(2.0 * rise);
+          last_inside = std::min(last_inside, offset);
+        }
+        refit_width = std::max(refit_width, last_inside);
+        // The lowest 1-D local minimum past the valley.
+        const auto& side = samples[sign > 0.0];
+        double candidate = 0.0, candidate_cost = fit_cost + kCandidateLevels * level;
+        for (std::size_t k = 1; k + 1 < side.size(); ++k) {
+          if (side[k].first <= std::max(width, last_inside) + step) continue;
+          if (side[k].first > separation) break;
+          if (side[k].second < side[k - 1].second && side[k].second <= side[k + 1].second &&
+              side[k].second < candidate_cost) {
+            candidate = side[k].first;
+            candidate_cost = side[k].second;
+          }
+        }
+        if (candidate > 0.0) {
+          const double c = refit(sign * candidate, fit, &found);
+          if (c - fit_cost <= level) refit_width = std::max(refit_width, candidate);
+        }
+      }
+      width = std::max(width, refit_width);
+    }
     fp.profile_theta_sd = width / options.profile_level;
     if (std::isfinite(alternative_cost)) {
       fp.identifiable = false;
@@ -1333,6 +1509,7 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
     }
     fp.theta_sd = std::max(fp.local_theta_sd, fp.profile_theta_sd);
     fp.sd = fp.scale == ParameterScale::kLog ? fp.value * fp.theta_sd : fp.theta_sd;
+    MarkWideAsUndetermined(fp);
   }
   // Partners of a parameter at a bound: with it pinned, its share of a determined sum (or
   // product) is carried by the others, which then look determined although the data cannot
@@ -1376,6 +1553,7 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
         fp.profile_theta_sd = std::max(fp.profile_theta_sd, move);
         fp.theta_sd = move;
         fp.sd = fp.scale == ParameterScale::kLog ? fp.value * fp.theta_sd : fp.theta_sd;
+        MarkWideAsUndetermined(fp);
       }
     }
   }

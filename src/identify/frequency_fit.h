@@ -44,12 +44,24 @@
 // cannot tell the two values apart: the parameter is reported not identifiable, with the other
 // value (FittedParameter::alternative_value), however sharp its local curvature. A sparse sweep
 // at 2 % noise shows a structure mode of damping ~1e-3 barely, and then this is the true
-// verdict: the other valley fits the data as well as the truth does.
+// verdict: the other valley fits the data as well as the truth does. The set is then widened by
+// a profile likelihood proper, the others RE-FITTED with the parameter pinned (a few warm-started
+// Levenberg-Marquardt re-fits, kProfileRefitIterations each, from the fit and, when that lands
+// above the level, from the undetermined parameters' start values): just past the edge of the
+// reported interval (1.25 times its half-width) and beyond (growing by 1.5), and at the lowest
+// 1-D sub-valley within two point spacings (the mode on the other side of a measured point,
+// which the adapting gain and stiffnesses can make as good as the fit). A parameter whose sd, local or from that profile,
+// exceeds maximum_determined_sd is reported not identifiable (it is a unit direction, judged
+// like the directions below).
 //
 // After the fit, the Jacobian J of the weighted residuals with respect to theta (parameters at a
 // bound removed: they are reported `at_bound`, never "determined") gives
-//   - the covariance s^2 (J'J)^+ (dense SVD pseudo-inverse), with s^2 = max(SSR / (N - p),
-//     residual_floor^2) the residual variance (N residuals, p free parameters);
+//   - the covariance sum_i sd_i^2 v_i v_i' over the singular directions (s^2 (J'J)^+ when all
+//     are determined locally), with s^2 = max(SSR / (N - p), residual_floor^2) the residual
+//     variance (N residuals, p free parameters), sd_i = s / sigma_i for a determined direction
+//     (the finite step's sd when only that step determined it) and maximum_determined_sd for an
+//     undetermined one (the least spread its verdict allows; its s / sigma_i would leak e^several
+//     into the parameters that barely touch it);
 //   - the identifiability directions: right singular vectors v_i of J with singular value
 //     sigma_i; a direction with sigma_i / sigma_max below a threshold, whose combination
 //     theta'v_i would have a standard deviation above a threshold, or whose RMS effect on the
@@ -58,8 +70,11 @@
 //     significant component in such a direction is reported as not identifiable, with standard
 //     deviation +infinity: the pseudo-inverse alone would give it a spuriously small one.
 //     Each undetermined direction is confirmed by a finite (non-local) step along it: when a
-//     step of `confirmation_step` in theta changes the response by more than the criteria allow,
-//     the direction is reported as determined after all (the local analysis was misleading).
+//     step of `confirmation_step` in theta changes the response by more than the criteria allow
+//     IN BOTH SENSES, the direction is reported as determined after all (the local analysis was
+//     misleading); a wall on one side only (a belt the band sees only as "not softer than",
+//     flat towards rigid) is a bound, not a determination. The covariance spans the determined
+//     directions only, each with its sd (the finite step's for those it determined).
 //   - determined combinations (DeterminedCombination): when an undetermined direction trades two
 //     or more parameters, the combination the data do fix is reported as a sum (when the
 //     parameters add, e.g. reflected inertias J_m + m r^2) or a product of powers, whichever stays
@@ -68,13 +83,20 @@
 // Priors (prior_weight > 0) act ONLY along the undetermined directions: after the search, the
 // fit is polished again with the residual prior_weight * U'(theta - theta_initial), U the
 // undetermined directions, so undetermined parameters return to their initial values without
-// moving any combination the data determine (a full-rank prior would bias them).
+// moving any combination the data determine (a full-rank prior would bias them). The polish
+// starts from the fit with the undetermined directions moved to the prior mean (the null set of
+// a sum is curved in theta; creeping along it from the fit took hundreds of iterations), and
+// falls back to the fit when that ends higher; it has its own budget,
+// final_polish_max_iterations.
 //
 // Two verdicts are kept apart (FitStatus): the optimizer converged (FitTermination), and the
 // model explains the data (ModelAdequacy): the residuals are compared with the noise level,
 // given (noise_level) or estimated robustly from successive differences of the residuals (white
-// noise differs from point to point, a model error is smooth in frequency); a clipped mean
-// square of normalised residuals above `adequacy_threshold` (default 1 + 8/sqrt(N)), or above
+// noise differs from point to point, a model error is smooth in frequency); a mean square of
+// normalised residuals (each point clipped at 16 = a 4-sigma residual only when a robust loss
+// declares gross errors possible; unclipped otherwise, so that a misfit confined to the one or
+// two points next to a resonance narrower than the point spacing, e.g. a missing damper, counts
+// in full) above `adequacy_threshold` (default 1 + 8/sqrt(N)), or above
 // `local_adequacy_threshold` in any window of `adequacy_window` neighbouring points (structure
 // near a resonance), makes the fit kFitInadequate, with the disagreeing bands listed. A parameter at a bound makes it kAtBound.
 #pragma once
@@ -153,6 +175,13 @@ struct FrequencyFitOptions {
   /// a lightly damped model's cost has spurious minima. Range > 0 (and > 1 for kLog).
   double start_spread = 3.0;
   int max_iterations = 200;            ///< per start; range >= 1
+  /// Iterations of the final polish with the null-space prior (prior_weight > 0). On
+  /// band-limited data several directions are nearly flat and the null sets of determined sums
+  /// are curved in theta, so Levenberg-Marquardt creeps: up to 573 iterations were measured on
+  /// the two-mass drive's 0.1-6 Hz property draws (a trust-region dogleg and non-monotonic
+  /// steps did not converge faster), each ~0.3 ms there. A stop on this budget is reported as
+  /// no_convergence. Range >= 1.
+  int final_polish_max_iterations = 1000;
   double function_tolerance = 1e-12;   ///< Ceres relative cost decrease for convergence
   double parameter_tolerance = 1e-10;  ///< Ceres relative step size for convergence
   double gradient_tolerance = 1e-14;   ///< Ceres max-norm of the projected gradient
@@ -204,7 +233,8 @@ struct FrequencyFitOptions {
   /// resolution, above the rounding of data files written with >= 7 significant digits. On
   /// noise-free data it keeps the reported sd from collapsing to rounding noise. Range > 0.
   double residual_floor = 1e-5;
-  /// The fit is inadequate when the mean of min(z^2, 16) over the N points (z^2 averaged over
+  /// The fit is inadequate when the mean of min(z^2, 16) (no clip with RobustLoss::kNone; see
+  /// the file comment) over the N points (z^2 averaged over
   /// magnitude and phase) exceeds this, z the residual over the noise level. White noise gives
   /// 1 with a standard error of ~1.6/sqrt(N) (including the noise estimate's own scatter);
   /// 0 means 1 + 8/sqrt(N), about 5 standard errors (1.46 for 300 points, 1.89 for 80).
@@ -262,8 +292,10 @@ struct FittedParameter {
   /// point makes the local curvature far sharper than the valley). When another parameter sits
   /// at a bound (or is locally undetermined) and re-fits with it pinned at its start value and
   /// beyond stay within the profile level, at least |move of this parameter| / profile_level
-  /// (the partner of a pinned parameter is not determined better than that). theta_sd =
-  /// max(local, profile) is reported.
+  /// (the partner of a pinned parameter is not determined better than that). Widened by the
+  /// re-fitted profile (the others re-fitted with this one pinned; see the file comment).
+  /// theta_sd = max(local, profile) is reported; above maximum_determined_sd the parameter is
+  /// not identifiable (theta_sd +infinity, this field keeps the width found).
   double profile_theta_sd = 0.0;
   double local_theta_sd = std::numeric_limits<double>::infinity();  ///< from the covariance
   /// A value of the parameter in another valley of its profile (the others at the fit) whose
@@ -307,7 +339,7 @@ struct ModelAdequacy {
   bool noise_estimated = true;        ///< false when FrequencyFitOptions::noise_level was given
   double noise_level_magnitude = 0.0;  ///< sd of the weighted ln|.| residual used (>= floor)
   double noise_level_phase = 0.0;      ///< sd of the weighted phase residual used (rad, >= floor)
-  double mean_square = 0.0;            ///< mean of min(z^2, 16) over all residuals
+  double mean_square = 0.0;  ///< mean of min(z^2, 16) (z^2 with kNone) over all residuals
   double mean_square_limit = 0.0;      ///< the adequacy_threshold applied
   double worst_window_mean_square = 0.0;
   double worst_window_hz = 0.0;  ///< centre of the worst window
@@ -401,6 +433,7 @@ struct FrequencyFitResult {
   std::vector<DeterminedCombination> combinations;
   int num_scan_rounds = 0;        ///< global-stage rounds run
   int num_cost_evaluations = 0;   ///< by the scans (double evaluations of the cost)
+  int num_profile_refits = 0;     ///< pinned re-fits of the profile-likelihood checks
 
   /// The optimizer's verdict only (see status for the overall one).
   bool converged() const { return summary.termination == FitTermination::kConverged; }

@@ -13,7 +13,9 @@
 // J_m + r^2 M_L and b_m + r^2 b_L.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <complex>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -176,7 +178,8 @@ FrequencyFitOptions OptionsFor(DataKind kind) {
 std::string Describe(const FrequencyFitResult& fit, const std::vector<double>& truth) {
   std::ostringstream out;
   out << ToString(fit.status) << "; " << fit.summary.BriefReport() << "; " << fit.num_scan_rounds
-      << " rounds, " << fit.num_cost_evaluations << " cost evaluations\n  "
+      << " rounds, " << fit.num_cost_evaluations << " cost evaluations, "
+      << fit.num_profile_refits << " profile re-fits\n  "
       << fit.adequacy.description << "\n";
   for (std::size_t i = 0; i < fit.parameters.size(); ++i) {
     const auto& p = fit.parameters[i];
@@ -190,6 +193,33 @@ std::string Describe(const FrequencyFitResult& fit, const std::vector<double>& t
   for (const auto& d : fit.directions) out << "  " << d.description << "\n";
   for (const auto& c : fit.combinations) out << "  combination " << c.expression << "\n";
   return out.str();
+}
+
+// Cost (as PlainCost) of the best fit with parameter `pinned` held at its fitted value times
+// e^offset and the others re-fitted from the fit (local polish, no prior): a point of the
+// profile likelihood along that parameter, computed independently of the fit's own walk.
+double PinnedRefitCost(const Family& family, const NetworkFrequencyModel& model,
+                       const FrequencyData& data, const FrequencyFitResult& fit,
+                       std::size_t pinned, double offset, FrequencyFitOptions options,
+                       double huber_scale) {
+  std::vector<double> values;
+  for (const auto& p : fit.parameters) values.push_back(p.value);
+  values[pinned] *= std::exp(offset);
+  std::vector<std::string> names;
+  std::vector<FitParameter> specs;
+  for (std::size_t j = 0; j < family.specs.size(); ++j) {
+    if (j == pinned) continue;
+    FitParameter spec = family.specs[j];
+    spec.initial = std::clamp(values[j], spec.lower, spec.upper);
+    specs.push_back(spec);
+    names.push_back(spec.name);
+  }
+  const NetworkFrequencyModel reduced(model.network(), names, model.output_name(),
+                                      model.FullParameters(values));
+  options.global_search = GlobalSearch::kNone;
+  options.prior_weight = 0.0;
+  const FrequencyFitResult refit = FitFrequencyResponse(reduced, data, specs, options);
+  return PlainCost(reduced, data, refit.Values(), huber_scale);
 }
 
 struct RecoveryCase {
@@ -220,8 +250,15 @@ TEST_P(RecoveryTest, IdentifiableParametersWithinThreeSdOnEveryDraw) {
     const double huber =
         OptionsFor(kind).loss == RobustLoss::kHuber ? OptionsFor(kind).loss_scale : 0.0;
     total_time += fit.summary.total_time_s;
+    // Where the truth lies in the fit's likelihood-ratio set (for the messages): cost at the
+    // truth minus the fit's, in profile levels (1: the edge of the 3-sd set).
+    const double truth_levels =
+        (PlainCost(model, data, truth, huber) - PlainCost(model, data, fit.Values(), huber)) /
+        (0.5 * kSigmaMultiple * kSigmaMultiple * fit.residual_variance);
     const std::string context = family.name + " " + Name(kind) + " draw " +
-                                std::to_string(draw) + ": " + Describe(fit, truth);
+                                std::to_string(draw) + " (truth at " +
+                                std::to_string(truth_levels) + " profile levels): " +
+                                Describe(fit, truth);
     bool ok = fit.status == FitStatus::kOk;
     if (fit.status == FitStatus::kAtBound) {
       // A verdict, checked: the data prefer the bound, or cannot exclude it (the fit at the
@@ -285,6 +322,22 @@ TEST_P(RecoveryTest, IdentifiableParametersWithinThreeSdOnEveryDraw) {
             EXPECT_TRUE(verdict) << p.name << " along " << d.description << ": cost change "
                                  << change << ", RMS " << rms_change << " in " << context;
           }
+          if (!verdict && std::isfinite(p.profile_theta_sd) &&
+              p.profile_theta_sd > FrequencyFitOptions().maximum_determined_sd) {
+            // Not determined by its profile (the others re-fitted) being wider than
+            // maximum_determined_sd: checked by an independent re-fit with the parameter pinned
+            // at profile_level * maximum_determined_sd from the fit, on either side.
+            const double offset = FrequencyFitOptions().profile_level *
+                                  FrequencyFitOptions().maximum_determined_sd;
+            for (const double sign : {-1.0, 1.0}) {
+              const double change =
+                  PinnedRefitCost(family, model, data, fit, i, sign * offset, OptionsFor(kind),
+                                  huber) -
+                  fit_cost;
+              const double level = 0.5 * kSigmaMultiple * kSigmaMultiple * fit.residual_variance;
+              verdict = verdict || change <= kAlternativeTolerance * level;
+            }
+          }
           EXPECT_TRUE(verdict) << p.name << " not identifiable without a reason in " << context;
           if (!verdict) ok = false;
           ++undetermined;
@@ -318,15 +371,20 @@ std::string CaseName(const ::testing::TestParamInfo<RecoveryCase>& param_info) {
   return c.family.substr(0, c.family.find('.')) + "_" + Name(c.kind);
 }
 
-// Cases that pass on every draw (CI). Measured (release build, shared 2-core machine): worst
-// error 2.92 sd (grounded, 2 % noise), 2.05 sd (grounded, outliers), 2.52 sd (grounded,
-// 0.1-6 Hz), 2.75 sd (free structure, 2 % noise), 2.47 sd (free structure, 0.1-6 Hz); K_b
-// reported not identifiable for another equally good valley on 2/20 (grounded, noise), 5/20
-// (grounded, outliers) and 4/20 (free, noise) draws, each verdict checked above; 0.5-1 s per
-// wide-band fit, 0.1 s per band fit. Two-mass drive with 2 % noise: worst 2.36 sd, with
-// outliers 1.87 sd; 10/20 draws of each end at_bound (a friction of the sum b_m + r^2 b_L at
-// its bound, fitting at least as well as the truth: the verdict checked above), the partner's
-// sd from the re-fits with the bound parameter pinned inside.
+// Cases that pass on every draw (CI). Measured (release build, shared 2-core machine under load,
+// with the re-fitted profile check): worst error 2.67e-5 sd (grounded, clean), 2.68 sd
+// (grounded, 2 % noise), 1.83 sd (grounded, outliers), 2.62 sd (grounded, 0.1-6 Hz), 2.71 sd
+// (free structure, 2 % noise), 2.51 sd (free structure, 0.1-6 Hz); K_b reported not
+// identifiable for another equally good valley on 2/20 (grounded, noise), 5/20 (grounded,
+// outliers) and 4/20 (free, noise) draws, each verdict checked above; 0.9-2 s per wide-band
+// fit, 0.3 s per band fit. Two-mass drive with 2 % noise: worst 2.02 sd, with outliers 1.84 sd;
+// 9/20 and 8/20 draws end at_bound (a friction of the sum b_m + r^2 b_L at its bound, fitting at
+// least as well as the truth: the verdict checked above). Two-mass drive 0.1-6 Hz: no
+// parameter is determined on its own (the band fixes only the sums), k_belt and c_belt flagged
+// on every draw, 9/20 at_bound; it failed on 9/20 draws before (k_belt "determined" through a
+// one-sided wall, sds of e^30 leaking from undetermined directions into "determined"
+// parameters, and 5 final polishes stopped at 200 iterations creeping along the curved null
+// set of the inertia sum).
 INSTANTIATE_TEST_SUITE_P(Acceptance, RecoveryTest,
                          ::testing::Values(RecoveryCase{"model.yaml", DataKind::kClean},
                                            RecoveryCase{"model.yaml", DataKind::kNoise},
@@ -337,18 +395,20 @@ INSTANTIATE_TEST_SUITE_P(Acceptance, RecoveryTest,
                                            RecoveryCase{"model_free_structure.yaml", DataKind::kBand},
                                            RecoveryCase{"two_mass", DataKind::kClean},
                                            RecoveryCase{"two_mass", DataKind::kNoise},
-                                           RecoveryCase{"two_mass", DataKind::kOutliers}),
+                                           RecoveryCase{"two_mass", DataKind::kOutliers},
+                                           RecoveryCase{"two_mass", DataKind::kBand}),
                          CaseName);
 
 // Cases that do NOT yet pass on every draw (issue 9 open; run with
-// --gtest_also_run_disabled_tests). Measured: free structure with outliers 1/20 (K_b 8.8 sd:
-// with the Huber loss the 1-D profile, others fixed, is narrower than the truth's distance; a
-// profile that re-fits the others would be wider); two-mass drive 0.1-6 Hz 9/20 (12/20 end
-// at_bound with a friction of the sum b_m + r^2 b_L at its bound; not every draw reports the
-// inertia sum or covers the truth).
+// --gtest_also_run_disabled_tests). Free structure with outliers: 1/20 (draw 13, K_b). Its
+// truth lies OUTSIDE the 3-sd profile-likelihood set (re-fitting the others at the true K_b
+// costs 1.14 profile levels, i.e. 3.2 sd in the likelihood-ratio sense; measured with an
+// independent pinned re-fit), so no honest sd puts it within 3: a 3-sd exceedance, which 120
+// parameter checks per case make likely somewhere. The reported sd (0.13 %) is still about half
+// the profile's half-width (~0.26 %): the probes of the re-fitted profile land on a spike of a
+// mode crossing a measured point. Worst error 8.8 sd before the re-fitted profile, 7.7 sd now.
 INSTANTIATE_TEST_SUITE_P(DISABLED_Open, RecoveryTest,
-                         ::testing::Values(RecoveryCase{"model_free_structure.yaml", DataKind::kOutliers},
-                                           RecoveryCase{"two_mass", DataKind::kBand}),
+                         ::testing::Values(RecoveryCase{"model_free_structure.yaml", DataKind::kOutliers}),
                          CaseName);
 
 // Removes the line containing `needle` (a whole YAML line) from `text`.
@@ -429,15 +489,107 @@ INSTANTIATE_TEST_SUITE_P(
                       WrongModelCase{"model.yaml", "missing_damper"}),
     WrongCaseName);
 
-// Open (issue 9): the two-mass drive without its belt damper ends fit_inadequate on 1/20 draws
-// (0.5 % noise). The belt mode's damping is barely determined by these sweeps (the full model's
-// c_belt has a relative sd of ~0.9 at 2 % noise, and is reported not determined on some draws):
-// the mode is narrower than the point spacing, so the undamped model may well explain the data
-// within the noise, and the test would then demand a false verdict. It needs data that resolve
-// the mode (or a check that the full model determines c_belt) before it can be enabled.
-INSTANTIATE_TEST_SUITE_P(DISABLED_Open, WrongModelTest,
-                         ::testing::Values(WrongModelCase{"two_mass", "missing_damper"}),
-                         WrongCaseName);
+// The two-mass drive without its belt damper. The belt mode's damping ratio (~3.5e-4) makes the
+// mode narrower than the point spacing of a 300-point sweep, so on most draws the undamped model
+// explains the 0.5 %-noise data as well as the full model does: demanding fit_inadequate on every
+// draw would demand a false verdict (measured before this test: 1 / 20 fit_inadequate). What
+// the verdicts must get right instead, on every draw:
+//   (a) when leaving the damper out changes the response by more than the noise can hide
+//       (the noise-free response of the best undamped model against the truth's, in noise
+//       units: a window of adequacy_window points with mean square above twice
+//       local_adequacy_threshold, or an overall mean square above twice the global limit's
+//       excess), the undamped fit ends fit_inadequate;
+//   (b) when the data cannot exclude the undamped model (its cost within the profile level of
+//       the full model's: c_belt -> 0 is inside the full model's likelihood-ratio set), the
+//       full model reports c_belt not identifiable (or at its lower bound), never "determined".
+// Between (a) and (b) (a damper the likelihood ratio sees but no window shows) neither verdict
+// is forced; such draws are counted.
+constexpr double kDamperMattersFactor = 2.0;  // margin of (a) over the adequacy thresholds
+
+TEST(MissingBeltDamperTest, InadequateWhenTheDamperMattersOtherwiseDampingNotDetermined) {
+  const Family truth_family = TwoMass();
+  const NetworkFrequencyModel truth_model = MakeModel(truth_family);
+  Family fitted = truth_family;
+  const std::string yaml = WithoutLine(
+      WithoutLine(ReadText(truth_family.model_file), "c_belt: {value"), "name: belt_damping");
+  std::erase_if(fitted.specs, [](const FitParameter& p) { return p.name == "c_belt"; });
+  const NetworkFrequencyModel model = MakeModel(fitted, yaml);
+  const FrequencyFitOptions options;
+  const int c_belt = 3;  // index of c_belt in TwoMass().specs
+  ASSERT_EQ(truth_family.specs[c_belt].name, "c_belt");
+  int inadequate = 0, matters = 0, not_excluded = 0, neither = 0;
+  double largest_window = 0.0;
+  for (int draw = 0; draw < kNumDraws; ++draw) {
+    const std::uint64_t seed = 2000 + draw;
+    const std::vector<double> truth = DrawTruth(truth_family, seed);
+    const std::vector<double> omega = testing::LogSpacedOmega(0.1, 500, kWidePoints);
+    const FrequencyData data =
+        testing::MakeSyntheticData(truth_model, truth, omega, kWrongModelNoiseFraction, 0, seed + 7);
+    const FrequencyFitResult fit = FitFrequencyResponse(model, data, fitted.specs, options);
+    const FrequencyFitResult full = FitFrequencyResponse(truth_model, data, truth_family.specs, options);
+    std::vector<double> fitted_values;
+    for (const auto& p : fit.parameters) fitted_values.push_back(p.value);
+    // The damper's effect: best undamped response against the noise-free truth, in noise units
+    // (per point the mean of the squared log-magnitude and phase differences, as the adequacy
+    // test averages them).
+    const auto h_fit = model.Evaluate(fitted_values, omega);
+    const auto h_truth = truth_model.Evaluate(truth, omega);
+    std::vector<double> z2;
+    for (std::size_t k = 0; k < omega.size(); ++k) {
+      const std::complex<double> q = std::complex<double>(h_fit[k].re, h_fit[k].im) /
+                                     std::complex<double>(h_truth[k].re, h_truth[k].im);
+      const double m = std::log(std::abs(q)) / kWrongModelNoiseFraction;
+      const double a = std::arg(q) / kWrongModelNoiseFraction;
+      z2.push_back(0.5 * (m * m + a * a));
+    }
+    double total = 0.0, window = 0.0;
+    const int w = options.adequacy_window;
+    for (double z : z2) total += z;
+    for (std::size_t k = 0; k + w <= z2.size(); ++k) {
+      double sum = 0.0;
+      for (int j = 0; j < w; ++j) sum += z2[k + j];
+      window = std::max(window, sum / w);
+    }
+    largest_window = std::max(largest_window, window);
+    const double n = static_cast<double>(omega.size());
+    const double global_limit = 1.0 + 8.0 / std::sqrt(n);  // the default adequacy_threshold
+    const bool damper_matters = window > kDamperMattersFactor * options.local_adequacy_threshold ||
+                                total / n > kDamperMattersFactor * (global_limit - 1.0);
+    // Likelihood ratio of the two fits (plain cost, no loss), against the full fit's profile level.
+    const double level =
+        0.5 * options.profile_level * options.profile_level * full.residual_variance;
+    const double ratio = PlainCost(model, data, fitted_values) -
+                         PlainCost(truth_model, data, full.Values());
+    const bool excluded = ratio > level;
+    const FittedParameter& damping = full.parameters[c_belt];
+    const std::string context = "draw " + std::to_string(draw) + ": damper effect worst window " +
+                                std::to_string(window) + ", mean " + std::to_string(total / n) +
+                                "; cost ratio " + std::to_string(ratio) + " (level " +
+                                std::to_string(level) + ")\n undamped: " + Describe(fit, truth) +
+                                " full: " + Describe(full, truth);
+    if (fit.status == FitStatus::kFitInadequate) ++inadequate;
+    if (damper_matters) {
+      ++matters;
+      EXPECT_EQ(fit.status, FitStatus::kFitInadequate) << context;
+    }
+    if (!excluded) {
+      ++not_excluded;
+      EXPECT_TRUE(!damping.identifiable || damping.at_bound) << context;
+    }
+    if (!damper_matters && excluded) ++neither;
+    std::cout << "[draw] " << draw << " " << ToString(fit.status) << " window " << window
+              << " mean " << total / n << " ratio " << ratio << " level " << level << " c_belt "
+              << (damping.identifiable ? "determined" : "not identifiable")
+              << (damping.at_bound ? " at bound" : "") << " rel sd " << damping.theta_sd << "\n";
+  }
+  // The seeded draws exercise both verdicts (a test that cannot fail on its main claim is none).
+  EXPECT_GT(matters, 0);
+  EXPECT_GT(not_excluded, 0);
+  std::cout << "[stats] missing belt damper on two_mass_belt_drive data: " << inadequate << " / "
+            << kNumDraws << " fit_inadequate; damper matters beyond the noise on " << matters
+            << " (largest window " << largest_window << "), undamped model not excluded on "
+            << not_excluded << ", neither on " << neither << "\n";
+}
 
 }  // namespace
 }  // namespace frlq

@@ -88,6 +88,12 @@ const DeterminedCombination* FindSum(const FrequencyFitResult& fit, const std::s
 
 // Open (issue 9): the low-band fit of the two-mass drive ends at_bound (b_L at its lower bound)
 // and reports no inertia sum; disabled until the global stage keeps frictions off their bounds.
+// Diagnosis (after the re-fitted profile check): the 0.1-20 Hz fit sits at k_belt ~1.6e9 (the
+// band bounds the belt from below only), and the inertia split J_m / M_L at fixed sum is
+// reported "determined non-locally" by a finite step that mixes it with k_belt, so the split is
+// no undetermined direction and no sum is formed; the only undetermined direction is mostly
+// k_belt (J_m^-0.25 * M_L^0.5 * k_belt^1), from whose first two members FindCombinations forms
+// the product J_m * M_L^0.509, which is no combination the data fix.
 TEST(IdentificationConfigTest, DISABLED_LowBandReportsSumsAndCalibrationKeepsThem) {
   const auto dir = TempDir("low_band");
   const std::string data = WriteData(dir, 20.0);  // belt antiresonance ~280 Hz
@@ -123,8 +129,9 @@ TEST(IdentificationConfigTest, DISABLED_LowBandReportsSumsAndCalibrationKeepsThe
 }
 
 // Open (issue 9): with the prior, the determined combination J_m * M_L^0.509 still moves by
-// ~1000 of its sd (0.0036 vs sd 3.4e-6); the prior is not yet confined to the undetermined
-// directions well enough. Disabled until it passes.
+// ~1000 of its sd (0.0036 vs sd 3.0e-6). That "combination" is the bogus product described
+// above (formed from a direction that is mostly k_belt, and moving with wherever k_belt ends),
+// not a bias of the prior on a determined direction; this test waits for the same fix.
 TEST(IdentificationConfigTest, DISABLED_PriorDoesNotMoveWhatTheDataDetermine) {
   for (const double high_hz : {20.0, 500.0}) {  // band-limited and wide-band
     const auto dir = TempDir("prior_" + std::to_string(static_cast<int>(high_hz)));
