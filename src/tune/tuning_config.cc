@@ -41,11 +41,10 @@ const char* ToString(GradientMethod method) {
   return method == GradientMethod::kExact ? "exact" : "finite_difference";
 }
 
+// Every objective has exact gradients (the settling time's is that of its interpolated band
+// crossing, a generalized derivative where it kinks or jumps: TuningProblem::SettlingTimeGradient);
+// only the design can lack them.
 std::string ExactGradientsUnsupported(const TuningConfig& config) {
-  if (config.objective == TuningObjective::kSettlingTime) {
-    return "the settling_time objective is not differentiable (it jumps with the sample at which "
-           "the response enters the band)";
-  }
   return DesignDirectionsUnsupported(config.design);
 }
 

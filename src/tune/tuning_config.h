@@ -230,8 +230,8 @@ struct TuningConfig {
 /// default when unset), s; 0 = one row per constraint sample.
 double EffectiveConstraintWindowS(const TuningConfig& config);
 
-/// Empty when the exact gradients cover the config's design and objective; otherwise why not
-/// (the settling-time objective is not differentiable; a free integral_weight).
+/// Empty when the exact gradients cover the config's design and objective (every objective
+/// has them); otherwise why not (a free integral_weight).
 std::string ExactGradientsUnsupported(const TuningConfig& config);
 
 /// `frlq tune --verify N`: enables the verification with N samples (the section's other keys,

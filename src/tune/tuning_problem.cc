@@ -215,8 +215,10 @@ TuningProblem::TuningProblem(const TuningConfig& config, const std::vector<Truth
                              config.constraints.gain_margin_db_min.has_value() ||
                              spec.phase_margin_deg_min.has_value() ||
                              spec.gain_margin_db_min.has_value();
+  // The settling time's gradient finds its band crossing on the recorded series.
   needs_series_ = config.formulation == ConstraintFormulation::kSampled ||
-                  config.objective == TuningObjective::kTrackingError;
+                  config.objective == TuningObjective::kTrackingError ||
+                  config.objective == TuningObjective::kSettlingTime;
   fast.compute_margins = needs_margins;
   fast.record_time_series = needs_series_;
   fast.record_poles = false;
@@ -579,9 +581,59 @@ Eigen::VectorXd TuningProblem::ObjectiveMetricGradient(const DesignSensitivity& 
       return g;
     }
     case TuningObjective::kSettlingTime:
-      break;
+      return SettlingTimeGradient(s, sample_time_s);
   }
   return Eigen::VectorXd::Constant(P, std::numeric_limits<double>::quiet_NaN());
+}
+
+// The settling time ObjectiveMetric reads is StepMetricsAccumulator's (step_metrics.cc): with k
+// the last sample outside |y - x_ref| <= band (the evaluator's band, spec.settling_band_m) and
+// e_j = y_j - x_ref, it is t_s = t_k + f (t_{k+1} - t_k), f = (e_k - edge)/(e_k - e_{k+1}), edge
+// = +-band on e_k's side (the sign of the step cancels in f). With k fixed, t_s is a smooth
+// function of e_k and e_{k+1} (e_k - e_{k+1} > 0 in magnitude: one is outside, one inside), so
+//   dt_s = (t_{k+1} - t_k) [(edge - e_{k+1}) de_k + (e_k - edge) de_{k+1}] / (e_k - e_{k+1})^2,
+// the implicit-function derivative of the interpolated crossing, exactly that of the computed
+// value. Where k changes (a sample crosses the edge) t_s is continuous (f -> 0 at t_k from one
+// side, f -> 1 at t_k from the other) with a kink: the derivative above is the current k's, a
+// one-sided (generalized) one at the kink. Where a lobe of the response touches the band from
+// inside, k jumps to a later lobe and t_s jumps: no derivative exists there; the current k's is
+// returned (the derivative of the branch the evaluation is on). Inside from the first sample:
+// t_s = t_0, gradient 0. Not settled within the horizon: ObjectiveMetric's fallback
+// horizon (1 + |e_N| / band_c) (band_c = constraints.settling_band_m), smooth there since
+// |e_N| > band > 0: d = horizon sign(e_N) de_N / band_c. The jump between the two branches (when
+// the last sample leaves the band) has no derivative either.
+Eigen::VectorXd TuningProblem::SettlingTimeGradient(const DesignSensitivity& s,
+                                                    double sample_time_s) const {
+  const DesignEvaluation& e = s.value;
+  const Eigen::VectorXd& y = e.position_m;
+  const Eigen::Index n = y.size();
+  const Eigen::Index P = s.d_position.cols();
+  Require(n >= 2 && s.d_position.rows() == n,
+          "TuningProblem: the settling-time gradient needs the recorded step response");
+  const double target = e.step.target;
+  if (!e.step.settling_time_absolute_s) {
+    const double sgn = y[n - 1] - target > 0.0 ? 1.0 : -1.0;
+    return (e.step.horizon_s * sgn / config_.constraints.settling_band_m) *
+           s.d_position.row(n - 1).transpose();
+  }
+  const double band = spec_.settling_band_m;
+  Eigen::Index k = -1;  // the last sample outside the band (same test as the accumulator)
+  for (Eigen::Index j = n - 1; j >= 0; --j) {
+    if (std::abs(y[j] - target) > band) {
+      k = j;
+      break;
+    }
+  }
+  if (k < 0) return Eigen::VectorXd::Zero(P);
+  Require(k + 1 < n, "TuningProblem: settled response outside the band at its last sample");
+  const double e0 = y[k] - target, e1 = y[k + 1] - target;
+  const double edge = e0 > 0.0 ? band : -band;
+  // The evaluator's sample times are j T (design_evaluator.cc).
+  const double dt =
+      static_cast<double>(k + 1) * sample_time_s - static_cast<double>(k) * sample_time_s;
+  const double scale = dt / ((e0 - e1) * (e0 - e1));
+  return scale * ((edge - e1) * s.d_position.row(k).transpose() +
+                  (e0 - edge) * s.d_position.row(k + 1).transpose());
 }
 
 void TuningProblem::AppendConstraintGradients(const DesignSensitivity& s, Eigen::MatrixXd& J,

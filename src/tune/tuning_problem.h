@@ -90,12 +90,15 @@ class TuningProblem final : public OptimizationProblem {
   /// config.gradients is exact and ExactGradientsUnsupported(config) is empty; otherwise false
   /// and the backends use finite differences. Rows of a max (worst model, peak command, the
   /// metrics formulation's maxima) take the active term's gradient: generalized derivatives at
-  /// ties. A point that cannot be evaluated gets NaN gradients.
+  /// ties. The settling-time objective gets the derivative of its interpolated band crossing
+  /// (of the not-settled fallback when it did not settle); where a lobe touches the band it
+  /// jumps, and the gradient is that of the branch evaluated. A point that cannot be evaluated
+  /// gets NaN gradients.
   bool HasGradients() const override { return exact_gradients_; }
   Eigen::VectorXd ObjectiveGradient(const Eigen::VectorXd& x) override;
   Eigen::MatrixXd ConstraintJacobian(const Eigen::VectorXd& x) override;
   /// "exact", or "finite_difference" with the reason when exact gradients were asked for but are
-  /// not available ("finite_difference (the settling_time objective is ...)").
+  /// not available ("finite_difference (integral_weight is free ...)").
   const std::string& gradient_method() const { return gradient_method_; }
   /// The design's values without the epigraph variable: objective = the worst-case objective
   /// over the truth models relative to objective_reference(), constraints = the spec rows of
@@ -143,6 +146,7 @@ class TuningProblem final : public OptimizationProblem {
   DesignSensitivity SensitivityOn(const DesignEvaluator& evaluator,
                                   const Eigen::Ref<const Eigen::VectorXd>& design_x) const;
   Eigen::VectorXd ObjectiveMetricGradient(const DesignSensitivity& s, double sample_time_s) const;
+  Eigen::VectorXd SettlingTimeGradient(const DesignSensitivity& s, double sample_time_s) const;
   void AppendConstraintGradients(const DesignSensitivity& s, Eigen::MatrixXd& J, int& row) const;
   void ComputeGradients(const Eigen::VectorXd& x);
 

@@ -42,6 +42,7 @@ namespace {
 // 2.3e-5; the median ~1e-6. (design_sensitivity_test checks the series themselves to 1e-6.)
 constexpr double kGradientTolerance = 1e-4;
 constexpr double kRowFloorFraction = 1e-3;
+constexpr double kInfinityForTest = std::numeric_limits<double>::infinity();
 // Same optimum with exact and with finite-difference gradients: the 1 %.
 constexpr double kOptimumAgreement = 0.01;
 
@@ -154,6 +155,9 @@ TEST(TuningProblemGradientsTest, EveryObjectiveAndConstraintAgreesWithFiniteDiff
       {"peak_command", "metrics", "[0.0, 0.2794]", "frlq", ""},
       {"feedback_disturbance", "sampled", "[0.0]", "pd", "0"},
       {"feedback_disturbance", "sampled", "[0.0]", "pd", ""},
+      {"settling_time", "metrics", "[0.0]", "frlq", ""},
+      {"settling_time", "metrics", "[-0.2794, 0.0, 0.2794]", "frlq", ""},
+      {"settling_time", "metrics", "[0.0]", "pd", ""},
   };
   std::mt19937_64 rng(10);
   std::uniform_real_distribution<double> u(0.2, 0.8);
@@ -182,6 +186,56 @@ TEST(TuningProblemGradientsTest, EveryObjectiveAndConstraintAgreesWithFiniteDiff
       ++checked;
     }
     EXPECT_GE(checked, 2) << c.objective << "/" << c.formulation;
+  }
+}
+
+// The settling-time objective alone, over a wider box (so that some draws do not settle within
+// the 1 s horizon and take the fallback's gradient): at 16 seeded points per design the exact
+// gradient against central differences at h in {1e-4, 1e-5, 1e-6}, best step within
+// kGradientTolerance of the gradient's largest entry. A kink (the last sample outside the band
+// changes) or a jump (a lobe touches the band) within h of a point spoils the larger steps only;
+// the best-of-three tolerates that. Both branches must be visited.
+TEST(TuningProblemGradientsTest, SettlingTimeGradientIsThatOfTheInterpolatedCrossing) {
+  const Problem problem = LoadProblem("problems/iibm_axis1");
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.02, 0.98);
+  for (const char* controller : {"frlq", "pd"}) {
+    const TuningConfig config = LoadTuningConfigString(
+        Config("settling_time", "metrics", "[0.0]", "", controller), "t.yaml");
+    TuningProblem tuning(config, BuildTruthModels(config), problem.DefaultDesignModel(),
+                         problem.spec);
+    ASSERT_TRUE(tuning.HasGradients()) << tuning.gradient_method();
+    const double horizon_s = 1.0;  // evaluation.horizon_s in Config
+    int settled = 0, unsettled = 0;
+    double worst = 0.0;
+    for (int point = 0; point < 16; ++point) {
+      Eigen::VectorXd x = tuning.initial_point();
+      for (Eigen::Index j = 0; j < config.design.num_free(); ++j) x[j] = u(rng);
+      const double f = tuning.Evaluate(x).objective;
+      if (!std::isfinite(f)) continue;  // unstable draw
+      const Eigen::VectorXd exact = tuning.ObjectiveGradient(x);
+      ASSERT_TRUE(exact.allFinite()) << controller << " point " << point;
+      double best = kInfinityForTest;
+      for (const double h : {1e-4, 1e-5, 1e-6}) {
+        Eigen::VectorXd fd(x.size());
+        for (Eigen::Index j = 0; j < x.size(); ++j) {
+          Eigen::VectorXd p = x, q = x;
+          p[j] += h;
+          q[j] -= h;
+          fd[j] = (tuning.Evaluate(p).objective - tuning.Evaluate(q).objective) / (2 * h);
+        }
+        const double scale = std::max({exact.cwiseAbs().maxCoeff(), fd.cwiseAbs().maxCoeff(),
+                                       1e-300});
+        best = std::min(best, (exact - fd).cwiseAbs().maxCoeff() / scale);
+      }
+      EXPECT_LT(best, kGradientTolerance) << controller << " point " << point;
+      worst = std::max(worst, best);
+      (f * tuning.objective_reference() > horizon_s ? unsettled : settled)++;
+    }
+    EXPECT_GE(settled, 4) << controller;
+    std::printf("settling-time gradient %s: %d settled, %d not settled (fallback), worst "
+                "best-step error %.2e\n",
+                controller, settled, unsettled, worst);
   }
 }
 
@@ -275,18 +329,32 @@ TEST(TuningProblemGradientsTest, OptionSelectsTheMethodAndRefusesUnsupportedExac
   EXPECT_EQ(fd.gradients, GradientMethod::kFiniteDifference);
   TuningProblem fd_problem(fd, BuildTruthModels(fd), problem.DefaultDesignModel(), problem.spec);
   EXPECT_FALSE(fd_problem.HasGradients());
-  // settling_time has no exact gradient: the default falls back (and says so), an explicit
-  // `exact` is refused at load time naming the key.
-  const TuningConfig fallback =
-      LoadTuningConfigString(Config("settling_time", "metrics", "[0.0]", ""), "t.yaml");
+  // A free integral_weight has no exact gradient: the default falls back (and says so), an
+  // explicit `exact` is refused at load time naming the key. Every objective has them.
+  const auto with_integral = [](std::string text) {
+    const std::string q = "    q: {initial: 1000.0, lower: 10.0, upper: 1.0e6, scale: log}\n";
+    return text.replace(text.find(q), q.size(),
+                        q + "    integral_weight: {initial: 1.0, lower: 0.0, upper: 10.0, "
+                            "scale: linear}\n");
+  };
+  const TuningConfig fallback = LoadTuningConfigString(
+      with_integral(Config("feedback_disturbance", "metrics", "[0.0]", "")), "t.yaml");
   TuningProblem fallback_problem(fallback, BuildTruthModels(fallback),
                                  problem.DefaultDesignModel(), problem.spec);
   EXPECT_FALSE(fallback_problem.HasGradients());
-  EXPECT_NE(fallback_problem.gradient_method().find("finite_difference (the settling_time"),
-            std::string::npos);
+  EXPECT_NE(fallback_problem.gradient_method().find("finite_difference (integral_weight"),
+            std::string::npos)
+      << fallback_problem.gradient_method();
+  const TuningConfig settling =
+      LoadTuningConfigString(Config("settling_time", "metrics", "[0.0]", "exact"), "t.yaml");
+  EXPECT_TRUE(TuningProblem(settling, BuildTruthModels(settling), problem.DefaultDesignModel(),
+                            problem.spec)
+                  .HasGradients());
   try {
-    LoadTuningConfigString(Config("settling_time", "metrics", "[0.0]", "exact"), "t.yaml");
-    ADD_FAILURE() << "exact gradients for settling_time accepted";
+    LoadTuningConfigString(with_integral(Config("feedback_disturbance", "metrics", "[0.0]",
+                                                "exact")),
+                           "t.yaml");
+    ADD_FAILURE() << "exact gradients for a free integral_weight accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("gradients"), std::string::npos) << e.what();
   }
