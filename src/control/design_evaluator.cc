@@ -208,8 +208,18 @@ DesignEvaluator::DesignEvaluator(const StateSpace& plant, const StateSpace& desi
     margin_grid_ = MarginGridWithModes(
         base, LightlyDampedFrequencies(margin_plant_.eigenvalues(), margin_T, base[0],
                                        base[base.size() - 1], options_.margins));
-    margin_Pp_ = response.Evaluate(margin_grid_, 0, 0);
-    margin_Pv_ = response.Evaluate(margin_grid_, 1, 0);
+    // The grid responses from the same block-diagonal form as the refinement (O(n) per
+    // frequency, both outputs from one resolvent) instead of a dense refined solve per
+    // frequency: construction with margins cost ~4 ms per plant that way, most of a robust
+    // run's spec-yield validation. D = 0 is required above, so the two agree.
+    margin_Pp_.resize(margin_grid_.size());
+    margin_Pv_.resize(margin_grid_.size());
+    for (Eigen::Index i = 0; i < margin_grid_.size(); ++i) {
+      const std::array<std::complex<double>, 2> pv =
+          margin_plant_.EvaluatePair(margin_grid_[i], 0, 1);
+      margin_Pp_[i] = pv[0];
+      margin_Pv_[i] = pv[1];
+    }
   }
 }
 
