@@ -21,7 +21,8 @@ if [[ "${FRLQ_SANITIZERS:-1}" == 1 ]]; then
   #   package  builds outside consumer projects against the installed libraries with the system
   #            compiler and no sanitizer flags, which cannot link ASan-instrumented archives.
   # And by name, the identification property draws (tests/identify/frequency_fit_property_test.cc:
-  # RecoveryTest, WrongModelTest): each case is 20 Ceres fits of the 13-state model, 130-300 s
+  # RecoveryTest, WrongModelTest, MissingBeltDamperTest): each case is 20 (the last 40) Ceres
+  # fits of the 13-state model, 130-300 s
   # under ASan (measured 2026-12-17; over their 300 s timeout), 8-10 s in the normal build, where
   # they run. The fit code runs sanitized in the other identify tests.
   # Leak suppressions: only Open MPI's own allocations (tests/sanitizers/lsan.supp).
@@ -29,5 +30,5 @@ if [[ "${FRLQ_SANITIZERS:-1}" == 1 ]]; then
   LSAN_OPTIONS="suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0" \
   UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
     ctest --test-dir build-asan --output-on-failure -j "${FRLQ_JOBS:-2}" --timeout 1800 \
-      -LE '^(browser|package)$' -E '/(RecoveryTest|WrongModelTest)\.'
+      -LE '^(browser|package)$' -E '(/RecoveryTest|/WrongModelTest|^MissingBeltDamperTest)\.'
 fi
