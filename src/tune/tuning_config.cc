@@ -436,11 +436,16 @@ TuningConfig LoadTuningConfigString(const std::string& text, const std::string& 
   if (config.backend == "ipopt") {
     // Ipopt is a gradient-based interior-point method: a non-smooth objective or the
     // metric-based constraints (settling time jumps between samples) break its line search.
-    if (!IsSmooth(config.objective)) {
+    // The settling-time objective is admitted: it is continuous with exact gradients except
+    // where a lobe of the response touches the band, and Ipopt reaches a better point in fewer
+    // evaluations than NLopt (measured on the first-order FRLQ tune at the centre position:
+    // 0.3429 s in 691 evaluations against 0.3511 s in 4517). Its optimum sits on such a jump,
+    // so Ipopt usually stops on max_iter, reported as not converged.
+    if (!IsSmooth(config.objective) && config.objective != TuningObjective::kSettlingTime) {
       root.Required("objective")
           .Fail(
               "a smooth objective for the Ipopt backend (feedback_disturbance, "
-              "forward_disturbance or tracking_error); use NLopt for " +
+              "forward_disturbance, tracking_error or settling_time); use NLopt for " +
               std::string(ToString(config.objective)));
     }
     if (config.formulation != ConstraintFormulation::kSampled) {

@@ -44,7 +44,8 @@
 namespace frlq {
 
 enum class TuningObjective {
-  kSettlingTime,         ///< worst-case settling time into the spec band, s (non-smooth)
+  kSettlingTime,         ///< worst-case settling time into the spec band, s (non-smooth:
+                         ///< kinks, jumps where a lobe touches the band; Ipopt admits it)
   kFeedbackDisturbance,  ///< steady-state amplitude of the response to the problem's
                          ///< position_measurement disturbance test (spec.yaml), m
   kForwardDisturbance,   ///< same for the problem's command disturbance test, m

@@ -393,5 +393,42 @@ TEST(TuningProblemGradientsTest, IpoptReachesTheSameOptimumWithExactAndFiniteDif
               static_cast<long long>(evaluations[1]), relative);
 }
 
+// Settling time with Ipopt: the exact gradient is used (the algorithm says so) and gives the
+// finite-difference run's design within 1 %. Neither convergence nor fewer evaluations is
+// asserted (measured: 1281 against 1433 evaluations, 0.347926 s against 0.347958 s):
+// the optimum sits where a lobe of the response touches the band (the objective jumps), so
+// both runs usually stop on max_iter, and the summary says so.
+TEST(TuningProblemGradientsTest, IpoptUsesTheSettlingTimeGradient) {
+  const Problem problem = LoadProblem("problems/iibm_axis1");
+  double optimum[2];
+  std::int64_t evaluations[2];
+  int index = 0;
+  for (const char* gradients : {"exact", "finite_difference"}) {
+    const TuningConfig config = LoadTuningConfigString(
+        Config("settling_time", "sampled", "[0.0]", gradients), "t.yaml");
+    TuningProblem tuning(config, BuildTruthModels(config), problem.DefaultDesignModel(),
+                         problem.spec);
+    ASSERT_EQ(tuning.HasGradients(), index == 0);
+    IpoptOptimizer optimizer(config.optimizer, config.ipopt);
+    const OptimizationSummary summary = optimizer.Minimize(tuning);
+    ASSERT_TRUE(summary.feasible) << summary.FullReport();
+    EXPECT_NE(summary.algorithm.find(index == 0 ? "exact gradients" : "finite-difference"),
+              std::string::npos)
+        << summary.algorithm;
+    optimum[index] = summary.objective * tuning.objective_reference();
+    evaluations[index] = summary.num_evaluations;
+    std::printf("ipopt settling time, %s gradients: %.6f s, %lld evaluations, %s\n", gradients,
+                optimum[index], static_cast<long long>(summary.num_evaluations),
+                ToString(summary.termination));
+    ++index;
+  }
+  const double relative = std::abs(optimum[0] - optimum[1]) / std::min(optimum[0], optimum[1]);
+  EXPECT_LT(relative, kOptimumAgreement) << optimum[0] << " vs " << optimum[1];
+  std::printf("ipopt settling time: exact %lld evaluations, finite differences %lld, relative "
+              "difference %.2e\n",
+              static_cast<long long>(evaluations[0]), static_cast<long long>(evaluations[1]),
+              relative);
+}
+
 }  // namespace
 }  // namespace frlq

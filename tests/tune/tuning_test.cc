@@ -107,11 +107,18 @@ TEST(DesignSpaceTest, BadVariablesAreInputErrorsNamingTheKey) {
   expect_error("  alpha_s: {value: 0.02}\n  beta_over_alpha: {value: 10}\n", "variables.q");
 }
 
+// The peak command (a maximum over samples) is refused; the settling time (exact gradients,
+// tune/tuning_problem.h) is admitted.
 TEST(TuningConfigTest, IpoptRefusesANonSmoothObjective) {
-  std::string text = Config("ipopt", "sampled");
-  text.replace(text.find("objective: feedback_disturbance"),
-               std::string("objective: feedback_disturbance").size(), "objective: settling_time");
-  EXPECT_THROW(LoadTuningConfigString(text, "t.yaml"), InputError);
+  const auto with_objective = [](const std::string& objective) {
+    std::string text = Config("ipopt", "sampled");
+    return text.replace(text.find("objective: feedback_disturbance"),
+                        std::string("objective: feedback_disturbance").size(),
+                        "objective: " + objective);
+  };
+  EXPECT_THROW(LoadTuningConfigString(with_objective("peak_command"), "t.yaml"), InputError);
+  EXPECT_EQ(LoadTuningConfigString(with_objective("settling_time"), "t.yaml").objective,
+            TuningObjective::kSettlingTime);
 }
 
 // Property: only q/r² matters. Scaling r by c and q by c² leaves the FRLQ gain unchanged, which
