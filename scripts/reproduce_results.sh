@@ -33,7 +33,7 @@ run excite configs/excite_iibm_closed_loop.yaml
 run frf configs/frf_iibm_closed_loop.yaml
 run frf configs/frf_iibm_closed_loop_welch.yaml
 run identify configs/identify_iibm_from_frf.yaml
-for c in tune_iibm_frlq tune_iibm_frlq_ipopt tune_iibm_frlq_peak tune_iibm_pd; do
+for c in tune_iibm_frlq tune_iibm_frlq_ipopt tune_iibm_frlq_robust tune_iibm_frlq_peak tune_iibm_pd; do
   run tune "configs/$c.yaml" --quiet
 done
 run evaluate configs/paper_table2.yaml --designs configs/paper_designs.csv
