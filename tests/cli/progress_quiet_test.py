@@ -88,6 +88,20 @@ def mask_csv(text):
     return "\n".join(out)
 
 
+def timing_block_lines(lines):
+    """Indices of the lines inside a JSON object whose key states a wall time (result.json
+    "stage_wall_time_s": {"optimizer": 1.28, ...}): their keys name stages, not times, so
+    mask_line alone would not see them."""
+    inside, depth = set(), 0
+    for i, line in enumerate(lines):
+        if depth > 0:
+            inside.add(i)
+            depth += line.count("{") - line.count("}")
+        elif line.rstrip().endswith("{") and TIMING.search(line):
+            depth = 1
+    return inside
+
+
 def same_masked(a, b):
     """(equal, first differing masked line pair)."""
     if a == b:
@@ -95,7 +109,10 @@ def same_masked(a, b):
     la, lb = a.splitlines(), b.splitlines()
     if len(la) != len(lb):
         return False, ("%d lines" % len(la), "%d lines" % len(lb))
-    for x, y in zip(la, lb):
+    timing = timing_block_lines(la) & timing_block_lines(lb)
+    for i, (x, y) in enumerate(zip(la, lb)):
+        if i in timing:
+            x, y = NUMBER.sub("#", x), NUMBER.sub("#", y)
         if x != y and mask_line(x) != mask_line(y):
             return False, (mask_line(x)[:300], mask_line(y)[:300])
     return True, None
