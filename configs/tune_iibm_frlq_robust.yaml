@@ -47,10 +47,12 @@ optimizer:
     global_algorithm: ISRES
     local_algorithm: COBYLA
     # One ISRES generation (population 20(n+1) = 80) picks COBYLA's start: measured (issue 10
-    # item 7) the same optimum as with 1500 to 4e-7 relative, both starts converged, in a fifth
-    # of the evaluations (713 instead of 3610 on this problem).
+    # item 7) the same optimum as with 1500 to 4e-7 relative, in a fifth of the evaluations.
+    # COBYLA's budget is a guard, not the stop: after the identification changed the calibrated
+    # model (2026-12-18), the second start needed 1,408 evaluations (1,308 on the robust set) to
+    # converge to the same optimum (1e-6 relative); with 1,000 it stopped on the budget.
     global_max_evaluations: 100
-    local_max_evaluations: 1000
+    local_max_evaluations: 3000
 # Nonlinear verification of the design(s) (docs/config_reference.md, `nonlinear`): the step with
 # the spec's command limit as saturation, an ASSUMED 20 N Coulomb friction in the carriage's
 # linear bearing (the paper gives none) and the spec's encoder quantization; clamping
