@@ -1,10 +1,10 @@
 # Calibrated by frlq identify (configs/identify_iibm.yaml, status at_bound) from problems/iibm_axis1/data/eq1_analyzer_0p1_6hz.csv.
-# b_f is not identifiable from these data; written moved back towards its initial value along the undetermined directions (determined combinations kept).
+# b_f is at a bound of its search range.
 # L_a is at a bound of its search range.
 # K_belt is not identifiable from these data; written moved back towards its initial value along the undetermined directions (determined combinations kept).
 parameters:
-  K_belt: 15400585.458877798
+  K_belt: 15463428.774254773
   L_a: 9.9999999999999974e-06
-  amplifier_gain: 16.79776597749909
-  b_f: 0.10757372494843956
-  b_m: 0.074458608747283495
+  amplifier_gain: 16.797405049868019
+  b_f: 0.10000000000000002
+  b_m: 0.074456057707576503

@@ -25,6 +25,11 @@ evaluation:
 objective: feedback_disturbance
 # Limits: problems/iibm_axis1/spec.yaml (settling, band, overshoot, error, the 10 V command
 # limit and the 30 deg / 6 dB margin minima); a number here may only tighten one.
+# The sampled constraints as maxima over 0.1 s windows (222 rows instead of 19,527, the same
+# feasible set; the design is verified on every sample): COBYLA's own linear algebra over the
+# rows was most of the run (measured 2026-12-18: 1.75 s -> 0.46 s, both starts converged).
+constraints:
+  constraint_window_s: 0.1
 optimizer:
   backend: nlopt
   seed: 1
@@ -34,10 +39,12 @@ optimizer:
     global_algorithm: ISRES
     local_algorithm: COBYLA
     # One ISRES generation (population 20(n+1) = 80) picks COBYLA's start: measured (issue 10
-    # item 7) the same optimum as with 1500 to 4e-7 relative, both starts converged, in a fifth
-    # of the evaluations (713 instead of 3610 on this problem).
+    # item 7) the same optimum as with 1500 to 4e-7 relative, in a fifth of the evaluations.
+    # COBYLA's budget is a guard, not the stop: after the identification changed the calibrated
+    # model (2026-12-18), the second start needed 1,408 evaluations (1,308 on the robust set) to
+    # converge to the same optimum (1e-6 relative); with 1,000 it stopped on the budget.
     global_max_evaluations: 100
-    local_max_evaluations: 1000
+    local_max_evaluations: 3000
 # Nonlinear verification of the design(s) (docs/config_reference.md, `nonlinear`): the step with
 # the spec's command limit as saturation, an ASSUMED 20 N Coulomb friction in the carriage's
 # linear bearing (the paper gives none) and the spec's encoder quantization; clamping

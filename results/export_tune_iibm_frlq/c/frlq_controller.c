@@ -4,14 +4,14 @@
 #include <math.h>
 
 static const double kA[1][1] = {
-  {0.98271176425591644},
+  {0.98271173739166551},
 };
 static const double kB[1][3] = {
-  {0.43761971917884795, -0.43761971917884795, -0.016638767690882097},
+  {0.43761468324685648, -0.43761468324685648, -0.016638548240288091},
 };
-static const double kC[1] = {0.61911136786414989};
-static const double kD[3] = {1.1653203060366359, -1.1653203060366359, -0.044306718842546139};
-static const double kL[1] = {0.37553599376229341};
+static const double kC[1] = {0.61910424265549779};
+static const double kD[3] = {1.1657438749949249, -1.1657438749949249, -0.044322748852972257};
+static const double kL[1] = {0.37539522414283477};
 
 void frlq_controller_reset(frlq_controller_t* c) {
   int i;

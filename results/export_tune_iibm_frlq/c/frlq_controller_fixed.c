@@ -22,10 +22,10 @@ static const int32_t kC[1][1] = {
   {20287},
 };
 static const int32_t kD[1][3] = {
-  {19093, -19093, -11615},
+  {19100, -19100, -11619},
 };
 static const int32_t kL[1][1] = {
-  {24611},
+  {24602},
 };
 
 void frlq_controller_fixed_reset(frlq_controller_fixed_t* c) {

@@ -4,14 +4,14 @@
 #include <math.h>
 
 static const float kA[1][1] = {
-  {0.982711792f},
+  {0.982711732f},
 };
 static const float kB[1][3] = {
-  {0.437619716f, -0.437619716f, -0.016638767f},
+  {0.437614679f, -0.437614679f, -0.016638549f},
 };
-static const float kC[1] = {0.619111359f};
-static const float kD[3] = {1.16532028f, -1.16532028f, -0.0443067178f};
-static const float kL[1] = {0.375535995f};
+static const float kC[1] = {0.619104266f};
+static const float kD[3] = {1.16574383f, -1.16574383f, -0.0443227477f};
+static const float kL[1] = {0.375395238f};
 
 void frlq_controller_float_reset(frlq_controller_float_t* c) {
   int i;

@@ -1,0 +1,68 @@
+# Robust variant of tune_iibm_frlq.yaml (issue 10 item 6): the truth models are also drawn from
+# the identification's covariance (results/identify_iibm/fit.json, in the fit's parameter space),
+# and the tuned design is judged afterwards on 200 independent draws (the spec yield).
+# Spec-driven tuning of the paper's first-order FRLQ weight on the IIBM axis (issue 4).
+# Minimize the steady-state response to the 36 rad/s sinusoid added to the position feedback
+# (the paper's Fig. 10 test) subject to the step spec, on the calibrated 13th-order model at
+# three carriage positions along the stroke (the belt stiffness changes with position); the
+# design is judged on the worst of them.
+description: tuned first-order FRLQ over the identified uncertainty (NLopt ISRES + COBYLA)
+output_directory: results/tune_iibm_frlq_robust
+problem: problems/iibm_axis1
+parameters_file: results/identify_iibm/calibrated_parameters.yaml
+design_model: rounded
+design:
+  controller: frlq
+  variables:
+    alpha_s: {initial: 0.02, lower: 0.001, upper: 0.5, scale: log}
+    beta_over_alpha: {initial: 10.0, lower: 1.5, upper: 300.0, scale: log}
+    q: {initial: 1000.0, lower: 1.0, upper: 1.0e7, scale: log}
+    r: {value: 1.0}   # only q/r^2 matters for the gain: r stays fixed
+models:
+  sweep:
+    carriage_offset_m: [-0.2794, 0.0, 0.2794]   # ends and centre of the 0.5588 m travel
+  # Each draw at every carriage position; parameters the data did not determine (b_f, L_a,
+  # K_belt for eq. (1)'s band) keep the calibrated values and are listed in the result.
+  from_identification: {file: results/identify_iibm/fit.json, samples: 2, seed: 1,
+                        validation_samples: 200}
+evaluation:
+  horizon_s: 1.5
+  servo_rate_hz: 1000       # sampled-data controller (PMAC servo interrupt), ZOH plant
+  discretization: zoh
+objective: feedback_disturbance
+# Limits: problems/iibm_axis1/spec.yaml (settling, band, overshoot, error, the 10 V command
+# limit and the 30 deg / 6 dB margin minima); a number here may only tighten one.
+# Nine truth models give COBYLA 58,581 per-sample rows, and its own linear algebra over them was
+# most of the optimizer's 3.5 s; as maxima over 0.1 s windows (666 rows, the same feasible set)
+# the optimizer takes 1.2 s and reaches the same optimum (1.47934 relative; measured 2026-12-17,
+# issue 10 item 7).
+constraints:
+  constraint_window_s: 0.1
+optimizer:
+  backend: nlopt
+  seed: 1
+  num_starts: 2
+  max_evaluations: 6000
+  nlopt:
+    global_algorithm: ISRES
+    local_algorithm: COBYLA
+    # One ISRES generation (population 20(n+1) = 80) picks COBYLA's start: measured (issue 10
+    # item 7) the same optimum as with 1500 to 4e-7 relative, in a fifth of the evaluations.
+    # COBYLA's budget is a guard, not the stop: after the identification changed the calibrated
+    # model (2026-12-18), the second start needed 1,408 evaluations (1,308 on the robust set) to
+    # converge to the same optimum (1e-6 relative); with 1,000 it stopped on the budget.
+    global_max_evaluations: 100
+    local_max_evaluations: 3000
+# Nonlinear verification of the design(s) (docs/config_reference.md, `nonlinear`): the step with
+# the spec's command limit as saturation, an ASSUMED 20 N Coulomb friction in the carriage's
+# linear bearing (the paper gives none) and the spec's encoder quantization; clamping
+# anti-windup on the weight states (`frlq export` carries the same choice).
+nonlinear:
+  command_limit: spec
+  coulomb_friction_n: 20
+  friction_between: [carriage, beam3]
+  friction_smoothing_m_s: 1.0e-3
+  counts_per_metre: spec
+  velocity: plant_output
+  anti_windup: clamping
+  substeps: 10
