@@ -68,7 +68,7 @@ void BM_EvaluateFrlq(benchmark::State& state) {
       MakeEvaluator(static_cast<Model>(state.range(0)), implementation, state.range(2) != 0);
   double q = 1000.0;
   for (auto _ : state) {
-    const frlq::DesignEvaluation e = evaluator.Evaluate(frlq::MakePaperWeights(0.02, 0.2, 1.0, q));
+    const frlq::DesignEvaluation e = evaluator.Evaluate(frlq::MakeFirstOrderWeights(0.02, 0.2, 1.0, q));
     benchmark::DoNotOptimize(e.step.peak_value);
     q = q == 1000.0 ? 1000.5 : 1000.0;  // defeat any caching
   }
@@ -92,7 +92,7 @@ BENCHMARK(BM_EvaluatePdNoMargins)->Unit(benchmark::kMicrosecond);
 void BM_SynthesisOnly(benchmark::State& state) {
   const frlq::StateSpace design = RawProblem().DefaultDesignModel();
   for (auto _ : state) {
-    const frlq::FrlqSynthesis s = frlq::SynthesizeFrlq(design, frlq::MakePaperWeights());
+    const frlq::FrlqSynthesis s = frlq::SynthesizeFrlq(design, frlq::MakeFirstOrderWeights(0.02, 0.2, 1.0, 1000.0));
     benchmark::DoNotOptimize(s.K.data());
   }
 }

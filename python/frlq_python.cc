@@ -134,7 +134,7 @@ py::dict SolveRiccati(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const 
 
 FrlqWeights MakeWeights(double alpha_s, double beta_s, double r, double q,
                         double integral_weight) {
-  FrlqWeights w = MakePaperWeights(alpha_s, beta_s, r, q);
+  FrlqWeights w = MakeFirstOrderWeights(alpha_s, beta_s, r, q);
   w.output.integral_weight = integral_weight;
   std::string error;
   if (!w.IsValid(&error)) throw InputError("", "", "", error);

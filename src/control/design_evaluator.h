@@ -2,7 +2,7 @@
 // every tuning run.
 //
 //   DesignEvaluator evaluator(truth, design_model, spec, options);   // precomputes once
-//   DesignEvaluation e = evaluator.Evaluate(MakePaperWeights());     // const, thread-safe
+//   DesignEvaluation e = evaluator.Evaluate(weights);                // const, thread-safe
 //   DesignEvaluation pd = evaluator.EvaluatePd(25.0, 1.0);
 //
 // One evaluation = FRLQ synthesis on the design model, the controller sampled at the servo rate,

@@ -219,7 +219,7 @@ bool FrlqWeights::IsValid(std::string* error) const {
   return true;
 }
 
-FrlqWeights MakePaperWeights(double alpha_s, double beta_s, double r, double q) {
+FrlqWeights MakeFirstOrderWeights(double alpha_s, double beta_s, double r, double q) {
   FrlqWeights weights;
   weights.input.r = r;
   weights.input.sections = {FirstOrderWeightSection{alpha_s, beta_s}};

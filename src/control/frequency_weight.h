@@ -103,8 +103,9 @@ struct FrlqWeights {
   bool IsValid(std::string* error) const;
 };
 
-/// The paper's published weights: W(s) = r (β s + 1)/(α s + 1), q, no integral action.
-FrlqWeights MakePaperWeights(double alpha_s = 0.02, double beta_s = 0.20, double r = 1.0,
-                             double q = 1000.0);
+/// The first-order FRLQ weights of the paper's form: W(s) = r (β s + 1)/(α s + 1) on the input,
+/// q on the output, no integral action. No defaults: published example values are facts of a
+/// problem (configs/, problems/, tests/testing/), not of the library.
+FrlqWeights MakeFirstOrderWeights(double alpha_s, double beta_s, double r, double q);
 
 }  // namespace frlq

@@ -227,21 +227,6 @@ FrlqSynthesis SynthesizeFrlq(const StateSpace& design_model, const FrlqWeights& 
   return result;
 }
 
-StateSpace MakePaperDesignModel(PaperDesignModel variant) {
-  // G(s) = b/(s (s + a)) in states [position, velocity]: x' = v, v' = -a v + b u.
-  const double a = variant == PaperDesignModel::kRounded ? 25.0 : 25.133;
-  const double b = variant == PaperDesignModel::kRounded ? 9.0 : 9.1095;
-  Eigen::MatrixXd A(2, 2), B(2, 1), C(1, 2);
-  A << 0.0, 1.0, 0.0, -a;
-  B << 0.0, b;
-  C << 1.0, 0.0;
-  StateSpace model = MakeStateSpace(A, B, C);
-  model.state_names = {"position_m", "velocity_m_s"};
-  model.input_names = {"command"};
-  model.output_names = {"position_m"};
-  return model;
-}
-
 PaperGains PaperTable2Gains(const FrlqSynthesis& synthesis) {
   if (!synthesis.ok()) {
     throw ContractError("PaperTable2Gains: the synthesis did not succeed (" +

@@ -1,6 +1,6 @@
 // Frequency-reshaped LQ (FRLQ) synthesis (Lee & Rutherford 1999, Section 4, eqs. 3-10).
 //
-//   FrlqSynthesis s = SynthesizeFrlq(MakePaperDesignModel(), MakePaperWeights());
+//   FrlqSynthesis s = SynthesizeFrlq(design_model, MakeFirstOrderWeights(alpha, beta, r, q));
 //   if (!s.ok()) { ... s.message ... }
 //   // u = -K xa = -Kx x - Kz z - Ki ξ;  s.controller is the tracking controller (controller.h).
 //
@@ -64,14 +64,6 @@ struct FrlqSynthesis {
 /// bad weights or Riccati failure (status instead); throws ContractError for invalid options.
 FrlqSynthesis SynthesizeFrlq(const StateSpace& design_model, const FrlqWeights& weights,
                              const FrlqSynthesisOptions& options = {});
-
-/// The design model of Section 4 (eq. 1 in state form), states [position_m, velocity_m_s],
-/// input "command", output "position_m".
-enum class PaperDesignModel {
-  kRounded,   ///< A = [0 1; 0 -25], B = [0; 9] as printed in Section 4
-  kMeasured,  ///< eq. (1): G(s) = 9.1095/(s(s + 25.133))
-};
-StateSpace MakePaperDesignModel(PaperDesignModel variant = PaperDesignModel::kRounded);
 
 /// Gains in the paper's coordinates (eqs. 7 and 9) for a single first-order section, a 2-state
 /// design model and no integral action. The paper inverts the filter,

@@ -12,7 +12,7 @@
 
 namespace frlq {
 
-/// H(s) = K / (s (s + a)): the form of the paper's eq. (1), G(s) = 9.1095 / (s (s + 25.133)).
+/// H(s) = K / (s (s + a)): the rigid-body-with-damping form of a belt axis design model.
 /// Parameters [K, a] (K in output units / (input units s^2), a in rad/s).
 struct IntegratorWithPoleModel {
   std::vector<std::string> ParameterNames() const { return {"K", "a"}; }

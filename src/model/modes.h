@@ -77,8 +77,8 @@ struct LowFrequencyGain {
   LowFrequencyGainStatus status = LowFrequencyGainStatus::kOk;
   int num_zero_poles = 0;
   /// lim_{s->0} s G(s): output units per second per input unit (m/s per V for a belt axis
-  /// carriage with unit amplifier gain). This is the velocity constant K_v; eq. (1) has
-  /// 9.1095/25.133 = 0.36245.
+  /// carriage with unit amplifier gain). This is the velocity constant K_v (b/a for
+  /// G(s) = b/(s(s + a))).
   double velocity_constant = 0.0;
   /// Fit of the low-frequency response to b/(s(s+a)) matching K_v = b/a and the first-order
   /// rolloff of s G(s) at low frequency: a (rad/s) and b (output units /s² per input unit).

@@ -34,7 +34,7 @@ bool Failed(const DesignEvaluation& e) {
 }
 
 FrlqWeights WeightsOf(const EvaluationDesign& d) {
-  return MakePaperWeights(d.alpha_s, d.beta_s, d.r, d.q);
+  return MakeFirstOrderWeights(d.alpha_s, d.beta_s, d.r, d.q);
 }
 
 // The PD baseline on one model: the fixed gains, or the searched ones (tune/pd_search.h: the

@@ -43,7 +43,7 @@ MainJobConfig LoadMainJobConfig(const std::string& path, const std::string& prob
                                  std::to_string(config.tune_configs.size()) + ")");
   }
   const auto read_weights = [](const YamlView& node) {
-    FrlqWeights weights = MakePaperWeights(
+    FrlqWeights weights = MakeFirstOrderWeights(
         node.Required("alpha_s").AsPositiveDouble(), node.Required("beta_s").AsPositiveDouble(),
         node.Required("r").AsPositiveDouble(), node.Required("q").AsPositiveDouble());
     std::string error;

@@ -584,7 +584,7 @@ void AddEvaluateSections(report::HtmlReport& page, const ResultFolder& folder) {
         p.pd.kp_per_m = NumberOr(values, "kp_per_m");
         p.pd.kd_per_m_s = NumberOr(values, "kd_per_m_s");
       } else {
-        p.weights = MakePaperWeights(NumberOr(values, "alpha_s"), NumberOr(values, "beta_s"),
+        p.weights = MakeFirstOrderWeights(NumberOr(values, "alpha_s"), NumberOr(values, "beta_s"),
                                      NumberOr(values, "r"), NumberOr(values, "q"));
       }
       for (const json& k : evaluation.value("gain_K", json::array())) {

@@ -380,17 +380,17 @@ def cases(source):
     tune_case("seed_fraction", sub(r"^  seed: 1", "  seed: 1.5"), match=r"seed")
     tune_case("algorithm_unknown", sub(r"global_algorithm: ISRES", "global_algorithm: MAGIC"),
               match=r"MAGIC")
-    tune_case("constraints_unknown_key", add("constraints:\n  speed_limit: 3\n"),
+    tune_case("constraints_unknown_key", sub(r"^constraints:\n", "constraints:\n  speed_limit: 3\n"),
               match=r"speed_limit")
-    tune_case("constraint_nan", add("constraints:\n  command_limit_v: .nan\n"),
+    tune_case("constraint_nan", sub(r"^constraints:\n", "constraints:\n  command_limit_v: .nan\n"),
               match=r"command_limit_v")
-    tune_case("constraint_negative", add("constraints:\n  command_limit_v: -10\n"),
+    tune_case("constraint_negative", sub(r"^constraints:\n", "constraints:\n  command_limit_v: -10\n"),
               match=r"command_limit_v")
-    tune_case("settling_beyond_horizon", add("constraints:\n  settling_time_s: 5.0\n"),
+    tune_case("settling_beyond_horizon", sub(r"^constraints:\n", "constraints:\n  settling_time_s: 5.0\n"),
               match=r"settling_time_s")
-    tune_case("constraint_text", add("constraints:\n  settling_time_s: soon\n"),
+    tune_case("constraint_text", sub(r"^constraints:\n", "constraints:\n  settling_time_s: soon\n"),
               match=r"settling_time_s")
-    tune_case("constraints_sequence", add("constraints: [settling_time_s]\n"),
+    tune_case("constraints_sequence", sub(r"^constraints:\n(  .*\n)*", "constraints: [settling_time_s]\n"),
               match=r"constraints")
     tune_case("offsets_empty", sub(r"carriage_offset_m: \[.*\]", "carriage_offset_m: []"),
               match=r"carriage_offset_m")

@@ -11,6 +11,7 @@
 #include "control/frlq_synthesis.h"
 #include "control/riccati.h"
 #include "core/input_error.h"
+#include "testing/paper_design.h"
 
 namespace frlq {
 namespace {

@@ -9,6 +9,7 @@
 
 #include "control/frlq_synthesis.h"
 #include "core/input_error.h"
+#include "testing/paper_design.h"
 
 namespace frlq {
 namespace {

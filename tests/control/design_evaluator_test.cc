@@ -15,6 +15,7 @@
 #include "linear/step_metrics.h"
 #include "model/mechanical_network.h"
 #include "testing/iibm.h"
+#include "testing/paper_design.h"
 
 namespace frlq {
 namespace {

@@ -19,6 +19,7 @@
 
 #include "control/problem_settings.h"
 #include "testing/iibm.h"
+#include "testing/paper_design.h"
 
 namespace frlq {
 namespace {

@@ -8,6 +8,7 @@
 #include <complex>
 
 #include "core/input_error.h"
+#include "testing/paper_design.h"
 
 namespace frlq {
 namespace {

@@ -15,6 +15,7 @@
 #include <variant>
 
 #include "core/input_error.h"
+#include "testing/paper_design.h"
 
 namespace frlq {
 namespace {

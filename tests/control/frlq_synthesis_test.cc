@@ -13,6 +13,7 @@
 #include <random>
 
 #include "core/input_error.h"
+#include "testing/paper_design.h"
 
 namespace frlq {
 namespace {

@@ -9,6 +9,7 @@
 #include "control/frlq_synthesis.h"
 #include "linear/simulation.h"
 #include "testing/iibm.h"
+#include "testing/paper_design.h"
 
 namespace frlq {
 namespace {

@@ -14,6 +14,7 @@
 #include "control/augmentation.h"
 #include "control/frlq_synthesis.h"
 #include "control/riccati.h"
+#include "testing/paper_design.h"
 
 namespace frlq {
 namespace {

@@ -29,6 +29,7 @@
 #include "linear/discretization.h"
 #include "model/problem.h"
 #include "testing/iibm.h"
+#include "testing/paper_design.h"
 
 namespace frlq {
 namespace {

@@ -4,7 +4,7 @@ if(TARGET frlq::pipeline)
   frlq_add_area_tests(pipeline)
 
   add_executable(frlq_spec_report_sample spec_report_sample.cc)
-  target_link_libraries(frlq_spec_report_sample PRIVATE frlq::pipeline)
+  target_link_libraries(frlq_spec_report_sample PRIVATE frlq::pipeline frlq::testing)
   frlq_set_warnings(frlq_spec_report_sample)
   set(sample_html ${CMAKE_CURRENT_BINARY_DIR}/spec_report_sample.html)
   add_test(NAME pipeline_spec_report_write COMMAND frlq_spec_report_sample ${sample_html}

@@ -16,6 +16,7 @@
 #include "pipeline/main_job.h"
 #include "tune/tuning_config.h"
 #include "tune/tuning_problem.h"
+#include "testing/paper_design.h"
 
 namespace frlq {
 namespace {

@@ -9,6 +9,7 @@
 #include "identify/frequency_data.h"
 #include "model/problem.h"
 #include "pipeline/spec_report.h"
+#include "testing/paper_design.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

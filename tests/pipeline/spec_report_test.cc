@@ -10,6 +10,7 @@
 #include "control/design_evaluation_json.h"
 #include "control/design_evaluator.h"
 #include "model/problem.h"
+#include "testing/paper_design.h"
 
 namespace frlq {
 namespace {

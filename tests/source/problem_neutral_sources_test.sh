@@ -18,6 +18,8 @@ patterns=(
   '0\.5588|'                  # the IIBM travel
   '36 rad/s|-i'               # the IIBM disturbance frequency
   '20,?000 counts|-i'         # the IIBM encoder scale
+  '25\.133|9\.1095|'           # the paper's eq. (1) design model (tests/testing/paper_design.h)
+  'MakePaper|'                # helpers that build the paper's example (they belong in tests)
 )
 status=0
 for entry in "${patterns[@]}"; do

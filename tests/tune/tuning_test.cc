@@ -12,6 +12,7 @@
 #include "tune/tuning_config.h"
 #include "tune/tuning_problem.h"
 #include "tune/tuning_run.h"
+#include "testing/paper_design.h"
 
 namespace frlq {
 namespace {
