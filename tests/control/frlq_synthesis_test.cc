@@ -33,15 +33,6 @@ nlohmann::json LoadReference() {
   return nlohmann::json::parse(in);
 }
 
-StateSpace DampedDoubleIntegrator(double a, double b) {
-  Eigen::MatrixXd A(2, 2), B(2, 1), C(1, 2);
-  A << 0, 1, 0, -a;
-  B << 0, b;
-  C << 1, 0;
-  StateSpace model = MakeStateSpace(A, B, C);
-  model.state_names = {"position_m", "velocity_m_s"};
-  return model;
-}
 
 // Constant weight W = r: FRLQ reduces to LQR with Q = q C'C, R = r². For b/(s(s+a)):
 //   k1 = sqrt(q)/r,  k2 = (-a + sqrt(a² + 2 b sqrt(q)/r))/b.
@@ -52,7 +43,7 @@ TEST(FrlqSynthesis, ConstantWeightReducesToClosedFormLqr) {
     weights.input.r = r;
     weights.input.sections.clear();
     weights.output.q = q;
-    const FrlqSynthesis s = SynthesizeFrlq(DampedDoubleIntegrator(a, b), weights);
+    const FrlqSynthesis s = SynthesizeFrlq(MakeDampedDoubleIntegrator(a, b), weights);
     ASSERT_TRUE(s.ok()) << s.message;
     const double k1 = std::sqrt(q) / r;
     const double k2 = (-a + std::sqrt(a * a + 2.0 * b * std::sqrt(q) / r)) / b;

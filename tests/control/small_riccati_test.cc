@@ -57,14 +57,7 @@ TEST(SmallRiccatiTest, AgreesWithFullSolverOnRandomFrlqProblems) {
   int taken = 0;
   for (int draw = 0; draw < 30; ++draw) {
     const double a = 5.0 + 50.0 * unit(rng), b = 1.0 + 20.0 * unit(rng);
-    Eigen::MatrixXd A(2, 2), B(2, 1), C(1, 2);
-    A << 0.0, 1.0, 0.0, -a;
-    B << 0.0, b;
-    C << 1.0, 0.0;
-    StateSpace model = MakeStateSpace(A, B, C);
-    model.state_names = {"position_m", "velocity_m_s"};
-    model.input_names = {"command"};
-    model.output_names = {"position_m"};
+    const StateSpace model = MakeDampedDoubleIntegrator(a, b);
     const double alpha = std::pow(10.0, -3.0 + 2.0 * unit(rng));
     const double beta = alpha * (1.5 + 20.0 * unit(rng));
     const double q = std::pow(10.0, 6.0 * unit(rng));

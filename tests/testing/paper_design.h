@@ -19,10 +19,9 @@ enum class PaperDesignModel {
   kMeasured,  ///< eq. (1): G(s) = 9.1095/(s(s + 25.133))
 };
 
-inline StateSpace MakePaperDesignModel(PaperDesignModel variant = PaperDesignModel::kRounded) {
-  // G(s) = b/(s (s + a)) in states [position, velocity]: x' = v, v' = -a v + b u.
-  const double a = variant == PaperDesignModel::kRounded ? 25.0 : 25.133;
-  const double b = variant == PaperDesignModel::kRounded ? 9.0 : 9.1095;
+/// G(s) = b/(s (s + a)) in states [position_m, velocity_m_s]: x' = v, v' = -a v + b u; input
+/// "command", output "position_m". The form of the paper's design model, at any a, b.
+inline StateSpace MakeDampedDoubleIntegrator(double a, double b) {
   Eigen::MatrixXd A(2, 2), B(2, 1), C(1, 2);
   A << 0.0, 1.0, 0.0, -a;
   B << 0.0, b;
@@ -32,6 +31,11 @@ inline StateSpace MakePaperDesignModel(PaperDesignModel variant = PaperDesignMod
   model.input_names = {"command"};
   model.output_names = {"position_m"};
   return model;
+}
+
+inline StateSpace MakePaperDesignModel(PaperDesignModel variant = PaperDesignModel::kRounded) {
+  return variant == PaperDesignModel::kRounded ? MakeDampedDoubleIntegrator(25.0, 9.0)
+                                               : MakeDampedDoubleIntegrator(25.133, 9.1095);
 }
 
 /// The paper's weights, by default its Table 2 values (alpha 0.02 s, beta 0.2 s, r 1, q 1000).
