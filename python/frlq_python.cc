@@ -5,6 +5,7 @@
 //   plant = problem.truth_model({"K_belt": 2e5})        # frlq.StateSpace, A/B/C/D numpy
 //   s = frlq.solve_care(A, B, Q, R)                     # dict: X, K, poles, residual, estimates
 //   e = frlq.evaluate_frlq(problem, frlq.FrlqWeights(alpha_s=0.02, beta_s=0.2, q=1000))
+//   (the weights are required keywords: no problem-neutral default exists)
 //
 // Errors are Python exceptions carrying the C++ messages: bad input (a file, a key, a value)
 // raises frlq.InputError (a ValueError), a broken call contract frlq.ContractError (a
@@ -343,8 +344,14 @@ PYBIND11_MODULE(frlq, m) {
   py::class_<FrlqWeights>(m, "FrlqWeights",
                           "W(s) = r (beta s + 1)/(alpha s + 1) on u, q on y^2, optional "
                           "integral weight (Lee & Rutherford 1999)")
-      .def(py::init(&MakeWeights), py::arg("alpha_s") = 0.02, py::arg("beta_s") = 0.20,
-           py::arg("r") = 1.0, py::arg("q") = 1000.0, py::arg("integral_weight") = 0.0)
+      .def(py::init([](double alpha_s, double beta_s, double q, double r, double integral_weight) {
+             return MakeWeights(alpha_s, beta_s, r, q, integral_weight);
+           }),
+           py::kw_only(), py::arg("alpha_s"), py::arg("beta_s"), py::arg("q"), py::arg("r") = 1.0,
+           py::arg("integral_weight") = 0.0,
+           "alpha_s, beta_s (s) and q are required keywords: they are the problem's design "
+           "choice (the shipped IIBM values are alpha_s=0.02, beta_s=0.2, q=1000 in "
+           "problems/iibm_axis1/); r defaults to 1 and integral_weight to 0 (no integral action).")
       .def_property_readonly("r", [](const FrlqWeights& w) { return w.input.r; })
       .def_property_readonly("q", [](const FrlqWeights& w) { return w.output.q; })
       .def_property_readonly("integral_weight",

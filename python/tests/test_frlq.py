@@ -208,12 +208,16 @@ def test_synthesis_gain_solves_the_riccati_equation():
         assert isinstance(s["controller"], frlq.StateSpace)
         assert s["controller"].B.shape[1] == 3  # [reference, position, velocity]
     with pytest.raises(ValueError):
-        frlq.FrlqWeights(alpha_s=-1.0)
+        frlq.FrlqWeights(alpha_s=-1.0, beta_s=0.2, q=1000.0)
+    # No problem-neutral default exists for the weights: they are required keywords.
+    with pytest.raises(TypeError):
+        frlq.FrlqWeights()
 
 
 def test_evaluation_returns_metrics_and_time_series():
     problem = frlq.load_problem(PROBLEM)
-    e = frlq.evaluate_frlq(problem, frlq.FrlqWeights(), horizon_s=1.0, servo_rate_hz=1000.0)
+    weights = frlq.FrlqWeights(alpha_s=0.02, beta_s=0.2, q=1000.0)  # the paper's Table 2 design
+    e = frlq.evaluate_frlq(problem, weights, horizon_s=1.0, servo_rate_hz=1000.0)
     assert e["status"] in ("spec_met", "spec_not_met")
     assert e["time_s"].shape == e["position_m"].shape == e["command"].shape
     assert e["time_s"].size == 1001

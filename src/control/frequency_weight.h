@@ -17,6 +17,7 @@
 #pragma once
 
 #include <complex>
+#include <limits>
 #include <string>
 #include <variant>
 #include <vector>
@@ -25,18 +26,21 @@
 
 namespace frlq {
 
-/// (β s + 1)/(α s + 1). Defaults are the paper's published weights.
+/// (β s + 1)/(α s + 1). Both time constants must be set: they belong to the problem's time
+/// scale, so there is no problem-neutral default (a default-constructed section is NaN and
+/// IsSectionValid refuses it, naming the field).
 struct FirstOrderWeightSection {
   /// Pole time constant α in s: the weight levels off above 1/α rad/s. Range 0 < α < β.
-  double alpha_s = 0.02;
+  double alpha_s = std::numeric_limits<double>::quiet_NaN();
   /// Zero time constant β in s: the weight starts rising at 1/β rad/s. Range β > α.
-  double beta_s = 0.20;
+  double beta_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// (s² + 2 ζ_n ω s + ω²)/(s² + 2 ζ_d ω s + ω²).
 struct SecondOrderWeightSection {
-  /// Centre frequency ω in rad/s; > 0.
-  double frequency_rad_s = 36.0;
+  /// Centre frequency ω in rad/s; > 0. Must be set (a problem's frequency; NaN by default,
+  /// refused by IsSectionValid).
+  double frequency_rad_s = std::numeric_limits<double>::quiet_NaN();
   /// Numerator damping ζ_n; > 0 (zeros in the open left half-plane: minimum phase).
   double numerator_damping = 0.5;
   /// Denominator damping ζ_d; > 0 (stable poles) and != ζ_n (equal dampings give W_i = 1, which
@@ -66,8 +70,9 @@ StateSpace SectionRealization(const WeightSection& section);
 struct InputWeight {
   /// Scalar multiplier r of eq. (5); > 0. Low-frequency input cost is r² u².
   double r = 1.0;
-  /// Cascade, applied in order. Empty = constant weight r (plain LQR).
-  std::vector<WeightSection> sections = {FirstOrderWeightSection{}};
+  /// Cascade, applied in order. Empty (the default) = constant weight r (plain LQR); the FRLQ
+  /// weight of eq. (5) is one FirstOrderWeightSection (MakeFirstOrderWeights).
+  std::vector<WeightSection> sections;
 
   /// r > 0 and every section valid; messages name "input.r" or "input.sections[i].<field>".
   bool IsValid(std::string* error) const;
@@ -85,8 +90,9 @@ struct InputWeight {
 };
 
 struct OutputWeight {
-  /// Weight q on y² (eq. 4), in (cost units)/m²; > 0. The paper's published weight: 1000.
-  double q = 1000.0;
+  /// Weight q on y² (eq. 4), in (cost units)/(output unit)²; > 0. Default 1 (unit weight, like
+  /// r = 1): only the ratio q/r² matters for the gain, and its value is the problem's choice.
+  double q = 1.0;
   /// Weight q_i on (∫(y - y_ref) dt)², in 1/(m² s²); >= 0. 0 = no integral action.
   double integral_weight = 0.0;
 

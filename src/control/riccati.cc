@@ -944,6 +944,41 @@ struct Assessment {
          theta = 0.0;
 };
 
+// The solution record of an accepted iterate, shared by the double/extended path (SolveCore)
+// and the certified long double path (CertifiedExtendedSolve), so both fill every field alike.
+RiccatiSolution SolutionFrom(const Iterate& it, const Assessment& a, std::string method) {
+  RiccatiSolution s;
+  s.X = it.X;
+  s.K = it.K;
+  s.closed_loop_poles = it.poles;
+  s.residual_norm = it.parts.norm;
+  s.relative_residual = it.parts.relative;
+  s.refinement_steps = it.steps;
+  s.condition_estimate = a.condition;
+  s.forward_error_estimate = a.forward_error;
+  s.gain_error_estimate = a.gain_error;
+  s.gain_error_norm_estimate = a.gain_error_norm;
+  s.inverse_separation = a.theta;
+  s.method = std::move(method);
+  return s;
+}
+
+// X >= 0 within kPsdTolerance relative to ||X|| (the stabilizing solution of an LQ problem with
+// Q >= 0 is positive semidefinite). Returns the extreme eigenvalues for the message.
+struct PsdCheck {
+  bool ok = true;
+  double min_eigenvalue = 0.0, max_abs_eigenvalue = 0.0;
+};
+PsdCheck CheckPositiveSemidefinite(const Eigen::MatrixXd& X) {
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> x_eigen(X, Eigen::EigenvaluesOnly);
+  PsdCheck c;
+  c.min_eigenvalue = x_eigen.eigenvalues().minCoeff();
+  c.max_abs_eigenvalue = x_eigen.eigenvalues().cwiseAbs().maxCoeff();
+  c.ok = !(c.min_eigenvalue <
+           -kPsdTolerance * std::max(c.max_abs_eigenvalue, std::numeric_limits<double>::min()));
+  return c;
+}
+
 Assessment Assess(const Problem& p, const Eigen::VectorXd& d, const Iterate& best) {
   // Computed in the balanced state coordinates x = D x~ (Ac~ = D^-1 Ac D): the Lyapunov/Stein
   // operator commutes with the congruence, Omega~^-1(D C D) = D Omega^-1(C) D, so the results are
@@ -1392,29 +1427,19 @@ bool CertifiedExtendedSolve(const Problem& p, const RiccatiOptions& o, CoreResul
            ", gain error estimate " + Num(gain_error);
     return false;
   }
-  if (!o.allow_indefinite_q) {
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> x_eigen(it.X, Eigen::EigenvaluesOnly);
-    const double x_min = x_eigen.eigenvalues().minCoeff();
-    const double x_max = x_eigen.eigenvalues().cwiseAbs().maxCoeff();
-    if (x_min < -kPsdTolerance * std::max(x_max, std::numeric_limits<double>::min())) {
-      *why = "long double solution: X not positive semidefinite";
-      return false;
-    }
+  if (!o.allow_indefinite_q && !CheckPositiveSemidefinite(it.X).ok) {
+    *why = "long double solution: X not positive semidefinite";
+    return false;
   }
+  Assessment assessment;
+  assessment.condition = std::max(1.0, theta * numerator / x_norm);
+  assessment.forward_error = forward_error;
+  assessment.gain_error = gain_error;
+  assessment.gain_error_norm = gain_error_norm;
+  assessment.theta = theta;
   CoreResult out;
   out.status = RiccatiStatus::kSuccess;
-  out.solution.X = it.X;
-  out.solution.K = it.K;
-  out.solution.closed_loop_poles = it.poles;
-  out.solution.residual_norm = it.parts.norm;
-  out.solution.relative_residual = it.parts.relative;
-  out.solution.refinement_steps = it.steps;
-  out.solution.condition_estimate = std::max(1.0, theta * numerator / x_norm);
-  out.solution.forward_error_estimate = forward_error;
-  out.solution.gain_error_estimate = gain_error;
-  out.solution.gain_error_norm_estimate = gain_error_norm;
-  out.solution.inverse_separation = theta;
-  out.solution.method = "long-double-schur-near-axis";
+  out.solution = SolutionFrom(it, assessment, "long-double-schur-near-axis");
   *result = std::move(out);
   return true;
 }
@@ -1646,27 +1671,14 @@ CoreResult SolveCore(const Problem& p, const RiccatiOptions& o, SchurPrecision p
   const double gain_error = assessment.gain_error;
   const double theta = assessment.theta;
 
-  out.solution.X = best.X;
-  out.solution.K = best.K;
-  out.solution.closed_loop_poles = best.poles;
-  out.solution.residual_norm = best.parts.norm;
-  out.solution.relative_residual = best.parts.relative;
-  out.solution.refinement_steps = best.steps;
-  out.solution.condition_estimate = condition;
-  out.solution.forward_error_estimate = forward_error;
-  out.solution.gain_error_estimate = gain_error;
-  out.solution.gain_error_norm_estimate = assessment.gain_error_norm;
-  out.solution.inverse_separation = theta;
-  out.solution.method = method;
+  out.solution = SolutionFrom(best, assessment, method);
 
   if (!o.allow_indefinite_q) {
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> x_eigen(best.X, Eigen::EigenvaluesOnly);
-    const double x_min = x_eigen.eigenvalues().minCoeff();
-    const double x_max = x_eigen.eigenvalues().cwiseAbs().maxCoeff();
-    if (x_min < -kPsdTolerance * std::max(x_max, std::numeric_limits<double>::min())) {
+    if (const PsdCheck psd = CheckPositiveSemidefinite(best.X); !psd.ok) {
       return fail(RiccatiStatus::kIllConditioned,
                   "numerical failure: X is not positive semidefinite (minimum eigenvalue " +
-                      Num(x_min) + " below -" + Num(kPsdTolerance) + " x ||X|| = " + Num(x_max) +
+                      Num(psd.min_eigenvalue) + " below -" + Num(kPsdTolerance) +
+                      " x ||X|| = " + Num(psd.max_abs_eigenvalue) +
                       "), impossible for the stabilizing solution of an LQ problem");
     }
   }

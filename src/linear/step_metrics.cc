@@ -24,7 +24,8 @@ std::string Text(double value) {
 bool StepMetricsOptions::IsValid(std::string* error) const {
   if (!(std::isfinite(absolute_band) && absolute_band > 0.0)) {
     return Fail(error, "absolute_band = " + Text(absolute_band) +
-                           "; expected a finite positive half-width in output units");
+                           "; expected a finite positive half-width in output units (the spec's settling "
+                           "band; it has no default and must be set)");
   }
   if (!(relative_band > 0.0 && relative_band < 1.0)) {
     return Fail(error, "relative_band = " + Text(relative_band) + "; expected a value in (0, 1)");

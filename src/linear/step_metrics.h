@@ -8,8 +8,8 @@
 // - Settling time is the last time the response is outside the band, i.e. the first time after
 //   which it stays inside until the end of the horizon. If it is outside the band at the last
 //   sample, the status is kNotSettledWithinHorizon and no time is reported.
-// - Two bands: absolute (default 3.175 mm = 1/8 in, a typical axis spec) and relative (2 % of |x_ref|,
-//   MATLAB's stepinfo convention).
+// - Two bands: absolute (the spec's band in output units; it has no problem-neutral default and
+//   must be set) and relative (2 % of |x_ref| by default, MATLAB's stepinfo convention).
 // - Overshoot = max(0, (peak - x_ref)/x_ref) for a positive step (mirrored for a negative one).
 // - Steady-state error = |y(t_end) - x_ref|, the value at the last sample of the horizon.
 // - Rise time = time from 10 % to 90 % of x_ref (first crossings, interpolated).
@@ -22,14 +22,16 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <limits>
 #include <optional>
 #include <string>
 
 namespace frlq {
 
 struct StepMetricsOptions {
-  /// Half-width of the absolute settling band, in output units (m). > 0. Default 1/8 in.
-  double absolute_band = 3.175e-3;
+  /// Half-width of the absolute settling band, in output units (e.g. m). > 0. Must be set: it is
+  /// the spec's band (a fact of the problem), so the default is NaN and IsValid refuses it.
+  double absolute_band = std::numeric_limits<double>::quiet_NaN();
   /// Half-width of the relative band as a fraction of |x_ref|. In (0, 1). Default 2 %.
   double relative_band = 0.02;
   /// Rise-time levels as fractions of x_ref, 0 < low < high < 1.
@@ -142,12 +144,13 @@ class StepMetricsAccumulator {
 };
 
 /// time_s and y have the same length N >= 2 with strictly increasing time; target != 0.
-/// `input` (empty, or N samples) is the command sequence whose max |u| is reported.
+/// `input` (empty, or N samples) is the command sequence whose max |u| is reported. `options`
+/// has no default: its absolute band is the spec's (StepMetricsOptions::absolute_band).
 /// Throws ContractError on inconsistent sizes or invalid options.
 StepMetrics ComputeStepMetrics(const Eigen::Ref<const Eigen::VectorXd>& time_s,
                                const Eigen::Ref<const Eigen::VectorXd>& y, double target,
-                               const Eigen::Ref<const Eigen::VectorXd>& input = Eigen::VectorXd(),
-                               const StepMetricsOptions& options = {});
+                               const Eigen::Ref<const Eigen::VectorXd>& input,
+                               const StepMetricsOptions& options);
 
 /// Peak-to-peak / 2 amplitude of the signal over samples with time >= from_time_s (the
 /// steady-state oscillation amplitude of a disturbance test).

@@ -181,7 +181,7 @@ TEST(FrlqSensitivityTest, AgreesWithCentralDifferencesOfTheSynthesis) {
 TEST(FrlqSensitivityTest, RefusesMismatchedDirections) {
   const FrlqWeights w = MakePaperWeights();
   FrlqWeights d = ZeroWeightDirection(w);
-  d.input.sections = {SecondOrderWeightSection{}};
+  d.input.sections = {MakePeakSection(30.0, 2.0, 0.05)};
   EXPECT_THROW(InputWeightRealizationTangent(w.input, d.input), ContractError);
   d = ZeroWeightDirection(w);
   d.output.integral_weight = 1.0;  // w has no integral action

@@ -24,6 +24,16 @@ Eigen::VectorXd Vec(std::initializer_list<double> values) {
 // Hand-made sequences: every metric follows from a line or two of arithmetic.
 constexpr double kArithmeticTol = 1e-14;
 
+// The absolute band has no default (it is the spec's); these tests use 1/8 in = 3.175 mm, the
+// band of a typical axis spec, and the default 2 % relative band.
+constexpr double kEighthInchBand = 3.175e-3;
+StepMetricsOptions EighthInchBand() {
+  StepMetricsOptions options;
+  options.absolute_band = kEighthInchBand;
+  return options;
+}
+const Eigen::VectorXd kNoInput;
+
 TEST(StepMetricsTest, InterpolatedCrossingsAndOvershootOnHandMadeSequence) {
   const Eigen::VectorXd t = Vec({0, 1, 2, 3, 4, 5});
   const Eigen::VectorXd y = Vec({0, 0.5, 1.2, 0.95, 1.01, 1.0});
@@ -74,7 +84,7 @@ TEST(StepMetricsTest, NeverSettlesIsAnExplicitStatus) {
   const Eigen::VectorXd t = Vec({0, 1, 2, 3});
   // Converges to 0.9 instead of 1: the error 0.1 exceeds both the 3.175 mm absolute band and
   // the 2 % relative band at the last sample.
-  const StepMetrics m = ComputeStepMetrics(t, Vec({0, 0.6, 0.85, 0.9}), 1.0);
+  const StepMetrics m = ComputeStepMetrics(t, Vec({0, 0.6, 0.85, 0.9}), 1.0, kNoInput, EighthInchBand());
   EXPECT_EQ(m.absolute_status, SettlingStatus::kNotSettledWithinHorizon);
   EXPECT_FALSE(m.settling_time_absolute_s.has_value());
   EXPECT_EQ(m.relative_status, SettlingStatus::kNotSettledWithinHorizon);
@@ -83,7 +93,7 @@ TEST(StepMetricsTest, NeverSettlesIsAnExplicitStatus) {
   // 90 % reached exactly at the last sample.
   ASSERT_TRUE(m.rise_time_s.has_value());
   // Never reaching 90 %: no rise time.
-  const StepMetrics slow = ComputeStepMetrics(t, Vec({0, 0.3, 0.5, 0.6}), 1.0);
+  const StepMetrics slow = ComputeStepMetrics(t, Vec({0, 0.3, 0.5, 0.6}), 1.0, kNoInput, EighthInchBand());
   EXPECT_FALSE(slow.rise_time_s.has_value());
   EXPECT_STREQ(ToString(SettlingStatus::kNotSettledWithinHorizon), "not_settled_within_horizon");
   EXPECT_STREQ(ToString(SettlingStatus::kSettled), "settled");
@@ -94,8 +104,8 @@ TEST(StepMetricsTest, NeverSettlesIsAnExplicitStatus) {
 TEST(StepMetricsTest, NegativeStepMirrorsPositiveStep) {
   const Eigen::VectorXd t = Vec({0, 1, 2, 3, 4, 5, 6});
   const Eigen::VectorXd y = Vec({0, -0.1, 0.6, 1.1, 0.97, 1.005, 1.0});
-  const StepMetrics up = ComputeStepMetrics(t, 2.0 * y, 2.0);
-  const StepMetrics down = ComputeStepMetrics(t, -2.0 * y, -2.0);
+  const StepMetrics up = ComputeStepMetrics(t, 2.0 * y, 2.0, kNoInput, EighthInchBand());
+  const StepMetrics down = ComputeStepMetrics(t, -2.0 * y, -2.0, kNoInput, EighthInchBand());
   EXPECT_NEAR(up.overshoot_fraction, 0.1, kArithmeticTol);
   EXPECT_EQ(down.overshoot_fraction, up.overshoot_fraction);
   EXPECT_NEAR(up.undershoot_fraction, 0.1, kArithmeticTol);
@@ -121,7 +131,8 @@ TEST(StepMetricsTest, LightlyDampedSecondOrderMatchesClosedForm) {
       (Eigen::MatrixXd(2, 1) << 0, wn * wn).finished(), (Eigen::MatrixXd(1, 2) << 1, 0).finished());
   const SimulationResult r = SimulateStep(s, 1.0, t_final, T);
   const StepMetrics m =
-      ComputeStepMetrics(r.time_s, r.outputs.row(0).transpose(), 1.0, r.inputs.row(0).transpose());
+      ComputeStepMetrics(r.time_s, r.outputs.row(0).transpose(), 1.0, r.inputs.row(0).transpose(),
+                         EighthInchBand());
   auto y = [&](double t) {
     return 1.0 - std::exp(-zeta * wn * t) *
                      (std::cos(wd * t) + zeta / std::sqrt(1.0 - zeta * zeta) * std::sin(wd * t));
@@ -158,7 +169,7 @@ TEST(StepMetricsTest, LightlyDampedSecondOrderMatchesClosedForm) {
   ASSERT_EQ(m.relative_status, SettlingStatus::kSettled);
   EXPECT_NEAR(*m.settling_time_relative_s, last_exit(0.02), kInterpolatedTimeTol);
   ASSERT_EQ(m.absolute_status, SettlingStatus::kSettled);
-  EXPECT_NEAR(*m.settling_time_absolute_s, last_exit(3.175e-3), kInterpolatedTimeTol);
+  EXPECT_NEAR(*m.settling_time_absolute_s, last_exit(kEighthInchBand), kInterpolatedTimeTol);
   // The envelope estimate 4/(zeta wn) = 1.33 s is only an approximation of the 2 % time.
   EXPECT_NEAR(*m.settling_time_relative_s, 4.0 / (zeta * wn), 0.2);
   EXPECT_EQ(m.peak_input, 1.0);
@@ -181,7 +192,7 @@ TEST(StepMetricsTest, FirstOrderLagClosedFormTimes) {
                                         Eigen::MatrixXd::Constant(1, 1, 1.0));
   const SimulationResult r = SimulateStep(lag, x_ref, 1.0, T);
   const StepMetrics m = ComputeStepMetrics(r.time_s, r.outputs.row(0).transpose(), x_ref,
-                                           r.inputs.row(0).transpose());
+                                           r.inputs.row(0).transpose(), EighthInchBand());
   // Interpolation error of an exponential over T = 1e-4 s: (T^2/8) / tau ~ 2e-8 s.
   constexpr double kInterpolatedTimeTol = 1e-7;
   ASSERT_TRUE(m.rise_time_s.has_value());
@@ -200,26 +211,36 @@ TEST(StepMetricsTest, FirstOrderLagClosedFormTimes) {
 TEST(StepMetricsTest, OptionsValidationAndContract) {
   StepMetricsOptions options;
   std::string error;
+  // The default absolute band is unset (NaN): refused, naming the field.
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_NE(error.find("absolute_band = nan"), std::string::npos) << error;
+  EXPECT_THROW(ComputeStepMetrics(Vec({0, 1}), Vec({0, 1}), 1.0, kNoInput, StepMetricsOptions{}),
+               ContractError);
+  options = EighthInchBand();
   EXPECT_TRUE(options.IsValid(&error)) << error;
   options.absolute_band = 0.0;
   EXPECT_FALSE(options.IsValid(&error));
   EXPECT_NE(error.find("absolute_band = 0"), std::string::npos) << error;
-  options = StepMetricsOptions();
+  options = EighthInchBand();
   options.relative_band = 1.5;
   EXPECT_FALSE(options.IsValid(&error));
   EXPECT_NE(error.find("relative_band = 1.5"), std::string::npos) << error;
-  options = StepMetricsOptions();
+  options = EighthInchBand();
   options.rise_low = 0.9;
   options.rise_high = 0.1;
   EXPECT_FALSE(options.IsValid(&error));
   EXPECT_NE(error.find("rise_low = 0.9"), std::string::npos) << error;
   EXPECT_THROW(ComputeStepMetrics(Vec({0, 1}), Vec({0, 1}), 1.0, Eigen::VectorXd(), options),
                ContractError);
-  EXPECT_THROW(ComputeStepMetrics(Vec({0, 1}), Vec({0, 1}), 0.0), ContractError);
-  EXPECT_THROW(ComputeStepMetrics(Vec({0, 1, 2}), Vec({0, 1}), 1.0), ContractError);
-  EXPECT_THROW(ComputeStepMetrics(Vec({0, 1, 1}), Vec({0, 1, 1}), 1.0), ContractError);
-  EXPECT_THROW(ComputeStepMetrics(Vec({0}), Vec({0}), 1.0), ContractError);
-  EXPECT_THROW(ComputeStepMetrics(Vec({0, 1}), Vec({0, 1}), 1.0, Vec({1, 2, 3})), ContractError);
+  EXPECT_THROW(ComputeStepMetrics(Vec({0, 1}), Vec({0, 1}), 0.0, kNoInput, EighthInchBand()),
+               ContractError);
+  EXPECT_THROW(ComputeStepMetrics(Vec({0, 1, 2}), Vec({0, 1}), 1.0, kNoInput, EighthInchBand()),
+               ContractError);
+  EXPECT_THROW(ComputeStepMetrics(Vec({0, 1, 1}), Vec({0, 1, 1}), 1.0, kNoInput, EighthInchBand()),
+               ContractError);
+  EXPECT_THROW(ComputeStepMetrics(Vec({0}), Vec({0}), 1.0, kNoInput, EighthInchBand()), ContractError);
+  EXPECT_THROW(ComputeStepMetrics(Vec({0, 1}), Vec({0, 1}), 1.0, Vec({1, 2, 3}), EighthInchBand()),
+               ContractError);
 }
 
 TEST(SteadyStateAmplitudeTest, HalfPeakToPeakAfterStartTime) {
@@ -322,7 +343,7 @@ TEST(StepMetricsAccumulatorTest, AgreesExactlyWithArrayReferenceOnRandomResponse
 }
 
 TEST(StepMetricsAccumulatorTest, FinishNeedsTwoSamples) {
-  StepMetricsAccumulator accumulator(1.0, StepMetricsOptions{});
+  StepMetricsAccumulator accumulator(1.0, EighthInchBand());
   accumulator.Add(0.0, 0.5, 0.0);
   EXPECT_THROW(accumulator.Finish(), ContractError);
 }
