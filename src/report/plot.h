@@ -31,7 +31,7 @@ struct Series {
 };
 
 /// Shaded region between a lower and an upper curve over x (a spec envelope, e.g. the settling
-/// band final value +- 3.175 mm from the settling time on). lower/upper have x's length; use
+/// band: the target +- the spec's band from the settling time on). lower/upper have x's length; use
 /// Band::Constant for constant limits over an x interval. Bands longer than
 /// HtmlReportOptions::max_points_per_series are decimated uniformly (lower and upper must share
 /// their x, so the min/max selection of series does not apply; envelopes are smooth).

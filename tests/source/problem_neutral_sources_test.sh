@@ -20,6 +20,8 @@ patterns=(
   '20,?000 counts|-i'         # the IIBM encoder scale
   '25\.133|9\.1095|'           # the paper's eq. (1) design model (tests/testing/paper_design.h)
   'MakePaper|'                # helpers that build the paper's example (they belong in tests)
+  '3\.175|1/8 in|-i'           # the IIBM settling band (a spec value, problems/*/spec.yaml)
+  '\b36\.0\b|'                 # the IIBM disturbance frequency as a default value
 )
 status=0
 for entry in "${patterns[@]}"; do
