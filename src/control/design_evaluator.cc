@@ -14,6 +14,7 @@
 #include "linear/real_eigenvalues.h"
 #include "linear/simulation.h"
 #include "linear/step_metrics.h"
+#include "linear/uniform_step_metrics.h"
 
 namespace frlq {
 namespace {
@@ -214,11 +215,16 @@ DesignEvaluator::DesignEvaluator(const StateSpace& plant, const StateSpace& desi
     // run's spec-yield validation. D = 0 is required above, so the two agree.
     margin_Pp_.resize(margin_grid_.size());
     margin_Pv_.resize(margin_grid_.size());
+    margin_points_.resize(margin_grid_.size());
     for (Eigen::Index i = 0; i < margin_grid_.size(); ++i) {
       const std::array<std::complex<double>, 2> pv =
           margin_plant_.EvaluatePair(margin_grid_[i], 0, 1);
       margin_Pp_[i] = pv[0];
       margin_Pv_[i] = pv[1];
+      // As ControllerFrequencyResponse::Evaluate forms it (so the controller's response at the
+      // point is the same number).
+      margin_points_[i] = sampled ? std::polar(1.0, margin_grid_[i] * sample_time_s_)
+                                  : std::complex<double>(0.0, margin_grid_[i]);
     }
   }
 }
@@ -460,17 +466,12 @@ void DesignEvaluator::Fill(DesignEvaluation& result,
   ws.propagator.Run(F, ws.w0, ws.outputs, N);
   const auto y = ws.propagator.output(0);
   const auto u = ws.propagator.output(1);
-  StepMetricsAccumulator metrics(r, metrics_options_);
-  // Envelope from the last sample before the settling deadline on (see the header).
-  const double envelope_from = spec_.settling_time_s - T;
-  double envelope = 0.0;
-  for (Eigen::Index k = 0; k < N; ++k) {
-    const double t = static_cast<double>(k) * T;
-    metrics.Add(t, y[k], u[k]);
-    if (t > envelope_from) envelope = std::max(envelope, std::abs(y[k] - r));
-  }
-  result.step = metrics.Finish();
-  result.settling_envelope_m = envelope;
+  // One batch pass, bit for bit the StepMetricsAccumulator's metrics (uniform_step_metrics.h);
+  // the envelope from the last sample before the settling deadline on (see the header).
+  const UniformStepMetrics metrics =
+      ComputeUniformStepMetrics(y, u, T, r, metrics_options_, spec_.settling_time_s - T);
+  result.step = metrics.metrics;
+  result.settling_envelope_m = metrics.envelope;
   if (options_.record_time_series) {
     result.time_s.resize(N);
     for (Eigen::Index k = 0; k < N; ++k) result.time_s[k] = static_cast<double>(k) * T;
@@ -515,6 +516,9 @@ void DesignEvaluator::Fill(DesignEvaluation& result,
     const ControllerFrequencyResponse controller_response(controller);
     const PlantControllerLoopGain exact(margin_plant_, controller_response);
     const Eigen::Index G = margin_grid_.size();
+    // The precomputed points are the controller's own when it is sampled at the servo period
+    // (sampled-data) or continuous (continuous mode), i.e. always here; checked, not assumed.
+    const bool same_point = controller.sample_time_s == (sampled ? sample_time_s_ : 0.0);
     std::vector<double>& extra = ws.extra;
     extra = LightlyDampedFrequencies(poles, sampled ? T : 0.0, margin_grid_[0],
                                      margin_grid_[G - 1], options_.margins);
@@ -529,7 +533,8 @@ void DesignEvaluator::Fill(DesignEvaluation& result,
       if (count == 0 || w > ws.omega[count - 1] * (1.0 + 1e-12)) {
         ws.omega[count] = w;
         if (from_grid) {
-          const auto c = controller_response.Evaluate(w);
+          const auto c = same_point ? controller_response.EvaluateAt(margin_points_[i])
+                                    : controller_response.Evaluate(w);
           ws.loop_gain[count] = -(c[0] * margin_Pp_[i] + c[1] * margin_Pv_[i]);
         } else {
           ws.loop_gain[count] = exact(w);

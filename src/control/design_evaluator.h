@@ -60,7 +60,8 @@ struct EvaluationOptions {
   double servo_rate_hz = 1000.0;
   /// How a continuous design is sampled for kSampledData.
   ControllerDiscretization discretization = ControllerDiscretization::kZeroOrderHold;
-  /// Step simulation horizon, s. > 0 and >= 2 samples. Default 1.5 s (3 × the 0.5 s spec).
+  /// Step simulation horizon, s. > 0 and >= 2 samples. Default 1.5 s; a problem sets it from its spec
+  /// (a few times the settling limit, so that "settled" can be confirmed).
   double horizon_s = 1.5;
   /// Sinusoidal disturbance frequency, rad/s. > 0. The problem's disturbance tests set it
   /// (WithProblemSettings, control/problem_settings.h); the default 1 rad/s is a placeholder
@@ -210,6 +211,9 @@ class DesignEvaluator {
   // (margin refinement) and precomputed on the margin grid.
   BlockDiagonalFrequencyResponse margin_plant_;
   Eigen::VectorXd margin_grid_;
+  // The grid's evaluation points e^{jωT} (sampled-data) or jω (continuous): one sincos per
+  // frequency per plant instead of per design.
+  Eigen::VectorXcd margin_points_;
   Eigen::VectorXcd margin_Pp_, margin_Pv_;
   std::complex<double> disturbance_Pp_, disturbance_Pv_, disturbance_Pz_;
   StepMetricsOptions metrics_options_;

@@ -278,28 +278,53 @@ LoopMargins ComputeMarginsRefined(const Eigen::Ref<const Eigen::VectorXd>& omega
   const double tol = options.refine_relative_tolerance;  // in log ω = relative in ω
   LoopMargins margins;
   margins.closed_loop_stability = stability;
-  auto L_at_log = [&](double log_omega) { return exact(std::exp(log_omega)); };
+  // The root and peak searches end on a point they evaluated, and each result is then evaluated
+  // once more at that point: a two-entry memo of the last evaluations saves those calls.
+  struct Memo {
+    double omega = std::numeric_limits<double>::quiet_NaN();
+    std::complex<double> L;
+  };
+  std::array<Memo, 2> memo;
+  auto L_of = [&](double omega) {
+    for (const Memo& m : memo) {
+      if (m.omega == omega) return m.L;
+    }
+    const std::complex<double> L = exact(omega);
+    memo[1] = memo[0];
+    memo[0] = Memo{omega, L};
+    return L;
+  };
+  auto L_at_log = [&](double log_omega) { return L_of(std::exp(log_omega)); };
   auto log_magnitude = [&](double log_omega) { return std::log(std::abs(L_at_log(log_omega))); };
   // Im(L)/|L| = sin(arg L): zero on the real axis, sign as Im L, bounded (well scaled).
   auto normalized_imag = [&](double log_omega) {
     const std::complex<double> L = L_at_log(log_omega);
     return L.imag() / std::abs(L);
   };
-  auto s_abs = [&](double log_omega) { return std::abs(1.0 / (1.0 + L_at_log(log_omega))); };
+  // |S| = 1/|1 + L| and |S - 1/2| = |1 - L| / (2 |1 + L|): no complex division.
+  auto s_abs = [&](double log_omega) { return 1.0 / std::abs(1.0 + L_at_log(log_omega)); };
   auto s_half_abs = [&](double log_omega) {
-    return std::abs(1.0 / (1.0 + L_at_log(log_omega)) - 0.5);
+    const std::complex<double> L = L_at_log(log_omega);
+    return std::abs(1.0 - L) / (2.0 * std::abs(1.0 + L));
   };
 
   for (Eigen::Index k = 0; k + 1 < count; ++k) {
     const std::complex<double> L0 = loop_gain[k], L1 = loop_gain[k + 1];
-    const double a = std::log(omega_rad_s[k]), b = std::log(omega_rad_s[k + 1]);
     const double n0 = std::norm(L0), n1 = std::norm(L1);  // |L|^2: no log per sample
+    // log ω of the interval's ends, only where something is refined (two logs per grid
+    // interval were a tenth of an evaluation with margins).
+    double a = 0.0, b = 0.0;
+    auto bracket = [&] {
+      a = std::log(omega_rad_s[k]);
+      b = std::log(omega_rad_s[k + 1]);
+    };
     if (std::isfinite(n0) && std::isfinite(n1) && n0 > 0.0 && n1 > 0.0 &&
         (n0 > 1.0) != (n1 > 1.0)) {
+      bracket();
       const double x =
           BracketedRoot(log_magnitude, a, b, 0.5 * std::log(n0), 0.5 * std::log(n1), tol);
       const double omega = std::exp(x);
-      const double pm = WrapDegrees(180.0 + std::arg(exact(omega)) * 180.0 / kPi);
+      const double pm = WrapDegrees(180.0 + std::arg(L_of(omega)) * 180.0 / kPi);
       if (!std::isfinite(margins.gain_crossover_rad_s) ||
           std::abs(pm) < std::abs(margins.phase_margin_deg)) {
         margins.phase_margin_deg = pm;
@@ -313,11 +338,12 @@ LoopMargins ComputeMarginsRefined(const Eigen::Ref<const Eigen::VectorXd>& omega
                           (i1 == 0.0 || (i0 != 0.0 && (i0 > 0.0) != (i1 > 0.0)) ||
                            (k == 0 && i0 == 0.0));
     if (crossing && (L0.real() < 0.0 || L1.real() < 0.0)) {
+      bracket();
       const double x = i1 == 0.0   ? b
                        : i0 == 0.0 ? a
                                    : BracketedRoot(normalized_imag, a, b, i0 / std::abs(L0),
                                                    i1 / std::abs(L1), tol);
-      const std::complex<double> L = exact(std::exp(x));
+      const std::complex<double> L = L_of(std::exp(x));
       if (L.real() < 0.0) {
         const double factor = 1.0 / std::abs(L);
         const double omega = std::exp(x);

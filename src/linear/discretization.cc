@@ -44,51 +44,97 @@ constexpr double kTheta13 = 5.371920351148152e0;
 
 // r_m(A) = (V - U)^{-1} (V + U), U the odd and V the even part of the numerator polynomial,
 // for m in {3, 5, 7, 9}: powers A^2, A^4, ... are formed explicitly.
-template <std::size_t N>
-Eigen::MatrixXd PadeLowDegree(const Eigen::MatrixXd& A, const std::array<double, N>& b) {
+// Templated on the matrix type: Eigen::MatrixXd, or a fixed-size square matrix into which a
+// smaller one is zero-padded (see MatrixExponential).
+
+// A B: for fixed sizes the coefficient-based unrolled kernel (operator* would take the general
+// GEMM path with its blocking setup, which for 16 x 16 costs about as much as the arithmetic).
+template <typename Left, typename Right>
+auto Multiply(const Left& A, const Right& B) {
+  using Result = typename Left::PlainObject;
+  if constexpr (Result::RowsAtCompileTime != Eigen::Dynamic) {
+    return Result(A.lazyProduct(B));
+  } else {
+    return Result(A * B);
+  }
+}
+template <typename Matrix, std::size_t N>
+Matrix PadeLowDegree(const Matrix& A, const std::array<double, N>& b) {
   const Eigen::Index n = A.rows();
-  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
-  const Eigen::MatrixXd A2 = A * A;
-  Eigen::MatrixXd power = I;  // A^(2j)
-  Eigen::MatrixXd odd = Eigen::MatrixXd::Zero(n, n);
-  Eigen::MatrixXd V = Eigen::MatrixXd::Zero(n, n);
+  const Matrix I = Matrix::Identity(n, n);
+  const Matrix A2 = Multiply(A, A);
+  Matrix power = I;  // A^(2j)
+  Matrix odd = Matrix::Zero(n, n);
+  Matrix V = Matrix::Zero(n, n);
   for (std::size_t j = 0; 2 * j + 1 < N; ++j) {
     V += b[2 * j] * power;
     odd += b[2 * j + 1] * power;
-    power = power * A2;
+    power = Multiply(power, A2);
   }
-  const Eigen::MatrixXd U = A * odd;
+  const Matrix U = Multiply(A, odd);
   return (V - U).partialPivLu().solve(V + U);
 }
 
 // Degree 13 with Higham's grouping, which needs only six matrix products.
-Eigen::MatrixXd Pade13(const Eigen::MatrixXd& A) {
+template <typename Matrix>
+Matrix Pade13(const Matrix& A) {
   const auto& b = kPade13;
   const Eigen::Index n = A.rows();
-  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
-  const Eigen::MatrixXd A2 = A * A;
-  const Eigen::MatrixXd A4 = A2 * A2;
-  const Eigen::MatrixXd A6 = A4 * A2;
-  const Eigen::MatrixXd U = A * (A6 * (b[13] * A6 + b[11] * A4 + b[9] * A2) + b[7] * A6 +
-                                 b[5] * A4 + b[3] * A2 + b[1] * I);
-  const Eigen::MatrixXd V =
-      A6 * (b[12] * A6 + b[10] * A4 + b[8] * A2) + b[6] * A6 + b[4] * A4 + b[2] * A2 + b[0] * I;
+  const Matrix I = Matrix::Identity(n, n);
+  const Matrix A2 = Multiply(A, A);
+  const Matrix A4 = Multiply(A2, A2);
+  const Matrix A6 = Multiply(A4, A2);
+  const Matrix U = Multiply(A, Matrix(Multiply(A6, Matrix(b[13] * A6 + b[11] * A4 + b[9] * A2)) +
+                                      b[7] * A6 + b[5] * A4 + b[3] * A2 + b[1] * I));
+  const Matrix V = Multiply(A6, Matrix(b[12] * A6 + b[10] * A4 + b[8] * A2)) + b[6] * A6 +
+                   b[4] * A4 + b[2] * A2 + b[0] * I;
   return (V - U).partialPivLu().solve(V + U);
 }
 
-double OneNorm(const Eigen::MatrixXd& M) { return M.cwiseAbs().colwise().sum().maxCoeff(); }
+template <typename Matrix>
+double OneNorm(const Matrix& M) {
+  return M.cwiseAbs().colwise().sum().maxCoeff();
+}
 
 // Scaling and squaring (Higham 2005, Algorithm 2.3) on an already balanced matrix.
-Eigen::MatrixXd ExpmScalingSquaring(const Eigen::MatrixXd& A) {
+template <typename Matrix>
+Matrix ExpmScalingSquaring(const Matrix& A) {
   const double norm = OneNorm(A);
   if (norm <= kTheta3) return PadeLowDegree(A, kPade3);
   if (norm <= kTheta5) return PadeLowDegree(A, kPade5);
   if (norm <= kTheta7) return PadeLowDegree(A, kPade7);
   if (norm <= kTheta9) return PadeLowDegree(A, kPade9);
   const int s = std::max(0, static_cast<int>(std::ceil(std::log2(norm / kTheta13))));
-  Eigen::MatrixXd R = Pade13(std::ldexp(1.0, -s) * A);
-  for (int i = 0; i < s; ++i) R = R * R;
+  Matrix R = Pade13(Matrix(std::ldexp(1.0, -s) * A));
+  for (int i = 0; i < s; ++i) {
+    const Matrix squared = Multiply(R, R);
+    R = squared;
+  }
   return R;
+}
+
+// Zero padding to the fixed size P is exact: with A = [A11 0; 0 0], every power and Pade
+// polynomial keeps the block structure, the padded block of V - U is b_0 I (never a pivot for
+// the first n columns, whose padded rows are zero), and the squarings keep it at I; the 1-norm,
+// hence the degree and the number of squarings, is that of A11. The fixed-size products avoid
+// every heap allocation (the continuous-controller evaluation takes one 15-square exponential
+// per design).
+template <int P>
+Eigen::MatrixXd ExpmPadded(const Eigen::MatrixXd& A) {
+  using Fixed = Eigen::Matrix<double, P, P>;
+  const Eigen::Index n = A.rows();
+  Fixed padded = Fixed::Zero();
+  padded.topLeftCorner(n, n) = A;
+  const Fixed E = ExpmScalingSquaring(padded);
+  return E.topLeftCorner(n, n);
+}
+
+Eigen::MatrixXd ExpmDispatch(const Eigen::MatrixXd& A) {
+  const Eigen::Index n = A.rows();
+  if (n <= 4) return ExpmPadded<4>(A);
+  if (n <= 8) return ExpmPadded<8>(A);
+  if (n <= 16) return ExpmPadded<16>(A);
+  return ExpmScalingSquaring(A);
 }
 
 void RequireContinuousAndPeriod(const StateSpace& continuous, double sample_time_s,
@@ -127,10 +173,10 @@ Eigen::MatrixXd MatrixExponential(const Eigen::Ref<const Eigen::MatrixXd>& M) {
   const Eigen::MatrixXd A = M;
   const BalancedMatrix balanced = BalanceMatrix(A);
   if (OneNorm(balanced.balanced) < OneNorm(A)) {
-    const Eigen::MatrixXd E = ExpmScalingSquaring(balanced.balanced);
+    const Eigen::MatrixXd E = ExpmDispatch(balanced.balanced);
     return balanced.scaling.asDiagonal() * E * balanced.scaling.cwiseInverse().asDiagonal();
   }
-  return ExpmScalingSquaring(A);
+  return ExpmDispatch(A);
 }
 
 // For piecewise-constant u on [kT, (k+1)T): x((k+1)T) = e^{AT} x(kT) + (int_0^T e^{As} ds) B u.

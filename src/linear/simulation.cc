@@ -173,13 +173,16 @@ void AutonomousOutputPropagator::RunFixed(const Eigen::Ref<const Eigen::MatrixXd
   right_.resize(M, B);
   Eigen::Map<Vector>(right_.col(0).data()).setZero();
   right_.col(0).head(m) = w0;
+  // lazyProduct: the coefficient-based, fully unrolled kernels for these fixed sizes (the
+  // default operator* dispatches 16-square products to the general GEMV/GEMM paths, whose
+  // per-call setup cost more than the arithmetic: 6 % of an evaluation in gemv alone).
   for (Eigen::Index b = 1; b < B; ++b) {
     Eigen::Map<Vector>(right_.col(b).data()).noalias() =
-        phi * Eigen::Map<const Vector>(right_.col(b - 1).data());
+        phi.lazyProduct(Eigen::Map<const Vector>(right_.col(b - 1).data()));
   }
   Square power = phi;
   for (Eigen::Index b = 1; b < B; b *= 2) {
-    const Square squared = power * power;
+    const Square squared = power.lazyProduct(power);
     power = squared;
   }
   // left_ column a·P + i = (C_i Phi^{aB})^T, so each update is a fixed-size mat-vec.
@@ -193,7 +196,7 @@ void AutonomousOutputPropagator::RunFixed(const Eigen::Ref<const Eigen::MatrixXd
   for (Eigen::Index a = 1; a < blocks; ++a) {
     for (Eigen::Index i = 0; i < P; ++i) {
       Eigen::Map<Vector>(left_.col(a * P + i).data()).noalias() =
-          power_t * Eigen::Map<const Vector>(left_.col((a - 1) * P + i).data());
+          power_t.lazyProduct(Eigen::Map<const Vector>(left_.col((a - 1) * P + i).data()));
     }
   }
   // outputs_(aB + b, i) = right_(:, b) · left_(:, aP + i): one (B × M)(M × blocks·P) product,

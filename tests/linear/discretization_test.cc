@@ -95,6 +95,31 @@ TEST(MatrixExponentialTest, InverseAndDeterminantProperties) {
   EXPECT_NEAR(std::log(E.determinant()), M.trace(), 1e-11);
 }
 
+// Property: sizes up to 16 run a zero-padded fixed-size kernel; the dynamic kernel (sizes > 16)
+// is the reference. A block-diagonal [M 0; 0 0] of size 17 takes the dynamic path with the same
+// 1-norm (same Pade degree and squarings) and the same balancing of M, so its top-left block
+// must agree with the fixed-size result to rounding. 60 seeded draws, sizes 1..16, norms from
+// 1e-3 to ~50 (all Pade degrees, with squarings), some badly scaled (balancing active).
+TEST(MatrixExponentialTest, FixedSizeKernelAgreesWithTheDynamicOne) {
+  std::srand(20261218);
+  constexpr double kRoundingTol = 1e-13;  // normwise, relative; both backward stable to ~eps
+  for (int draw = 0; draw < 60; ++draw) {
+    const Eigen::Index n = 1 + draw % 16;
+    const double scale = std::pow(10.0, -3.0 + 4.7 * (std::rand() / static_cast<double>(RAND_MAX)));
+    Eigen::MatrixXd M = scale * Eigen::MatrixXd::Random(n, n) / static_cast<double>(n);
+    if (draw % 5 == 0) {  // badly scaled: D M D^-1 with D spanning 1e-3..1e3
+      Eigen::VectorXd d(n);
+      for (Eigen::Index i = 0; i < n; ++i) d[i] = std::pow(10.0, -3.0 + 6.0 * i / std::max<Eigen::Index>(1, n - 1));
+      M = d.asDiagonal() * M * d.cwiseInverse().asDiagonal();
+    }
+    Eigen::MatrixXd padded = Eigen::MatrixXd::Zero(17, 17);
+    padded.topLeftCorner(n, n) = M;
+    const Eigen::MatrixXd fixed = MatrixExponential(M);
+    const Eigen::MatrixXd dynamic = MatrixExponential(padded).topLeftCorner(n, n);
+    EXPECT_LT(RelativeOneNormError(fixed, dynamic), kRoundingTol) << "draw " << draw << ", n " << n;
+  }
+}
+
 // Reference values from scipy.linalg.expm (tests/data/linear/README.md): norms from 0.01 to ~60
 // (covering Pade degrees 3, 5, 7, 9, 13 with squarings), a strongly non-normal matrix, a
 // badly scaled D M D^{-1} (entries 1e-10..1e10) and the stiff chain's ZOH generator (norm 1e10).
