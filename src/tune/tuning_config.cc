@@ -146,13 +146,16 @@ void ReadOptimizer(const YamlView& node, TuningConfig& config) {
     if (!nl.IsValid(&error)) n->Fail("valid NLopt options (" + error + ")");
   }
   if (auto i = node.Optional("ipopt")) {
-    i->CheckKeys({"tol", "acceptable_tol", "acceptable_iter", "max_iter", "mu_strategy"});
+    i->CheckKeys({"tol", "acceptable_tol", "acceptable_iter", "max_iter", "mu_strategy",
+                  "limited_memory_max_history"});
     IpoptOptions& ip = config.ipopt;
     ip.tol = i->GetDouble("tol", ip.tol);
     ip.acceptable_tol = i->GetDouble("acceptable_tol", ip.acceptable_tol);
     ip.acceptable_iter = i->GetInt("acceptable_iter", ip.acceptable_iter);
     ip.max_iter = i->GetInt("max_iter", ip.max_iter);
     ip.mu_strategy = i->GetString("mu_strategy", ip.mu_strategy);
+    ip.limited_memory_max_history =
+        i->GetInt("limited_memory_max_history", ip.limited_memory_max_history);
     if (!ip.IsValid(&error)) i->Fail("valid Ipopt options (" + error + ")");
   }
 }

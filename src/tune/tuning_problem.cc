@@ -285,8 +285,8 @@ TuningProblem::TuningProblem(const TuningConfig& config, const std::vector<Truth
   // Objective reference: the worst-case metric at the initial design (1 when that is not finite).
   double worst = 0.0;
   const Eigen::VectorXd x0 = config_.design.initial_point();
-  for (const auto& evaluator : evaluators_) {
-    worst = std::max(worst, ObjectiveMetric(EvaluateOn(*evaluator, x0)));
+  for (const DesignEvaluation& e : EvaluateOnEveryModel(x0)) {
+    worst = std::max(worst, ObjectiveMetric(e));
   }
   objective_reference_ = std::isfinite(worst) && worst > 0.0 ? worst : 1.0;
 
@@ -332,6 +332,37 @@ DesignEvaluation TuningProblem::EvaluateOn(
     return evaluator.EvaluatePd(gains.kp_per_m, gains.kd_per_m_s);
   }
   return evaluator.Evaluate(config_.design.ToWeights(design_x));
+}
+
+std::vector<DesignEvaluation> TuningProblem::EvaluateOnEveryModel(
+    const Eigen::Ref<const Eigen::VectorXd>& design_x) const {
+  std::vector<DesignEvaluation> out;
+  out.reserve(evaluators_.size());
+  if (config_.design.controller() == ControllerKind::kPd || evaluators_.size() == 1) {
+    for (const auto& evaluator : evaluators_) out.push_back(EvaluateOn(*evaluator, design_x));
+    return out;
+  }
+  // The FRLQ controller is synthesized on the design model, whatever the truth model: once per
+  // design instead of once per truth model (the synthesis was about 9 % of a 9-model run). The
+  // rest is DesignEvaluator::Evaluate's own sequence, so the evaluations are the same bits
+  // (tuning_problem_test checks it against Evaluate on every model).
+  const FrlqWeights weights = config_.design.ToWeights(design_x);
+  const FrlqSynthesis synthesis =
+      SynthesizeFrlq(design_model_, weights, evaluators_.front()->options().synthesis);
+  for (const auto& evaluator : evaluators_) {
+    DesignEvaluation e;
+    if (synthesis.ok()) {
+      e = evaluator->EvaluateController(synthesis.controller, "frlq");
+      e.K = synthesis.K;
+    } else {
+      e.controller_kind = "frlq";
+      e.status = EvaluationStatus::kSynthesisFailed;
+      e.message = std::string(ToString(synthesis.status)) + ": " + synthesis.message;
+    }
+    e.weights = weights;
+    out.push_back(std::move(e));
+  }
+  return out;
 }
 
 double TuningProblem::ObjectiveMetric(const DesignEvaluation& e) const {
@@ -381,17 +412,28 @@ int TuningProblem::NumWindows(int begin) const {
 }
 
 int TuningProblem::ArgMaxSample(const Eigen::VectorXd& v, int begin, int end, double sign) const {
+  const WindowExtremes x = ArgExtremeSamples(v, begin, end);
+  return sign > 0.0 ? x.high : x.low;
+}
+
+TuningProblem::WindowExtremes TuningProblem::ArgExtremeSamples(const Eigen::VectorXd& v,
+                                                               int begin, int end) const {
+  // Both extremes in one pass over the window (the rows come in upper/lower pairs), the first
+  // sample on ties for each, as ArgMaxSample defines them. The clamp of SeriesIndex only applies
+  // to the last constraint sample, so the loop runs on raw strided pointers up to there.
   const Eigen::Index n = v.size();
-  int best = begin;
-  double best_value = sign * v[SeriesIndex(begin, n)];
-  for (int k = begin + 1; k < end; ++k) {
-    const double value = sign * v[SeriesIndex(k, n)];
-    if (value > best_value) {
-      best_value = value;
-      best = k;
-    }
-  }
-  return best;
+  WindowExtremes out{begin, begin};
+  const double* data = v.data();
+  double high = data[SeriesIndex(begin, n)], low = high;
+  const auto visit = [&](int k, double value) {
+    if (value > high) high = value, out.high = k;
+    if (value < low) low = value, out.low = k;
+  };
+  const Eigen::Index stride = sample_stride_;
+  int k = begin + 1;
+  for (; k < end && static_cast<Eigen::Index>(k) * stride < n; ++k) visit(k, data[k * stride]);
+  for (; k < end; ++k) visit(k, data[n - 1]);
+  return out;
 }
 
 void TuningProblem::AppendConstraints(const DesignEvaluation& e, Eigen::VectorXd& g,
@@ -430,18 +472,18 @@ void TuningProblem::AppendConstraints(const DesignEvaluation& e, Eigen::VectorXd
       g[row++] = y / ((1.0 + c.overshoot_fraction_max) * x_ref) - upper;
     }
     for (int a = first_settled_sample_; a < num_sampled_; a += w) {
-      const int b = std::min(a + w, num_sampled_);
-      const double high = at(e.position_m, ArgMaxSample(e.position_m, a, b, 1.0)) - x_ref;
-      const double low = at(e.position_m, ArgMaxSample(e.position_m, a, b, -1.0)) - x_ref;
+      const WindowExtremes k = ArgExtremeSamples(e.position_m, a, std::min(a + w, num_sampled_));
+      const double high = at(e.position_m, k.high) - x_ref;
+      const double low = at(e.position_m, k.low) - x_ref;
       g[row++] = high / c.settling_band_m - upper;
       g[row++] = -low / c.settling_band_m - upper;
     }
     g[row++] = std::abs(e.position_m[n - 1] - x_ref) / c.steady_state_error_max_m - upper;
     if (c.command_limit) {
       for (int a = 0; a < num_sampled_; a += w) {
-        const int b = std::min(a + w, num_sampled_);
-        const double high = at(e.command, ArgMaxSample(e.command, a, b, 1.0));
-        const double low = at(e.command, ArgMaxSample(e.command, a, b, -1.0));
+        const WindowExtremes k = ArgExtremeSamples(e.command, a, std::min(a + w, num_sampled_));
+        const double high = at(e.command, k.high);
+        const double low = at(e.command, k.low);
         g[row++] = high / *c.command_limit - upper;
         g[row++] = -low / *c.command_limit - upper;
       }
@@ -465,8 +507,7 @@ ProblemEvaluation TuningProblem::EvaluateDesign(const Eigen::Ref<const Eigen::Ve
   out.constraints.resize(num_design_constraints());
   int row = 0;
   out.objective = 0.0;
-  for (const auto& evaluator : evaluators_) {
-    const DesignEvaluation e = EvaluateOn(*evaluator, design_x);
+  for (const DesignEvaluation& e : EvaluateOnEveryModel(design_x)) {
     out.objective = std::max(out.objective, ObjectiveMetric(e) / objective_reference_);
     AppendConstraints(e, out.constraints, row);
   }
@@ -480,8 +521,9 @@ ProblemEvaluation TuningProblem::Evaluate(const Eigen::VectorXd& x) {
   int row = 0;
   double worst = 0.0;
   std::vector<double> relative(evaluators_.size());
+  const std::vector<DesignEvaluation> evaluations = EvaluateOnEveryModel(design_x);
   for (std::size_t i = 0; i < evaluators_.size(); ++i) {
-    const DesignEvaluation e = EvaluateOn(*evaluators_[i], design_x);
+    const DesignEvaluation& e = evaluations[i];
     relative[i] = ObjectiveMetric(e) / objective_reference_;
     worst = std::max(worst, relative[i]);
     AppendConstraints(e, out.constraints, row);
@@ -669,16 +711,22 @@ void TuningProblem::AppendConstraintGradients(const DesignSensitivity& s, Eigen:
     for (int a = 0; a < num_sampled_; a += w) {
       set(s.d_position.row(index(e.position_m, a, 1.0)) * overshoot_scale);
     }
+    const auto extremes = [&](const Eigen::VectorXd& v, int a) {
+      const WindowExtremes k = ArgExtremeSamples(v, a, std::min(a + w, num_sampled_));
+      return std::pair<Eigen::Index, Eigen::Index>(SeriesIndex(k.high, n), SeriesIndex(k.low, n));
+    };
     for (int a = first_settled_sample_; a < num_sampled_; a += w) {
-      set(s.d_position.row(index(e.position_m, a, 1.0)) / c.settling_band_m);
-      set(s.d_position.row(index(e.position_m, a, -1.0)) / -c.settling_band_m);
+      const auto [high, low] = extremes(e.position_m, a);
+      set(s.d_position.row(high) / c.settling_band_m);
+      set(s.d_position.row(low) / -c.settling_band_m);
     }
     set(s.d_position.row(n - 1) *
         (sign(e.position_m[n - 1] - x_ref) / c.steady_state_error_max_m));
     if (c.command_limit) {
       for (int a = 0; a < num_sampled_; a += w) {
-        set(s.d_command.row(index(e.command, a, 1.0)) / *c.command_limit);
-        set(s.d_command.row(index(e.command, a, -1.0)) / -*c.command_limit);
+        const auto [high, low] = extremes(e.command, a);
+        set(s.d_command.row(high) / *c.command_limit);
+        set(s.d_command.row(low) / -*c.command_limit);
       }
     }
   }

@@ -114,6 +114,12 @@ class TuningProblem final : public OptimizationProblem {
   /// Full evaluations of the design at optimizer point x on every truth model (with time
   /// series, poles and margins, for the results and reports).
   std::vector<DesignEvaluation> EvaluateInDetail(const Eigen::VectorXd& x) const;
+  /// The fast evaluations (no time series unless the formulation needs them) of design_x
+  /// (size design().num_free()) on every truth model, in order: the ones Evaluate() reads. The
+  /// FRLQ controller is synthesized once for all models (it depends on the design model only);
+  /// the values equal DesignEvaluator::Evaluate's on each model.
+  std::vector<DesignEvaluation> EvaluateOnEveryModel(
+      const Eigen::Ref<const Eigen::VectorXd>& design_x) const;
   /// The design part of x (drops the epigraph variable).
   Eigen::VectorXd DesignPart(const Eigen::VectorXd& x) const;
   /// Objective metric of one evaluation in its physical unit (s, m, command units, m² s);
@@ -135,6 +141,11 @@ class TuningProblem final : public OptimizationProblem {
   // The constraint sample in window [begin, end) with the largest sign * v at it (the first on
   // ties); v is a simulated series (position or command).
   int ArgMaxSample(const Eigen::VectorXd& v, int begin, int end, double sign) const;
+  // ArgMaxSample for sign +1 (high) and -1 (low) in one pass.
+  struct WindowExtremes {
+    int high, low;
+  };
+  WindowExtremes ArgExtremeSamples(const Eigen::VectorXd& v, int begin, int end) const;
   Eigen::Index SeriesIndex(int k, Eigen::Index n) const {
     return std::min<Eigen::Index>(static_cast<Eigen::Index>(k) * sample_stride_, n - 1);
   }

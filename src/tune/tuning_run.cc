@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "control/controller.h"
@@ -71,32 +72,40 @@ RobustnessValidation ValidateOnIdentifiedUncertainty(const TuningConfig& config,
   v.not_sampled = LoadIdentifiedUncertainty(config.models.identification_file, config.path,
                                             "models.from_identification.file")
                       .unsampled_names();
-  // The verdict of `frlq evaluate` (the spec, margins included), without time series. In two
-  // passes, because an evaluator with margins costs about 4 ms to build (the plant's response
-  // over the margin grid), 30 times its evaluation, and each plant is evaluated once: first
-  // without margins, which decides every plant that fails a step item (a plant failing one is
-  // not met whatever its margins; the step metrics and the objective do not depend on them),
-  // then with margins only for the plants whose step items all pass.
-  EvaluationOptions step_options = MakeEvaluationOptions(config, spec);
-  step_options.compute_margins = false;  // (on by default, and whenever the spec has minima)
-  EvaluationOptions options = step_options;
+  // The verdict of `frlq evaluate` (the spec, margins included), without time series, in one
+  // evaluation per plant. (Until 2026-12-18 in two passes, margins only for the plants whose
+  // step items passed, because an evaluator with margins then cost ~4 ms to build. Since the
+  // margin grid comes from the block-diagonal form that is far less, and with a robust design
+  // nearly every plant passes the step items, so the second pass built a second evaluator for
+  // almost every plant: on the backed-off robust config, 600 of 600 plants, the stage took
+  // 0.21 s in two passes at load 5 and takes 0.12 s in one at load 3; on a design that fails
+  // most plants the two passes were cheaper.) The FRLQ controller does not depend on the plant:
+  // it is synthesized once, as in TuningProblem::EvaluateOnEveryModel.
+  EvaluationOptions options = MakeEvaluationOptions(config, spec);
   options.compute_margins = true;
+  options.record_time_series = false;
+  options.record_poles = false;
   const Eigen::VectorXd design_x = tuning.DesignPart(x);
+  const bool pd = config.design.controller() == ControllerKind::kPd;
+  std::optional<FrlqSynthesis> synthesis;
+  if (!pd) {
+    synthesis = SynthesizeFrlq(design_model, config.design.ToWeights(design_x), options.synthesis);
+  }
   const auto evaluate = [&](const DesignEvaluator& evaluator) {
-    return config.design.controller() == ControllerKind::kPd
-               ? evaluator.EvaluatePd(config.design.ToPdGains(design_x).kp_per_m,
-                                      config.design.ToPdGains(design_x).kd_per_m_s)
-               : evaluator.Evaluate(config.design.ToWeights(design_x));
+    if (pd) {
+      const PdGains gains = config.design.ToPdGains(design_x);
+      return evaluator.EvaluatePd(gains.kp_per_m, gains.kd_per_m_s);
+    }
+    if (!synthesis->ok()) return evaluator.Evaluate(config.design.ToWeights(design_x));
+    DesignEvaluation e = evaluator.EvaluateController(synthesis->controller, "frlq");
+    e.K = synthesis->K;
+    e.weights = config.design.ToWeights(design_x);
+    return e;
   };
   for (const TruthModel& m : BuildValidationModels(config)) {
-    const DesignEvaluation e = evaluate(DesignEvaluator(m.plant, design_model, spec, step_options));
-    const SpecCheck& c = e.spec;
-    const bool step_items_met = e.evaluated() && c.settled_in_time && c.overshoot_ok &&
-                                c.steady_state_ok && c.command_limit_ok;
+    const DesignEvaluation e = evaluate(DesignEvaluator(m.plant, design_model, spec, options));
     ++v.plants;
-    if (step_items_met && evaluate(DesignEvaluator(m.plant, design_model, spec, options)).ok()) {
-      ++v.spec_met;
-    }
+    if (e.ok()) ++v.spec_met;
     const double settling = e.evaluated() && e.step.settling_time_absolute_s
                                 ? *e.step.settling_time_absolute_s
                                 : std::numeric_limits<double>::infinity();

@@ -244,6 +244,32 @@ TEST(TuningConfigTest, ConstraintWindowDefaultsByBackendAndRejectsBadValues) {
   }
 }
 
+// optimizer.ipopt.limited_memory_max_history (issue 10 item 7): read into IpoptOptions, Ipopt's
+// 6 without it, and a negative or non-integer value refused naming the key.
+TEST(TuningConfigTest, IpoptLimitedMemoryHistoryIsReadAndBadValuesNameTheKey) {
+  const auto with_ipopt = [](const std::string& ipopt) {
+    std::string text = Config("");
+    text.replace(text.find("optimizer: {backend: nlopt, seed: 1}"), 36,
+                 "optimizer: {backend: ipopt, seed: 1, ipopt: {" + ipopt + "}}");
+    return text;
+  };
+  EXPECT_EQ(LoadTuningConfigString(with_ipopt("tol: 1.0e-6"), "d.yaml").ipopt
+                .limited_memory_max_history,
+            IpoptOptions{}.limited_memory_max_history);
+  EXPECT_EQ(LoadTuningConfigString(with_ipopt("limited_memory_max_history: 3"), "h.yaml").ipopt
+                .limited_memory_max_history,
+            3);
+  for (const std::string bad : {"-1", "2.5", "many"}) {
+    try {
+      LoadTuningConfigString(with_ipopt("limited_memory_max_history: " + bad), "t.yaml");
+      ADD_FAILURE() << "accepted limited_memory_max_history " << bad;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("limited_memory_max_history"), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 // The verification section (issue 10 item 5): defaults, the named landscape, and bad values as
 // InputErrors naming the key and the value; --verify N through EnableVerification.
 TEST(TuningConfigTest, VerificationKeysAreReadAndBadValuesNameKeyAndValue) {

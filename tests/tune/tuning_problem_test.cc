@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <cstdlib>
 #include <random>
 #include <string>
@@ -243,6 +244,58 @@ TEST(TuningProblemGradientsTest, SettlingTimeGradientIsThatOfTheInterpolatedCros
 // every window row is exactly the maximum of its samples' rows (the same doubles, so ==), the
 // steady-state, margin and epigraph rows are untouched, and the largest row (feasibility) is the
 // same. Row counts: ceil(samples / window) per signal.
+// EvaluateOnEveryModel synthesizes the FRLQ controller once for all truth models: on every
+// model it must give DesignEvaluator::Evaluate's values bit for bit (the oracle: an evaluator
+// built as TuningProblem builds its fast ones), at 20 seeded points over the whole box, on three
+// models (carriage positions) of a sampled problem with margins.
+TEST(TuningProblemSharedSynthesisTest, EveryModelGetsEvaluatesValuesExactly) {
+  const Problem problem = LoadProblem("problems/iibm_axis1");
+  const TuningConfig config = LoadTuningConfigString(
+      Config("feedback_disturbance", "sampled", "[-0.2794, 0.0, 0.2794]", ""), "t.yaml");
+  const std::vector<TruthModel> models = BuildTruthModels(config);
+  ASSERT_EQ(models.size(), 3u);
+  TuningProblem tuning(config, models, problem.DefaultDesignModel(), problem.spec);
+  EvaluationOptions fast = MakeEvaluationOptions(config, problem.spec);
+  fast.compute_margins = true;  // the spec sets margin minima
+  fast.record_time_series = true;
+  fast.record_poles = false;
+  std::vector<std::unique_ptr<DesignEvaluator>> oracles;
+  for (const TruthModel& m : models) {
+    oracles.push_back(
+        std::make_unique<DesignEvaluator>(m.plant, problem.DefaultDesignModel(), problem.spec, fast));
+  }
+  std::mt19937_64 rng(2026);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int evaluated = 0;
+  for (int point = 0; point < 20; ++point) {
+    Eigen::VectorXd x(config.design.num_free());
+    for (Eigen::Index j = 0; j < x.size(); ++j) x[j] = u(rng);
+    const std::vector<DesignEvaluation> shared = tuning.EvaluateOnEveryModel(x);
+    ASSERT_EQ(shared.size(), models.size());
+    for (std::size_t i = 0; i < models.size(); ++i) {
+      const DesignEvaluation own = oracles[i]->Evaluate(config.design.ToWeights(x));
+      const DesignEvaluation& e = shared[i];
+      ASSERT_EQ(e.status, own.status) << "point " << point << " model " << i;
+      EXPECT_EQ(e.message, own.message);
+      EXPECT_EQ(e.controller_kind, own.controller_kind);
+      EXPECT_EQ(e.K, own.K);
+      if (!own.evaluated()) continue;
+      ++evaluated;
+      EXPECT_EQ(e.position_m, own.position_m);
+      EXPECT_EQ(e.command, own.command);
+      EXPECT_EQ(e.step.settling_time_absolute_s, own.step.settling_time_absolute_s);
+      EXPECT_EQ(e.step.peak_input, own.step.peak_input);
+      EXPECT_EQ(e.position_disturbance_response_m, own.position_disturbance_response_m);
+      ASSERT_EQ(e.margins.has_value(), own.margins.has_value());
+      if (own.margins) {
+        EXPECT_EQ(e.margins->phase_margin_deg, own.margins->phase_margin_deg);
+        EXPECT_EQ(e.margins->gain_margin_db, own.margins->gain_margin_db);
+      }
+    }
+  }
+  EXPECT_GE(evaluated, 30);  // most of the 60 (point, model) pairs are stable designs
+}
+
 TEST(TuningProblemWindowsTest, EveryWindowRowIsTheMaximumOfItsSamplesRows) {
   const Problem problem = LoadProblem("problems/iibm_axis1");
   const std::string sweep = "[-0.2794, 0.2794]";
