@@ -13,7 +13,8 @@ REPEATS="${FRLQ_REPEATS:-1}"
 configs=("$@")
 if [[ ${#configs[@]} -eq 0 ]]; then
   configs=(configs/tune_iibm_frlq.yaml configs/tune_iibm_frlq_ipopt.yaml
-           configs/tune_iibm_frlq_robust.yaml configs/tune_iibm_frlq_peak.yaml)
+           configs/tune_iibm_frlq_robust.yaml configs/tune_iibm_frlq_robust_ipopt.yaml
+           configs/tune_iibm_frlq_peak.yaml)
 fi
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
@@ -24,11 +25,16 @@ for config in "${configs[@]}"; do
     load="$(cut -d' ' -f1-3 /proc/loadavg)"
     start=$(date +%s.%N)
     status=0
-    taskset -c 0 "$FRLQ" tune "$work/$name.yaml" --quiet > /dev/null || status=$?
+    # CPU seconds (user + system) beside the wall: on the shared 2-core machine the wall time
+    # grows with the load, the CPU time much less.
+    /usr/bin/time -f "%U %S" -o "$work/$name.cpu" taskset -c 0 "$FRLQ" tune "$work/$name.yaml" \
+      --quiet > /dev/null || status=$?
     end=$(date +%s.%N)
-    /usr/bin/python3 - "$name" "$start" "$end" "$status" "$load" "$work/$name/result.json" <<'PY'
+    cpu="$(awk '{print $1 + $2}' "$work/$name.cpu")"
+    /usr/bin/python3 - "$name" "$start" "$end" "$status" "$load" "$work/$name/result.json" \
+      "$cpu" <<'PY'
 import json, sys
-name, start, end, status, load, path = sys.argv[1:]
+name, start, end, status, load, path, cpu = sys.argv[1:]
 r = json.load(open(path))
 o = r["optimizer"]
 order = ["truth_models", "problem", "optimizer", "detailed_evaluation", "validation",
@@ -36,12 +42,17 @@ order = ["truth_models", "problem", "optimizer", "detailed_evaluation", "validat
 t = r.get("stage_wall_time_s", {})
 stages = ", ".join(f"{k} {t[k]:.3f}" for k in sorted(t, key=lambda k: order.index(k)
                                                        if k in order else len(order)))
-print(f"{name}: {float(end) - float(start):.3f} s wall (load {load}); stages [s]: {stages}")
+print(f"{name}: {float(end) - float(start):.3f} s wall, {float(cpu):.2f} s CPU (load {load}); "
+      f"stages [s]: {stages}")
 print(f"  {o['backend']}: {r.get('constraint_rows', '?')} rows "
       f"(window {r.get('constraint_window_s', '?')} s), {o['evaluations']} evaluations, "
       f"termination {o['termination']}, {o.get('num_converged_starts', '?')} of "
-      f"{len(o.get('starts', []))} starts converged; status {r['status']} (exit {status}), "
-      f"objective {r['objective_value']:.6g} {r['objective_unit']}")
+      f"{len(o.get('starts', []))} starts converged (starts' optima {o.get('start_spread_x')} "
+      f"apart in x, {o.get('start_spread_objective_fraction')} in f); status {r['status']} "
+      f"(exit {status}), objective {r['objective_value']:.6g} {r['objective_unit']}")
+v = r.get("robustness_validation")
+if v:
+    print(f"  validation: {v['line']}")
 PY
   done
 done

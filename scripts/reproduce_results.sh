@@ -6,6 +6,8 @@
 #                              simulated closed-loop FRF experiment -> FRF -> identification
 #   tune_iibm_frlq/            tuned first-order FRLQ (NLopt)
 #   tune_iibm_frlq_ipopt/      the same problem with Ipopt (sampled-response constraints)
+#   tune_iibm_frlq_robust[_ipopt]/  the first-order FRLQ over three positions x identified
+#                              draws, settling band backed off to 85 % (NLopt; Ipopt), spec yield
 #   tune_iibm_frlq_peak/       tuned FRLQ with a first-order + peak weight
 #   tune_iibm_pd/              tuned PD baseline
 #   paper_reproduction/        the paper's Table 2 design and a PD on every model
@@ -33,7 +35,8 @@ run excite configs/excite_iibm_closed_loop.yaml
 run frf configs/frf_iibm_closed_loop.yaml
 run frf configs/frf_iibm_closed_loop_welch.yaml
 run identify configs/identify_iibm_from_frf.yaml
-for c in tune_iibm_frlq tune_iibm_frlq_ipopt tune_iibm_frlq_robust tune_iibm_frlq_peak tune_iibm_pd; do
+for c in tune_iibm_frlq tune_iibm_frlq_ipopt tune_iibm_frlq_robust tune_iibm_frlq_robust_ipopt \
+         tune_iibm_frlq_peak tune_iibm_pd; do
   run tune "configs/$c.yaml" --quiet
 done
 run evaluate configs/paper_table2.yaml --designs configs/paper_designs.csv

@@ -1,4 +1,4 @@
-// The two backends on the canonical first-order configs themselves (issue 10 item 4):
+// The two backends on the canonical first-order and robust configs themselves (issue 10 item 4):
 // configs/tune_iibm_frlq.yaml (NLopt) and configs/tune_iibm_frlq_ipopt.yaml (Ipopt, the same
 // problem) converge, by their tolerance tests, to the same optimum within 1 % (NLopt's starts'
 // spread is printed). About 0.9 s for NLopt and 0.4-0.6 s for Ipopt on one core (measured
@@ -49,6 +49,39 @@ TEST(BackendAgreementLongTest, CanonicalFirstOrderConfigsConvergeToTheSameOptimu
               a, static_cast<long long>(nlopt.summary.num_evaluations), b,
               static_cast<long long>(ipopt.summary.num_evaluations),
               std::abs(a - b) / std::min(a, b), kBackendAgreement);
+}
+
+// The canonical robust configs (issue 10 items 6 and 7): three carriage positions x the
+// identification's draws (nine truth models, margins, 10 V, the settling band backed off to
+// 85 %), configs/tune_iibm_frlq_robust.yaml (NLopt) and configs/tune_iibm_frlq_robust_ipopt.yaml
+// (Ipopt, exact gradients): every start converges on its tolerance test, the two backends agree
+// within 1 %, and the design meets the spec on the validation plants (measured 2026-12-18:
+// NLopt 0.0134852 m, Ipopt 0.0134852 m; 600/600 validation plants, worst settling 0.4988 s).
+TEST(BackendAgreementLongTest, CanonicalRobustConfigsConvergeToTheSameOptimum) {
+  const TuningOutcome nlopt = RunConfig("configs/tune_iibm_frlq_robust.yaml");
+  const TuningOutcome ipopt = RunConfig("configs/tune_iibm_frlq_robust_ipopt.yaml");
+  for (const TuningOutcome* o : {&nlopt, &ipopt}) {
+    ASSERT_EQ(o->status, TuningStatus::kSpecMet) << o->summary.FullReport();
+    EXPECT_EQ(o->summary.termination, TerminationType::kConverged) << o->summary.FullReport();
+    EXPECT_EQ(o->summary.num_converged_starts, static_cast<int>(o->summary.starts.size()))
+        << o->summary.FullReport();
+    ASSERT_TRUE(o->validation.has_value());
+    // The yield is a property of the design, not of the backend; it is printed, and must not
+    // fall back to the unbacked-off design's 43/600 (a 90 % yield is the floor asserted here).
+    EXPECT_GE(o->validation->spec_met, (9 * o->validation->plants) / 10) << o->validation->Line();
+  }
+  const double a = nlopt.worst_objective_metric;
+  const double b = ipopt.worst_objective_metric;
+  EXPECT_LT(std::abs(a - b) / std::min(a, b), kBackendAgreement)
+      << "nlopt " << a << " m, ipopt " << b << " m";
+  std::printf("canonical robust configs: nlopt %.9g m (%lld evaluations, starts %.2e apart), "
+              "ipopt %.9g m (%lld evaluations, starts %.2e apart), relative difference %.2e; "
+              "%s\n",
+              a, static_cast<long long>(nlopt.summary.num_evaluations),
+              nlopt.summary.start_objective_spread, b,
+              static_cast<long long>(ipopt.summary.num_evaluations),
+              ipopt.summary.start_objective_spread, std::abs(a - b) / std::min(a, b),
+              ipopt.validation->Line().c_str());
 }
 
 // The first-order + peak config (six free variables, Ipopt with exact gradients over 0.25 s
