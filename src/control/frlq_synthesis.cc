@@ -82,6 +82,25 @@ void FillInverseFilter(const FirstOrderWeightSection& section, double r, PaperGa
   gains->z_scale = r * beta / alpha;
 }
 
+// Whether the design model has a rest state with unit output (RestStateWithUnitOutput, an SVD
+// null space: 2.5 % of a design evaluation). Every design of a tuning run uses the same design
+// model, so the answer is memoized per thread on the exact values of A and C (a changed entry,
+// or a NaN, recomputes it).
+bool HasRestStateWithUnitOutput(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C) {
+  thread_local Eigen::MatrixXd last_A, last_C;
+  thread_local bool known = false, last_answer = false;
+  const bool same = known && last_A.rows() == A.rows() && last_A.cols() == A.cols() &&
+                    last_C.rows() == C.rows() && last_C.cols() == C.cols() && last_A == A &&
+                    last_C == C;
+  if (!same) {
+    last_answer = RestStateWithUnitOutput(A, C).size() != 0;
+    last_A = A;
+    last_C = C;
+    known = true;
+  }
+  return last_answer;
+}
+
 }  // namespace
 
 const char* ToString(FrlqStatus status) {
@@ -174,8 +193,8 @@ FrlqSynthesis SynthesizeFrlq(const StateSpace& design_model, const FrlqWeights& 
     result.message = "the design model must be continuous, with one input, one output and D = 0";
     return result;
   }
-  if (RestStateWithUnitOutput(design_model.A, design_model.C).size() == 0 &&
-      !weights.output.has_integral_action()) {
+  if (!weights.output.has_integral_action() &&
+      !HasRestStateWithUnitOutput(design_model.A, design_model.C)) {
     result.status = FrlqStatus::kInvalidDesignModel;
     result.message =
         "the design model has no free integrator (no rest state with A d = 0, C d = 1), so a "

@@ -45,11 +45,34 @@ std::optional<double> SettlingTime(const Eigen::Ref<const Eigen::VectorXd>& y, d
   return t0 + fraction * (t1 - t0);
 }
 
+// First index k >= from with pred(y[k]) (N when none): chunks of 8 tested branch-free
+// (vectorized), then sample by sample inside the chunk that has one. A response that never
+// reaches a rise level, or peaks at the last sample, is otherwise a 1500-sample branchy scan.
+template <typename Predicate>
+Eigen::Index FirstIndex(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Index from,
+                        const Predicate& pred) {
+  constexpr Eigen::Index kChunk = 8;
+  const double* data = y.data();
+  const Eigen::Index N = y.size();
+  Eigen::Index k = from;
+  while (k + kChunk <= N) {
+    bool any = false;
+    for (Eigen::Index i = 0; i < kChunk; ++i) any |= pred(data[k + i]);
+    if (any) break;
+    k += kChunk;
+  }
+  for (; k < N; ++k) {
+    if (pred(data[k])) return k;
+  }
+  return N;
+}
+
 // StepMetricsAccumulator::Cross: first sample with z >= level, interpolated from the previous.
 std::optional<double> FirstCrossing(const Eigen::Ref<const Eigen::VectorXd>& y, double sign,
                                     double level, double T) {
   const Eigen::Index N = y.size();
-  for (Eigen::Index k = 0; k < N; ++k) {
+  const Eigen::Index first = FirstIndex(y, 0, [&](double v) { return sign * v >= level; });
+  for (Eigen::Index k = first; k < N; ++k) {
     const double z = sign * y[k];
     if (z < level) continue;
     const double t = static_cast<double>(k) * T;
@@ -87,7 +110,10 @@ UniformStepMetrics ComputeUniformStepMetrics(const Eigen::Ref<const Eigen::Vecto
     from = N;
   }
 
-  if (!(y.allFinite() && u.allFinite())) {
+  // Finite iff y·0 and u·0 sum to 0 (inf·0 and NaN give NaN): a vectorized reduction, where
+  // Eigen's allFinite() is a scalar loop with an early exit (40 % of this function's time).
+  const double zero = (y.array() * 0.0).sum() + (u.array() * 0.0).sum();
+  if (!(zero == 0.0)) {
     // Non-finite samples: comparisons with NaN make the order matter; take the accumulator.
     StepMetricsAccumulator accumulator(target, options);
     double envelope = 0.0;
@@ -107,8 +133,8 @@ UniformStepMetrics ComputeUniformStepMetrics(const Eigen::Ref<const Eigen::Vecto
   // a strictly larger z); its value is that sample's (so even the sign of a zero agrees).
   const double largest = sign > 0.0 ? y.maxCoeff() : -y.minCoeff();
   const double smallest = sign > 0.0 ? y.minCoeff() : -y.maxCoeff();
-  Eigen::Index peak_index = 0;
-  while (peak_index + 1 < N && !(sign * y[peak_index] == largest)) ++peak_index;
+  const Eigen::Index peak_index =
+      std::min(N - 1, FirstIndex(y, 0, [&](double v) { return sign * v == largest; }));
   const double peak = sign * y[peak_index];
 
   StepMetrics& m = result.metrics;
