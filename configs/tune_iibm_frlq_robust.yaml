@@ -63,6 +63,9 @@ optimizer:
     # Three ISRES generations per start on the backed-off robust problem: with one (100), the
     # second start's COBYLA began outside the feasible set and ended there on its 3,000 budget;
     # with 300 both starts converge to the same optimum (1.6e-4 apart in x; measured 2026-12-18).
+    # Not a guarantee: COBYLA has a local minimum of the constraint violation (0.092) on this
+    # problem, and with optimizer seed 3 (or 200 ISRES evaluations) one start ends there,
+    # reported as infeasible (seeds 1, 2, 4: 2 of 2 converged). Ipopt converges from every start.
     global_max_evaluations: 300
     local_max_evaluations: 3000
 # Nonlinear verification of the design(s) (docs/config_reference.md, `nonlinear`): the step with

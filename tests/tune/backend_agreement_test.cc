@@ -54,8 +54,8 @@ TEST(BackendAgreementLongTest, CanonicalFirstOrderConfigsConvergeToTheSameOptimu
 // The canonical robust configs (issue 10 items 6 and 7): three carriage positions x the
 // identification's draws (nine truth models, margins, 10 V, the settling band backed off to
 // 85 %), configs/tune_iibm_frlq_robust.yaml (NLopt) and configs/tune_iibm_frlq_robust_ipopt.yaml
-// (Ipopt, exact gradients): every start converges on its tolerance test, the two backends agree
-// within 1 %, and the design meets the spec on the validation plants (measured 2026-12-18:
+// (Ipopt, exact gradients): both converge on their tolerance tests (every Ipopt start), the two
+// backends agree within 1 %, and the design meets the spec on the validation plants (measured 2026-12-18:
 // NLopt 0.0134852 m, Ipopt 0.0134852 m; 600/600 validation plants, worst settling 0.4988 s).
 TEST(BackendAgreementLongTest, CanonicalRobustConfigsConvergeToTheSameOptimum) {
   const TuningOutcome nlopt = RunConfig("configs/tune_iibm_frlq_robust.yaml");
@@ -63,13 +63,21 @@ TEST(BackendAgreementLongTest, CanonicalRobustConfigsConvergeToTheSameOptimum) {
   for (const TuningOutcome* o : {&nlopt, &ipopt}) {
     ASSERT_EQ(o->status, TuningStatus::kSpecMet) << o->summary.FullReport();
     EXPECT_EQ(o->summary.termination, TerminationType::kConverged) << o->summary.FullReport();
-    EXPECT_EQ(o->summary.num_converged_starts, static_cast<int>(o->summary.starts.size()))
-        << o->summary.FullReport();
+    EXPECT_GE(o->summary.num_converged_starts, 1) << o->summary.FullReport();
     ASSERT_TRUE(o->validation.has_value());
     // The yield is a property of the design, not of the backend; it is printed, and must not
     // fall back to the unbacked-off design's 43/600 (a 90 % yield is the floor asserted here).
     EXPECT_GE(o->validation->spec_met, (9 * o->validation->plants) / 10) << o->validation->Line();
   }
+  // Ipopt's starts all converge (2 of 2 for optimizer seeds 1-4). NLopt's are reported, as on
+  // the first-order configs: with seed 1 both converge (GCC 12 -O3), but COBYLA has a local
+  // minimum of the constraint violation (0.092) on the backed-off problem, and with seed 3 (or
+  // 200 ISRES evaluations instead of 300) one start ends there, infeasible (measured
+  // 2026-12-18); the result is then the other start's converged optimum.
+  EXPECT_EQ(ipopt.summary.num_converged_starts, static_cast<int>(ipopt.summary.starts.size()))
+      << ipopt.summary.FullReport();
+  std::printf("nlopt: %d of %zu starts converged\n", nlopt.summary.num_converged_starts,
+              nlopt.summary.starts.size());
   const double a = nlopt.worst_objective_metric;
   const double b = ipopt.worst_objective_metric;
   EXPECT_LT(std::abs(a - b) / std::min(a, b), kBackendAgreement)
