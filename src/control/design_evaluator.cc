@@ -9,6 +9,7 @@
 #include "core/checked_conversion.h"
 #include "core/count_limits.h"
 #include "core/input_error.h"
+#include "linear/complex_reciprocal.h"
 #include "linear/discretization.h"
 #include "linear/frequency_response.h"
 #include "linear/real_eigenvalues.h"
@@ -322,6 +323,7 @@ struct EvaluationWorkspace {
   std::vector<double> extra;  // closed-loop mode frequencies for the margin grid
   Eigen::VectorXd omega;      // margin grid of this design
   Eigen::VectorXcd loop_gain;
+  Eigen::VectorXcd grid_gain;  // L on the plant's precomputed margin grid
 };
 
 EvaluationWorkspace& ThreadWorkspace() {
@@ -523,6 +525,27 @@ void DesignEvaluator::Fill(DesignEvaluation& result,
     extra = LightlyDampedFrequencies(poles, sampled ? T : 0.0, margin_grid_[0],
                                      margin_grid_[G - 1], options_.margins);
     std::sort(extra.begin(), extra.end());
+    // L on the base grid, from the precomputed plant responses and points. A one-state
+    // controller (the first-order FRLQ weight) is evaluated in closed form, C(z) = D +
+    // c b / (z - a), in one tight loop (the general path costs a call and a modal loop per
+    // point: a sixth of an evaluation with margins); others through ControllerFrequencyResponse.
+    Eigen::VectorXcd& grid_gain = ws.grid_gain;
+    grid_gain.resize(G);
+    if (same_point && controller.num_states() == 1) {
+      const double a = controller.A(0, 0), cc = controller.C(0, 0);
+      const double gp = cc * controller.B(0, 1), gv = cc * controller.B(0, 2);
+      const double d_p = controller.D(0, 1), d_v = controller.D(0, 2);
+      for (Eigen::Index i = 0; i < G; ++i) {
+        const std::complex<double> w = ComplexReciprocal(margin_points_[i] - a);
+        grid_gain[i] = -((d_p + gp * w) * margin_Pp_[i] + (d_v + gv * w) * margin_Pv_[i]);
+      }
+    } else {
+      for (Eigen::Index i = 0; i < G; ++i) {
+        const auto c = same_point ? controller_response.EvaluateAt(margin_points_[i])
+                                  : controller_response.Evaluate(margin_grid_[i]);
+        grid_gain[i] = -(c[0] * margin_Pp_[i] + c[1] * margin_Pv_[i]);
+      }
+    }
     ws.omega.resize(G + static_cast<Eigen::Index>(extra.size()));
     ws.loop_gain.resize(ws.omega.size());
     Eigen::Index count = 0, i = 0;
@@ -533,9 +556,7 @@ void DesignEvaluator::Fill(DesignEvaluation& result,
       if (count == 0 || w > ws.omega[count - 1] * (1.0 + 1e-12)) {
         ws.omega[count] = w;
         if (from_grid) {
-          const auto c = same_point ? controller_response.EvaluateAt(margin_points_[i])
-                                    : controller_response.Evaluate(w);
-          ws.loop_gain[count] = -(c[0] * margin_Pp_[i] + c[1] * margin_Pv_[i]);
+          ws.loop_gain[count] = grid_gain[i];
         } else {
           ws.loop_gain[count] = exact(w);
         }

@@ -111,6 +111,62 @@ TEST_F(DesignEvaluatorTest, EveryModeAndDefectivePlantMatchGenericPathAndExactMa
   }
 }
 
+// Property: over seeded random first-order weights, in both implementations on the raw and
+// the calibrated model, the evaluator's margins (plant responses and evaluation points
+// precomputed on its grid, the one-state controller's grid response in closed form) agree with
+// ComputeLoopMargins (the controller through ControllerFrequencyResponse at every point, its
+// own grid). Both are refined on the exact loop, so they agree to the refinement tolerance.
+TEST_F(DesignEvaluatorTest, MarginsAgreeWithTheGenericPathOnRandomDesigns) {
+  constexpr double kMarginAgreement = 1e-8;  // relative; refinement tolerance 1e-10 in log w
+  const StateSpace raw = problem_->truth.AssembleStateSpace();
+  const StateSpace calibrated =
+      LoadProblem(testing::IibmProblemDirectory(),
+                  std::string(FRLQ_SOURCE_DIR) + "/results/identify_iibm/calibrated_parameters.yaml")
+          .truth.AssembleStateSpace();
+  std::mt19937 rng(20261218);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int compared = 0;
+  for (const ControllerImplementation implementation :
+       {ControllerImplementation::kSampledData, ControllerImplementation::kContinuous}) {
+    for (const StateSpace* plant : {&raw, &calibrated}) {
+      EvaluationOptions options;
+      options.implementation = implementation;
+      options.compute_margins = true;
+      const DesignEvaluator evaluator(*plant, problem_->DefaultDesignModel(), problem_->spec,
+                                      options);
+      for (int draw = 0; draw < 5; ++draw) {
+        const double alpha = 0.005 * std::pow(10.0, unit(rng));
+        const double beta = 0.1 + 0.4 * unit(rng);
+        const double q = 100.0 * std::pow(100.0, unit(rng));
+        const DesignEvaluation e = evaluator.Evaluate(MakeFirstOrderWeights(alpha, beta, 1.0, q));
+        if (!e.evaluated()) continue;  // unstable on this plant: no margins to compare
+        const bool sampled = implementation == ControllerImplementation::kSampledData;
+        const StateSpace controller =
+            sampled ? DiscretizeController(e.controller, options.servo_rate_hz,
+                                           options.discretization)
+                    : e.controller;
+        ASSERT_EQ(controller.num_states(), 1);  // the closed-form grid path is the one tested
+        ASSERT_TRUE(e.margins.has_value());
+        const LoopMargins reference =
+            ComputeLoopMargins(*plant, controller, options.signals, options.margins);
+        SCOPED_TRACE(std::string(ToString(implementation)) + " draw " + std::to_string(draw));
+        EXPECT_NEAR(e.margins->phase_margin_deg, reference.phase_margin_deg,
+                    kMarginAgreement * std::abs(reference.phase_margin_deg));
+        EXPECT_NEAR(e.margins->peak_sensitivity, reference.peak_sensitivity,
+                    kMarginAgreement * reference.peak_sensitivity);
+        EXPECT_NEAR(e.margins->disk_margin, reference.disk_margin,
+                    kMarginAgreement * reference.disk_margin);
+        if (std::isfinite(reference.gain_margin)) {
+          EXPECT_NEAR(e.margins->gain_margin, reference.gain_margin,
+                      kMarginAgreement * reference.gain_margin);
+        }
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GE(compared, 10);  // most random designs are stable on both plants
+}
+
 TEST_F(DesignEvaluatorTest, DisturbanceAmplitudeEqualsSimulatedSteadyState) {
   const StateSpace truth = problem_->truth.AssembleStateSpace();
   // The problem's disturbance tests (spec.yaml), with a larger command amplitude.
