@@ -57,40 +57,6 @@ auto Multiply(const Left& A, const Right& B) {
   }
 }
 
-// (V - U)^{-1} (V + U) by LU with partial pivoting. Dynamic sizes: Eigen's solver. Fixed sizes:
-// Eigen's LU, then the two triangular solves written as column updates on whole fixed-size
-// columns (masked multipliers instead of shrinking tails), which the compiler vectorizes
-// fully; Eigen's general triangular-solve kernel spent more time on setup than arithmetic at
-// 16 x 16 (4 % of a continuous-controller evaluation). Same elimination order as the standard
-// forward and back substitution.
-template <typename Matrix>
-Matrix SolvePade(const Matrix& P, const Matrix& Q) {
-  if constexpr (Matrix::RowsAtCompileTime == Eigen::Dynamic) {
-    return P.partialPivLu().solve(Q);
-  } else {
-    constexpr int n = Matrix::RowsAtCompileTime;
-    using Column = Eigen::Matrix<double, n, 1>;
-    const Eigen::PartialPivLU<Matrix> lu(P);
-    const Matrix& LU = lu.matrixLU();
-    Matrix X = lu.permutationP() * Q;
-    for (int j = 0; j < n; ++j) {  // L y = P q, L unit lower triangular
-      Column multiplier = LU.col(j);
-      multiplier.head(j + 1).setZero();
-      for (int c = 0; c < n; ++c) X.col(c) -= X(j, c) * multiplier;
-    }
-    for (int j = n - 1; j >= 0; --j) {  // U x = y
-      Column multiplier = LU.col(j);
-      multiplier.tail(n - j).setZero();
-      const double inverse_pivot = 1.0 / LU(j, j);
-      for (int c = 0; c < n; ++c) {
-        X(j, c) *= inverse_pivot;
-        X.col(c) -= X(j, c) * multiplier;
-      }
-    }
-    return X;
-  }
-}
-
 // r_m(A) = (V - U)^{-1} (V + U), U the odd and V the even part of the numerator polynomial,
 // for m in {3, 5, 7, 9}: powers A^2, A^4, ... are formed explicitly.
 template <typename Matrix, std::size_t N>
@@ -107,7 +73,7 @@ Matrix PadeLowDegree(const Matrix& A, const std::array<double, N>& b) {
     power = Multiply(power, A2);
   }
   const Matrix U = Multiply(A, odd);
-  return SolvePade<Matrix>(V - U, V + U);
+  return (V - U).partialPivLu().solve(V + U);
 }
 
 // Degree 13 with Higham's grouping, which needs only six matrix products.
@@ -123,7 +89,7 @@ Matrix Pade13(const Matrix& A) {
                                       b[7] * A6 + b[5] * A4 + b[3] * A2 + b[1] * I));
   const Matrix V = Multiply(A6, Matrix(b[12] * A6 + b[10] * A4 + b[8] * A2)) + b[6] * A6 +
                    b[4] * A4 + b[2] * A2 + b[0] * I;
-  return SolvePade<Matrix>(V - U, V + U);
+  return (V - U).partialPivLu().solve(V + U);
 }
 
 template <typename Matrix>
