@@ -1,8 +1,9 @@
 // Speed of identification: one local fit of the 13th-order IIBM model to a 300-point sweep, the
 // DEFAULT global fit (issue 9: under 1 s median on one core) from Table 1 values, and the
-// evaluation of the model with Jets by the modal (one eigendecomposition per parameter set) and
-// the direct (one elimination per frequency) methods. The scipy comparison is
-// scripts/benchmark_identification_vs_scipy.sh.
+// evaluation of the model (doubles, and Jets with 8 directions; 300 points, and 1 point as a
+// robust loss calls it) by the three EvaluationMethods: the default direct solve (elimination
+// in 8-frequency lanes, adjoint derivatives), the modal form, and the elimination in Jets. The
+// scipy comparison is scripts/benchmark_identification_vs_scipy.sh.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -114,10 +115,19 @@ void BM_GlobalFitIibm300Points(benchmark::State& state) {
 }
 BENCHMARK(BM_GlobalFitIibm300Points)->Unit(benchmark::kMillisecond);
 
+EvaluationMethod MethodOf(int64_t index) {
+  return index == 0   ? EvaluationMethod::kDirectSolve
+         : index == 1 ? EvaluationMethod::kModal
+                      : EvaluationMethod::kJetElimination;
+}
+const char* LabelOf(int64_t index) {
+  return index == 0 ? "direct solve, adjoint derivatives (default)"
+         : index == 1 ? "modal" : "elimination in Jets";
+}
+
 void BM_EvaluateIibmJets300Points(benchmark::State& state) {
-  const NetworkFrequencyModel model =
-      MakeModel(kFree, state.range(0) ? EvaluationMethod::kModal : EvaluationMethod::kDirectSolve);
-  state.SetLabel(state.range(0) ? "modal" : "direct solve");
+  const NetworkFrequencyModel model = MakeModel(kFree, MethodOf(state.range(0)));
+  state.SetLabel(LabelOf(state.range(0)));
   std::vector<double> omega;
   for (int k = 0; k < 300; ++k) omega.push_back(0.6 * std::pow(5000.0, k / 299.0));
   std::vector<FitJet> p;
@@ -128,7 +138,26 @@ void BM_EvaluateIibmJets300Points(benchmark::State& state) {
     benchmark::DoNotOptimize(model.Evaluate(p, omega));
   }
 }
-BENCHMARK(BM_EvaluateIibmJets300Points)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EvaluateIibmJets300Points)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+
+// The evaluation the global stage's scans and profiles make thousands of times: doubles only.
+void BM_EvaluateIibmDoubles300Points(benchmark::State& state) {
+  const NetworkFrequencyModel model = MakeModel(kFree, MethodOf(state.range(0)));
+  state.SetLabel(LabelOf(state.range(0)));
+  std::vector<double> omega;
+  const int num_points = static_cast<int>(state.range(1));
+  for (int k = 0; k < num_points; ++k) {
+    omega.push_back(0.6 * std::pow(5000.0, k / std::max(1.0, num_points - 1.0)));
+  }
+  std::vector<double> p = model.BaseFreeValues();
+  for (auto _ : state) {
+    p[0] += 1e-12;  // defeat the assembly cache: measure assembly + solve
+    benchmark::DoNotOptimize(model.Evaluate(p, omega));
+  }
+}
+BENCHMARK(BM_EvaluateIibmDoubles300Points)
+    ->ArgsProduct({{0, 1, 2}, {300, 1}})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace frlq

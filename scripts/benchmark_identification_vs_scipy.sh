@@ -22,6 +22,7 @@ if [[ ! -x "$FRLQ" ]]; then
   echo "  cmake -S . -B $BUILD_DIR -DCMAKE_BUILD_TYPE=Release && cmake --build $BUILD_DIR --target frlq -j2" >&2
   exit 2
 fi
+LOAD_BEFORE="$(cut -d' ' -f1 /proc/loadavg)"
 TMP="$(mktemp -d)"
 trap 'rm -rf "$TMP"' EXIT
 /usr/bin/python3 scripts/benchmark_identification_vs_scipy.py make-data "$TMP/sweep.csv" "$SEED" > "$TMP/truth.json"
@@ -42,9 +43,9 @@ YAML
   taskset -c 0 "$FRLQ" identify "$TMP/config.yaml" > "$TMP/run$run.log" 2>&1 || true
 done
 taskset -c 0 /usr/bin/python3 scripts/benchmark_identification_vs_scipy.py fit "$TMP/sweep.csv" "$STARTS" "$SEED" > "$TMP/scipy.json"
-/usr/bin/python3 - "$TMP" "$RUNS" <<'PY'
-import json, math, statistics, sys
-tmp, runs = sys.argv[1], int(sys.argv[2])
+/usr/bin/python3 - "$TMP" "$RUNS" "$LOAD_BEFORE" <<'PY'
+import json, math, os, statistics, sys
+tmp, runs, load_before = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 truth = json.load(open(f"{tmp}/truth.json"))
 fits = [json.load(open(f"{tmp}/run{r}/fit.json")) for r in range(1, runs + 1)]
 py = json.load(open(f"{tmp}/scipy.json"))
@@ -62,5 +63,7 @@ costs = py["start_costs"]
 near = sum(1 for c in costs if c <= cpp_cost * 1.001 + 1e-12)
 print(f"  {1e3 * py['cpu_time_s']:.1f} ms CPU ({1e3 * py['time_per_start_s']:.1f} ms per start); best cost {py['best_cost']:.6g};"
       f" starts reaching frlq's minimum: {near}/{len(costs)}; worst |ln(fit/truth)| {worst_log_error(py['best_parameters']):.3g}")
-print(f"ratio scipy (20 starts) / frlq (default fit): {py['cpu_time_s'] / statistics.median(times):.1f}x")
+print(f"ratio scipy ({py['starts']} starts) / frlq (default fit): {py['cpu_time_s'] / statistics.median(times):.1f}x")
+print(f"load average (1 min): {load_before} before, {os.getloadavg()[0]:.2f} after"
+      " (frlq's time is its wall time, scipy's its CPU time: load counts against frlq)")
 PY

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <type_traits>
 
 #include "core/input_error.h"
@@ -9,6 +11,12 @@
 
 namespace frlq {
 namespace {
+
+// The message is built only when thrown (Require(cond, "...") constructs a std::string per call,
+// which per frequency cost as much as the 6 x 6 solve).
+[[noreturn]] void ThrowNonPositiveFrequency() {
+  throw ContractError("NetworkFrequencyModel: frequencies must be > 0 rad/s");
+}
 
 double ValueOf(double x) { return x; }
 double ValueOf(const FitJet& x) { return x.a; }
@@ -35,7 +43,7 @@ std::vector<Complex<T>> SolveDynamicStiffness(const SecondOrderModel<T>& model,
   std::vector<Complex<T>> out;
   out.reserve(omega_rad_s.size());
   for (const double w_double : omega_rad_s) {
-    Require(w_double > 0.0, "NetworkFrequencyModel: frequencies must be > 0 rad/s");
+    if (!(w_double > 0.0)) ThrowNonPositiveFrequency();
     const T w(w_double);
     T coupling_real(0.0), coupling_imag(0.0), force_real(1.0), force_imag(0.0);
     if (model.has_motor()) {
@@ -84,6 +92,424 @@ std::vector<Complex<T>> SolveDynamicStiffness(const SecondOrderModel<T>& model,
       y = y + row * f[j];
     }
     out.push_back(y);
+  }
+  return out;
+}
+
+// Complex arithmetic on plain doubles (std::complex<double> products go through __muldc3's
+// NaN/infinity handling without -ffast-math, several times slower in this inner loop).
+struct Cx {
+  double re = 0.0, im = 0.0;
+};
+inline Cx Add(Cx a, Cx b) { return {a.re + b.re, a.im + b.im}; }
+inline Cx Mul(Cx a, Cx b) { return {a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re}; }
+inline Cx MulSub(Cx c, Cx a, Cx b) {  // c - a b
+  return {c.re - (a.re * b.re - a.im * b.im), c.im - (a.re * b.im + a.im * b.re)};
+}
+inline Cx Reciprocal(Cx a) {
+  // Smith's form of 1 / a (the entries span ~1e-6..1e10: no squaring of |a|).
+  if (std::abs(a.re) >= std::abs(a.im)) {
+    const double r = a.im / a.re;
+    const double d = a.re + a.im * r;
+    return {1.0 / d, -r / d};
+  }
+  const double r = a.re / a.im;
+  const double d = a.re * r + a.im;
+  return {r / d, -1.0 / d};
+}
+inline double Size(Cx a) { return std::abs(a.re) + std::abs(a.im); }
+
+}  // namespace
+
+namespace internal {
+// The value parts of one assembled model (row-major n x n matrices), the motor scalars with
+// their derivatives, and the entries whose derivative is not zero in some Jet direction.
+using Dual = Eigen::Matrix<double, kFitJetStride, 1>;
+
+struct NetworkValueParts {
+  int n = 0;
+  bool motor = false;
+  std::vector<double> K, M, C;  // n x n, row-major
+  std::vector<double> b, P, V;  // n (P, V: the output's position and velocity rows)
+  FitJet R, L, coupling, gain;  // R_a, L_a, K_t K_e, K_t g (derivative parts zero for doubles)
+  struct MatrixEntry {
+    int i = 0, j = 0;
+    Dual dK, dM, dC;
+  };
+  struct VectorEntry {
+    int i = 0;
+    Dual db, dP, dV;
+  };
+  std::vector<MatrixEntry> matrix_entries;  // where some direction moves K, M or C
+  std::vector<VectorEntry> vector_entries;  // where some direction moves b, P or V
+};
+}  // namespace internal
+
+namespace {
+using internal::Dual;
+using internal::NetworkValueParts;
+
+Dual DualOf(const FitJet& x) { return x.v; }
+FitJet AsJet(double x) { return FitJet(x); }
+FitJet AsJet(const FitJet& x) { return x; }
+
+template <typename T>
+std::shared_ptr<const NetworkValueParts> MakeValueParts(
+    const SecondOrderModel<T>& model, int output) {
+  using Parts = NetworkValueParts;
+  auto parts = std::make_shared<Parts>();
+  const int n = static_cast<int>(model.num_coordinates());
+  parts->n = n;
+  parts->motor = model.has_motor();
+  parts->K.resize(n * n);
+  parts->M.resize(n * n);
+  parts->C.resize(n * n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      parts->K[i * n + j] = ValueOf(model.K(i, j));
+      parts->M[i * n + j] = ValueOf(model.M(i, j));
+      parts->C[i * n + j] = ValueOf(model.C(i, j));
+      if constexpr (!std::is_same_v<T, double>) {
+        Parts::MatrixEntry e{i, j, DualOf(model.K(i, j)), DualOf(model.M(i, j)),
+                             DualOf(model.C(i, j))};
+        if (!e.dK.isZero(0.0) || !e.dM.isZero(0.0) || !e.dC.isZero(0.0)) {
+          parts->matrix_entries.push_back(e);
+        }
+      }
+    }
+    parts->b.push_back(ValueOf(model.b(i)));
+    parts->P.push_back(ValueOf(model.output_position(output, i)));
+    parts->V.push_back(ValueOf(model.output_velocity(output, i)));
+    if constexpr (!std::is_same_v<T, double>) {
+      Parts::VectorEntry e{i, DualOf(model.b(i)), DualOf(model.output_position(output, i)),
+                           DualOf(model.output_velocity(output, i))};
+      if (!e.db.isZero(0.0) || !e.dP.isZero(0.0) || !e.dV.isZero(0.0)) {
+        parts->vector_entries.push_back(e);
+      }
+    }
+  }
+  if (parts->motor) {
+    parts->R = AsJet(model.resistance_ohm);
+    parts->L = AsJet(model.inductance_h);
+    parts->coupling = AsJet(model.torque_n_m_a * model.back_emf_v_s_rad);
+    parts->gain = AsJet(model.torque_n_m_a * model.amplifier_gain);
+  }
+  return parts;
+}
+
+// y(jw)/u(jw) by the same equations as SolveDynamicStiffness (complex LU with partial pivoting
+// of the dynamic stiffness per frequency), in doubles, and (T = FitJet) its derivatives from the
+// same LU factors by the adjoint: with Z q = f and y = l'q,
+//   dy = mu'(df - dZ q) + dl'q,   Z' mu = l   (one more pair of triangular solves),
+// where dZ, df, dl are the derivatives of the assembled matrices along each Jet direction, and
+// mu'dZ q = sum over the entries that move of dZ_ij mu_i q_j. This is exact: the derivative of
+// the solution of the same equations (no truncation), differing from the elimination carried
+// out in Jets only by rounding.
+//
+// Speed: kLanes frequencies are eliminated together, lane l holding frequency l of the block
+// (structure-of-arrays; the pivot row is chosen per lane and the swaps are per-lane selects), so
+// that every complex operation of the 6 x 6 elimination runs on kLanes frequencies in one
+// vector instruction; a scalar elimination of so small a matrix is bound by latency and
+// branches (~250 ns per frequency). The reciprocal of a pivot is scaled by its largest part
+// (no overflow or underflow of |a|^2 for entries spanning ~1e-6..1e10) instead of Smith's
+// branch. The last block is padded with its last frequency.
+constexpr int kLanes = 8;
+// N doubles in one vector (GCC/Clang vector extension; the compiler maps it onto the target's
+// registers), and the matching lane mask (all bits set where true). N = 1 is the scalar path,
+// for calls with fewer than kMinimumBlock frequencies (a robust loss evaluates one point per
+// call, where a padded block of 8 would cost more than the scalar elimination).
+constexpr int kMinimumBlock = 3;
+template <int N>
+struct LaneTypes {
+  typedef double Lanes __attribute__((vector_size(N * sizeof(double))));
+  typedef std::int64_t LaneMask __attribute__((vector_size(N * sizeof(double))));
+};
+
+template <typename V, typename M>
+inline V Select(M mask, V if_true, V if_false) {
+  return reinterpret_cast<V>((reinterpret_cast<M>(if_true) & mask) |
+                             (reinterpret_cast<M>(if_false) & ~mask));
+}
+template <typename V>
+inline V Abs(V x) {
+  using M = decltype(x > x);
+  return reinterpret_cast<V>(reinterpret_cast<M>(x) &
+                             (M{} + std::numeric_limits<std::int64_t>::max()));
+}
+template <typename V>
+inline V Broadcast(double x) {
+  return V{} + x;
+}
+
+template <int N>
+struct LaneWorkspace {
+  using Lanes = typename LaneTypes<N>::Lanes;
+  using LaneMask = typename LaneTypes<N>::LaneMask;
+  explicit LaneWorkspace(int n)
+      : zr(n * n), zi(n * n), qr(n), qi(n), mr(n), mi(n), pr(n), pi(n), perm(n) {}
+  std::vector<Lanes> zr, zi;  // [i n + j]: Z, then its LU factors (L below the diagonal)
+  std::vector<Lanes> qr, qi;  // [i]: f, then q
+  std::vector<Lanes> mr, mi;  // l, then mu (adjoint)
+  std::vector<Lanes> pr, pi;  // 1 / U_kk
+  std::vector<LaneMask> perm;  // pivot row of step k (as a lane value)
+};
+
+// The motor's scalars at one frequency (T = FitJet: with their derivatives, which enter dZ and
+// df): jw/(R + jwL) Kt Ke = coupling_real + j coupling_imag, Kt g/(R + jwL) = force.
+template <typename T>
+struct MotorTerms {
+  T coupling_real{0.0}, coupling_imag{0.0}, force_real{1.0}, force_imag{0.0};
+};
+template <typename T>
+MotorTerms<T> MotorTermsAt(const NetworkValueParts& parts, double w) {
+  MotorTerms<T> out;
+  if (!parts.motor) return out;
+  const auto pick = [](const FitJet& x) -> T {
+    if constexpr (std::is_same_v<T, double>) {
+      return x.a;
+    } else {
+      return x;
+    }
+  };
+  const T R = pick(parts.R), L = pick(parts.L), coupling = pick(parts.coupling),
+          gain = pick(parts.gain);
+  const T denominator = R * R + (w * w) * (L * L);
+  out.coupling_real = coupling * (w * w) * L / denominator;
+  out.coupling_imag = coupling * w * R / denominator;
+  out.force_real = gain * R / denominator;
+  out.force_imag = -(gain * w) * L / denominator;
+  return out;
+}
+
+double ValueOfTerm(double x) { return x; }
+double ValueOfTerm(const FitJet& x) { return x.a; }
+
+// Eliminates one block of kLanes frequencies: q = Z^-1 f, y = l'q, and (adjoint) mu = Z'^-1 l.
+template <int N>
+void SolveBlock(const NetworkValueParts& parts, const typename LaneTypes<N>::Lanes& w,
+                const typename LaneTypes<N>::Lanes& cr, const typename LaneTypes<N>::Lanes& ci,
+                const typename LaneTypes<N>::Lanes& fr, const typename LaneTypes<N>::Lanes& fi,
+                bool adjoint, LaneWorkspace<N>& s, typename LaneTypes<N>::Lanes& yr,
+                typename LaneTypes<N>::Lanes& yi) {
+  using Lanes = typename LaneTypes<N>::Lanes;
+  using LaneMask = typename LaneTypes<N>::LaneMask;
+  const int n = parts.n;
+  const Lanes w2 = w * w;
+  Lanes* const zr = s.zr.data();
+  Lanes* const zi = s.zi.data();
+  Lanes* const qr = s.qr.data();
+  Lanes* const qi = s.qi.data();
+  Lanes* const mr = s.mr.data();
+  Lanes* const mi = s.mi.data();
+  for (int i = 0; i < n; ++i) {
+    const double bi = parts.b[i];
+    for (int j = 0; j < n; ++j) {
+      const int ij = i * n + j;
+      const double bb = bi * parts.b[j];
+      zr[ij] = parts.K[ij] - w2 * parts.M[ij] + cr * bb;
+      zi[ij] = w * parts.C[ij] + ci * bb;
+    }
+    qr[i] = fr * bi;
+    qi[i] = fi * bi;
+    mr[i] = Broadcast<Lanes>(parts.P[i]);
+    mi[i] = w * parts.V[i];
+  }
+  for (int k = 0; k < n; ++k) {
+    // Pivot per lane: the largest |re| + |im| in column k at or below the diagonal.
+    LaneMask pivot = LaneMask{} + k;
+    Lanes best = Abs(zr[k * n + k]) + Abs(zi[k * n + k]);
+    for (int i = k + 1; i < n; ++i) {
+      const Lanes size = Abs(zr[i * n + k]) + Abs(zi[i * n + k]);
+      const LaneMask larger = size > best;
+      best = Select(larger, size, best);
+      pivot = (larger & (LaneMask{} + i)) | (~larger & pivot);
+    }
+    s.perm[k] = pivot;
+    // Swap rows k and pivot (whole rows: the stored multipliers move with them).
+    for (int i = k + 1; i < n; ++i) {
+      const LaneMask swap = pivot == i;
+      for (int j = 0; j < n; ++j) {
+        const Lanes ar = zr[k * n + j], ai = zi[k * n + j];
+        zr[k * n + j] = Select(swap, zr[i * n + j], ar);
+        zi[k * n + j] = Select(swap, zi[i * n + j], ai);
+        zr[i * n + j] = Select(swap, ar, zr[i * n + j]);
+        zi[i * n + j] = Select(swap, ai, zi[i * n + j]);
+      }
+      const Lanes ar = qr[k], ai = qi[k];
+      qr[k] = Select(swap, qr[i], ar);
+      qi[k] = Select(swap, qi[i], ai);
+      qr[i] = Select(swap, ar, qr[i]);
+      qi[i] = Select(swap, ai, qi[i]);
+    }
+    // 1 / pivot, scaled by its larger part.
+    {
+      const Lanes a = zr[k * n + k], b = zi[k * n + k];
+      const Lanes aa = Abs(a), ab = Abs(b);
+      const Lanes scale = 1.0 / Select(aa > ab, aa, ab);
+      const Lanes as = a * scale, bs = b * scale;
+      const Lanes d = scale / (as * as + bs * bs);
+      s.pr[k] = as * d;
+      s.pi[k] = -bs * d;
+    }
+    const Lanes pr = s.pr[k], pi = s.pi[k];
+    for (int i = k + 1; i < n; ++i) {
+      const Lanes lr = zr[i * n + k], li = zi[i * n + k];
+      const Lanes factor_r = lr * pr - li * pi;
+      const Lanes factor_i = lr * pi + li * pr;
+      zr[i * n + k] = factor_r;
+      zi[i * n + k] = factor_i;
+      for (int j = k + 1; j < n; ++j) {
+        const Lanes ur = zr[k * n + j], ui = zi[k * n + j];
+        zr[i * n + j] -= factor_r * ur - factor_i * ui;
+        zi[i * n + j] -= factor_r * ui + factor_i * ur;
+      }
+      const Lanes vr = qr[k], vi = qi[k];
+      qr[i] -= factor_r * vr - factor_i * vi;
+      qi[i] -= factor_r * vi + factor_i * vr;
+    }
+  }
+  // q <- U^-1 q.
+  for (int k = n - 1; k >= 0; --k) {
+    Lanes sr = qr[k], si = qi[k];
+    for (int j = k + 1; j < n; ++j) {
+      const Lanes ur = zr[k * n + j], ui = zi[k * n + j];
+      sr -= ur * qr[j] - ui * qi[j];
+      si -= ur * qi[j] + ui * qr[j];
+    }
+    qr[k] = sr * s.pr[k] - si * s.pi[k];
+    qi[k] = sr * s.pi[k] + si * s.pr[k];
+  }
+  // y = l'q (l is still in m).
+  yr = Broadcast<Lanes>(0.0);
+  yi = Broadcast<Lanes>(0.0);
+  for (int j = 0; j < n; ++j) {
+    yr += mr[j] * qr[j] - mi[j] * qi[j];
+    yi += mr[j] * qi[j] + mi[j] * qr[j];
+  }
+  if (!adjoint) return;
+  // Z' mu = l with P Z = L U: U' a = l (forward), L' c = a (backward), mu = P' c.
+  for (int k = 0; k < n; ++k) {
+    Lanes sr = mr[k], si = mi[k];
+    for (int j = 0; j < k; ++j) {
+      const Lanes ur = zr[j * n + k], ui = zi[j * n + k];
+      sr -= ur * mr[j] - ui * mi[j];
+      si -= ur * mi[j] + ui * mr[j];
+    }
+    mr[k] = sr * s.pr[k] - si * s.pi[k];
+    mi[k] = sr * s.pi[k] + si * s.pr[k];
+  }
+  for (int k = n - 1; k >= 0; --k) {
+    for (int i = k + 1; i < n; ++i) {
+      const Lanes lr = zr[i * n + k], li = zi[i * n + k];
+      mr[k] -= lr * mr[i] - li * mi[i];
+      mi[k] -= lr * mi[i] + li * mr[i];
+    }
+  }
+  for (int k = n - 1; k >= 0; --k) {
+    for (int i = k + 1; i < n; ++i) {
+      const LaneMask swap = s.perm[k] == i;
+      const Lanes ar = mr[k], ai = mi[k];
+      mr[k] = Select(swap, mr[i], ar);
+      mi[k] = Select(swap, mi[i], ai);
+      mr[i] = Select(swap, ar, mr[i]);
+      mi[i] = Select(swap, ai, mi[i]);
+    }
+  }
+}
+
+
+// Frequencies omega[first, first + used) (used <= W; the lanes past `used` repeat the last one)
+// appended to `out`.
+template <typename T, int W>
+void SolveChunk(const NetworkValueParts& parts, const std::vector<double>& omega_rad_s,
+                std::size_t first, int used, LaneWorkspace<W>& s, std::vector<Complex<T>>& out) {
+  constexpr bool kJets = !std::is_same_v<T, double>;
+  using Lanes = typename LaneTypes<W>::Lanes;
+  const int n = parts.n;
+  {
+    Lanes w, cr, ci, fr, fi, yr, yi;
+    MotorTerms<T> terms[W];
+    for (int l = 0; l < W; ++l) {
+      w[l] = omega_rad_s[first + std::min(l, used - 1)];
+      if (l < used) terms[l] = MotorTermsAt<T>(parts, w[l]);
+      const MotorTerms<T>& t = terms[std::min(l, used - 1)];
+      cr[l] = ValueOfTerm(t.coupling_real);
+      ci[l] = ValueOfTerm(t.coupling_imag);
+      fr[l] = ValueOfTerm(t.force_real);
+      fi[l] = ValueOfTerm(t.force_imag);
+    }
+    SolveBlock<W>(parts, w, cr, ci, fr, fi, kJets, s, yr, yi);
+    for (int l = 0; l < used; ++l) {
+      if constexpr (!kJets) {
+        out.push_back({yr[l], yi[l]});
+      } else {
+        const double wl = w[l], w2 = wl * wl;
+        const auto q = [&](int i) { return Cx{s.qr[i][l], s.qi[i][l]}; };
+        const auto mu = [&](int i) { return Cx{s.mr[i][l], s.mi[i][l]}; };
+        const MotorTerms<T>& t = terms[l];
+        // dy = mu'df - mu'dZ q + dl'q, per direction, as real/imaginary dual parts.
+        Dual dre = Dual::Zero(), dim = Dual::Zero();
+        for (const auto& e : parts.matrix_entries) {
+          const Cx sij = Mul(mu(e.i), q(e.j));
+          // dZ_ij = dK - w^2 dM + j w dC;  -dZ_ij s.
+          const Dual real = e.dK - w2 * e.dM;
+          const Dual imag = wl * e.dC;
+          dre -= real * sij.re - imag * sij.im;
+          dim -= real * sij.im + imag * sij.re;
+        }
+        Cx mb{0.0, 0.0}, bq{0.0, 0.0};  // mu'b, b'q
+        for (int i = 0; i < n; ++i) {
+          const Cx qi = q(i), mi = mu(i);
+          mb = Add(mb, Cx{mi.re * parts.b[i], mi.im * parts.b[i]});
+          bq = Add(bq, Cx{qi.re * parts.b[i], qi.im * parts.b[i]});
+        }
+        // Through the motor scalars: dZ has (d coupling) b b', df has (d force) b:
+        // -(dcr + j dci)(mu'b)(b'q) + (dfr + j dfi)(mu'b).
+        const Cx mbbq = Mul(mb, bq);
+        dre += -(t.coupling_real.v * mbbq.re - t.coupling_imag.v * mbbq.im) +
+               (t.force_real.v * mb.re - t.force_imag.v * mb.im);
+        dim += -(t.coupling_real.v * mbbq.im + t.coupling_imag.v * mbbq.re) +
+               (t.force_real.v * mb.im + t.force_imag.v * mb.re);
+        // Entries of b, P, V that move: dZ has c (db b' + b db'), df has force db,
+        // dl = dP + j w dV.
+        const Cx c{t.coupling_real.a, t.coupling_imag.a};
+        const Cx force{t.force_real.a, t.force_imag.a};
+        for (const auto& e : parts.vector_entries) {
+          const Cx qi = q(e.i), mi = mu(e.i);
+          // -c (mu_i (b'q) + (mu'b) q_i) db_i + force mu_i db_i + (dP_i + j w dV_i) q_i.
+          const Cx t1 = Mul(c, Add(Mul(mi, bq), Mul(mb, qi)));
+          const Cx t2 = Mul(force, mi);
+          const Cx u{t2.re - t1.re, t2.im - t1.im};
+          dre += e.db * u.re + e.dP * qi.re - (wl * e.dV) * qi.im;
+          dim += e.db * u.im + e.dP * qi.im + (wl * e.dV) * qi.re;
+        }
+        out.push_back({FitJet(yr[l], dre), FitJet(yi[l], dim)});
+      }
+    }
+  }
+}
+
+template <typename T>
+std::vector<Complex<T>> SolveFactorized(const NetworkValueParts& parts,
+                                        const std::vector<double>& omega_rad_s) {
+  for (const double w : omega_rad_s) {
+    if (!(w > 0.0)) ThrowNonPositiveFrequency();
+  }
+  std::vector<Complex<T>> out;
+  out.reserve(omega_rad_s.size());
+  const std::size_t count = omega_rad_s.size();
+  std::size_t first = 0;
+  if (count - first >= static_cast<std::size_t>(kMinimumBlock)) {
+    LaneWorkspace<kLanes> block(parts.n);
+    while (count - first >= static_cast<std::size_t>(kMinimumBlock)) {
+      const int used = static_cast<int>(std::min<std::size_t>(kLanes, count - first));
+      SolveChunk<T, kLanes>(parts, omega_rad_s, first, used, block, out);
+      first += used;
+    }
+  }
+  if (first < count) {
+    LaneWorkspace<1> single(parts.n);
+    for (; first < count; ++first) SolveChunk<T, 1>(parts, omega_rad_s, first, 1, single, out);
   }
   return out;
 }
@@ -236,6 +662,7 @@ NetworkFrequencyModel::AssemblyCache<T>& NetworkFrequencyModel::Assemble(
   cache.valid = true;
   cache.modal.reset();
   cache.modal_tried = false;
+  cache.parts.reset();
   return cache;
 }
 
@@ -248,7 +675,7 @@ std::vector<Complex<T>> NetworkFrequencyModel::EvaluateTemplate(
   AssemblyCache<T>& cache = Assemble(parameters);
   if (method_ == EvaluationMethod::kModal) {
     for (const double w : omega_rad_s) {
-      Require(w > 0.0, "NetworkFrequencyModel: frequencies must be > 0 rad/s");
+      if (!(w > 0.0)) ThrowNonPositiveFrequency();
     }
     if (!cache.modal_tried) {
       cache.modal_tried = true;
@@ -263,12 +690,13 @@ std::vector<Complex<T>> NetworkFrequencyModel::EvaluateTemplate(
       for (std::size_t k = 0; k < omega_rad_s.size(); ++k) {
         if (!accurate[k]) direct_omega.push_back(omega_rad_s[k]);
       }
+      if (!cache.parts) cache.parts = MakeValueParts(cache.model, output_);
       if (direct_omega.size() == omega_rad_s.size()) {
-        return SolveDynamicStiffness<T>(cache.model, omega_rad_s, output_);
+        return SolveFactorized<T>(*cache.parts, omega_rad_s);
       }
       const std::vector<Complex<T>> direct =
           direct_omega.empty() ? std::vector<Complex<T>>()
-                               : SolveDynamicStiffness<T>(cache.model, direct_omega, output_);
+                               : SolveFactorized<T>(*cache.parts, direct_omega);
       std::vector<Complex<T>> out;
       out.reserve(omega_rad_s.size());
       std::size_t next_direct = 0;
@@ -296,7 +724,12 @@ std::vector<Complex<T>> NetworkFrequencyModel::EvaluateTemplate(
       return out;
     }
   }
-  return SolveDynamicStiffness<T>(cache.model, omega_rad_s, output_);
+  if (method_ == EvaluationMethod::kJetElimination) {
+    return SolveDynamicStiffness<T>(cache.model, omega_rad_s, output_);
+  }
+  // kDirectSolve, and kModal's fallback.
+  if (!cache.parts) cache.parts = MakeValueParts(cache.model, output_);
+  return SolveFactorized<T>(*cache.parts, omega_rad_s);
 }
 
 std::vector<Complex<double>> NetworkFrequencyModel::Evaluate(

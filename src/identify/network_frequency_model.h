@@ -4,15 +4,23 @@
 // network's named parameters (the "free" ones, e.g. amplifier_gain, b_m, b_f, K_belt); the others
 // stay at the values of `base_parameters` (default: the network's nominal values). Evaluation
 // assembles the second-order form with MechanicalNetwork::AssembleSecondOrder<T> (T = double and
-// T = FitJet, so the parameter derivatives of M, C, K, b and the motor data come from Jets), then
-// (EvaluationMethod::kModal, opt-in: its agreement test with the direct solve does not pass yet
-// above the belt mode, where the partial fractions cancel) forms the first-order state matrices and their
-// derivatives and evaluates every frequency from ONE eigendecomposition per parameter set
-// (ModalFrequencyResponse): O(n) per frequency for the value and O(n^2) per derivative
-// direction, instead of a complex n x n elimination per frequency carried out in Jets. When the
-// eigenvector matrix is ill-conditioned (defective A), it falls back to the elimination
-// (kDirectSolve, the default), which is always available and is what the unit test compares
-// against.
+// T = FitJet, so the parameter derivatives of M, C, K, b and the motor data come from Jets;
+// cached per parameter set), then solves the n x n complex dynamic stiffness per frequency
+// (EvaluationMethod):
+//   kDirectSolve (default): LU with partial pivoting in doubles, 8 frequencies per vector
+//     instruction (lanes); the Jet derivatives from the same factors by the adjoint equation
+//     dy = mu'(df - dZ q) + dl'q, Z' mu = l: exact, no truncation. 300 points of the 13-state
+//     IIBM model: 28 us in doubles, 47 us with 8 Jet directions (benchmarks/identify_benchmark,
+//     BM_Evaluate*), against 85 / 135 us for kJetElimination.
+//   kJetElimination: the same elimination carried out in Jets; the reference the unit test
+//     (tests/identify/network_frequency_model_test.cc) compares kDirectSolve with.
+//   kModal (opt-in, not recommended): one eigendecomposition per parameter set
+//     (ModalFrequencyResponse), falling back to kDirectSolve per frequency where its error
+//     estimate says the partial fractions cancel; its agreement test does not pass above the
+//     belt mode, and it is slower for <= 300 points (110 / 330 us).
+// Accuracy: both eliminations are backward stable; where Z is nearly singular (the belt's
+// singular K plus a tiny w^2 M at the lowest frequencies of a stiff drive, condition ~1e7) both
+// are ~1e-9 relative from the closed form, elsewhere ~1e-11.
 #pragma once
 
 #include <Eigen/Dense>
@@ -27,9 +35,18 @@
 
 namespace frlq {
 
+namespace internal {
+struct NetworkValueParts;  // the assembled model's value parts (network_frequency_model.cc)
+}  // namespace internal
+
 enum class EvaluationMethod {
-  kModal,        ///< one eigendecomposition per parameter set (falls back to kDirectSolve)
-  kDirectSolve,  ///< complex Gaussian elimination of the dynamic stiffness per frequency
+  kModal,  ///< one eigendecomposition per parameter set (falls back to kDirectSolve)
+  /// Complex Gaussian elimination (partial pivoting) of the dynamic stiffness per frequency in
+  /// doubles; Jet derivatives from the same LU factors by the adjoint equation. The default.
+  kDirectSolve,
+  /// The same elimination carried out in Jets (derivatives by differentiating every operation):
+  /// about 3x slower with 8 directions; the reference the unit tests compare kDirectSolve with.
+  kJetElimination,
 };
 
 class NetworkFrequencyModel final : public FrequencyResponseModel {
@@ -72,6 +89,7 @@ class NetworkFrequencyModel final : public FrequencyResponseModel {
     bool valid = false;
     std::shared_ptr<const ModalFrequencyResponse> modal;  // null: not built or not valid
     bool modal_tried = false;
+    std::shared_ptr<const internal::NetworkValueParts> parts;  // kDirectSolve; null: not built
   };
   template <typename T>
   AssemblyCache<T>& Assemble(const std::vector<T>& parameters) const;

@@ -109,9 +109,11 @@ TEST_P(ModalAgreesWithDirectSolve, ValuesAndDerivativesOverRandomDraws) {
   }
 }
 
-// DISABLED: fails at commit time (relative errors up to ~1e-2 above the belt mode, where the
-// partial fractions of the motor-position response cancel; the per-frequency Accurate() guard
-// did not remove them). NetworkFrequencyModel therefore defaults to kDirectSolve.
+// DISABLED: fails (relative errors up to ~1e-2 above the belt mode, where the partial
+// fractions of the motor-position response cancel; the per-frequency Accurate() guard did not
+// remove them). NetworkFrequencyModel therefore defaults to kDirectSolve (elimination in
+// lanes, adjoint derivatives), which is also faster than the modal form for <= 300 points and
+// is tested against the Jet elimination in network_frequency_model_test.cc.
 INSTANTIATE_TEST_SUITE_P(
     DISABLED_Models, ModalAgreesWithDirectSolve,
     ::testing::Values(
