@@ -133,6 +133,24 @@ Eigen::Index ChooseBlockLength(Eigen::Index m, Eigen::Index p, Eigen::Index N) {
   return best;
 }
 
+// The usual block lengths (32 or 64 for a 1.5 s horizon at 1 kHz): each output segment is a
+// fixed-size (B × M)(M) product written straight into sample order, instead of one general
+// GEMM (whose packing was a fifth of the propagation) and a reshuffle.
+template <int M, int P, int B>
+void FinishFixed(const Eigen::MatrixXd& right, const Eigen::MatrixXd& left, Eigen::Index blocks,
+                 Eigen::Index p, Eigen::MatrixXd& outputs) {
+  using Vector = Eigen::Matrix<double, M, 1>;
+  using Segment = Eigen::Matrix<double, B, 1>;
+  const Eigen::Matrix<double, B, M> right_t =
+      Eigen::Map<const Eigen::Matrix<double, M, B>>(right.data()).transpose();
+  for (Eigen::Index i = 0; i < p; ++i) {
+    for (Eigen::Index a = 0; a < blocks; ++a) {
+      Eigen::Map<Segment>(outputs.col(i).data() + a * B).noalias() =
+          right_t.lazyProduct(Eigen::Map<const Vector>(left.col(a * P + i).data()));
+    }
+  }
+}
+
 }  // namespace
 
 void AutonomousOutputPropagator::Run(const Eigen::Ref<const Eigen::MatrixXd>& Phi,
@@ -199,11 +217,13 @@ void AutonomousOutputPropagator::RunFixed(const Eigen::Ref<const Eigen::MatrixXd
           power_t.lazyProduct(Eigen::Map<const Vector>(left_.col((a - 1) * P + i).data()));
     }
   }
-  // outputs_(aB + b, i) = right_(:, b) · left_(:, aP + i): one (B × M)(M × blocks·P) product,
-  // then a reshuffle into sample order.
+  // outputs_(aB + b, i) = right_(:, b) · left_(:, aP + i).
+  outputs_.resize(blocks * B, p);
+  if (B == 32) return FinishFixed<M, P, 32>(right_, left_, blocks, p, outputs_);
+  if (B == 64) return FinishFixed<M, P, 64>(right_, left_, blocks, p, outputs_);
+  // Other block lengths: one (B × M)(M × blocks·P) product, then a reshuffle into sample order.
   scratch_.resize(B, blocks * P);
   scratch_.noalias() = right_.transpose() * left_;
-  outputs_.resize(blocks * B, p);
   for (Eigen::Index i = 0; i < p; ++i) {
     for (Eigen::Index a = 0; a < blocks; ++a) {
       outputs_.col(i).segment(a * B, B) = scratch_.col(a * P + i);
