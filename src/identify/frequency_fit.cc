@@ -434,6 +434,46 @@ class ProgressTracker : public ceres::IterationCallback {
   std::exception_ptr error_;
 };
 
+// The affine set {x : u'x = u'x_0} as a Ceres manifold (tangent: an orthonormal basis W of the
+// complement of the unit vector u): a re-fit on it is the profile along u, exactly, with the
+// Levenberg-Marquardt scaling of the free directions untouched (a stiff penalty on u'x
+// instead dominated that scaling and stalled the re-fits at several tens of residual
+// variances above the profile).
+class OrthogonalComplementManifold : public ceres::Manifold {
+ public:
+  explicit OrthogonalComplementManifold(const Eigen::VectorXd& u) {
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Eigen::MatrixXd(u.normalized()));
+    basis_ = Eigen::MatrixXd(qr.householderQ()).rightCols(u.size() - 1);
+  }
+  int AmbientSize() const override { return static_cast<int>(basis_.rows()); }
+  int TangentSize() const override { return static_cast<int>(basis_.cols()); }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
+    Eigen::Map<Eigen::VectorXd>(x_plus_delta, AmbientSize()) =
+        Eigen::Map<const Eigen::VectorXd>(x, AmbientSize()) +
+        basis_ * Eigen::Map<const Eigen::VectorXd>(delta, TangentSize());
+    return true;
+  }
+  bool PlusJacobian(const double*, double* jacobian) const override {
+    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+        jacobian, AmbientSize(), TangentSize()) = basis_;
+    return true;
+  }
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override {
+    Eigen::Map<Eigen::VectorXd>(y_minus_x, TangentSize()) =
+        basis_.transpose() * (Eigen::Map<const Eigen::VectorXd>(y, AmbientSize()) -
+                              Eigen::Map<const Eigen::VectorXd>(x, AmbientSize()));
+    return true;
+  }
+  bool MinusJacobian(const double*, double* jacobian) const override {
+    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+        jacobian, TangentSize(), AmbientSize()) = basis_.transpose();
+    return true;
+  }
+
+ private:
+  Eigen::MatrixXd basis_;  // p x (p - 1), orthonormal columns
+};
+
 struct FitSetup {
   ProgressTracker* progress = nullptr;  // never null inside FitFrequencyResponse
   const FrequencyResponseModel* model = nullptr;
@@ -448,10 +488,12 @@ struct FitSetup {
 };
 
 // A Ceres problem over one parameter block `theta` (p values): the data residuals (with the
-// robust loss unless `without_loss`), optionally a prior A (theta - theta0), and the bounds.
+// robust loss `loss`), optionally a prior A (theta - mean) (mean: `prior_mean`, or theta0 when
+// that is empty), and the bounds.
 std::unique_ptr<ceres::Problem> MakeProblem(const FitSetup& setup, double* theta,
                                             const Eigen::MatrixXd& prior, bool with_bounds,
-                                            RobustLoss loss) {
+                                            RobustLoss loss,
+                                            const std::vector<double>& prior_mean = {}) {
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::TAKE_OWNERSHIP;
   auto problem = std::make_unique<ceres::Problem>(problem_options);
@@ -480,7 +522,9 @@ std::unique_ptr<ceres::Problem> MakeProblem(const FitSetup& setup, double* theta
   }
   if (prior.rows() > 0) {
     Eigen::VectorXd mean(setup.p);
-    for (int i = 0; i < setup.p; ++i) mean[i] = setup.theta0[i];
+    for (int i = 0; i < setup.p; ++i) {
+      mean[i] = prior_mean.empty() ? setup.theta0[i] : prior_mean[i];
+    }
     problem->AddResidualBlock(new ceres::NormalPrior(prior, mean), nullptr, theta);
   }
   if (with_bounds) {
@@ -803,21 +847,64 @@ DirectionAnalysis AnalyseDirections(const FitSetup& setup, const Eigen::MatrixXd
       // The data must bound the combination on BOTH sides: a one-sided wall (e.g. a stiffness
       // the band sees only as "not softer than ...", flat towards rigid) is a bound, not a
       // determination, so the smaller of the two changes decides.
-      double least = std::numeric_limits<double>::infinity();
-      for (double sign_step : {-1.0, 1.0}) {
-        std::vector<double> trial = fit;
-        for (int j = 0; j < p; ++j) {
-          trial[j] = std::clamp(fit[j] + sign_step * options.confirmation_step * full[j],
-                                setup.lower[j], setup.upper[j]);
+      // With `refit`, the other directions are re-fitted at each step (u'theta pinned by a
+      // stiff penalty, a few Levenberg-Marquardt iterations): a profile likelihood along u.
+      // The straight step alone leaves the curved null set of a determined sum (the split
+      // J_m / M_L at fixed J_m + r^2 M_L is a curve in theta; a step of 0.5 along its tangent
+      // changes the sum by several of its sd), and it mixes the direction with a partner the
+      // data fix only together with it (the split with the belt stiffness); both made an
+      // undetermined split look "determined non-locally". The re-fit is run only when the
+      // straight step claims a determination.
+      double lowest = 0.0;  // lowest cost change of the last step_change, either side
+      const auto step_change = [&](bool refit) {
+        double least = std::numeric_limits<double>::infinity();
+        lowest = 0.0;
+        for (double sign_step : {-1.0, 1.0}) {
+          std::vector<double> trial = fit;
+          for (int j = 0; j < p; ++j) {
+            trial[j] = std::clamp(fit[j] + sign_step * options.confirmation_step * full[j],
+                                  setup.lower[j], setup.upper[j]);
+          }
+          if (trial == fit) continue;  // both sides clipped by a bound
+          double c = CostAt(data_problem, theta, trial);
+          if (refit) {
+            std::vector<double> probe = trial;
+            const Eigen::MatrixXd none(0, p);
+            std::unique_ptr<ceres::Problem> pinned =
+                MakeProblem(setup, probe.data(), none, false, options.loss);
+            if (p > 1) pinned->SetManifold(probe.data(), new OrthogonalComplementManifold(full));
+            ceres::Solver::Options refit_options = SolverOptions(options);
+            refit_options.max_num_iterations = kProfileRefitIterations;
+            ceres::Solver::Summary refit_summary;
+            ceres::Solve(refit_options, pinned.get(), &refit_summary);
+            if (refit_summary.IsSolutionUsable()) {
+              c = std::min(c, CostAt(data_problem, theta, probe));
+            }
+          }
+          least = std::min(least, std::isfinite(c) ? c - base_cost : 1e300);
+          lowest = std::min(lowest, least);
         }
-        if (trial == fit) continue;  // both sides clipped by a bound
-        const double c = CostAt(data_problem, theta, trial);
-        least = std::min(least, std::isfinite(c) ? c - base_cost : 1e300);
-      }
-      if (!std::isfinite(least)) least = 0.0;
-      const double change = std::sqrt(2.0 * std::max(0.0, least)) / options.confirmation_step;
+        if (!std::isfinite(least)) least = 0.0;
+        return std::sqrt(2.0 * std::max(0.0, least)) / options.confirmation_step;
+      };
+      double change = step_change(false);
+      const auto sd_large = [&] { return change <= 0.0 || s / change > options.maximum_determined_sd; };
+      // The RMS criterion (an effect below any analyzer's repeatability, for noise-free data)
+      // applies to the straight step; the re-fitted step is judged by the statistical one only:
+      // on noise-free wide-band data the re-fit brings the friction split's effect below
+      // minimum_rms_sensitivity but far above the residual floor, and calling it undetermined
+      // let the prior move it until the fit was inadequate (5 x the floor).
+      // A re-fit that ends clearly below the fit (by half a residual variance) shows a fit not
+      // at the minimum of the profile along u (a search polish stopped on its parameter
+      // tolerance while creeping along a curved valley, on noise-free data): the profile cannot
+      // judge the direction then, and the straight step's verdict stands.
       const bool rms_ok = change / weight_norm < options.minimum_rms_sensitivity;
-      const bool sd_ok = change <= 0.0 || s / change > options.maximum_determined_sd;
+      if (!(rms_ok || sd_large())) {
+        const double straight = change;
+        change = step_change(true);
+        if (lowest < -0.5 * s * s) change = straight;
+      }
+      const bool sd_ok = sd_large();
       if (!(rms_ok || sd_ok) && d.relative_singular_value >= options.relative_singular_value_threshold) {
         // The finite step shows an effect the local analysis missed: determined after all,
         // with the sd of the finite-difference sensitivity.
@@ -869,97 +956,181 @@ DirectionAnalysis AnalyseDirections(const FitSetup& setup, const Eigen::MatrixXd
   return out;
 }
 
-// For each undetermined direction that trades two or more parameters: the combination the data
-// fix, as a sum or a product (whichever changes the cost less along a finite step of its null
-// curve), with value and sd from the covariance over the determined directions.
+// Share of a parameter's own axis (squared cosine) inside the undetermined subspace above which
+// the parameter is "loose": it varies on its own, and is reported as not identifiable rather
+// than as a member of a combination. 0.75 (within 30 degrees): a belt stiffness the band bounds
+// from one side only, mixed with the inertias by the local curvature at a finite stiffness
+// (J_m^-0.25 * M_L^0.5 * k_belt^1, squared cosine 0.76), is loose; a genuine trade of two
+// parameters (each axis at 45 degrees or more from the direction: squared cosine <= 0.5) is not.
+constexpr double kLooseAxis = 0.75;
+
+// The combinations the data fix inside the undetermined subspace span(U) (orthonormal columns,
+// in theta), in the form the physics uses:
+//  1. A loose parameter (above) is removed from the subspace (the subspace becomes the vectors
+//     of span(U) with no component on it), repeatedly: it takes part in no combination.
+//  2. A pair (a, b) of log-scale parameters forms a combination when what remains holds a
+//     direction supported on the pair alone (off-pair components below
+//     identifiability_component_threshold): along it the data trade a against b. A direction
+//     over three or more parameters with no such pair gives no combination (its members are
+//     reported not identifiable; the direction itself is listed).
+//  3. Sum or product: along that direction v the sum p_a + c p_b is constant to first order for
+//     c = -p_a v_a / (p_b v_b), a sum when c > 0 (the parameters trade in opposite senses, as
+//     reflected inertias and frictions do); the product p_a^{v_b} p_b^{-v_a} is constant to
+//     first order always. The form kept is the one whose null curve (the others at the fit)
+//     changes the cost less over a finite step of confirmation_step in theta_a: a genuine power
+//     law keeps the response along the straight line in theta, a sum along its curve.
+//  4. The combination must be constant along the whole undetermined subspace (its gradient g in
+//     theta with ||U'g|| <= identifiability_component_threshold ||g||); its sd is sqrt(g'Cg),
+//     C the covariance over the determined directions.
 std::vector<DeterminedCombination> FindCombinations(const FitSetup& setup,
                                                     const DirectionAnalysis& analysis,
                                                     ceres::Problem& data_problem,
                                                     std::vector<double>& theta,
                                                     const std::vector<double>& fit) {
   const FrequencyFitOptions& options = *setup.options;
+  const double threshold = options.identifiability_component_threshold;
   const int p = setup.p;
   std::vector<DeterminedCombination> out;
+  if (analysis.undetermined.cols() == 0) return out;
   const double base_cost = CostAt(data_problem, theta, fit);
-  for (Eigen::Index k = 0; k < analysis.undetermined.cols(); ++k) {
-    const Eigen::VectorXd u = analysis.undetermined.col(k);
-    std::vector<int> members;
-    for (int j = 0; j < p; ++j) {
-      if (std::abs(u[j]) > options.identifiability_component_threshold &&
-          setup.scales[j] == ParameterScale::kLog) {
-        members.push_back(j);
+  // 1. Loose parameters out of the subspace.
+  Eigen::MatrixXd U = analysis.undetermined;
+  std::vector<bool> loose(p, false);
+  for (bool changed = true; changed && U.cols() > 0;) {
+    changed = false;
+    for (int j = 0; j < p && U.cols() > 0; ++j) {
+      if (loose[j] || U.row(j).squaredNorm() < kLooseAxis) continue;
+      loose[j] = true;
+      changed = true;
+      const Eigen::Index k = U.cols();
+      if (k == 1) {
+        U.resize(p, 0);
+        break;
       }
+      // Directions of R^k orthogonal to U'e_j span the vectors of span(U) nearly without e_j.
+      const Eigen::VectorXd axis = U.row(j).transpose().normalized();
+      const Eigen::HouseholderQR<Eigen::MatrixXd> axis_qr(axis);
+      const Eigen::MatrixXd complement =
+          (Eigen::MatrixXd(axis_qr.householderQ())).rightCols(k - 1);
+      Eigen::MatrixXd reduced = U * complement;
+      reduced.row(j).setZero();
+      const Eigen::HouseholderQR<Eigen::MatrixXd> reduced_qr(reduced);
+      U = Eigen::MatrixXd(reduced_qr.householderQ()).leftCols(k - 1);
     }
-    if (members.size() < 2) continue;
-    // Product: theta moves along u (prod p_j^{c_j} with c ⊥ u restricted to the members is
-    // constant) — for two members c = (u_2, -u_1) up to scale. Sum: sum c_j p_j constant with
-    // c_j p_j u_j summing to zero; for two members c_2 / c_1 = -p_1 u_1 / (p_2 u_2).
-    // Both are evaluated for the first two members (the others follow u).
-    const int a = members[0], b = members[1];
-    const double pa = std::exp(fit[a]), pb = std::exp(fit[b]);
-    const double step = options.confirmation_step;
-    double product_change = 0.0, sum_change = 0.0;
-    const double ratio = -pa * u[a] / (pb * u[b]);  // c_b / c_a of the sum
-    for (double sign : {-1.0, 1.0}) {
-      std::vector<double> trial = fit;
-      for (int j : members) trial[j] = fit[j] + sign * step * u[j] / std::abs(u[a]);
-      const double cp = CostAt(data_problem, theta, trial);
-      product_change = std::max(product_change, std::isfinite(cp) ? cp - base_cost : 1e300);
-      if (ratio > 0.0) {
-        // Move p_a by the same factor, keep p_a + ratio * p_b (others as along u).
-        std::vector<double> sum_trial = trial;
-        const double new_pa = std::exp(trial[a]);
-        const double new_pb = (pa + ratio * pb - new_pa) / ratio;
-        if (new_pb > 0.0) {
-          sum_trial[b] = std::log(new_pb);
-          const double cs = CostAt(data_problem, theta, sum_trial);
+  }
+  if (U.cols() == 0) return out;
+  std::vector<int> members;
+  for (int j = 0; j < p; ++j) {
+    if (!loose[j] && setup.scales[j] == ParameterScale::kLog && U.row(j).norm() > threshold) {
+      members.push_back(j);
+    }
+  }
+  const Eigen::MatrixXd projector = Eigen::MatrixXd::Identity(p, p) -
+                                    analysis.undetermined * analysis.undetermined.transpose();
+  const Eigen::MatrixXd covariance = projector * analysis.covariance * projector;
+  for (std::size_t ia = 0; ia < members.size(); ++ia) {
+    for (std::size_t ib = ia + 1; ib < members.size(); ++ib) {
+      const int a = members[ia], b = members[ib];
+      // 2. The direction of span(U) with the least weight off the pair.
+      Eigen::MatrixXd off(p - 2, U.cols());
+      for (int j = 0, row = 0; j < p; ++j) {
+        if (j != a && j != b) off.row(row++) = U.row(j);
+      }
+      Eigen::VectorXd x = Eigen::VectorXd::Unit(U.cols(), 0);
+      if (off.rows() > 0) {
+        const Eigen::JacobiSVD<Eigen::MatrixXd> off_svd(off, Eigen::ComputeFullV);
+        x = off_svd.matrixV().col(U.cols() - 1);
+      }
+      const Eigen::VectorXd v = U * x;  // unit
+      if (std::abs(v[a]) < threshold || std::abs(v[b]) < threshold) continue;
+      if (std::sqrt(std::max(0.0, 1.0 - v[a] * v[a] - v[b] * v[b])) > threshold) continue;
+      const double va = v[a], vb = v[b];
+      const double pa = std::exp(fit[a]), pb = std::exp(fit[b]);
+      const double ratio = -pa * va / (pb * vb);  // c of the sum p_a + c p_b
+      const double sum = pa + ratio * pb;
+      // 3. Cost change along the product line and the sum curve, theta_a moved by +-step (less
+      // on the side where p_a alone would exceed the sum).
+      double product_change = 0.0, sum_change = 0.0;
+      for (double sign : {-1.0, 1.0}) {
+        double step = options.confirmation_step;
+        if (ratio > 0.0 && sign > 0.0) step = std::min(step, 0.5 * std::log(sum / pa));
+        std::vector<double> trial = fit;
+        trial[a] = fit[a] + sign * step;
+        trial[b] = fit[b] + sign * step * vb / va;
+        const double cp = CostAt(data_problem, theta, trial);
+        product_change = std::max(product_change, std::isfinite(cp) ? cp - base_cost : 1e300);
+        if (ratio > 0.0) {
+          const double new_pb = (sum - std::exp(trial[a])) / ratio;
+          trial[b] = std::log(std::max(new_pb, 1e-300));
+          const double cs = new_pb > 0.0 ? CostAt(data_problem, theta, trial) : 1e300;
           sum_change = std::max(sum_change, std::isfinite(cs) ? cs - base_cost : 1e300);
-        } else {
-          sum_change = 1e300;
         }
       }
-    }
-    DeterminedCombination combination;
-    combination.sum_cost_change = ratio > 0.0 ? sum_change : std::numeric_limits<double>::infinity();
-    combination.product_cost_change = product_change;
-    const bool sum_form = ratio > 0.0 && members.size() == 2 && sum_change < product_change;
-    Eigen::VectorXd gradient = Eigen::VectorXd::Zero(p);  // d combination / d theta
-    if (sum_form) {
-      combination.form = DeterminedCombination::Form::kSum;
+      DeterminedCombination combination;
+      combination.sum_cost_change =
+          ratio > 0.0 ? sum_change : std::numeric_limits<double>::infinity();
+      combination.product_cost_change = product_change;
       combination.parameters = {setup.specs[a].name, setup.specs[b].name};
-      combination.coefficients = {1.0, ratio};
-      combination.value = pa + ratio * pb;
-      combination.expression = setup.specs[a].name + " + " + FormatNumber(ratio, 4) + "*" +
-                               setup.specs[b].name;
-      gradient[a] = pa;
-      gradient[b] = ratio * pb;
-    } else {
-      combination.form = DeterminedCombination::Form::kProduct;
-      // Exponents orthogonal to u within the first two members: (u_b, -u_a), largest 1.
-      double ea = u[b], eb = -u[a];
-      const double largest = std::max(std::abs(ea), std::abs(eb));
-      ea /= largest;
-      eb /= largest;
-      if (ea < 0.0 && eb < 0.0) {
-        ea = -ea;
-        eb = -eb;
+      Eigen::VectorXd gradient = Eigen::VectorXd::Zero(p);  // d combination / d theta
+      if (ratio > 0.0 && sum_change <= product_change) {
+        combination.form = DeterminedCombination::Form::kSum;
+        combination.coefficients = {1.0, ratio};
+        combination.value = sum;
+        combination.expression = setup.specs[a].name + " + " + FormatNumber(ratio, 4) + "*" +
+                                 setup.specs[b].name;
+        gradient[a] = pa;
+        gradient[b] = ratio * pb;
+      } else {
+        combination.form = DeterminedCombination::Form::kProduct;
+        double ea = vb, eb = -va;  // exponents orthogonal to v, largest 1
+        const double largest = std::max(std::abs(ea), std::abs(eb));
+        ea /= largest;
+        eb /= largest;
+        if (ea < 0.0 && eb < 0.0) {
+          ea = -ea;
+          eb = -eb;
+        }
+        combination.coefficients = {ea, eb};
+        combination.value = std::pow(pa, ea) * std::pow(pb, eb);
+        combination.expression = setup.specs[a].name + "^" + FormatNumber(ea, 3) + " * " +
+                                 setup.specs[b].name + "^" + FormatNumber(eb, 3);
+        gradient[a] = ea * combination.value;
+        gradient[b] = eb * combination.value;
       }
-      combination.parameters = {setup.specs[a].name, setup.specs[b].name};
-      combination.coefficients = {ea, eb};
-      combination.value = std::pow(pa, ea) * std::pow(pb, eb);
-      combination.expression = setup.specs[a].name + "^" + FormatNumber(ea, 3) + " * " +
-                               setup.specs[b].name + "^" + FormatNumber(eb, 3);
-      gradient[a] = ea * combination.value;
-      gradient[b] = eb * combination.value;
+      // 4. Constant along every undetermined direction, or not determined at all.
+      if ((analysis.undetermined.transpose() * gradient).norm() > threshold * gradient.norm()) {
+        continue;
+      }
+      combination.sd = std::sqrt(std::max(0.0, gradient.dot(covariance * gradient)));
+      out.push_back(combination);
     }
-    // Covariance restricted to the determined directions: the combination is orthogonal to u.
-    Eigen::MatrixXd projector = Eigen::MatrixXd::Identity(p, p) -
-                                analysis.undetermined * analysis.undetermined.transpose();
-    const Eigen::MatrixXd covariance = projector * analysis.covariance * projector;
-    combination.sd = std::sqrt(std::max(0.0, gradient.dot(covariance * gradient)));
-    out.push_back(combination);
   }
   return out;
+}
+
+// `point` with the members of every determined sum of `combinations` (formed at another point)
+// scaled by a common factor so that the sum has its recorded value again (within the bounds).
+std::vector<double> RestoreSums(const FitSetup& setup,
+                                const std::vector<DeterminedCombination>& combinations,
+                                std::vector<double> point) {
+  for (const DeterminedCombination& c : combinations) {
+    if (c.form != DeterminedCombination::Form::kSum) continue;
+    std::vector<int> index;
+    double sum = 0.0;
+    for (std::size_t m = 0; m < c.parameters.size(); ++m) {
+      for (int j = 0; j < setup.p; ++j) {
+        if (setup.specs[j].name == c.parameters[m]) index.push_back(j);
+      }
+    }
+    if (index.size() != c.parameters.size()) continue;
+    for (std::size_t m = 0; m < index.size(); ++m) {
+      sum += c.coefficients[m] * std::exp(point[index[m]]);
+    }
+    if (!(sum > 0.0) || !(c.value > 0.0)) continue;
+    const double shift = std::log(c.value / sum);
+    for (int j : index) point[j] = std::clamp(point[j] + shift, setup.lower[j], setup.upper[j]);
+  }
+  return point;
 }
 
 // Robust sd of white noise from successive differences: median |r_{k+1} - r_k| / (0.6745 sqrt 2).
@@ -1258,6 +1429,13 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
       for (int i = 0; i < p; ++i) {
         projected[i] = std::clamp(fit[i] + move[i], setup.lower[i], setup.upper[i]);
       }
+      // The straight move keeps every determined product (its gradient is orthogonal to U) but
+      // not a determined sum, whose null set is a curve: its members are scaled back together
+      // to the fitted sum (the split the move gave is kept). Without this the polish started
+      // off the sum by tens of its sd and wandered (M_L to 0.2 with J_m carrying the whole
+      // inertia, on the two-mass drive's 0.1-20 Hz data).
+      projected = RestoreSums(setup, FindCombinations(setup, analysis, *data_problem, theta, fit),
+                              projected);
       theta = projected;
       ceres::Solve(prior_options, prior_problem.get(), &prior_summary);
       progress.RethrowIfFailed();

@@ -71,21 +71,30 @@
 //     deviation +infinity: the pseudo-inverse alone would give it a spuriously small one.
 //     Each undetermined direction is confirmed by a finite (non-local) step along it: when a
 //     step of `confirmation_step` in theta changes the response by more than the criteria allow
-//     IN BOTH SENSES, the direction is reported as determined after all (the local analysis was
-//     misleading); a wall on one side only (a belt the band sees only as "not softer than",
-//     flat towards rigid) is a bound, not a determination. The covariance spans the determined
-//     directions only, each with its sd (the finite step's for those it determined).
-//   - determined combinations (DeterminedCombination): when an undetermined direction trades two
-//     or more parameters, the combination the data do fix is reported as a sum (when the
-//     parameters add, e.g. reflected inertias J_m + m r^2) or a product of powers, whichever stays
-//     constant along the finite step with the smaller change of the cost, with value and sd.
+//     IN BOTH SENSES, also with the other directions re-fitted (a profile along the direction,
+//     on the affine set u'theta = const), the direction is reported as determined after all
+//     (the local analysis was misleading); a wall on one side only (a belt the band sees only as
+//     "not softer than", flat towards rigid) is a bound, not a determination, and a rise that
+//     the re-fit removes (the straight step left the curved null set of a determined sum) is
+//     none. The covariance spans the directions, each with its sd (the finite step's for those
+//     it determined, maximum_determined_sd for the undetermined ones).
+//   - determined combinations (DeterminedCombination), formed inside the undetermined subspace
+//     U: a parameter whose own axis lies within 30 degrees of U varies on its own (a belt
+//     stiffness the band bounds from one side only) and joins no combination (its axis is
+//     removed from U); a pair of log-scale parameters forms one when U holds a direction on that
+//     pair alone. It is reported as a sum p_a + c p_b, c = -p_a v_a / (p_b v_b) from the local
+//     sensitivities v (when the parameters trade in opposite senses, e.g. reflected inertias
+//     J_m + r^2 M_L and frictions b_m + r^2 b_L), or as a product of powers (a genuine power
+//     law), whichever null curve changes the cost less over a finite step; it must be constant
+//     along all of U; value and sd (over the determined directions).
 //
 // Priors (prior_weight > 0) act ONLY along the undetermined directions: after the search, the
 // fit is polished again with the residual prior_weight * U'(theta - theta_initial), U the
 // undetermined directions, so undetermined parameters return to their initial values without
 // moving any combination the data determine (a full-rank prior would bias them). The polish
-// starts from the fit with the undetermined directions moved to the prior mean (the null set of
-// a sum is curved in theta; creeping along it from the fit took hundreds of iterations), and
+// starts from the fit with the undetermined directions moved to the prior mean and each
+// determined sum restored by scaling its members together (the null set of a sum is curved in
+// theta; creeping along it from the fit took hundreds of iterations), and
 // falls back to the fit when that ends higher; it has its own budget,
 // final_polish_max_iterations.
 //

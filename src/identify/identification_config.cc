@@ -404,7 +404,8 @@ IdentificationOutcome RunIdentification(const IdentificationConfig& config,
   for (int i = 0; i < num_free; ++i) fitted[i] = out.fit.parameters[i].value;
   // Calibration: with kInitial, the undetermined directions U (unit vectors in theta) are moved
   // back to the initial values, theta_w = theta + U U'(theta_0 - theta): every determined
-  // combination (orthogonal to U) keeps its fitted value. The written model is checked against
+  // product (orthogonal to U) keeps its fitted value, and each determined sum is restored by
+  // scaling its members together. The written model is checked against
   // the data; if it is worse than the fit (a nonlinear combination such as a sum), the fitted
   // values are written instead.
   std::vector<double> written = fitted;
@@ -425,6 +426,25 @@ IdentificationOutcome RunIdentification(const IdentificationConfig& config,
       const double t = theta_of(i, fitted[i]) + move[i];
       double v = specs[i].scale == ParameterScale::kLog ? std::exp(t) : t;
       written[i] = std::clamp(v, specs[i].lower, specs[i].upper);
+    }
+    // The straight move in theta keeps every determined product but not a determined sum (its
+    // null set is a curve): the members of each sum are scaled back together to the fitted
+    // value, keeping the split the move gave.
+    for (const DeterminedCombination& c : out.fit.combinations) {
+      if (c.form != DeterminedCombination::Form::kSum) continue;
+      std::vector<int> index;
+      for (const std::string& name : c.parameters) {
+        for (int i = 0; i < num_free; ++i) {
+          if (specs[i].name == name) index.push_back(i);
+        }
+      }
+      if (index.size() != c.parameters.size()) continue;
+      double sum = 0.0;
+      for (std::size_t m = 0; m < index.size(); ++m) sum += c.coefficients[m] * written[index[m]];
+      if (!(sum > 0.0) || !(c.value > 0.0)) continue;
+      for (int i : index) {
+        written[i] = std::clamp(written[i] * c.value / sum, specs[i].lower, specs[i].upper);
+      }
     }
   }
   out.calibrated_points = CompareFrequencyResponse(model, data, written);

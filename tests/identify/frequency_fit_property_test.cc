@@ -241,6 +241,8 @@ TEST_P(RecoveryTest, IdentifiableParametersWithinThreeSdOnEveryDraw) {
   int undetermined = 0;  // wide-band parameters reported not determined locally
   int at_bound = 0;      // fits ending at_bound
   double total_time = 0.0;
+  double worst_sum = 0.0;  // two-mass band: worst reported sum, error in its sd
+  int num_sums = 0;
   for (int draw = 0; draw < kNumDraws; ++draw) {
     const std::uint64_t seed = 1000 + draw;
     const std::vector<double> truth = DrawTruth(family, seed);
@@ -281,6 +283,29 @@ TEST_P(RecoveryTest, IdentifiableParametersWithinThreeSdOnEveryDraw) {
       if (error_in_sd > kSigmaMultiple) ok = false;
       EXPECT_LE(error_in_sd, kSigmaMultiple) << p.name << " in " << context;
     }
+    if (kind == DataKind::kBand && family.name == "two_mass_belt_drive") {
+      // The band fixes the reflected inertia and the total friction: each sum it reports is
+      // within kSigmaMultiple sd of the truth's, and no combination is a product (J_m * M_L^0.5
+      // was formed before from a direction mixed with k_belt) or involves the belt.
+      std::map<std::string, double> truth_of;
+      for (std::size_t i = 0; i < family.specs.size(); ++i) truth_of[family.specs[i].name] = truth[i];
+      for (const auto& c : fit.combinations) {
+        EXPECT_EQ(c.form, DeterminedCombination::Form::kSum) << c.expression << " in " << context;
+        double value = 0.0;
+        for (std::size_t m = 0; m < c.parameters.size(); ++m) {
+          EXPECT_NE(c.parameters[m], "k_belt") << c.expression << " in " << context;
+          EXPECT_NE(c.parameters[m], "c_belt") << c.expression << " in " << context;
+          value += c.coefficients[m] * truth_of[c.parameters[m]];
+        }
+        if (c.form != DeterminedCombination::Form::kSum) continue;
+        const double error_in_sd = std::abs(c.value - value) / c.sd;
+        worst_sum = std::max(worst_sum, error_in_sd);
+        ++num_sums;
+        EXPECT_LE(error_in_sd, kSigmaMultiple) << c.expression << " truth " << value << " in "
+                                               << context;
+        if (error_in_sd > kSigmaMultiple) ok = false;
+      }
+    }
     if (kind == DataKind::kBand) {
       for (const std::string& name : family.band_undetermined) {
         for (const auto& p : fit.parameters) {
@@ -319,6 +344,24 @@ TEST_P(RecoveryTest, IdentifiableParametersWithinThreeSdOnEveryDraw) {
                 std::sqrt(2.0 * std::max(0.0, change) / fit.num_residuals) / kUndeterminedStep;
             verdict = change <= kAlternativeTolerance * level ||
                       rms_change <= kAlternativeTolerance * FrequencyFitOptions().minimum_rms_sensitivity;
+            if (!verdict) {
+              // ... or a profile along it: its largest member pinned kUndeterminedStep along the
+              // direction, the others re-fitted (the fit's confirmation re-fits the other
+              // directions; the straight step leaves the curved null set of a sum such as
+              // b_m + r^2 b_L), within the profile level on one side at least.
+              std::size_t largest = 0;
+              for (std::size_t j = 0; j < d.direction.size(); ++j) {
+                if (std::abs(d.direction[j]) > std::abs(d.direction[largest])) largest = j;
+              }
+              for (const double sign : {-1.0, 1.0}) {
+                const double refit_change =
+                    PinnedRefitCost(family, model, data, fit, largest,
+                                    sign * kUndeterminedStep * d.direction[largest],
+                                    OptionsFor(kind), huber) -
+                    fit_cost;
+                verdict = verdict || refit_change <= kAlternativeTolerance * level;
+              }
+            }
             EXPECT_TRUE(verdict) << p.name << " along " << d.description << ": cost change "
                                  << change << ", RMS " << rms_change << " in " << context;
           }
@@ -363,7 +406,9 @@ TEST_P(RecoveryTest, IdentifiableParametersWithinThreeSdOnEveryDraw) {
             << " draws, worst error " << worst << " sd, failures " << failures
             << ", not identifiable: other valley " << alternatives << ", locally "
             << undetermined << ", at_bound " << at_bound << ", mean fit time "
-            << 1e3 * total_time / kNumDraws << " ms\n";
+            << 1e3 * total_time / kNumDraws << " ms";
+  if (num_sums > 0) std::cout << ", " << num_sums << " sums, worst " << worst_sum << " sd";
+  std::cout << "\n";
 }
 
 std::string CaseName(const ::testing::TestParamInfo<RecoveryCase>& param_info) {
@@ -377,11 +422,14 @@ std::string CaseName(const ::testing::TestParamInfo<RecoveryCase>& param_info) {
 // (free structure, 2 % noise), 2.51 sd (free structure, 0.1-6 Hz); K_b reported not
 // identifiable for another equally good valley on 2/20 (grounded, noise), 5/20 (grounded,
 // outliers) and 4/20 (free, noise) draws, each verdict checked above; 0.9-2 s per wide-band
-// fit, 0.3 s per band fit. Two-mass drive with 2 % noise: worst 2.02 sd, with outliers 1.84 sd;
-// 9/20 and 8/20 draws end at_bound (a friction of the sum b_m + r^2 b_L at its bound, fitting at
-// least as well as the truth: the verdict checked above). Two-mass drive 0.1-6 Hz: no
-// parameter is determined on its own (the band fixes only the sums), k_belt and c_belt flagged
-// on every draw, 9/20 at_bound; it failed on 9/20 draws before (k_belt "determined" through a
+// fit, 0.3 s per band fit. Two-mass drive with 2 % noise: worst 1.99 sd, with outliers 1.83 sd,
+// no draw at_bound (9/20 and 8/20 before the undetermined directions were confirmed with the
+// others re-fitted: a friction of b_m + r^2 b_L then sat at its bound); the friction split is
+// reported undetermined (54 and 57 parameter verdicts), each checked above by a straight step
+// or a pinned re-fit. Two-mass drive 0.1-6 Hz: no parameter is determined on its own (the band
+// fixes only the sums), k_belt and c_belt flagged on every draw, 4/20 at_bound; 26 reported
+// sums (J_m + r^2 M_L, b_m + r^2 b_L), worst 2.03 sd from the truth's, no product and no belt
+// parameter in any combination; it failed on 9/20 draws before (k_belt "determined" through a
 // one-sided wall, sds of e^30 leaking from undetermined directions into "determined"
 // parameters, and 5 final polishes stopped at 200 iterations creeping along the curved null
 // set of the inertia sum).

@@ -86,15 +86,12 @@ const DeterminedCombination* FindSum(const FrequencyFitResult& fit, const std::s
   return nullptr;
 }
 
-// Open (issue 9): the low-band fit of the two-mass drive ends at_bound (b_L at its lower bound)
-// and reports no inertia sum; disabled until the global stage keeps frictions off their bounds.
-// Diagnosis (after the re-fitted profile check): the 0.1-20 Hz fit sits at k_belt ~1.6e9 (the
-// band bounds the belt from below only), and the inertia split J_m / M_L at fixed sum is
-// reported "determined non-locally" by a finite step that mixes it with k_belt, so the split is
-// no undetermined direction and no sum is formed; the only undetermined direction is mostly
-// k_belt (J_m^-0.25 * M_L^0.5 * k_belt^1), from whose first two members FindCombinations forms
-// the product J_m * M_L^0.509, which is no combination the data fix.
-TEST(IdentificationConfigTest, DISABLED_LowBandReportsSumsAndCalibrationKeepsThem) {
+// The 0.1-20 Hz band bounds k_belt from one side only and sees the inertia and friction splits
+// only together with it: the combinations must be the sums J_m + r^2 M_L and b_m + r^2 b_L
+// (never a product such as J_m * M_L^0.5, which an undetermined direction mixed with k_belt
+// gave before), and the calibration must move the undetermined directions to the initial
+// values (not fall back to the fitted ones) while reproducing the data.
+TEST(IdentificationConfigTest, LowBandReportsSumsAndCalibrationKeepsThem) {
   const auto dir = TempDir("low_band");
   const std::string data = WriteData(dir, 20.0);  // belt antiresonance ~280 Hz
   const IdentificationOutcome out =
@@ -119,7 +116,28 @@ TEST(IdentificationConfigTest, DISABLED_LowBandReportsSumsAndCalibrationKeepsThe
       << inertia->expression << " = " << inertia->value << " truth " << truth << " sd "
       << inertia->sd << "\n"
       << out.summary_text;
-  // The written calibration reproduces the data as well as the fit.
+  const DeterminedCombination* friction = FindSum(fit, "b_m", "b_L");
+  ASSERT_NE(friction, nullptr) << out.summary_text;
+  const double friction_truth = friction->parameters[0] == "b_m"
+                                    ? kTruth[3] + friction->coefficients[1] * kTruth[4]
+                                    : kTruth[4] + kTruth[3] / friction->coefficients[1];
+  EXPECT_LT(std::abs(friction->value - friction_truth), kSigmaMultiple * friction->sd)
+      << friction->expression << "\n" << out.summary_text;
+  for (const auto& c : fit.combinations) {
+    EXPECT_EQ(c.form, DeterminedCombination::Form::kSum) << c.expression << "\n"
+                                                         << out.summary_text;
+    for (const auto& name : c.parameters) EXPECT_NE(name, "k_belt") << c.expression;
+  }
+  // The calibration moved the undetermined directions (no fallback to the fitted values)...
+  for (const auto& w : out.warnings) {
+    EXPECT_EQ(w.find("holds the fitted values instead"), std::string::npos) << w;
+  }
+  for (std::size_t i = 0; i < out.calibrated.size(); ++i) {
+    if (out.calibrated[i].first == "k_belt") {
+      EXPECT_NEAR(out.calibrated[i].second, 2.0e7, 0.05 * 2.0e7) << out.summary_text;
+    }
+  }
+  // ... and the written calibration reproduces the data as well as the fit.
   EXPECT_LE(out.calibrated_rms_magnitude_error_db,
             (1 + kReproductionRelative) * fit.rms_magnitude_error_db + 1e-3)
       << out.summary_text;
@@ -128,11 +146,9 @@ TEST(IdentificationConfigTest, DISABLED_LowBandReportsSumsAndCalibrationKeepsThe
       << out.summary_text;
 }
 
-// Open (issue 9): with the prior, the determined combination J_m * M_L^0.509 still moves by
-// ~1000 of its sd (0.0036 vs sd 3.0e-6). That "combination" is the bogus product described
-// above (formed from a direction that is mostly k_belt, and moving with wherever k_belt ends),
-// not a bias of the prior on a determined direction; this test waits for the same fix.
-TEST(IdentificationConfigTest, DISABLED_PriorDoesNotMoveWhatTheDataDetermine) {
+// With and without the prior, on a band-limited and a wide-band set, every determined parameter
+// and every determined combination stays within 0.1 of its sd.
+TEST(IdentificationConfigTest, PriorDoesNotMoveWhatTheDataDetermine) {
   for (const double high_hz : {20.0, 500.0}) {  // band-limited and wide-band
     const auto dir = TempDir("prior_" + std::to_string(static_cast<int>(high_hz)));
     const std::string data = WriteData(dir, high_hz);
@@ -149,15 +165,18 @@ TEST(IdentificationConfigTest, DISABLED_PriorDoesNotMoveWhatTheDataDetermine) {
           << a.name << " at " << high_hz << " Hz: with prior " << a.value << ", without "
           << b.value << ", rel sd " << b.theta_sd;
     }
-    // Determined combinations are unmoved too.
+    // Determined combinations are unmoved too (on the band-limited set there are some).
+    int compared = 0;
     for (const auto& ca : with_prior.fit.combinations) {
       for (const auto& cb : without.fit.combinations) {
         if (ca.expression.substr(0, 3) != cb.expression.substr(0, 3) || ca.form != cb.form) {
           continue;
         }
         EXPECT_LT(std::abs(ca.value - cb.value), 0.1 * cb.sd) << ca.expression;
+        ++compared;
       }
     }
+    if (high_hz < 100.0) EXPECT_GT(compared, 0) << with_prior.summary_text;
   }
 }
 
