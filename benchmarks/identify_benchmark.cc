@@ -60,8 +60,12 @@ std::vector<FitParameter> Specs() {
           {"K_belt", 1.4e7, 1e6, 1e9, ParameterScale::kLog}};
 }
 
+EvaluationMethod MethodOf(int64_t index);
+const char* LabelOf(int64_t index);
+
+// range(0): 0 least squares, 1 Huber; range(1): EvaluationMethod as in MethodOf.
 void BM_FitIibm300Points(benchmark::State& state) {
-  const NetworkFrequencyModel model = MakeModel();
+  const NetworkFrequencyModel model = MakeModel(kFree, MethodOf(state.range(1)));
   const FrequencyData data = MakeSweep(model);
   FrequencyFitOptions options;
   options.loss = state.range(0) ? RobustLoss::kHuber : RobustLoss::kNone;
@@ -70,9 +74,11 @@ void BM_FitIibm300Points(benchmark::State& state) {
     if (!result.converged()) state.SkipWithError("fit did not converge");
     benchmark::DoNotOptimize(result.parameters.data());
   }
-  state.SetLabel(state.range(0) ? "huber (one block per point)" : "least squares (one block)");
+  state.SetLabel(std::string(state.range(0) ? "huber (one block per point)"
+                                             : "least squares (one block)") +
+                 ", " + LabelOf(state.range(1)));
 }
-BENCHMARK(BM_FitIibm300Points)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitIibm300Points)->ArgsProduct({{0, 1}, {0, 2}})->Unit(benchmark::kMillisecond);
 
 // The default fit: six parameters (structure stiffness K_b included) from Table 1 values, the
 // truth moved by -40..+40 % (a fixed draw), global stage on.

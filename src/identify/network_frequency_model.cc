@@ -246,7 +246,8 @@ struct LaneWorkspace {
   using Lanes = typename LaneTypes<N>::Lanes;
   using LaneMask = typename LaneTypes<N>::LaneMask;
   explicit LaneWorkspace(int n)
-      : zr(n * n), zi(n * n), qr(n), qi(n), mr(n), mi(n), pr(n), pi(n), perm(n) {}
+      : n(n), zr(n * n), zi(n * n), qr(n), qi(n), mr(n), mi(n), pr(n), pi(n), perm(n) {}
+  int n;
   std::vector<Lanes> zr, zi;  // [i n + j]: Z, then its LU factors (L below the diagonal)
   std::vector<Lanes> qr, qi;  // [i]: f, then q
   std::vector<Lanes> mr, mi;  // l, then mu (adjoint)
@@ -499,18 +500,18 @@ std::vector<Complex<T>> SolveFactorized(const NetworkValueParts& parts,
   out.reserve(omega_rad_s.size());
   const std::size_t count = omega_rad_s.size();
   std::size_t first = 0;
-  if (count - first >= static_cast<std::size_t>(kMinimumBlock)) {
-    LaneWorkspace<kLanes> block(parts.n);
-    while (count - first >= static_cast<std::size_t>(kMinimumBlock)) {
-      const int used = static_cast<int>(std::min<std::size_t>(kLanes, count - first));
-      SolveChunk<T, kLanes>(parts, omega_rad_s, first, used, block, out);
-      first += used;
-    }
+  // Workspaces reused across calls (a robust loss makes one call per point and evaluation;
+  // allocating them each time costs about as much as the scalar elimination). One per thread.
+  thread_local LaneWorkspace<kLanes> block(0);
+  thread_local LaneWorkspace<1> single(0);
+  if (block.n != parts.n) block = LaneWorkspace<kLanes>(parts.n);
+  if (single.n != parts.n) single = LaneWorkspace<1>(parts.n);
+  while (count - first >= static_cast<std::size_t>(kMinimumBlock)) {
+    const int used = static_cast<int>(std::min<std::size_t>(kLanes, count - first));
+    SolveChunk<T, kLanes>(parts, omega_rad_s, first, used, block, out);
+    first += used;
   }
-  if (first < count) {
-    LaneWorkspace<1> single(parts.n);
-    for (; first < count; ++first) SolveChunk<T, 1>(parts, omega_rad_s, first, 1, single, out);
-  }
+  for (; first < count; ++first) SolveChunk<T, 1>(parts, omega_rad_s, first, 1, single, out);
   return out;
 }
 
@@ -727,7 +728,13 @@ std::vector<Complex<T>> NetworkFrequencyModel::EvaluateTemplate(
   if (method_ == EvaluationMethod::kJetElimination) {
     return SolveDynamicStiffness<T>(cache.model, omega_rad_s, output_);
   }
-  // kDirectSolve, and kModal's fallback.
+  // kDirectSolve, and kModal's fallback. A call with fewer frequencies than a lane block (a
+  // robust loss evaluates one point per call) is solved by the scalar elimination in Jets:
+  // per point it is cheaper than the adjoint's extra setup (measured on the 300-point Huber
+  // fit of the IIBM model: 0.80 s against 1.27 s CPU).
+  if (omega_rad_s.size() < static_cast<std::size_t>(kMinimumBlock)) {
+    return SolveDynamicStiffness<T>(cache.model, omega_rad_s, output_);
+  }
   if (!cache.parts) cache.parts = MakeValueParts(cache.model, output_);
   return SolveFactorized<T>(*cache.parts, omega_rad_s);
 }

@@ -5,7 +5,7 @@
 // (IIBM grounded and free structure, two-mass belt drive), every free parameter moved by a factor
 // U(0.6, 1.4) and the frequencies 0.1-500 Hz: kDirectSolve agrees with the elimination carried
 // out in Jets (kJetElimination), values and derivatives, doubles and Jets; (3) the per-point
-// calls a robust loss makes (one frequency per call, the assembly cached) give the same numbers.
+// calls a robust loss makes (one frequency per call, the assembly cached) agree with a sweep.
 #include "identify/network_frequency_model.h"
 
 #include <gtest/gtest.h>
@@ -159,7 +159,9 @@ TEST_P(DirectSolveAgreesWithJetElimination, ValuesAndDerivativesOverRandomDraws)
             << ", derivative (d ln H / d ln p) " << worst_derivative << "\n";
 }
 
-TEST_P(DirectSolveAgreesWithJetElimination, OnePointPerCallGivesTheSameNumbers) {
+// A robust loss calls the model with one frequency at a time; such calls take the scalar Jet
+// elimination (cheaper per point) and must agree with the lane blocks of a whole-sweep call.
+TEST_P(DirectSolveAgreesWithJetElimination, OnePointPerCallAgreesWithTheBlockPath) {
   const ModelCase& c = GetParam();
   const NetworkFrequencyModel model(MechanicalNetwork::LoadFile(c.file), c.free, c.output);
   const std::vector<double> omega = testing::LogSpacedOmega(0.1, 500.0, 40);
@@ -172,11 +174,13 @@ TEST_P(DirectSolveAgreesWithJetElimination, OnePointPerCallGivesTheSameNumbers) 
   for (std::size_t k = 0; k < omega.size(); ++k) {
     const auto one = model.Evaluate(p, std::vector<double>{omega[k]});
     ASSERT_EQ(one.size(), 1u);
-    EXPECT_EQ(one[0].re.a, all[k].re.a);
-    EXPECT_EQ(one[0].im.a, all[k].im.a);
+    const double size = std::hypot(all[k].re.a, all[k].im.a);
+    EXPECT_LT(std::hypot(one[0].re.a - all[k].re.a, one[0].im.a - all[k].im.a) / size,
+              kRelativeTolerance);
     for (std::size_t d = 0; d < base.size(); ++d) {
-      EXPECT_EQ(one[0].re.v[d], all[k].re.v[d]);
-      EXPECT_EQ(one[0].im.v[d], all[k].im.v[d]);
+      EXPECT_LT(std::hypot(one[0].re.v[d] - all[k].re.v[d], one[0].im.v[d] - all[k].im.v[d]) *
+                    p[d].a / size,
+                kRelativeTolerance);
     }
   }
 }
