@@ -319,6 +319,9 @@ bool FrequencyFitOptions::IsValid(std::string* error) const {
   if (!(profile_level > 0.0) || !std::isfinite(profile_level)) {
     return fail("profile_level", profile_level, "finite and > 0");
   }
+  if (!(outlier_threshold == 0.0 || (outlier_threshold > 2.0 && std::isfinite(outlier_threshold)))) {
+    return fail("outlier_threshold", outlier_threshold, "0 (off) or finite and > 2");
+  }
   if (!(identifiability_component_threshold > 0.0 && identifiability_component_threshold < 1.0)) {
     return fail("identifiability_component_threshold", identifiability_component_threshold,
                 "in (0, 1)");
@@ -1276,10 +1279,83 @@ ModelAdequacy AssessAdequacy(const std::vector<PointResidual>& points,
 
 }  // namespace
 
+namespace {
+FrequencyFitResult FitOnce(const FrequencyResponseModel& model, const FrequencyData& data,
+                           const std::vector<FitParameter>& parameters,
+                           const FrequencyFitOptions& options);
+
+// Median of |values| (values copied).
+double MedianAbsolute(std::vector<double> values) {
+  for (double& v : values) v = std::abs(v);
+  if (values.empty()) return 0.0;
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+}  // namespace
+
 FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
                                         const FrequencyData& data,
                                         const std::vector<FitParameter>& parameters,
                                         const FrequencyFitOptions& options) {
+  FrequencyFitResult robust = FitOnce(model, data, parameters, options);
+  if (options.loss == RobustLoss::kNone || options.outlier_threshold == 0.0 ||
+      robust.status == FitStatus::kFailure || robust.points.size() != data.size()) {
+    return robust;
+  }
+  // Outliers at the robust fit: robust z of each component (MAD about zero) above the threshold.
+  const std::size_t n = robust.points.size();
+  std::vector<double> rm(n), rp(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    rm[k] = robust.points[k].weight * robust.points[k].magnitude_error_db * std::log(10.0) / 20.0;
+    rp[k] = robust.points[k].weight * robust.points[k].phase_error_deg / kRadToDeg;
+  }
+  const double sm = std::max(1.4826 * MedianAbsolute(rm), options.residual_floor);
+  const double sp = std::max(1.4826 * MedianAbsolute(rp), options.residual_floor);
+  std::vector<bool> outlier(n, false);
+  std::size_t num_outliers = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    outlier[k] = std::abs(rm[k]) > options.outlier_threshold * sm ||
+                 std::abs(rp[k]) > options.outlier_threshold * sp;
+    if (outlier[k]) ++num_outliers;
+  }
+  // Nothing to reject, or so much that the rest cannot carry the fit: the robust fit stands.
+  if (num_outliers == 0 || 2 * (n - num_outliers) <= parameters.size() + 2 ||
+      num_outliers * 4 > n) {
+    return robust;
+  }
+  std::vector<double> omega, weights;
+  std::vector<std::complex<double>> response;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (outlier[k]) continue;
+    omega.push_back(data.omega_rad_s[k]);
+    response.push_back(data.response[k]);
+    weights.push_back(data.weights[k]);
+  }
+  FrequencyData clean = MakeFrequencyData(omega, response, weights, data.source_file);
+  clean.source_file = data.source_file;
+  FrequencyFitOptions plain = options;
+  plain.loss = RobustLoss::kNone;
+  FrequencyFitResult result = FitOnce(model, clean, parameters, plain);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (outlier[k]) result.outliers.push_back(robust.points[k]);
+  }
+  std::string where;
+  for (const PointResidual& r : result.outliers) {
+    where += (where.empty() ? "" : ", ") + FormatNumber(r.omega_rad_s / (2.0 * std::numbers::pi), 4);
+  }
+  result.summary.message += (result.summary.message.empty() ? "" : "; ") +
+                            std::to_string(result.outliers.size()) +
+                            " outlier(s) rejected at " + where +
+                            " Hz (robust fit first), then fitted without the loss on the other " +
+                            std::to_string(clean.size()) + " points";
+  result.summary.total_time_s += robust.summary.total_time_s;
+  return result;
+}
+
+namespace {
+FrequencyFitResult FitOnce(const FrequencyResponseModel& model, const FrequencyData& data,
+                           const std::vector<FitParameter>& parameters,
+                           const FrequencyFitOptions& options) {
   const auto start_time = std::chrono::steady_clock::now();
   std::string error;
   if (!options.IsValid(&error)) throw InputError("", "fit options", "", error);
@@ -1764,6 +1840,7 @@ FrequencyFitResult FitFrequencyResponse(const FrequencyResponseModel& model,
   finish();
   return result;
 }
+}  // namespace
 
 ResidualStatistics SummarizeResiduals(const std::vector<PointResidual>& points) {
   ResidualStatistics out;

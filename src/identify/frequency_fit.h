@@ -108,6 +108,12 @@
 // in full) above `adequacy_threshold` (default 1 + 8/sqrt(N)), or above
 // `local_adequacy_threshold` in any window of `adequacy_window` neighbouring points (structure
 // near a resonance), makes the fit kFitInadequate, with the disagreeing bands listed. A parameter at a bound makes it kAtBound.
+//
+// Outliers (with a robust loss only, FrequencyFitOptions::outlier_threshold): after the robust
+// fit, points whose residual exceeds the threshold in robust sd (MAD) are rejected and the whole
+// fit is repeated without the loss on the others; that fit is reported (estimate, covariance,
+// profiles and adequacy of clean points), with the rejected points in
+// FrequencyFitResult::outliers.
 #pragma once
 
 #include <cstdint>
@@ -271,6 +277,21 @@ struct FrequencyFitOptions {
   /// spacings away) makes the parameter not identifiable (FittedParameter::alternative_value).
   /// Range > 0.
   double profile_level = 3.0;
+  /// Outlier rejection, with a robust loss (loss != kNone: the data are declared to hold gross
+  /// errors). After the robust fit, a point whose log-magnitude or phase residual exceeds this
+  /// many robust standard deviations (1.4826 x the median absolute residual of that component)
+  /// is an outlier; when there is one, the whole fit is repeated WITHOUT the loss on the other
+  /// points, and that fit (its estimate, covariance, profiles and adequacy, all of clean
+  /// points) is reported, with the outliers in FrequencyFitResult::outliers. Why: the robust
+  /// loss with a fixed scale down-weights good points too and keeps a linear pull of the
+  /// outliers; its likelihood-ratio set put a structure stiffness 7.7 sd (of its own sd) from the
+  /// truth on one of 20 free-structure draws with 4 outliers (+9.5 dB, +46 deg), the clean-point
+  /// fit 1.1 sd (worst over the 20 draws 2.7 sd; every outlier found, at z 50-65, no good point
+  /// dropped). 5: a Gaussian point exceeds it with probability 6e-7 per component. Not applied
+  /// without a robust loss: an isolated large residual next to a resonance narrower than the
+  /// point spacing is a model error (a missing damper) as often as an outlier, and the adequacy
+  /// verdict must see it. 0 disables. Range 0 or > 2.
+  double outlier_threshold = 5.0;
 
   /// Called after every Ceres iteration (from a ceres::IterationCallback) and at every stage
   /// change, on the thread of FitFrequencyResponse; may be empty. It does not change the fit.
@@ -443,6 +464,10 @@ struct FrequencyFitResult {
   int num_scan_rounds = 0;        ///< global-stage rounds run
   int num_cost_evaluations = 0;   ///< by the scans (double evaluations of the cost)
   int num_profile_refits = 0;     ///< pinned re-fits of the profile-likelihood checks
+  /// Points rejected as outliers (FrequencyFitOptions::outlier_threshold), with their residuals
+  /// at the robust fit; empty when none (the result is then that of the fit on all points).
+  /// With outliers, `points`, the adequacy and every sd are of the fit on the other points.
+  std::vector<PointResidual> outliers;
 
   /// The optimizer's verdict only (see status for the overall one).
   bool converged() const { return summary.termination == FitTermination::kConverged; }

@@ -72,7 +72,7 @@ void ParseFitOptions(const YamlView& fit, FrequencyFitOptions* options) {
                  "maximum_determined_sd", "minimum_rms_sensitivity", "global_search",
                  "global_scan_factor", "global_scan_step", "global_scan_rounds", "noise_level",
                  "residual_floor", "adequacy_threshold", "local_adequacy_threshold",
-                 "adequacy_window", "confirmation_step"});
+                 "adequacy_window", "confirmation_step", "outlier_threshold"});
   if (const auto residual = fit.Optional("residual")) {
     options->residual_type =
         residual->AsChoice({"log_magnitude_phase", "relative_complex"}) == "log_magnitude_phase"
@@ -143,6 +143,12 @@ void ParseFitOptions(const YamlView& fit, FrequencyFitOptions* options) {
   }
   options->confirmation_step =
       fit.GetPositiveDouble("confirmation_step", options->confirmation_step);
+  if (const auto v = fit.Optional("outlier_threshold")) {
+    options->outlier_threshold = v->AsNonNegativeDouble();
+    if (options->outlier_threshold != 0.0 && !(options->outlier_threshold > 2.0)) {
+      v->Fail("0 (off) or a number > 2 (robust standard deviations)");
+    }
+  }
 }
 
 // The value of key `name`, or of its deprecated spelling `old_name` with a warning on stderr;
@@ -187,6 +193,15 @@ std::string FormatSummary(const IdentificationConfig& config, const Identificati
   s << "  model:     " << fit.adequacy.description << "\n";
   for (const auto& band : fit.adequacy.bands) s << "    disagree at " << band.description << "\n";
   s << fit.summary.BriefReport() << "\n";
+  if (!fit.outliers.empty()) {
+    s << "outliers: " << fit.outliers.size()
+      << " point(s) rejected after the robust fit and left out of the final fit:";
+    for (const PointResidual& r : fit.outliers) {
+      s << " " << Number(r.omega_rad_s / kTwoPi, 4) << " Hz (" << Number(r.magnitude_error_db, 3)
+        << " dB, " << Number(r.phase_error_deg, 3) << " deg)";
+    }
+    s << "\n";
+  }
   s << "global stage: " << fit.num_scan_rounds << " scan rounds, " << fit.num_cost_evaluations
     << " cost evaluations\n";
   for (const auto& warning : out.warnings) s << "WARNING: " << warning << "\n";
@@ -447,7 +462,24 @@ IdentificationOutcome RunIdentification(const IdentificationConfig& config,
       }
     }
   }
-  out.calibrated_points = CompareFrequencyResponse(model, data, written);
+  // The fit's points: without the outliers it rejected (the comparison with the fit is on the
+  // same points).
+  FrequencyData compared = data;
+  if (!out.fit.outliers.empty()) {
+    FrequencyData kept;
+    kept.source_file = data.source_file;
+    for (std::size_t k = 0; k < data.size(); ++k) {
+      bool rejected = false;
+      for (const PointResidual& r : out.fit.outliers) rejected = rejected || r.omega_rad_s == data.omega_rad_s[k];
+      if (rejected) continue;
+      kept.omega_rad_s.push_back(data.omega_rad_s[k]);
+      kept.response.push_back(data.response[k]);
+      kept.weights.push_back(data.weights[k]);
+      kept.phase_unwrapped_rad.push_back(data.phase_unwrapped_rad[k]);
+    }
+    compared = kept;
+  }
+  out.calibrated_points = CompareFrequencyResponse(model, compared, written);
   ResidualStatistics quality = SummarizeResiduals(out.calibrated_points);
   const ResidualStatistics fit_quality = SummarizeResiduals(out.fit.points);
   // "As well as the fit": within 1 % of the fit's RMS errors plus 1e-3 dB / 1e-2 deg.

@@ -26,7 +26,7 @@
 //     max_iterations, prior_weight, relative_singular_value_threshold, maximum_determined_sd,
 //     minimum_rms_sensitivity, global_search (coordinate_scan | none), global_scan_factor,
 //     global_scan_step, global_scan_rounds, noise_level, residual_floor, adequacy_threshold,
-//     local_adequacy_threshold, adequacy_window, confirmation_step
+//     local_adequacy_threshold, adequacy_window, confirmation_step, outlier_threshold
 //   calibration:
 //     unidentifiable: initial | fitted          # initial (default): undetermined directions
 //                                               # moved back to the initial values, keeping

@@ -246,11 +246,35 @@ TEST_P(RecoveryTest, IdentifiableParametersWithinThreeSdOnEveryDraw) {
   for (int draw = 0; draw < kNumDraws; ++draw) {
     const std::uint64_t seed = 1000 + draw;
     const std::vector<double> truth = DrawTruth(family, seed);
-    const FrequencyData data = MakeData(model, truth, kind, seed + 7);
-    const FrequencyFitResult fit = FitFrequencyResponse(model, data, family.specs, OptionsFor(kind));
-    // The verdict checks recompute the fit's own cost (Huber with outliers).
-    const double huber =
-        OptionsFor(kind).loss == RobustLoss::kHuber ? OptionsFor(kind).loss_scale : 0.0;
+    const FrequencyData all_data = MakeData(model, truth, kind, seed + 7);
+    const FrequencyFitResult fit =
+        FitFrequencyResponse(model, all_data, family.specs, OptionsFor(kind));
+    // With outliers the fit rejects them (the robust fit first) and reports the plain fit of the
+    // other points: exactly the generated outliers, at their frequencies. The verdict checks
+    // recompute the reported fit's own cost: on the points it kept, without a loss.
+    FrequencyData data = all_data;
+    if (kind == DataKind::kOutliers) {
+      EXPECT_EQ(fit.outliers.size(), static_cast<std::size_t>(kNumOutliers))
+          << family.name << " draw " << draw << ": " << fit.summary.message;
+      for (int o = 0; o < kNumOutliers && o < static_cast<int>(fit.outliers.size()); ++o) {
+        EXPECT_EQ(fit.outliers[o].omega_rad_s,
+                  all_data.omega_rad_s[(2 * o + 1) * all_data.size() / (2 * kNumOutliers)])
+            << family.name << " draw " << draw;
+      }
+      std::vector<double> omega;
+      std::vector<std::complex<double>> response;
+      for (std::size_t k = 0; k < all_data.size(); ++k) {
+        bool rejected = false;
+        for (const auto& r : fit.outliers) rejected = rejected || r.omega_rad_s == all_data.omega_rad_s[k];
+        if (rejected) continue;
+        omega.push_back(all_data.omega_rad_s[k]);
+        response.push_back(all_data.response[k]);
+      }
+      data = MakeFrequencyData(omega, response);
+    }
+    const double huber = kind == DataKind::kOutliers && fit.outliers.empty()
+                             ? OptionsFor(kind).loss_scale
+                             : 0.0;
     total_time += fit.summary.total_time_s;
     // Where the truth lies in the fit's likelihood-ratio set (for the messages): cost at the
     // truth minus the fit's, in profile levels (1: the edge of the 3-sd set).
@@ -440,6 +464,7 @@ INSTANTIATE_TEST_SUITE_P(Acceptance, RecoveryTest,
                                            RecoveryCase{"model.yaml", DataKind::kBand},
                                            RecoveryCase{"model_free_structure.yaml", DataKind::kClean},
                                            RecoveryCase{"model_free_structure.yaml", DataKind::kNoise},
+                                           RecoveryCase{"model_free_structure.yaml", DataKind::kOutliers},
                                            RecoveryCase{"model_free_structure.yaml", DataKind::kBand},
                                            RecoveryCase{"two_mass", DataKind::kClean},
                                            RecoveryCase{"two_mass", DataKind::kNoise},
@@ -447,17 +472,12 @@ INSTANTIATE_TEST_SUITE_P(Acceptance, RecoveryTest,
                                            RecoveryCase{"two_mass", DataKind::kBand}),
                          CaseName);
 
-// Cases that do NOT yet pass on every draw (issue 9 open; run with
-// --gtest_also_run_disabled_tests). Free structure with outliers: 1/20 (draw 13, K_b). Its
-// truth lies OUTSIDE the 3-sd profile-likelihood set (re-fitting the others at the true K_b
-// costs 1.14 profile levels, i.e. 3.2 sd in the likelihood-ratio sense; measured with an
-// independent pinned re-fit), so no honest sd puts it within 3: a 3-sd exceedance, which 120
-// parameter checks per case make likely somewhere. The reported sd (0.13 %) is still about half
-// the profile's half-width (~0.26 %): the probes of the re-fitted profile land on a spike of a
-// mode crossing a measured point. Worst error 8.8 sd before the re-fitted profile, 7.7 sd now.
-INSTANTIATE_TEST_SUITE_P(DISABLED_Open, RecoveryTest,
-                         ::testing::Values(RecoveryCase{"model_free_structure.yaml", DataKind::kOutliers}),
-                         CaseName);
+// Free structure with outliers (enabled with outlier rejection; FrequencyFitOptions::
+// outlier_threshold): with the Huber fit alone it failed on 1/20 draws (draw 13, K_b 7.7 sd:
+// the truth outside the Huber likelihood-ratio set, whose fixed scale down-weights good points
+// and keeps a linear pull of the outliers). Now the 4 outliers are found on every draw of the
+// three families (robust z 50-65, no good point rejected) and the plain fit of the other points
+// is reported: worst 2.69 sd (free), 2.60 sd (grounded), 2.09 sd (two-mass); draw 13 1.1 sd.
 
 // Removes the line containing `needle` (a whole YAML line) from `text`.
 std::string WithoutLine(const std::string& text, const std::string& needle) {
