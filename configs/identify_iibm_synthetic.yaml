@@ -2,7 +2,9 @@
 # (0.1-500 Hz, 300 points, 2 % multiplicative complex noise, 4 outliers; made by
 # scripts/make_identification_data.sh; truth in
 # problems/iibm_axis1/data/synthetic_sweep_true_parameters.yaml). Starts from Table 1 values
-# (gain 10). A Huber loss limits the outliers' pull. The structure stiffness K_b is fitted too
+# (gain 10). A Huber loss limits the outliers' pull; the points it leaves beyond 5 robust sd
+# (fit.outlier_threshold) are then rejected and the fit repeated without the loss on the rest
+# (fit.json `outliers`). The structure stiffness K_b is fitted too
 # (truth: Table 1): its modes (damping ratio ~5e-4) are narrower than the point spacing, which
 # gives a row of spurious minima; the default global stage (1-D scans + polishes, see
 # src/identify/frequency_fit.h) finds the right one from a single start.

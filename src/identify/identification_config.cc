@@ -575,6 +575,20 @@ IdentificationOutcome RunIdentification(const IdentificationConfig& config,
     }
     json["determined_combinations"] = combinations;
   }
+  {
+    // The points the fit rejected as outliers (FrequencyFitOptions::outlier_threshold); every
+    // other number in this file is of the fit on the remaining points.
+    nlohmann::json outliers = nlohmann::json::array();
+    for (const PointResidual& r : out.fit.outliers) {
+      outliers.push_back({{"frequency_hz", r.omega_rad_s / kTwoPi},
+                          {"omega_rad_s", r.omega_rad_s},
+                          {"magnitude_error_db", r.magnitude_error_db},
+                          {"phase_error_deg", r.phase_error_deg},
+                          {"data_magnitude_db", r.data_magnitude_db},
+                          {"data_phase_deg", r.data_phase_deg}});
+    }
+    json["outliers"] = outliers;
+  }
   json["model_file"] = config.ModelPath();
   json["base_parameters"] = config.base_parameters_file;
   json["measured_output"] = config.output_name;

@@ -731,7 +731,7 @@ std::vector<Complex<T>> NetworkFrequencyModel::EvaluateTemplate(
   // kDirectSolve, and kModal's fallback. A call with fewer frequencies than a lane block (a
   // robust loss evaluates one point per call) is solved by the scalar elimination in Jets:
   // per point it is cheaper than the adjoint's extra setup (measured on the 300-point Huber
-  // fit of the IIBM model: 0.80 s against 1.27 s CPU).
+  // fit of the shipped 13-state model: 0.80 s against 1.27 s CPU).
   if (omega_rad_s.size() < static_cast<std::size_t>(kMinimumBlock)) {
     return SolveDynamicStiffness<T>(cache.model, omega_rad_s, output_);
   }

@@ -9,9 +9,9 @@
 // (EvaluationMethod):
 //   kDirectSolve (default): LU with partial pivoting in doubles, 8 frequencies per vector
 //     instruction (lanes); the Jet derivatives from the same factors by the adjoint equation
-//     dy = mu'(df - dZ q) + dl'q, Z' mu = l: exact, no truncation. 300 points of the 13-state
-//     IIBM model: 28 us in doubles, 47 us with 8 Jet directions (benchmarks/identify_benchmark,
-//     BM_Evaluate*), against 85 / 135 us for kJetElimination.
+//     dy = mu'(df - dZ q) + dl'q, Z' mu = l: exact, no truncation. 300 points of the shipped
+//     13-state belt-drive model: 28 us in doubles, 47 us with 8 Jet directions
+//     (benchmarks/identify_benchmark, BM_Evaluate*), against 85 / 135 us for kJetElimination.
 //   kJetElimination: the same elimination carried out in Jets; the reference the unit test
 //     (tests/identify/network_frequency_model_test.cc) compares kDirectSolve with.
 //   kModal (opt-in, not recommended): one eigendecomposition per parameter set

@@ -148,6 +148,20 @@ TEST(IibmIdentificationTest, SyntheticSweepRecoversTruthWithinThreeSigma) {
   // The wide band (through the ~265 Hz belt resonance) determines most parameters.
   EXPECT_GE(identifiable, 5) << out.summary_text;
   EXPECT_TRUE(Find(out.fit, "K_belt").identifiable) << out.summary_text;
+  // The data's 4 outliers (problems/iibm_axis1/data/README.md) are rejected after the robust
+  // fit, and fit.json lists them (the numbers above are of the fit without them).
+  EXPECT_EQ(out.fit.outliers.size(), 4u) << out.summary_text;
+  std::ifstream fit_file(std::filesystem::path(out.result_directory) / "fit.json");
+  const nlohmann::json fit_json = nlohmann::json::parse(fit_file);
+  ASSERT_EQ(fit_json.at("outliers").size(), out.fit.outliers.size());
+  for (std::size_t k = 0; k < out.fit.outliers.size(); ++k) {
+    EXPECT_DOUBLE_EQ(fit_json.at("outliers")[k].at("omega_rad_s").get<double>(),
+                     out.fit.outliers[k].omega_rad_s);
+    EXPECT_GT(std::abs(fit_json.at("outliers")[k].at("magnitude_error_db").get<double>()) +
+                  std::abs(fit_json.at("outliers")[k].at("phase_error_deg").get<double>()),
+              1.0)
+        << "an outlier of +-6..8 dB or 20..30 deg";
+  }
 }
 
 TEST(IdentificationConfigTest, ErrorsNameFileLineAndKey) {
