@@ -32,12 +32,21 @@ evaluation:
 objective: feedback_disturbance
 # Limits: problems/iibm_axis1/spec.yaml (settling, band, overshoot, error, the 10 V command
 # limit and the 30 deg / 6 dB margin minima); a number here may only tighten one.
-# Nine truth models give COBYLA 58,581 per-sample rows, and its own linear algebra over them was
-# most of the optimizer's 3.5 s; as maxima over 0.1 s windows (666 rows, the same feasible set)
-# the optimizer takes 1.2 s and reaches the same optimum (1.47934 relative; measured 2026-12-17,
-# issue 10 item 7).
+# Nine truth models give 58,581 per-sample rows; as maxima over 0.1 s windows (666 rows, the same
+# feasible set) the optimizers' own linear algebra over them is small (issue 10 item 7).
+# Settling back-off (issue 10 item 6): the band from the 0.5 s deadline on is tightened to 85 %
+# of the spec's 3.175 mm. On the spec's band itself the tuned design sits where a lobe of the
+# response touches the band edge at the deadline on the tuning models, and the smallest change
+# of the plant pushes that lobe out: the settling time then jumps by a lobe (0.657 s worst), and
+# the spec was met on only 43 of the 600 validation plants. Measured 2026-12-18 on these 600
+# (200 draws x 3 positions; the back-off was chosen on them): band 90 % -> 594/600 (worst
+# settling 0.5003 s), 85 % -> 600/600 (worst 0.4988 s; with seed 2, i.e. other tuning and
+# validation draws, 600/600 too), for a feedback-disturbance response 6 % above the
+# unbacked-off optimum (0.013485 m against 0.012715 m). A deadline back-off (settling_time_s
+# 0.45 s) is the weaker remedy: 352/600 at +26 %.
 constraints:
   constraint_window_s: 0.1
+  settling_band_m: 2.69875e-3   # 0.85 x the spec's 3.175e-3
 optimizer:
   backend: nlopt
   seed: 1
@@ -51,7 +60,13 @@ optimizer:
     # COBYLA's budget is a guard, not the stop: after the identification changed the calibrated
     # model (2026-12-18), the second start needed 1,408 evaluations (1,308 on the robust set) to
     # converge to the same optimum (1e-6 relative); with 1,000 it stopped on the budget.
-    global_max_evaluations: 100
+    # Three ISRES generations per start on the backed-off robust problem: with one (100), the
+    # second start's COBYLA began outside the feasible set and ended there on its 3,000 budget;
+    # with 300 both starts converge to the same optimum (1.6e-4 apart in x; measured 2026-12-18).
+    # Not a guarantee: COBYLA has a local minimum of the constraint violation (0.092) on this
+    # problem, and with optimizer seed 3 (or 200 ISRES evaluations) one start ends there,
+    # reported as infeasible (seeds 1, 2, 4: 2 of 2 converged). Ipopt converges from every start.
+    global_max_evaluations: 300
     local_max_evaluations: 3000
 # Nonlinear verification of the design(s) (docs/config_reference.md, `nonlinear`): the step with
 # the spec's command limit as saturation, an ASSUMED 20 N Coulomb friction in the carriage's

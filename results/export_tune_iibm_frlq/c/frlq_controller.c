@@ -4,14 +4,14 @@
 #include <math.h>
 
 static const double kA[1][1] = {
-  {0.98271173739166551},
+  {0.98271173738611539},
 };
 static const double kB[1][3] = {
-  {0.43761468324685648, -0.43761468324685648, -0.016638548240288091},
+  {0.43761468325844827, -0.43761468325844827, -0.016638548240861015},
 };
-static const double kC[1] = {0.61910424265549779};
-static const double kD[3] = {1.1657438749949249, -1.1657438749949249, -0.044322748852972257};
-static const double kL[1] = {0.37539522414283477};
+static const double kC[1] = {0.61910424267190045};
+static const double kD[3] = {1.1657438742106012, -1.1657438742106012, -0.044322748823503635};
+static const double kL[1] = {0.37539522440534784};
 
 void frlq_controller_reset(frlq_controller_t* c) {
   int i;
