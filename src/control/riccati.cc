@@ -68,6 +68,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "control/riccati_tolerances.h"
 #include "core/input_error.h"
 
 namespace frlq {
@@ -76,22 +77,15 @@ namespace {
 using Complex = std::complex<double>;
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-// Q and R must be symmetric up to rounding of whatever produced them (e.g. C'C, products of
-// weights): asymmetry above 1e-10 relative is a modelling error, not rounding.
-constexpr double kSymmetryTolerance = 1e-10;
-// Q_r = Q - N R^-1 N' is often exactly singular by construction (the FRLQ weight makes it rank
-// deficient), so rounding leaves eigenvalues of order eps·||Q||; 1e-10 relative leaves a margin
-// of about 1e5 over that and still catches a genuinely indefinite Q_r.
-constexpr double kPsdTolerance = 1e-10;
+// Symmetry, PSD, gain-scale and imaginary-axis tolerances: shared with the fast path.
+using riccati_tolerances::kAxisRoundoffFactor;
+using riccati_tolerances::kGainScaleFloor;
+using riccati_tolerances::kPsdTolerance;
+using riccati_tolerances::kSymmetryTolerance;
 // R with reciprocal condition below this cannot be inverted to useful accuracy. Measured on the
 // equilibrated R~ = S R S, S = diag(R_ii^-1/2) (an input scaling u = S v, which Cholesky is
 // insensitive to): a diagonal R with entries 1e-7 and 1e6 (DAREX 2.2) is exactly invertible.
 constexpr double kMinRcondR = 1e3 * kEps;
-// See gain_error_estimate: the floor of the gain scale relative to ||(R [+ B'XB])^-1 B'|| ||X||.
-constexpr double kGainScaleFloor = 1e-3;
-// A Hamiltonian eigenvalue whose real part is below this multiple of eps·||H~||_1 cannot be
-// told from the imaginary axis by a backward-stable eigensolver, whatever the relative tolerance.
-constexpr double kAxisRoundoffFactor = 100.0;
 // Balancing sweeps: each sweep changes factors by powers of two; 30 sweeps move any scale by
 // more than 2^30 and the loop stops much earlier in practice.
 constexpr int kMaxBalancingSweeps = 30;

@@ -5,6 +5,8 @@
 #include <complex>
 #include <limits>
 
+#include "control/riccati_tolerances.h"
+
 namespace frlq {
 namespace {
 
@@ -27,12 +29,12 @@ using MatV = Fixed<kMaxV, kMaxV>;
 using VecV = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxV, 1>;
 using VecCN = Eigen::Matrix<std::complex<double>, Eigen::Dynamic, 1, 0, kMaxN, 1>;
 
-// The full solver's tolerances (riccati.cc), repeated where the fast path must not accept what
-// the full solver refuses.
-constexpr double kSymmetryTolerance = 1e-10;
-constexpr double kPsdTolerance = 1e-10;
-constexpr double kGainScaleFloor = 1e-3;
-constexpr double kAxisRoundoffFactor = 100.0;
+// The full solver's acceptance tolerances (one definition: the fast path must not accept what
+// the full solver refuses).
+using riccati_tolerances::kAxisRoundoffFactor;
+using riccati_tolerances::kGainScaleFloor;
+using riccati_tolerances::kPsdTolerance;
+using riccati_tolerances::kSymmetryTolerance;
 // Fast-path-only limits (see the header): declined problems go to the full solver.
 constexpr double kMinRcondR = 1e-8;
 constexpr double kMinSeen = 1e-3;
