@@ -5,8 +5,10 @@
 //   - the fit ends with status ok, and every identifiable parameter is within kSigmaMultiple
 //     reported sd of the truth, on every draw;
 //   - band-limited fits flag the stiffness the band cannot see (the belt) as not determined;
-//   - deliberately wrong models (grounded vs floating structure, a missing damper) end
-//     fit_inadequate (on 0.5 %-noise data).
+//   - deliberately wrong models (grounded vs floating structure, a missing damper; for the
+//     two-mass drive its missing bearing frictions) end fit_inadequate (on 0.5 %-noise data);
+//     the two-mass drive without its belt damper is the physically limited case
+//     (MissingBeltDamperTest).
 // Two model families: the 13-state IIBM axis (grounded and free structure, motor-voltage input,
 // motor-encoder output) and a torque-driven two-mass belt drive (force_input, velocity output,
 // tests/data/identify/two_mass_belt_drive.yaml), where the low band determines only the sums
@@ -511,6 +513,18 @@ TEST_P(WrongModelTest, EndsFitInadequateOnEveryDraw) {
     yaml = WithoutLine(WithoutLine(ReadText(truth_family.model_file), "c_belt: {value"),
                        "name: belt_damping");
     std::erase_if(fitted.specs, [](const FitParameter& p) { return p.name == "c_belt"; });
+  } else if (GetParam().fitted == "missing_frictions") {
+    // Two-mass drive without its bearing frictions (motor b_m and load guide b_L): the damper the
+    // wide band determines is their sum b_m + r^2 b_L (it sets the rigid-body pole, ~0.45 rad/s,
+    // below the lowest point). Either one alone is no wrong model the data can show: the other
+    // takes over the sum and the split is undetermined (measured: without b_L 0 / 20
+    // fit_inadequate, without b_m 1 / 20, both fits within the noise).
+    yaml = ReadText(truth_family.model_file);
+    for (const auto& [name, element] : {std::pair<std::string, std::string>{"b_L", "load_guide"},
+                                        std::pair<std::string, std::string>{"b_m", "motor_bearing"}}) {
+      yaml = WithoutLine(WithoutLine(yaml, name + ": {value"), "name: " + element);
+      std::erase_if(fitted.specs, [&](const FitParameter& p) { return p.name == name; });
+    }
   } else if (GetParam().fitted == "missing_damper") {
     // The linear bearing's friction b_f left out: the carriage no longer drags the structure.
     yaml = WithoutLine(WithoutLine(ReadText(truth_family.model_file), "b_f: {value"),
@@ -534,6 +548,15 @@ TEST_P(WrongModelTest, EndsFitInadequateOnEveryDraw) {
         << fitted.name << " fitted to " << truth_family.name << " data, draw " << draw << ": "
         << Describe(fit, truth);
     if (fit.status == FitStatus::kFitInadequate) ++inadequate;
+    if (GetParam().fitted == "missing_frictions") {
+      // Where: the missing friction moves the rigid-body pole, so the first disagreement band
+      // starts at the lowest point and is mainly phase (draw 0: 0.1-7.6 Hz, 10.3 deg RMS).
+      ASSERT_FALSE(fit.adequacy.bands.empty()) << fit.adequacy.description;
+      EXPECT_LE(fit.adequacy.bands.front().low_hz, 1.0) << fit.adequacy.bands.front().description;
+      EXPECT_GT(fit.adequacy.bands.front().mean_square_phase,
+                fit.adequacy.bands.front().mean_square_magnitude)
+          << fit.adequacy.bands.front().description;
+    }
     if (draw == 0) {
       std::cout << "[verdict] " << GetParam().fitted << " on " << truth_family.name
                 << " data: " << fit.adequacy.description << "\n";
@@ -554,7 +577,8 @@ INSTANTIATE_TEST_SUITE_P(
     Models, WrongModelTest,
     ::testing::Values(WrongModelCase{"model.yaml", "model_free_structure.yaml"},
                       WrongModelCase{"model_free_structure.yaml", "model.yaml"},
-                      WrongModelCase{"model.yaml", "missing_damper"}),
+                      WrongModelCase{"model.yaml", "missing_damper"},
+                      WrongModelCase{"two_mass", "missing_frictions"}),
     WrongCaseName);
 
 // The two-mass drive without its belt damper. The belt mode's damping ratio (~3.5e-4) makes the
