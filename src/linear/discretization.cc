@@ -57,6 +57,52 @@ auto Multiply(const Left& A, const Right& B) {
   }
 }
 
+// (V - U)^{-1} (V + U). Dynamic sizes: Eigen's LU solve. Fixed sizes: Gaussian elimination with
+// partial pivoting (the same pivot choice as Eigen's PartialPivLU: the largest magnitude in the
+// column) on row-major copies, each elimination and substitution step one whole-row update of
+// both the matrix and the right-hand sides. At 16 x 16 this measured 0.56 us against 1.7-2.0 us
+// for PartialPivLU + solve, whose general triangular-solve kernel spends more on setup than on
+// arithmetic at this size (and whose unblocked LU alone took 0.68 us). Rounding differs from
+// Eigen's only in operation order; MatrixExponentialTest.FixedSizeKernelAgreesWithTheDynamicOne
+// holds the two to 1e-13 on 60 draws. (An earlier column-update version, 643b562, did twice the
+// necessary work and measured no faster.)
+template <typename Matrix>
+Matrix SolvePade(const Matrix& P, const Matrix& Q) {
+  if constexpr (Matrix::RowsAtCompileTime == Eigen::Dynamic) {
+    return P.partialPivLu().solve(Q);
+  } else {
+    constexpr int n = Matrix::RowsAtCompileTime;
+    using RowMajor = Eigen::Matrix<double, n, n, Eigen::RowMajor>;
+    RowMajor a = P, x = Q;
+    for (int k = 0; k < n; ++k) {
+      int pivot = k;
+      double largest = std::abs(a(k, k));
+      for (int i = k + 1; i < n; ++i) {
+        if (std::abs(a(i, k)) > largest) {
+          largest = std::abs(a(i, k));
+          pivot = i;
+        }
+      }
+      if (pivot != k) {
+        a.row(k).swap(a.row(pivot));
+        x.row(k).swap(x.row(pivot));
+      }
+      if (a(k, k) == 0.0) continue;  // exactly singular column: left as Eigen's LU leaves it
+      // Whole rows (entries left of k are never read again): fixed-length vector updates.
+      for (int i = k + 1; i < n; ++i) {
+        const double factor = a(i, k) / a(k, k);
+        a.row(i) -= factor * a.row(k);
+        x.row(i) -= factor * x.row(k);
+      }
+    }
+    for (int k = n - 1; k >= 0; --k) {
+      x.row(k) /= a(k, k);
+      for (int i = 0; i < k; ++i) x.row(i) -= a(i, k) * x.row(k);
+    }
+    return Matrix(x);
+  }
+}
+
 // r_m(A) = (V - U)^{-1} (V + U), U the odd and V the even part of the numerator polynomial,
 // for m in {3, 5, 7, 9}: powers A^2, A^4, ... are formed explicitly.
 template <typename Matrix, std::size_t N>
@@ -73,7 +119,7 @@ Matrix PadeLowDegree(const Matrix& A, const std::array<double, N>& b) {
     power = Multiply(power, A2);
   }
   const Matrix U = Multiply(A, odd);
-  return (V - U).partialPivLu().solve(V + U);
+  return SolvePade<Matrix>(V - U, V + U);
 }
 
 // Degree 13 with Higham's grouping, which needs only six matrix products.
@@ -89,7 +135,7 @@ Matrix Pade13(const Matrix& A) {
                                       b[7] * A6 + b[5] * A4 + b[3] * A2 + b[1] * I));
   const Matrix V = Multiply(A6, Matrix(b[12] * A6 + b[10] * A4 + b[8] * A2)) + b[6] * A6 +
                    b[4] * A4 + b[2] * A2 + b[0] * I;
-  return (V - U).partialPivLu().solve(V + U);
+  return SolvePade<Matrix>(V - U, V + U);
 }
 
 template <typename Matrix>
