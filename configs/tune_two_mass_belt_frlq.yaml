@@ -28,7 +28,10 @@ optimizer:
   backend: nlopt
   seed: 1
   num_starts: 1
-  max_evaluations: 900
+  # A guard, not the stop: COBYLA converges (NLOPT_FTOL_REACHED, confirmed by its polishing
+  # restarts) after 1038 evaluations (measured 2026-12-18); at the old 900 the run stopped on
+  # the budget, which is now reported as not_converged (exit 1), as it should be.
+  max_evaluations: 3000
   nlopt:
     global_algorithm: ISRES
     local_algorithm: COBYLA

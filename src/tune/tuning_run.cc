@@ -28,6 +28,8 @@ const char* ToString(TuningStatus status) {
       return "spec_not_met";
     case TuningStatus::kOptimizerFailed:
       return "optimizer_failed";
+    case TuningStatus::kNotConverged:
+      return "not_converged";
   }
   return "?";
 }
@@ -199,6 +201,30 @@ TuningOutcome RunTuning(const TuningConfig& config, const TuningRunOptions& run_
     lap("verification");
   }
   const bool all_met = outcome.spec_met_on_all_models && outcome.constraints_met_on_all_models;
+  // Designs the evaluator refused (non-finite objective or violation in the history). The
+  // stability of the truth loops is not a constraint row: an optimum on the stability boundary
+  // (no margin constraint on a plant whose unmodelled modes limit the gain) shows up as many
+  // refused trial points and a local method that cannot converge along that hidden boundary.
+  for (const HistoryEntry& h : outcome.summary.history) {
+    if (!std::isfinite(h.objective) || !std::isfinite(h.constraint_violation)) {
+      ++outcome.refused_evaluations;
+    }
+  }
+  const std::int64_t recorded = static_cast<std::int64_t>(outcome.summary.history.size());
+  const bool many_refused = recorded > 0 && 20 * outcome.refused_evaluations >= recorded;
+  std::string refused_hint;
+  if (many_refused) {
+    refused_hint = std::to_string(outcome.refused_evaluations) + " of " +
+                   std::to_string(recorded) +
+                   " evaluations were designs the evaluator refused (no stabilizing synthesis or "
+                   "a closed loop unstable on a truth model): the search ran into the stability "
+                   "boundary, which no constraint row describes; margin constraints "
+                   "(constraints.phase_margin_deg_min, constraints.gain_margin_db_min) keep the "
+                   "design away from it";
+    outcome.warnings.push_back(refused_hint);
+  }
+  const bool stopped_on_budget = outcome.summary.termination == TerminationType::kMaxEvaluations ||
+                                 outcome.summary.termination == TerminationType::kMaxTime;
   if (outcome.summary.termination == TerminationType::kInfeasible) {
     // The search ran to completion but no design met every constraint: a verdict on the design
     // space (e.g. a PD within the command limit), not an optimizer failure.
@@ -209,6 +235,22 @@ TuningOutcome RunTuning(const TuningConfig& config, const TuningRunOptions& run_
   } else if (!outcome.summary.IsUsable()) {
     outcome.status = TuningStatus::kOptimizerFailed;
     outcome.message = "optimizer: " + outcome.summary.BriefReport();
+  } else if (stopped_on_budget) {
+    // Two verdicts, kept apart: the best design's spec verdict (spec_met in result.json) and the
+    // optimizer's, which did not converge; the status is the failure (exit 1).
+    outcome.status = TuningStatus::kNotConverged;
+    outcome.message =
+        std::string("the optimizer stopped on its budget (") +
+        ToString(outcome.summary.termination) +
+        ") before converging, so the best design found is not shown to be the optimum; it " +
+        (all_met ? "meets the spec on all " + std::to_string(outcome.models.size()) +
+                       " truth models"
+         : outcome.spec_met_on_all_models
+             ? std::string("meets the spec but not the config's tightened limits on at least "
+                           "one truth model")
+             : std::string("violates the spec on at least one truth model")) +
+        " (raise optimizer.max_evaluations or max_time_s" +
+        (many_refused ? "; " + refused_hint : std::string()) + ")";
   } else if (all_met) {
     outcome.status = TuningStatus::kSpecMet;
     outcome.message = "spec met on all " + std::to_string(outcome.models.size()) + " truth models";
@@ -306,6 +348,7 @@ nlohmann::json TuningOutcome::ToJson(const TuningConfig& config) const {
               {"status", ToString(status)},
               {"spec_met", spec_met_on_all_models},
               {"constraints_met", constraints_met_on_all_models},
+              {"refused_evaluations", refused_evaluations},
               {"tightened_limits", tightened_json},
               {"message", message},
               {"problem", config.problem_directory},

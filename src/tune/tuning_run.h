@@ -17,6 +17,7 @@
 //                  over two free variables, the others at the optimum (tuning_verification.h)
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <optional>
@@ -34,12 +35,16 @@
 namespace frlq {
 
 /// Version of result.json's layout; bumped on any change a reader could notice.
-inline constexpr int kTuningResultSchemaVersion = 2;
+inline constexpr int kTuningResultSchemaVersion = 3;
 
 enum class TuningStatus {
   kSpecMet,          ///< the best design meets the spec (and the config's limits) everywhere
   kSpecNotMet,       ///< the optimizer finished but the best design violates the spec somewhere
   kOptimizerFailed,  ///< no usable point (callback error, invalid problem, backend failure)
+  /// The optimizer stopped on a budget (evaluations or time) before its convergence test: the
+  /// best design found is reported with its own spec verdict (TuningOutcome::spec_met_on_all_models),
+  /// but it is not shown to be the optimum (a stop on a budget is not convergence).
+  kNotConverged,
 };
 const char* ToString(TuningStatus status);
 
@@ -80,6 +85,10 @@ struct TuningOutcome {
   bool spec_met_on_all_models = false;
   /// The config's constraints (the spec, possibly tightened) met on every truth model.
   bool constraints_met_on_all_models = false;
+  /// Evaluations (of summary.history) whose objective or constraint violation was not finite:
+  /// designs the evaluator refused (no stabilizing synthesis, a closed loop unstable on a truth
+  /// model). Many of them mean the optimizer ran into a boundary it cannot see as a constraint.
+  std::int64_t refused_evaluations = 0;
   /// Present with models.from_identification and validation_samples > 0.
   std::optional<RobustnessValidation> validation;
   /// Present with config.verification.enabled and a point from the optimizer: the sample of the

@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
 #include "control/frlq_synthesis.h"
 #include "core/input_error.h"
@@ -149,7 +151,21 @@ constexpr double kBackendAgreement = 0.01;
 TEST_F(TuningBackendsTest, NloptAndIpoptAgreeAndMeetTheSpec) {
   const TuningOutcome nlopt = Run("nlopt", "sampled");
   const TuningOutcome ipopt = Run("ipopt", "sampled");
-  ASSERT_EQ(nlopt.status, TuningStatus::kSpecMet) << nlopt.summary.FullReport();
+  // On this problem (not a canonical config) COBYLA creeps along the settling constraint: with
+  // 800 or 4000 local evaluations start 0 still improves by more than the polishing tolerance
+  // when its budget ends (measured 2026-12-18: f 1.69859 at 800, 1.69858 at 4000), so the NLopt
+  // run is not_converged, reported as such (a budget stop is not convergence). What this test
+  // claims is the agreement of the two backends' best designs and that both meet the spec;
+  // Ipopt must converge. The canonical configs, where both converge, are
+  // tests/tune/backend_agreement_test.cc's.
+  ASSERT_TRUE(nlopt.status == TuningStatus::kSpecMet || nlopt.status == TuningStatus::kNotConverged)
+      << ToString(nlopt.status) << "\n" << nlopt.summary.FullReport();
+  ASSERT_TRUE(nlopt.spec_met_on_all_models && nlopt.constraints_met_on_all_models)
+      << nlopt.message;
+  if (nlopt.status == TuningStatus::kNotConverged) {
+    EXPECT_EQ(nlopt.summary.termination, TerminationType::kMaxEvaluations);
+    EXPECT_NE(nlopt.message.find("not shown to be the optimum"), std::string::npos) << nlopt.message;
+  }
   ASSERT_EQ(ipopt.status, TuningStatus::kSpecMet) << ipopt.summary.FullReport();
   const double a = nlopt.worst_objective_metric;
   const double b = ipopt.worst_objective_metric;
@@ -168,6 +184,36 @@ TEST_F(TuningBackendsTest, NloptAndIpoptAgreeAndMeetTheSpec) {
       EXPECT_GT(*e.step.settling_time_absolute_s, 0.45) << "settling constraint not active";
     }
   }
+}
+
+// A stop on a budget is not convergence (issue 10 item 4): with Ipopt held to 3 iterations the
+// run ends not_converged whatever its best design's spec verdict, which is kept apart in
+// spec_met_on_all_models and named in the message; the refused evaluations are those of the
+// history without a finite value.
+TEST_F(TuningBackendsTest, BudgetStopIsNotConvergedAndKeepsTheSpecVerdictApart) {
+  std::string text = Config("ipopt", "sampled");
+  const std::string budget = "max_iter: 150";
+  ASSERT_NE(text.find(budget), std::string::npos);
+  text.replace(text.find(budget), budget.size(), "max_iter: 3");
+  const TuningOutcome outcome = RunTuning(LoadTuningConfigString(text, "t.yaml"));
+  EXPECT_EQ(outcome.status, TuningStatus::kNotConverged) << outcome.summary.FullReport();
+  EXPECT_STREQ(ToString(outcome.status), "not_converged");
+  EXPECT_EQ(outcome.summary.termination, TerminationType::kMaxEvaluations);
+  EXPECT_FALSE(outcome.spec_met());
+  EXPECT_NE(outcome.message.find("not shown to be the optimum"), std::string::npos);
+  EXPECT_NE(outcome.message.find(outcome.spec_met_on_all_models ? "meets the spec"
+                                                                : "violates the spec"),
+            std::string::npos)
+      << outcome.message;
+  std::int64_t non_finite = 0;
+  for (const HistoryEntry& h : outcome.summary.history) {
+    non_finite += !std::isfinite(h.objective) || !std::isfinite(h.constraint_violation);
+  }
+  EXPECT_EQ(outcome.refused_evaluations, non_finite);
+  const nlohmann::json json = outcome.ToJson(LoadTuningConfigString(text, "t.yaml"));
+  EXPECT_EQ(json.at("status"), "not_converged");
+  EXPECT_EQ(json.at("spec_met").get<bool>(), outcome.spec_met_on_all_models);
+  EXPECT_EQ(json.at("refused_evaluations").get<std::int64_t>(), non_finite);
 }
 
 // The Ipopt formulation is smooth: finite-difference gradients with steps h and h/4 agree, so
