@@ -44,6 +44,26 @@ Eigen::VectorXd RestStateWithUnitOutput(const Eigen::Ref<const Eigen::MatrixXd>&
 
 namespace {
 
+// RestStateWithUnitOutput (a complete orthogonal decomposition: 4 % of an FRLQ synthesis),
+// memoized per thread on the exact values of A and C: every design of a tuning run has the same
+// design model, so the same answer. A changed entry (or a NaN, which never compares equal)
+// recomputes it; the value returned is the function's own, bit for bit.
+Eigen::VectorXd CachedRestStateWithUnitOutput(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C) {
+  thread_local Eigen::MatrixXd last_A, last_C;
+  thread_local Eigen::VectorXd last_d;
+  thread_local bool known = false;
+  const bool same = known && last_A.rows() == A.rows() && last_A.cols() == A.cols() &&
+                    last_C.rows() == C.rows() && last_C.cols() == C.cols() && last_A == A &&
+                    last_C == C;
+  if (!same) {
+    last_d = RestStateWithUnitOutput(A, C);
+    last_A = A;
+    last_C = C;
+    known = true;
+  }
+  return last_d;
+}
+
 std::vector<std::string> MeasurementNames(const AugmentedPlant& augmented) {
   const Eigen::Index n = augmented.num_plant_states;
   std::vector<std::string> names = {"reference_m"};
@@ -86,7 +106,7 @@ StateSpace MakeFrlqController(const AugmentedPlant& augmented,
   const Eigen::MatrixXd Kz = K.middleCols(n, nw);
   const Eigen::MatrixXd Ki = K.rightCols(ni);
 
-  Eigen::VectorXd d = RestStateWithUnitOutput(A, C);
+  Eigen::VectorXd d = CachedRestStateWithUnitOutput(A, C);
   if (d.size() == 0) {
     if (!(ni == 1)) {
       throw ContractError(

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "control/riccati_tolerances.h"
+#include "linear/real_eigenvalues.h"
 
 namespace frlq {
 namespace {
@@ -54,7 +55,8 @@ bool PivotsClear(const Matrix& lu) {
 // Inverse by Gauss-Jordan elimination with partial pivoting (for the 2n <= 12 iterates of the
 // sign function; Eigen's blocked LU and triangular solves cost several times more at this
 // size). Returns false when a pivot is not clearly nonzero (below 1e3 eps times the largest
-// column-max seen), i.e. the matrix is numerically singular. log|det| for the scaling.
+// column-max seen), i.e. the matrix is numerically singular. log|det| for the scaling, when
+// log_abs_det is not null (one log per pivot: skipped once the scaling is off).
 bool InvertSmall(const MatH& M, MatH& inverse, double* log_abs_det) {
   const Dyn n = M.rows();
   double a[kMaxH][2 * kMaxH];
@@ -65,7 +67,7 @@ bool InvertSmall(const MatH& M, MatH& inverse, double* log_abs_det) {
     }
   }
   double largest_pivot = 0.0, smallest_pivot = std::numeric_limits<double>::infinity();
-  *log_abs_det = 0.0;
+  if (log_abs_det != nullptr) *log_abs_det = 0.0;
   for (Dyn col = 0; col < n; ++col) {
     Dyn pivot_row = col;
     for (Dyn r = col + 1; r < n; ++r) {
@@ -78,7 +80,7 @@ bool InvertSmall(const MatH& M, MatH& inverse, double* log_abs_det) {
     }
     largest_pivot = std::max(largest_pivot, std::abs(pivot));
     smallest_pivot = std::min(smallest_pivot, std::abs(pivot));
-    *log_abs_det += std::log(std::abs(pivot));
+    if (log_abs_det != nullptr) *log_abs_det += std::log(std::abs(pivot));
     const double inv = 1.0 / pivot;
     for (Dyn j = col; j < 2 * n; ++j) a[col][j] *= inv;
     for (Dyn r = 0; r < n; ++r) {
@@ -174,8 +176,11 @@ bool Evaluate(const Data& d, const RiccatiOptions& o, Iterate& it) {
   it.norm = it.residual.norm();
   it.relative = denominator > 0.0 ? it.norm / denominator : it.norm;
   const MatN Ac = d.A - d.B * it.K;
-  Eigen::EigenSolver<MatN> eigen(Ac, /*computeEigenvectors=*/false);
-  if (eigen.info() != Eigen::Success) return false;
+  // Eigenvalues only, by the allocation-free Hessenberg QR of linear/real_eigenvalues.h (the
+  // same backward-stable class as Eigen::EigenSolver, whose RealSchur machinery cost about 1 us
+  // per call at n = 3, the fast path's largest item); one solver per thread, reused.
+  thread_local RealEigenvalueSolver eigen;
+  if (eigen.compute(Ac) != Eigen::Success) return false;
   it.poles = eigen.eigenvalues();
   it.stable = true;
   for (Dyn i = 0; i < it.poles.size(); ++i) {
@@ -276,7 +281,7 @@ std::optional<RiccatiSolution> TrySolveSmallContinuousRiccati(
   for (int k = 0; k < kMaxSignIterations; ++k) {
     double log_abs_det = 0.0;
     // A nearly singular iterate means an eigenvalue at (or near) the axis: declined.
-    if (!InvertSmall(Z, Z_inverse, &log_abs_det)) return std::nullopt;
+    if (!InvertSmall(Z, Z_inverse, scaling ? &log_abs_det : nullptr)) return std::nullopt;
     double c = 1.0;
     if (scaling) {
       c = std::exp(-log_abs_det / static_cast<double>(n2));
@@ -293,7 +298,7 @@ std::optional<RiccatiSolution> TrySolveSmallContinuousRiccati(
       break;
     }
     if (change <= 1e-8 * size) {  // quadratic convergence: one more step reaches rounding
-      if (!InvertSmall(Z, Z_inverse, &log_abs_det)) return std::nullopt;
+      if (!InvertSmall(Z, Z_inverse, nullptr)) return std::nullopt;
       Z = 0.5 * (Z + Z_inverse);
       converged = true;
       break;
@@ -359,13 +364,22 @@ std::optional<RiccatiSolution> TrySolveSmallContinuousRiccati(
     return std::nullopt;
   }
 
-  // X positive semidefinite (as the full solver requires of an LQ solution).
-  const Eigen::SelfAdjointEigenSolver<MatN> x_eigen(best.X, Eigen::EigenvaluesOnly);
-  if (x_eigen.info() != Eigen::Success) return std::nullopt;
-  const double x_max = x_eigen.eigenvalues().cwiseAbs().maxCoeff();
-  if (x_eigen.eigenvalues().minCoeff() <
-      -kPsdTolerance * std::max(x_max, std::numeric_limits<double>::min())) {
-    return std::nullopt;
+  // X positive semidefinite (as the full solver requires of an LQ solution): lambda_min(X) >=
+  // -kPsdTolerance max|lambda(X)|. A Cholesky factorization that completes certifies it: then
+  // X + dX = R'R with |dX| <= gamma_{n+1} |R'||R| (Higham, Accuracy and Stability, Thm 10.5),
+  // so lambda_min(X) >= -(n+1) n eps ||X||_2 / (1 - (n+1) eps) > -5e-15 ||X||_2 for n <= 6,
+  // five orders inside the tolerance; the symmetric eigenvalues (about 0.3 us at n = 3, the
+  // factorization a few tens of ns) are computed only when the factorization breaks down (X
+  // singular or indefinite), and then decide as before. Same acceptance set.
+  const Eigen::LLT<MatN> x_factor(best.X);
+  if (x_factor.info() != Eigen::Success) {
+    const Eigen::SelfAdjointEigenSolver<MatN> x_eigen(best.X, Eigen::EigenvaluesOnly);
+    if (x_eigen.info() != Eigen::Success) return std::nullopt;
+    const double x_max = x_eigen.eigenvalues().cwiseAbs().maxCoeff();
+    if (x_eigen.eigenvalues().minCoeff() <
+        -kPsdTolerance * std::max(x_max, std::numeric_limits<double>::min())) {
+      return std::nullopt;
+    }
   }
 
   RiccatiSolution solution;

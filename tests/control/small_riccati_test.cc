@@ -31,6 +31,27 @@ double Relative(const MatrixXd& a, const MatrixXd& b) {
   return (a - b).norm() / std::max(b.norm(), 1e-300);
 }
 
+// The fast path's closed-loop poles (its own eigenvalue solver, RealEigenvalueSolver) against
+// the full solver's (Eigen::EigenSolver of its own A - B K): every pole within kPoleAgreement
+// relative (to max(1, |p|)) of one of the other's, both ways. The gains agree to kAgreement and
+// the closed loops of these draws are well conditioned, so 1e-8 leaves room for eigenvalue
+// sensitivity while catching a wrong or missing pole.
+constexpr double kPoleAgreement = 1e-8;
+double PoleMismatch(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b) {
+  if (a.size() != b.size()) return std::numeric_limits<double>::infinity();
+  double worst = 0.0;
+  for (int pass = 0; pass < 2; ++pass) {
+    const Eigen::VectorXcd& x = pass == 0 ? a : b;
+    const Eigen::VectorXcd& y = pass == 0 ? b : a;
+    for (Eigen::Index i = 0; i < x.size(); ++i) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (Eigen::Index j = 0; j < y.size(); ++j) nearest = std::min(nearest, std::abs(x[i] - y[j]));
+      worst = std::max(worst, nearest / std::max(1.0, std::abs(x[i])));
+    }
+  }
+  return worst;
+}
+
 TEST(SmallRiccatiTest, ScalarInClosedForm) {
   // a x' ... : 2 a X - b^2 X^2 / r + q = 0  =>  X = r (a + sqrt(a^2 + b^2 q / r)) / b^2.
   for (double a : {-3.0, 0.0, 2.0}) {
@@ -74,6 +95,8 @@ TEST(SmallRiccatiTest, AgreesWithFullSolverOnRandomFrlqProblems) {
     EXPECT_LE(Relative(fast->K, f.K), kAgreement) << "draw " << draw;
     EXPECT_LE(Relative(fast->X, f.X), kAgreement * std::max(1.0, f.condition_estimate) * 1e-2)
         << "draw " << draw;
+    EXPECT_LE(PoleMismatch(fast->closed_loop_poles, f.closed_loop_poles), kPoleAgreement)
+        << "draw " << draw;
     EXPECT_LE(fast->relative_residual, options.relative_residual_tolerance);
     EXPECT_LE(fast->gain_error_estimate, options.extended_refinement_gain_error);
     // The estimates have the full solver's definitions (same operator, other coordinates).
@@ -110,6 +133,9 @@ TEST(SmallRiccatiTest, AgreesWithFullSolverOnRandomLqProblems) {
     ASSERT_EQ(full.info(), RiccatiStatus::kSuccess) << draw << ": " << full.message();
     EXPECT_LE(Relative(fast->K, full.solution().K), kAgreement) << "draw " << draw;
     EXPECT_LE(Relative(fast->X, full.solution().X), kAgreement) << "draw " << draw;
+    EXPECT_LE(PoleMismatch(fast->closed_loop_poles, full.solution().closed_loop_poles),
+              kPoleAgreement)
+        << "draw " << draw;
     for (Eigen::Index i = 0; i < fast->closed_loop_poles.size(); ++i) {
       EXPECT_LT(fast->closed_loop_poles[i].real(), 0.0);
     }
