@@ -206,6 +206,9 @@ class DesignEvaluator {
   Eigen::MatrixXd hessenberg_A_;
   double hessenberg_b_ = 0.0;
   Eigen::RowVectorXd hessenberg_cp_, hessenberg_cv_;
+  // Eigenvalues of Ap (imaginary parts >= 0): shift hints for the closed-loop eigenvalues
+  // (feedback moves most plant modes little; RealEigenvalueSolver::compute with hints).
+  Eigen::VectorXcd loop_plant_poles_;
   StateSpace sampled_plant_;  // ZOH plant in original coordinates
   // Frequency responses of the (sampled, for kSampledData) plant: exact at any frequency
   // (margin refinement) and precomputed on the margin grid.

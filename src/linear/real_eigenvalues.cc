@@ -86,7 +86,25 @@ void TwoByTwoEigenvalues(double a, double b, double c, double d, std::complex<do
 
 }  // namespace
 
+Eigen::ComputationInfo RealEigenvalueSolver::compute(
+    const Eigen::Ref<const Eigen::MatrixXd>& M,
+    const Eigen::Ref<const Eigen::VectorXcd>& shift_hints) {
+  hints_.clear();  // capacity kept: no allocation when the count repeats
+  for (Eigen::Index k = 0; k < shift_hints.size(); ++k) {
+    const std::complex<double> h = shift_hints[k];
+    if (std::isfinite(h.real()) && std::isfinite(h.imag())) {
+      hints_.emplace_back(h.real(), std::abs(h.imag()));
+    }
+  }
+  return Solve(M);
+}
+
 Eigen::ComputationInfo RealEigenvalueSolver::compute(const Eigen::Ref<const Eigen::MatrixXd>& M) {
+  hints_.clear();
+  return Solve(M);
+}
+
+Eigen::ComputationInfo RealEigenvalueSolver::Solve(const Eigen::Ref<const Eigen::MatrixXd>& M) {
   if (M.rows() != M.cols()) {
     throw ContractError("RealEigenvalueSolver::compute: the matrix is " +
                         std::to_string(M.rows()) + "x" + std::to_string(M.cols()) +
@@ -231,6 +249,19 @@ bool RealEigenvalueSolver::HessenbergQr() {
         }
       }
 
+      // First sweep on a new window: the unused hint nearest to the shift just computed.
+      if (since_deflation == 1 && !hints_.empty()) {
+        const std::complex<double> shift(re1, std::abs(im1));
+        std::size_t pick = 0;
+        for (std::size_t q = 1; q < hints_.size(); ++q) {
+          if (std::abs(hints_[q] - shift) < std::abs(hints_[pick] - shift)) pick = q;
+        }
+        re1 = re2 = hints_[pick].real();
+        im1 = hints_[pick].imag();
+        im2 = -im1;
+        hints_.erase(hints_.begin() + static_cast<std::ptrdiff_t>(pick));
+      }
+
       // Start row m of the sweep: two consecutive small subdiagonal entries let it begin
       // below l (the first column of the shifted product is then negligible above m).
       double v[3];
@@ -316,6 +347,21 @@ bool RealEigenvalueSolver::HessenbergQr() {
       TwoByTwoEigenvalues(H(i - 1, i - 1), H(i - 1, i), H(i, i - 1), H(i, i), eigenvalues_[i - 1],
                           eigenvalues_[i]);
       if (eigenvalues_[i - 1].imag() < 0.0) std::swap(eigenvalues_[i - 1], eigenvalues_[i]);
+    }
+    // The hint of what just deflated (a real eigenvalue, or the pair once) is spent.
+    for (Eigen::Index e = i; e >= l && !hints_.empty(); --e) {
+      const std::complex<double> mu(eigenvalues_[e].real(), std::abs(eigenvalues_[e].imag()));
+      std::size_t best = hints_.size();
+      double distance = 0.05 * std::abs(mu);
+      for (std::size_t q = 0; q < hints_.size(); ++q) {
+        const double d = std::abs(hints_[q] - mu);
+        if (d <= distance) {
+          distance = d;
+          best = q;
+        }
+      }
+      if (best < hints_.size()) hints_.erase(hints_.begin() + static_cast<std::ptrdiff_t>(best));
+      if (eigenvalues_[e].imag() != 0.0) break;  // a complex pair: one hint
     }
     since_deflation = 0;
     i = l - 1;

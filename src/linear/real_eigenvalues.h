@@ -22,6 +22,7 @@
 
 #include <Eigen/Dense>
 #include <complex>
+#include <vector>
 
 namespace frlq {
 
@@ -34,6 +35,17 @@ class RealEigenvalueSolver {
   /// Throws ContractError when M is not square.
   Eigen::ComputationInfo compute(const Eigen::Ref<const Eigen::MatrixXd>& M);
 
+  /// The same, with shift hints: approximations of some of M's eigenvalues (one entry per real
+  /// eigenvalue or complex pair; the sign of the imaginary part is ignored), e.g. the open-loop
+  /// poles of a plant whose closed loop barely moves most of them. The first QR sweep after each
+  /// deflation uses, instead of the trailing 2x2 block's eigenvalues, the unused hint nearest
+  /// to them (each hint once; a hint within 5 % of a deflated eigenvalue is dropped). Shifts
+  /// only steer convergence: the result is backward stable whatever the hints (wrong or
+  /// non-finite hints cost sweeps, never accuracy; non-finite ones are ignored), and agrees with
+  /// compute(M) to rounding (RealEigenvalueSolverTest.ShiftHintsChangeOnlyRounding).
+  Eigen::ComputationInfo compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
+                                 const Eigen::Ref<const Eigen::VectorXcd>& shift_hints);
+
   Eigen::ComputationInfo info() const { return info_; }
   /// Valid when info() == Eigen::Success; size M.rows().
   const Eigen::VectorXcd& eigenvalues() const { return eigenvalues_; }
@@ -41,12 +53,14 @@ class RealEigenvalueSolver {
   int iterations() const { return iterations_; }
 
  private:
+  Eigen::ComputationInfo Solve(const Eigen::Ref<const Eigen::MatrixXd>& M);
   void ReduceToHessenberg();
   bool HessenbergQr();
 
   Eigen::MatrixXd H_;
   Eigen::VectorXcd eigenvalues_;
   Eigen::VectorXd reflector_;  // Householder vector of the reduction
+  std::vector<std::complex<double>> hints_;  // unused shift hints, imaginary parts >= 0
   Eigen::ComputationInfo info_ = Eigen::InvalidInput;
   int iterations_ = 0;
 };

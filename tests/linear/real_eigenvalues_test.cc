@@ -200,6 +200,63 @@ TEST(RealEigenvalueSolverTest, AgreesWithEigenOnStructuredClosedLoops) {
   }
 }
 
+// Shift hints steer convergence only. 30 draws: a plant of lightly damped pairs (sizes 2..15,
+// rotated by a random orthogonal matrix) under a small random rank-one feedback, the hints its
+// open-loop eigenvalues (close to the closed-loop ones, as in the evaluator); every third draw
+// adds useless hints (random values, NaN, infinity, duplicates, more hints than eigenvalues).
+// The hinted eigenvalues agree with Eigen::EigenSolver to the same tolerance as unhinted ones,
+// and over the close-hint draws the hints save QR sweeps in total.
+TEST(RealEigenvalueSolverTest, ShiftHintsChangeOnlyRounding) {
+  std::mt19937 rng(31);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  RealEigenvalueSolver plain, hinted;
+  int plain_sweeps = 0, hinted_sweeps = 0;
+  for (int draw = 0; draw < 30; ++draw) {
+    const int n = 2 + draw % 14;
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+    std::vector<cd> open_loop;
+    for (int k = 0; k + 1 < n; k += 2) {
+      const double w = std::pow(10.0, 4.0 * uniform(rng)), zeta = std::pow(10.0, -3.0 * uniform(rng));
+      A.block(k, k, 2, 2) << -zeta * w, w, -w, -zeta * w;
+      open_loop.emplace_back(-zeta * w, w);
+    }
+    if (n % 2 == 1) {
+      A(n - 1, n - 1) = -1.0 - uniform(rng);
+      open_loop.emplace_back(A(n - 1, n - 1), 0.0);
+    }
+    const Eigen::MatrixXd G = Eigen::MatrixXd::NullaryExpr(n, n, [&] { return normal(rng); });
+    const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(G).householderQ();
+    const Eigen::VectorXd b = Eigen::VectorXd::NullaryExpr(n, [&] { return normal(rng); });
+    const Eigen::RowVectorXd k = Eigen::RowVectorXd::NullaryExpr(n, [&] { return normal(rng); });
+    const Eigen::MatrixXd M = Q * A * Q.transpose() + 1e-2 * b * k;
+    const bool useless = draw % 3 == 2;
+    std::vector<cd> hints = open_loop;
+    if (useless) {
+      hints.emplace_back(std::numeric_limits<double>::quiet_NaN(), 1.0);
+      hints.emplace_back(std::numeric_limits<double>::infinity(), 0.0);
+      for (int extra = 0; extra < n + 3; ++extra) hints.emplace_back(1e3 * normal(rng), normal(rng));
+      hints.push_back(open_loop.front());
+    }
+    const Eigen::VectorXcd hint_vector =
+        Eigen::Map<const Eigen::VectorXcd>(hints.data(), static_cast<Eigen::Index>(hints.size()));
+    ASSERT_EQ(plain.compute(M), Eigen::Success) << draw;
+    ASSERT_EQ(hinted.compute(M, hint_vector), Eigen::Success) << draw;
+    const Eigen::VectorXcd reference = Eigen::EigenSolver<Eigen::MatrixXd>(M, false).eigenvalues();
+    const double tolerance = kAgreementUlps * kEps * M.norm();
+    EXPECT_LE(MatchDistance(hinted.eigenvalues(), reference), tolerance) << "draw " << draw;
+    EXPECT_LE(MatchDistance(hinted.eigenvalues(), plain.eigenvalues()), tolerance) << draw;
+    if (!useless) {
+      plain_sweeps += plain.iterations();
+      hinted_sweeps += hinted.iterations();
+    }
+    // compute(M) after a hinted call uses no stale hints: same sweeps as a fresh solver.
+    ASSERT_EQ(hinted.compute(M), Eigen::Success);
+    EXPECT_EQ(hinted.iterations(), plain.iterations()) << draw;
+  }
+  EXPECT_LT(hinted_sweeps, plain_sweeps);
+}
+
 TEST(RealEigenvalueSolverTest, BadInput) {
   RealEigenvalueSolver solver;
   EXPECT_THROW(solver.compute(Eigen::MatrixXd::Zero(2, 3)), ContractError);
