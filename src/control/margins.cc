@@ -17,6 +17,8 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// Relative rounding of a double (2^-53): the peak refinement's value-convergence threshold.
+constexpr double kValueRounding = 0x1p-53;
 
 double WrapDegrees(double degrees) {
   // To (-180, 180].
@@ -114,6 +116,85 @@ double BracketedMaximum(const F& f, double a, double b, double x0, double f0, do
   }
   *value = -fx;
   return x;
+}
+
+// The peak functions in x = log ω from L and its ω-derivatives: which = 0: φ = ln|S|² =
+// -ln|1 + L|²; which = 1: φ = ln(4|S - 1/2|²) = ln|1 - L|² - ln|1 + L|². `value` is |S| or
+// |S - 1/2| itself; φ is never needed (no log), only its first two derivatives.
+struct PeakPoint {
+  double value = 0.0, first = 0.0, second = 0.0;
+};
+
+PeakPoint PeakFunctionAt(const LoopGainDerivatives& g, double omega, int which) {
+  // d/dx = ω d/dω, d²/dx² = ω² d²/dω² + ω d/dω.
+  const std::complex<double> L = g.value, Lx = omega * g.first;
+  const std::complex<double> Lxx = omega * omega * g.second + Lx;
+  const double lx2 = std::norm(Lx);
+  const std::complex<double> plus = 1.0 + L;
+  const double v = std::norm(plus);
+  const double v1 = 2.0 * (std::conj(plus) * Lx).real() / v;                // v'/v
+  const double v2 = 2.0 * (lx2 + (std::conj(plus) * Lxx).real()) / v;       // v''/v
+  PeakPoint p;
+  p.first = -v1;
+  p.second = -v2 + v1 * v1;
+  if (which == 0) {
+    p.value = 1.0 / std::sqrt(v);
+    return p;
+  }
+  const std::complex<double> minus = 1.0 - L;
+  const double u = std::norm(minus);
+  const double u1 = -2.0 * (std::conj(minus) * Lx).real() / u;              // u'/u
+  const double u2 = 2.0 * (lx2 - (std::conj(minus) * Lxx).real()) / u;      // u''/u
+  p.first += u1;
+  p.second += u2 - u1 * u1;
+  p.value = std::sqrt(u / v) / 2.0;
+  return p;
+}
+
+// Maximum of a smooth peak function on [a, b] (a local maximum inside or at an end) by Newton
+// steps on φ' with φ'' from the exact derivatives, safeguarded by the bracket: every point's φ'
+// sign moves one end of [a, b] (φ' > 0: the maximum is to the right), and a step that leaves
+// the bracket or meets φ'' >= 0 (not concave) is a bisection of it. Quadratic convergence from
+// the grid's parabola: typically 3-4 evaluations to a step below `tol`. Returns the best point
+// evaluated and its value in *value; false (nothing usable) when a value or derivative is not
+// finite (the caller then uses Brent's method).
+template <typename F>
+bool NewtonMaximum(const F& at, double a, double b, double x0, double tol, double* x_best,
+                   double* value) {
+  double lo = a, hi = b, x = x0;
+  double best = -kInfinity, best_x = x0;
+  for (int iteration = 0; iteration < 60; ++iteration) {
+    const PeakPoint p = at(x);
+    if (!(std::isfinite(p.value) && std::isfinite(p.first) && std::isfinite(p.second))) {
+      return false;
+    }
+    if (p.value > best) {
+      best = p.value;
+      best_x = x;
+    }
+    if (p.first > 0.0) {
+      lo = x;
+    } else if (p.first < 0.0) {
+      hi = x;
+    } else {
+      break;  // stationary
+    }
+    double next = 0.5 * (lo + hi);
+    if (p.second < 0.0) {
+      const double newton = x - p.first / p.second;
+      if (newton > lo && newton < hi) {
+        // Converged also when the step's predicted gain, ½ |φ' step| in ln(value²), is below
+        // rounding (the value is then exact to the last bit; the frequency to |step|).
+        if (0.5 * std::abs(p.first * (newton - x)) <= kValueRounding) break;
+        next = newton;
+      }
+    }
+    if (std::abs(next - x) <= tol + 1e-15 * std::abs(x)) break;
+    x = next;
+  }
+  *x_best = best_x;
+  *value = best;
+  return true;
 }
 
 // Fills the disk-margin fields from max|S| and max|S - 1/2|.
@@ -379,39 +460,62 @@ LoopMargins ComputeMarginsRefined(const Eigen::Ref<const Eigen::VectorXd>& omega
   margins.gain_margin_db = 20.0 * std::log10(margins.gain_margin);
 
   // Peaks: the largest local maxima of the samples, refined within their neighbours.
-  constexpr int kPeaksRefined = 6;
+  static constexpr int kPeaksRefined = 6;
+  // Up to kPeaksRefined local maxima of each peak function, largest first (insertion into a
+  // tiny sorted list).
+  struct Candidates {
+    std::array<Eigen::Index, kPeaksRefined> index{};
+    std::array<double, kPeaksRefined> value{};
+    int found = 0;
+    void Insert(Eigen::Index k, double v) {
+      int position = found;
+      while (position > 0 && value[position - 1] < v) --position;
+      if (position >= kPeaksRefined) return;
+      for (int j = std::min(found, kPeaksRefined - 1); j > position; --j) {
+        value[j] = value[j - 1];
+        index[j] = index[j - 1];
+      }
+      value[position] = v;
+      index[position] = k;
+      found = std::min(found + 1, kPeaksRefined);
+    }
+  };
+  // Both peak functions' candidates in one pass and without a division per sample (two
+  // passes with one each were a tenth of an evaluation with margins): with plus = |1 + L|² and
+  // minus = |1 - L|², |S|² = 1/plus peaks where plus has a local minimum, and
+  // |S - 1/2|² = minus/(4 plus) is compared by cross-multiplication (plus > 0).
+  std::array<Candidates, 2> candidates;
+  {
+    auto plus_of = [&](Eigen::Index k) { return std::norm(1.0 + loop_gain[k]); };
+    auto minus_of = [&](Eigen::Index k) { return std::norm(1.0 - loop_gain[k]); };
+    double plus_previous = plus_of(0), minus_previous = minus_of(0);
+    double plus = plus_previous, minus = minus_previous;
+    for (Eigen::Index k = 0; k < count; ++k) {
+      const bool last = k + 1 == count;
+      const double plus_next = last ? kInfinity : plus_of(k + 1);
+      const double minus_next = last ? 0.0 : minus_of(k + 1);
+      if (plus <= plus_previous && plus <= plus_next) candidates[0].Insert(k, 1.0 / plus);
+      if (minus * plus_previous >= minus_previous * plus &&
+          (last || minus * plus_next >= minus_next * plus)) {
+        candidates[1].Insert(k, minus / (4.0 * plus));
+      }
+      plus_previous = plus;
+      minus_previous = minus;
+      plus = plus_next;
+      minus = minus_next;
+    }
+  }
   double peak_s = 0.0, peak_s_omega = omega_rad_s[0], peak_half = 0.0;
   for (int which = 0; which < 2; ++which) {
-    // |S|^2 = 1/|1 + L|^2, |S - 1/2|^2 = |1 - L|^2 / (4 |1 + L|^2): monotone in the peak
-    // functions and cheap per sample.
+    // |S|^2 = 1/|1 + L|^2, |S - 1/2|^2 = |1 - L|^2 / (4 |1 + L|^2) at sample k.
     auto sample = [&](Eigen::Index k) {
       const std::complex<double> L = loop_gain[k];
-      const double plus = std::norm(1.0 + L);
-      return which == 0 ? 1.0 / plus : std::norm(1.0 - L) / (4.0 * plus);
+      const double plus_k = std::norm(1.0 + L);
+      return which == 0 ? 1.0 / plus_k : std::norm(1.0 - L) / (4.0 * plus_k);
     };
-    // Up to kPeaksRefined local maxima, largest first (insertion into a tiny sorted list).
-    std::array<Eigen::Index, kPeaksRefined> best_index{};
-    std::array<double, kPeaksRefined> best_value{};
-    int found = 0;
-    double previous = sample(0), current = previous;
-    for (Eigen::Index k = 0; k < count; ++k) {
-      const double next = k + 1 < count ? sample(k + 1) : -1.0;
-      if (current >= previous && current >= next) {
-        int position = found < kPeaksRefined ? found : kPeaksRefined;
-        while (position > 0 && best_value[position - 1] < current) --position;
-        if (position < kPeaksRefined) {
-          for (int j = std::min(found, kPeaksRefined - 1); j > position; --j) {
-            best_value[j] = best_value[j - 1];
-            best_index[j] = best_index[j - 1];
-          }
-          best_value[position] = current;
-          best_index[position] = k;
-          found = std::min(found + 1, kPeaksRefined);
-        }
-      }
-      previous = current;
-      current = next;
-    }
+    const std::array<Eigen::Index, kPeaksRefined>& best_index = candidates[which].index;
+    const std::array<double, kPeaksRefined>& best_value = candidates[which].value;
+    const int found = candidates[which].found;
     double best = 0.0, best_omega = omega_rad_s[0];
     for (int j = 0; j < found; ++j) {
       // A local maximum below 0.9 of the largest sample cannot become the peak: a smooth peak
@@ -429,12 +533,35 @@ LoopMargins ComputeMarginsRefined(const Eigen::Ref<const Eigen::VectorXd>& omega
         const double nan = std::numeric_limits<double>::quiet_NaN();
         const double f_lo = k > 0 ? std::sqrt(sample(k - 1)) : nan;
         const double f_hi = k + 1 < count ? std::sqrt(sample(k + 1)) : nan;
-        double refined_value = 0.0;
-        const double refined =
-            which == 0
-                ? BracketedMaximum(s_abs, lo, hi, x, value, f_lo, f_hi, tol, &refined_value)
-                : BracketedMaximum(s_half_abs, lo, hi, x, value, f_lo, f_hi, tol,
-                                   &refined_value);
+        double refined_value = 0.0, refined = x;
+        bool newton = false;
+        if (exact.has_derivatives()) {
+          // Start at the vertex of the parabola through the three samples (in log ω) when it
+          // lies inside the bracket: quadratic convergence then needs 2-3 steps.
+          double start = x;
+          if (k > 0 && k + 1 < count) {
+            const double da = x - lo, db = x - hi;
+            const double ga = value - f_lo, gb = value - f_hi;
+            const double denominator = da * gb - db * ga;
+            if (denominator != 0.0) {
+              const double vertex = x - 0.5 * (da * da * gb - db * db * ga) / denominator;
+              if (vertex > lo && vertex < hi) start = vertex;
+            }
+          }
+          newton = NewtonMaximum(
+              [&](double log_omega) {
+                const double omega = std::exp(log_omega);
+                return PeakFunctionAt(exact.WithDerivatives(omega), omega, which);
+              },
+              lo, hi, start, tol, &refined, &refined_value);
+        }
+        if (!newton) {
+          refined =
+              which == 0
+                  ? BracketedMaximum(s_abs, lo, hi, x, value, f_lo, f_hi, tol, &refined_value)
+                  : BracketedMaximum(s_half_abs, lo, hi, x, value, f_lo, f_hi, tol,
+                                     &refined_value);
+        }
         if (refined_value > value) {
           value = refined_value;
           x = refined;
@@ -574,6 +701,41 @@ std::array<std::complex<double>, 2> ControllerFrequencyResponse::EvaluateAt(
   return {cp + gain[0], cv + gain[1]};
 }
 
+std::array<std::array<std::complex<double>, 3>, 2>
+ControllerFrequencyResponse::EvaluateWithDerivativesAt(std::complex<double> s) const {
+  std::array<std::array<std::complex<double>, 3>, 2> out{};
+  out[0][0] = dp_;
+  out[1][0] = dv_;
+  if (nc_ == 0) return out;
+  if (modal_) {
+    // d/ds 1/(s - λ) = -1/(s - λ)², d²/ds² = 2/(s - λ)³.
+    for (Eigen::Index i = 0; i < nc_; ++i) {
+      const std::complex<double> r = ComplexReciprocal(s - lambda_[i]);
+      const std::complex<double> g = left_[i] * r, g1 = -g * r, g2 = -2.0 * g1 * r;
+      for (int k = 0; k < 2; ++k) {
+        out[k][0] += g * right_(i, k);
+        out[k][1] += g1 * right_(i, k);
+        out[k][2] += g2 * right_(i, k);
+      }
+    }
+    return out;
+  }
+  const StateSpace& c = *controller_;
+  const Eigen::MatrixXcd M =
+      s * Eigen::MatrixXcd::Identity(nc_, nc_) - c.A.cast<std::complex<double>>();
+  const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(M);
+  const Eigen::MatrixXcd X = lu.solve(c.B.rightCols(2).cast<std::complex<double>>());
+  const Eigen::MatrixXcd X1 = -lu.solve(X);
+  const Eigen::MatrixXcd X2 = -2.0 * lu.solve(X1);
+  const Eigen::RowVectorXcd row = c.C.cast<std::complex<double>>();
+  for (int k = 0; k < 2; ++k) {
+    out[k][0] += (row * X.col(k))(0);
+    out[k][1] = (row * X1.col(k))(0);
+    out[k][2] = (row * X2.col(k))(0);
+  }
+  return out;
+}
+
 Eigen::VectorXcd LoopGainFromPlantResponse(const StateSpace& controller,
                                            const Eigen::Ref<const Eigen::VectorXd>& omega_rad_s,
                                            const Eigen::Ref<const Eigen::VectorXcd>& Pp,
@@ -625,6 +787,58 @@ std::complex<double> PlantControllerLoopGain::operator()(double omega) const {
     p = plant_.EvaluatePair(omega, 0, 1);
   }
   return -(c[0] * p[0] + c[1] * p[1]);
+}
+
+LoopGainDerivatives LoopGainFunction::WithDerivatives(double) const {
+  throw ContractError("LoopGainFunction::WithDerivatives: this loop gain has no derivatives");
+}
+
+namespace {
+
+// f(ω), df/dω, d²f/dω² from f and its derivatives with respect to the evaluation point p:
+// p = jω (T = 0) or p = e^{jωT}.
+std::array<std::complex<double>, 3> ToFrequencyDerivatives(
+    const std::array<std::complex<double>, 3>& f, std::complex<double> point, double T) {
+  const std::complex<double> j(0.0, 1.0);
+  if (T > 0.0) {
+    // dp/dω = jT p, d²p/dω² = -T² p.
+    return {f[0], j * T * point * f[1], -T * T * (point * point * f[2] + point * f[1])};
+  }
+  return {f[0], j * f[1], -f[2]};
+}
+
+// (-(a b + c d)) and its first two derivatives from those of the factors (same variable).
+LoopGainDerivatives NegatedProductSum(const std::array<std::complex<double>, 3>& a,
+                                      const std::array<std::complex<double>, 3>& b,
+                                      const std::array<std::complex<double>, 3>& c,
+                                      const std::array<std::complex<double>, 3>& d) {
+  return {-(a[0] * b[0] + c[0] * d[0]), -(a[1] * b[0] + a[0] * b[1] + c[1] * d[0] + c[0] * d[1]),
+          -(a[2] * b[0] + 2.0 * a[1] * b[1] + a[0] * b[2] + c[2] * d[0] + 2.0 * c[1] * d[1] +
+            c[0] * d[2])};
+}
+
+}  // namespace
+
+LoopGainDerivatives PlantControllerLoopGain::WithDerivatives(double omega) const {
+  const double Tc = controller_.sample_time_s(), Tp = plant_.sample_time_s();
+  auto point_of = [omega](double T) {
+    return T > 0.0 ? std::polar(1.0, omega * T) : std::complex<double>(0.0, omega);
+  };
+  if (Tc == Tp) {
+    // Product rule in the common point variable, then one chain rule to ω.
+    const std::complex<double> point = point_of(Tp);
+    const auto c = controller_.EvaluateWithDerivativesAt(point);
+    const auto p = plant_.EvaluatePairWithDerivativesAt(point, 0, 1);
+    const LoopGainDerivatives in_point = NegatedProductSum(c[0], p[0], c[1], p[1]);
+    const auto w = ToFrequencyDerivatives({in_point.value, in_point.first, in_point.second},
+                                          point, Tp);
+    return {w[0], w[1], w[2]};
+  }
+  const std::complex<double> pc = point_of(Tc), pp = point_of(Tp);
+  const auto c = controller_.EvaluateWithDerivativesAt(pc);
+  const auto p = plant_.EvaluatePairWithDerivativesAt(pp, 0, 1);
+  return NegatedProductSum(ToFrequencyDerivatives(c[0], pc, Tc), ToFrequencyDerivatives(p[0], pp, Tp),
+                           ToFrequencyDerivatives(c[1], pc, Tc), ToFrequencyDerivatives(p[1], pp, Tp));
 }
 
 LoopMargins ComputeLoopMargins(const StateSpace& plant, const StateSpace& controller,

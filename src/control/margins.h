@@ -13,8 +13,11 @@
 // plant and of the closed loop are inserted (MarginGridWithModes), so that every narrow spike
 // of |S| and every fast phase swing is sampled; then every gain and phase crossing is refined
 // by a bracketed root search and every candidate peak of |S| and |S - 1/2| by a bracketed
-// maximization (Brent), both on the exact L(ω), to a relative frequency tolerance of
-// MarginOptions::refine_relative_tolerance. ComputeMarginsFromResponse is the grid-only
+// maximization, both on the exact L(ω), to a relative frequency tolerance of
+// MarginOptions::refine_relative_tolerance (a peak also stops once the next step would change
+// its value by less than rounding). The maximization takes safeguarded Newton steps on the
+// exact dL/dω, d²L/dω² when the loop provides them (LoopGainFunction::has_derivatives, as
+// PlantControllerLoopGain does; about 3 evaluations a peak), else Brent's method (10-25). ComputeMarginsFromResponse is the grid-only
 // version (crossings interpolated linearly in log ω, peaks = largest sample).
 //
 // Definitions:
@@ -115,11 +118,22 @@ LoopMargins ComputeMarginsFromResponse(const Eigen::Ref<const Eigen::VectorXd>& 
                                        const Eigen::Ref<const Eigen::VectorXcd>& loop_gain,
                                        LoopStability stability);
 
+/// L(ω) and its first and second derivatives with respect to ω (rad/s): dL/dω, d²L/dω².
+struct LoopGainDerivatives {
+  std::complex<double> value, first, second;
+};
+
 /// Exact loop gain L(ω) at the plant input, for the refinement of crossings and peaks.
 class LoopGainFunction {
  public:
   virtual ~LoopGainFunction() = default;
   virtual std::complex<double> operator()(double omega_rad_s) const = 0;
+  /// Whether WithDerivatives is available. Then the peaks of |S| and |S - 1/2| are refined by
+  /// safeguarded Newton steps (about 3 evaluations a peak) instead of Brent's method (10-25).
+  virtual bool has_derivatives() const { return false; }
+  /// L, dL/dω and d²L/dω² at ω. Only called when has_derivatives(); the default throws
+  /// ContractError.
+  virtual LoopGainDerivatives WithDerivatives(double omega_rad_s) const;
 };
 
 /// Margins from samples of L on a grid (strictly increasing, positive; size >= 2) refined on
@@ -162,6 +176,10 @@ class ControllerFrequencyResponse {
   std::array<std::complex<double>, 2> Evaluate(double omega_rad_s) const;
   /// At an arbitrary complex point s (or z for a discrete controller).
   std::array<std::complex<double>, 2> EvaluateAt(std::complex<double> point) const;
+  /// C_p, C_v at the point with their first and second derivatives with respect to it (d/ds or
+  /// d/dz): [0 = C_p, 1 = C_v][value, first, second].
+  std::array<std::array<std::complex<double>, 3>, 2> EvaluateWithDerivativesAt(
+      std::complex<double> point) const;
   /// 0 for a continuous controller, else its sample time.
   double sample_time_s() const { return sample_time_s_; }
 
@@ -184,6 +202,8 @@ class PlantControllerLoopGain : public LoopGainFunction {
                           const ControllerFrequencyResponse& controller)
       : plant_(plant), controller_(controller) {}
   std::complex<double> operator()(double omega) const override;
+  bool has_derivatives() const override { return true; }
+  LoopGainDerivatives WithDerivatives(double omega) const override;
 
  private:
   const BlockDiagonalFrequencyResponse& plant_;

@@ -192,4 +192,71 @@ std::array<std::complex<double>, 2> BlockDiagonalFrequencyResponse::EvaluatePair
   return {sum0, sum1};
 }
 
+// x = R b, x' = -R x, x'' = -2 R x' with R = (sI - T_j)^{-1} (d/ds R = -R², d²/ds² R = 2R³).
+std::array<std::array<std::complex<double>, 3>, 2>
+BlockDiagonalFrequencyResponse::EvaluatePairWithDerivativesAt(std::complex<double> s,
+                                                              Eigen::Index first_output,
+                                                              Eigen::Index second_output) const {
+  std::array<std::array<std::complex<double>, 3>, 2> sum{};
+  const double* c0 = C_.data() + first_output;  // row, column stride C_.rows()
+  const double* c1 = C_.data() + second_output;
+  const Eigen::Index ld = C_.rows();
+  for (std::size_t j = 0; j < block_size_.size(); ++j) {
+    const Eigen::Index o = block_offset_[j];
+    const int size = block_size_[j];
+    if (size == 1) {
+      const std::complex<double> r = ComplexReciprocal(s - T_(o, o));
+      const std::complex<double> x = b_[o] * r, x1 = -x * r, x2 = -2.0 * x1 * r;
+      const double a0 = c0[o * ld], a1 = c1[o * ld];
+      sum[0][0] += a0 * x;
+      sum[0][1] += a0 * x1;
+      sum[0][2] += a0 * x2;
+      sum[1][0] += a1 * x;
+      sum[1][1] += a1 * x1;
+      sum[1][2] += a1 * x2;
+    } else if (size == 2) {
+      const std::complex<double> p = s - T_(o, o), q = s - T_(o + 1, o + 1);
+      const double t12 = T_(o, o + 1), t21 = T_(o + 1, o);
+      const std::complex<double> inverse_det = ComplexReciprocal(p * q - t12 * t21);
+      // R v = adj(sI - T_j) v / det, adj = [q t12; t21 p].
+      auto apply = [&](std::complex<double> v0, std::complex<double> v1) {
+        return std::array<std::complex<double>, 2>{(q * v0 + t12 * v1) * inverse_det,
+                                                   (t21 * v0 + p * v1) * inverse_det};
+      };
+      const auto x = apply(b_[o], b_[o + 1]);
+      auto x1 = apply(x[0], x[1]);
+      x1[0] = -x1[0];
+      x1[1] = -x1[1];
+      auto x2 = apply(x1[0], x1[1]);
+      x2[0] *= -2.0;
+      x2[1] *= -2.0;
+      const double a00 = c0[o * ld], a01 = c0[(o + 1) * ld];
+      const double a10 = c1[o * ld], a11 = c1[(o + 1) * ld];
+      sum[0][0] += a00 * x[0] + a01 * x[1];
+      sum[0][1] += a00 * x1[0] + a01 * x1[1];
+      sum[0][2] += a00 * x2[0] + a01 * x2[1];
+      sum[1][0] += a10 * x[0] + a11 * x[1];
+      sum[1][1] += a10 * x1[0] + a11 * x1[1];
+      sum[1][2] += a10 * x2[0] + a11 * x2[1];
+    } else {
+      const Eigen::MatrixXcd M = s * Eigen::MatrixXcd::Identity(size, size) -
+                                 T_.block(o, o, size, size).cast<std::complex<double>>();
+      const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(M);
+      const Eigen::VectorXcd x = lu.solve(b_.segment(o, size).cast<std::complex<double>>());
+      const Eigen::VectorXcd x1 = -lu.solve(x);
+      const Eigen::VectorXcd x2 = -2.0 * lu.solve(x1);
+      for (int i = 0; i < size; ++i) {
+        const double a0 = c0[(o + i) * ld], a1 = c1[(o + i) * ld];
+        sum[0][0] += a0 * x[i];
+        sum[0][1] += a0 * x1[i];
+        sum[0][2] += a0 * x2[i];
+        sum[1][0] += a1 * x[i];
+        sum[1][1] += a1 * x1[i];
+        sum[1][2] += a1 * x2[i];
+      }
+    }
+  }
+  return sum;
+}
+
 }  // namespace frlq

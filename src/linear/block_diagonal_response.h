@@ -54,6 +54,12 @@ class BlockDiagonalFrequencyResponse {
   std::array<std::complex<double>, 2> EvaluatePairAt(std::complex<double> point,
                                                      Eigen::Index first_output,
                                                      Eigen::Index second_output) const;
+  /// EvaluatePairAt with the first and second derivatives with respect to the point (d/ds, or
+  /// d/dz for a discrete system): [output][0, 1, 2] = value, first, second derivative. From the
+  /// same resolvent per block ((sI - T_j)^{-1} applied three times), for about twice the cost of
+  /// EvaluatePairAt: the Newton steps of the margins' peak refinement.
+  std::array<std::array<std::complex<double>, 3>, 2> EvaluatePairWithDerivativesAt(
+      std::complex<double> point, Eigen::Index first_output, Eigen::Index second_output) const;
   /// 0 for a continuous system, else the sample time T of z = e^{jωT}.
   double sample_time_s() const { return sample_time_s_; }
 

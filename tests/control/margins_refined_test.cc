@@ -9,7 +9,9 @@
 //     spacing ~1e-13 relative, far below the 1e-6 asked for);
 //   - crossings: sign changes on the same dense grid, each bisected 100 times in long double.
 // A lightly damped mode (ζ down to 1e-4) gives spikes of |S| only ~ζω wide: the old grid-only
-// margins missed them by up to 10 %.
+// margins missed them by up to 10 %. The peaks are refined by Newton steps on the loop gain's
+// exact derivatives; two property tests hold those derivatives to finite differences and the
+// Newton peaks to the derivative-free (Brent) path.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -21,6 +23,7 @@
 
 #include "control/controller.h"
 #include "control/margins.h"
+#include "linear/block_diagonal_response.h"
 #include "linear/discretization.h"
 
 namespace frlq {
@@ -233,6 +236,126 @@ TEST(MarginsRefinedTest, LightlyDampedPlantsAgreeWithBruteForceReference) {
     ExpectRelative(2.0 / m.disk_margin, 2.0 * ref.peak_half, "max|S-1/2|", draw);
     ExpectRelative(m.phase_margin_deg, ref.phase_margin, "phase margin", draw);
     ExpectRelative(m.gain_margin, ref.gain_margin, "gain margin", draw);
+  }
+}
+
+// A loop gain without derivatives: ComputeMarginsRefined then refines the peaks by Brent's
+// method (the derivative-free path), which the Newton path must reproduce.
+class WithoutDerivatives : public LoopGainFunction {
+ public:
+  explicit WithoutDerivatives(const LoopGainFunction& loop) : loop_(loop) {}
+  std::complex<double> operator()(double omega) const override { return loop_(omega); }
+
+ private:
+  const LoopGainFunction& loop_;
+};
+
+// A random lightly damped two-mass loop closed by a PD with a first-order lag on the position
+// path (one controller state, so the controller's derivatives are exercised too).
+struct RandomLoop {
+  StateSpace plant, controller;
+  double T = 0.0;
+};
+
+RandomLoop MakeRandomLoop(std::mt19937_64& rng, int draw) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double m1 = 0.5 + u(rng), m2 = 0.2 + 2.0 * u(rng);
+  const double omega_res = 30.0 * std::pow(100.0, u(rng));
+  const double k = omega_res * omega_res * m1 * m2 / (m1 + m2);
+  const double zeta = std::pow(10.0, -4.0 + 2.0 * u(rng));
+  RandomLoop loop;
+  loop.plant = MakeTwoMassPlant(m1, m2, k, zeta, 0.5 * u(rng), draw % 2 == 0);
+  const double wc = 3.0 + 12.0 * u(rng);
+  const double kp = (m1 + m2) * wc * wc / 2.0, kd = (m1 + m2) * wc * 1.2;
+  const double lag = 20.0 * wc * (1.0 + u(rng));  // rad/s, well above the crossover
+  // u = -kp lag/(s + lag) y_p - kd y_v:  xc' = -lag xc + y_p, u = -kp lag xc - kd y_v.
+  loop.controller =
+      MakeStateSpace(Eigen::MatrixXd::Constant(1, 1, -lag), Eigen::RowVector3d(0.0, 1.0, 0.0),
+                     Eigen::MatrixXd::Constant(1, 1, -kp * lag));
+  loop.controller.D = Eigen::RowVector3d(0.0, 0.0, -kd);
+  loop.T = draw % 4 >= 2 ? 1e-3 : 0.0;
+  if (loop.T > 0.0) {
+    loop.controller = DiscretizeController(loop.controller, 1.0 / loop.T,
+                                           ControllerDiscretization::kZeroOrderHold);
+  }
+  return loop;
+}
+
+BlockDiagonalFrequencyResponse PlantResponse(const RandomLoop& loop) {
+  const StateSpace p = loop.T > 0.0 ? DiscretizeZeroOrderHold(loop.plant, loop.T) : loop.plant;
+  return BlockDiagonalFrequencyResponse(p.A, p.B.col(0), p.C, loop.T);
+}
+
+// Property over 20 random lightly damped loops (continuous and sampled-data): the loop gain's
+// analytic dL/dω and d²L/dω² agree with central differences (step 1e-3 of the distance to the
+// nearest pole: truncation ~1e-6 relative).
+TEST(MarginsRefinedTest, LoopGainDerivativesAgreeWithFiniteDifferences) {
+  constexpr double kFirstTolerance = 1e-5, kSecondTolerance = 1e-4;
+  std::mt19937_64 rng(7);
+  for (int draw = 0; draw < 20; ++draw) {
+    const RandomLoop loop = MakeRandomLoop(rng, draw);
+    const BlockDiagonalFrequencyResponse plant = PlantResponse(loop);
+    const ControllerFrequencyResponse controller(loop.controller);
+    const PlantControllerLoopGain L(plant, controller);
+    ASSERT_TRUE(L.has_derivatives());
+    for (double w : {0.5, 7.0, 60.0, 900.0}) {
+      // Far above the crossover |L| falls to 1e-19 through cancelling modal terms, where no
+      // relative comparison means anything (and margins do not look).
+      if (std::abs(L(w)) < 1e-6) continue;
+      // Step 1e-3 of the distance to the nearest pole of L (plant or controller; continuous
+      // equivalent for the discrete ones): a resonance 1e-4 ω wide would otherwise make the
+      // differences, not the derivatives, wrong. Truncation then ~1e-6 relative, rounding less.
+      double distance = w;
+      auto nearest = [&](const Eigen::VectorXcd& poles) {
+        for (const std::complex<double>& p : poles) {
+          const std::complex<double> s = loop.T > 0.0 ? std::log(p) / loop.T : p;
+          distance = std::min(distance, std::abs(std::complex<double>(0.0, w) - s));
+        }
+      };
+      nearest(plant.eigenvalues());
+      nearest(loop.controller.A.eigenvalues());
+      const double h = 1e-3 * distance;
+      const LoopGainDerivatives d = L.WithDerivatives(w);
+      const std::complex<double> first = (L(w + h) - L(w - h)) / (2.0 * h);
+      const std::complex<double> second = (L(w + h) - 2.0 * L(w) + L(w - h)) / (h * h);
+      EXPECT_LE(std::abs(d.value - L(w)), 1e-10 * std::abs(L(w))) << draw << " " << w;
+      EXPECT_LE(std::abs(d.first - first), kFirstTolerance * std::abs(first)) << draw << " " << w;
+      EXPECT_LE(std::abs(d.second - second), kSecondTolerance * std::abs(second))
+          << draw << " " << w;
+    }
+  }
+}
+
+// Property over 20 random lightly damped loops: the peaks refined by Newton steps on the exact
+// derivatives equal those refined by Brent's method (the derivative-free path) to 1e-10
+// relative, and every other margin is the same (crossings do not use derivatives).
+TEST(MarginsRefinedTest, NewtonPeakRefinementEqualsBrentOnLightlyDampedLoops) {
+  constexpr double kAgreement = 1e-10;  // both converge to ~1e-14 on these loops
+  std::mt19937_64 rng(11);
+  for (int draw = 0; draw < 20; ++draw) {
+    const RandomLoop loop = MakeRandomLoop(rng, draw);
+    const BlockDiagonalFrequencyResponse plant = PlantResponse(loop);
+    const ControllerFrequencyResponse controller(loop.controller);
+    const PlantControllerLoopGain exact(plant, controller);
+    MarginOptions options;
+    const Eigen::VectorXd base = MarginFrequencyGrid(options, loop.T);
+    const Eigen::VectorXd omega = MarginGridWithModes(
+        base, LightlyDampedFrequencies(plant.eigenvalues(), loop.T, base[0],
+                                       base[base.size() - 1], options));
+    Eigen::VectorXcd samples(omega.size());
+    for (Eigen::Index k = 0; k < omega.size(); ++k) samples[k] = exact(omega[k]);
+    const LoopMargins newton =
+        ComputeMarginsRefined(omega, samples, exact, LoopStability::kStable, options);
+    const LoopMargins brent = ComputeMarginsRefined(omega, samples, WithoutDerivatives(exact),
+                                                    LoopStability::kStable, options);
+    EXPECT_NEAR(newton.peak_sensitivity, brent.peak_sensitivity,
+                kAgreement * brent.peak_sensitivity) << draw;
+    EXPECT_NEAR(newton.disk_margin, brent.disk_margin, kAgreement * brent.disk_margin) << draw;
+    EXPECT_EQ(newton.phase_margin_deg, brent.phase_margin_deg) << draw;
+    EXPECT_EQ(newton.gain_margin, brent.gain_margin) << draw;
+    // The peak's frequency: a flat peak pins it only to ~sqrt(rounding / curvature).
+    EXPECT_NEAR(newton.peak_sensitivity_rad_s, brent.peak_sensitivity_rad_s,
+                1e-5 * brent.peak_sensitivity_rad_s) << draw;
   }
 }
 
