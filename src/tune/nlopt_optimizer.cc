@@ -32,8 +32,8 @@ struct CallbackData {
   int block = 1;              // NLopt's constraint i = max of the problem's [i*block, (i+1)*block)
 };
 
-// Objective callback. Derivative-free algorithms only, so `gradient` is always
-// null; it is filled anyway (from the evaluator) should a caller ever pass one.
+// Objective callback. `gradient` is non-null for the gradient-based local algorithms (SLSQP,
+// MMA, CCSAQ) and filled from the evaluator (the problem's gradients or finite differences).
 double ObjectiveCallback(unsigned n, const double* x, double* gradient, void* data) noexcept {
   auto* d = static_cast<CallbackData*>(data);
   try {
@@ -130,10 +130,29 @@ nlopt_algorithm GlobalAlgorithm(const std::string& name) {
 nlopt_algorithm LocalAlgorithm(const std::string& name) {
   if (name == "COBYLA") return NLOPT_LN_COBYLA;
   if (name == "BOBYQA") return NLOPT_LN_BOBYQA;
+  if (name == "SLSQP") return NLOPT_LD_SLSQP;
+  if (name == "MMA") return NLOPT_LD_MMA;
+  if (name == "CCSAQ") return NLOPT_LD_CCSAQ;
   return NLOPT_LN_SBPLX;
 }
 
-bool HandlesConstraints(const std::string& name) { return name == "ISRES" || name == "COBYLA"; }
+// NLopt's LD algorithms: they ask the callbacks for gradients (the problem's, or finite
+// differences through ProblemEvaluator::Gradients).
+bool UsesGradients(const std::string& name) {
+  return name == "SLSQP" || name == "MMA" || name == "CCSAQ";
+}
+
+// The algorithms that take the inequality constraints themselves; the others are wrapped in
+// AUGLAG when the problem has constraints.
+bool HandlesConstraints(const std::string& name) {
+  return name == "ISRES" || name == "COBYLA" || name == "SLSQP" || name == "MMA" ||
+         name == "CCSAQ";
+}
+
+bool HandlesConstraints(nlopt_algorithm algorithm) {
+  return algorithm == NLOPT_GN_ISRES || algorithm == NLOPT_LN_COBYLA ||
+         algorithm == NLOPT_LD_SLSQP || algorithm == NLOPT_LD_MMA || algorithm == NLOPT_LD_CCSAQ;
+}
 
 std::string StageName(const std::string& algorithm, int num_constraints) {
   if (num_constraints > 0 && !HandlesConstraints(algorithm)) return "AUGLAG(" + algorithm + ")";
@@ -273,7 +292,7 @@ class NLoptStartRunner {
     const unsigned m = static_cast<unsigned>((evaluator.num_constraints() + block - 1) / block);
     const int budget =
         static_cast<int>(std::min<std::int64_t>(stage_budget, evaluator.remaining_evaluations()));
-    const bool wrap = m > 0 && algorithm != NLOPT_GN_ISRES && algorithm != NLOPT_LN_COBYLA;
+    const bool wrap = m > 0 && !HandlesConstraints(algorithm);
 
     OptPtr inner(nlopt_create(algorithm, n));
     OptPtr outer(wrap ? nlopt_create(NLOPT_AUGLAG, n) : nullptr);
@@ -366,6 +385,14 @@ OptimizationSummary NLoptOptimizer::Minimize(OptimizationProblem& problem) {
   if (nlopt_options_.local_algorithm != "none") {
     if (!algorithm.empty()) algorithm += "+";
     algorithm += StageName(nlopt_options_.local_algorithm, m);
+    if (UsesGradients(nlopt_options_.local_algorithm)) {
+      bool exact = false;
+      try {
+        exact = problem.HasGradients();
+      } catch (...) {
+      }
+      algorithm += exact ? "(exact gradients)" : "(finite-difference gradients)";
+    }
   }
   NLoptStartRunner runner(options_, nlopt_options_);
   return internal::RunMultiStart(

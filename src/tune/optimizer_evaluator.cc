@@ -332,7 +332,15 @@ OptimizationSummary RunMultiStart(OptimizationProblem& problem, const OptimizerO
   std::mt19937_64 generator(options.seed);
   const int n = problem.num_variables();
   bool cut_short = false;
-  for (int k = 0; k < options.num_starts; ++k) {
+  int good_starts = 0;  // converged with a feasible best point
+  for (int k = 0;; ++k) {
+    // After the num_starts starts, replacement starts while fewer than num_starts converged
+    // feasible (OptimizerOptions::replacement_starts). They continue the same draws, so start
+    // k's seed and point do not depend on how the others ended.
+    if (k >= options.num_starts &&
+        (good_starts >= options.num_starts || k - options.num_starts >= options.replacement_starts)) {
+      break;
+    }
     // The draws happen whether or not the start runs, in a fixed order: seed,
     // then point.
     const std::uint64_t seed = generator();
@@ -342,6 +350,13 @@ OptimizationSummary RunMultiStart(OptimizationProblem& problem, const OptimizerO
         std::uniform_real_distribution<double> uniform(lower[j], upper[j]);
         start_point[j] = uniform(generator);
       }
+    }
+    // A replacement start needs budget left to be one (a regular start with none is recorded,
+    // stopped on the budget, as before replacements existed).
+    if (k >= options.num_starts && evaluator.remaining_evaluations() <= 0) {
+      evaluator.RequestStop(StopReason::kMaxEvaluations,
+                            "evaluation budget max_evaluations = " +
+                                std::to_string(options.max_evaluations) + " used up");
     }
     if (evaluator.StopRequested()) {
       cut_short = true;
@@ -389,6 +404,8 @@ OptimizationSummary RunMultiStart(OptimizationProblem& problem, const OptimizerO
           (result.message.empty() ? "" : ", " + result.message) + ")";
       result.termination = TerminationType::kInfeasible;
     }
+    if (result.feasible && result.termination == TerminationType::kConverged) ++good_starts;
+    if (k >= options.num_starts) ++summary.num_replacement_starts;
     summary.starts.push_back(result);
     if (evaluator.stop_reason() == StopReason::kCallbackError) break;
   }
@@ -443,8 +460,13 @@ OptimizationSummary RunMultiStart(OptimizationProblem& problem, const OptimizerO
     summary.backend_status = best_start->backend_status;
     if ((cut_short || evaluator.StopRequested()) && IsBudgetOrSuccess(summary.termination)) {
       summary.termination = FromStopReason(evaluator.stop_reason());
-      summary.message = evaluator.stop_message() + "; " + std::to_string(summary.starts.size()) +
-                        " of " + std::to_string(options.num_starts) + " starts run";
+      const int run = static_cast<int>(summary.starts.size());
+      summary.message =
+          evaluator.stop_message() + "; " + std::to_string(run) +
+          (run < options.num_starts
+               ? " of " + std::to_string(options.num_starts) + " starts run"
+               : " starts run (" + std::to_string(summary.num_replacement_starts) +
+                     " in place of failed ones)");
     }
     if (!summary.feasible && IsBudgetOrSuccess(summary.termination)) {
       summary.termination = TerminationType::kInfeasible;

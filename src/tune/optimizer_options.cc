@@ -57,6 +57,8 @@ bool OptimizerOptions::IsValid(std::string* error) const {
     return Invalid(error, o, "constraint_tolerance", constraint_tolerance, "must be in (0, 1)");
   if (num_starts < 1 || num_starts > 10000)
     return Invalid(error, o, "num_starts", num_starts, "must be in [1, 10000]");
+  if (replacement_starts < 0 || replacement_starts > 10000)
+    return Invalid(error, o, "replacement_starts", replacement_starts, "must be in [0, 10000]");
   if (!(progress_interval_s >= 0.0) || !std::isfinite(progress_interval_s))
     return Invalid(error, o, "progress_interval_s", progress_interval_s, "must be finite and >= 0");
   return true;
@@ -69,9 +71,10 @@ bool NLoptOptions::IsValid(std::string* error) const {
     return Invalid(error, o, "global_algorithm", global_algorithm,
                    "must be one of: ISRES, DIRECT_L, CRS2_LM, none");
   if (local_algorithm != "COBYLA" && local_algorithm != "BOBYQA" && local_algorithm != "SBPLX" &&
+      local_algorithm != "SLSQP" && local_algorithm != "MMA" && local_algorithm != "CCSAQ" &&
       local_algorithm != "none")
     return Invalid(error, o, "local_algorithm", local_algorithm,
-                   "must be one of: COBYLA, BOBYQA, SBPLX, none");
+                   "must be one of: COBYLA, BOBYQA, SBPLX, SLSQP, MMA, CCSAQ, none");
   if (global_algorithm == "none" && local_algorithm == "none")
     return Invalid(error, o, "local_algorithm", local_algorithm,
                    "must not be none when global_algorithm is none too");

@@ -74,6 +74,17 @@ struct OptimizerOptions {
   /// starts 1.. at points drawn uniformly within the bounds (the bounds must
   /// then be finite). Range [1, 10000]. Default 1.
   int num_starts = 1;
+  /// Extra starts run in place of starts that did not end converged with a feasible best point
+  /// (a local minimum of the constraint violation, a numerical failure, a budget), so that the
+  /// run aims at num_starts converged feasible starts: after the num_starts starts, one more
+  /// start (the next draws of the same generator: start k has the same seed and point whatever
+  /// ran before) while fewer than num_starts have converged feasible, at most this many. The
+  /// failed starts stay in the summary as they ended. Why: a local algorithm started from a
+  /// point in the wrong basin ends at a local minimum of the violation however well it is
+  /// tuned (COBYLA and SLSQP on the robust FRLQ tuning problem: 1 start in 4 to 6); one more
+  /// start is cheap when the local stage is, and more reliable than a larger global stage.
+  /// Range [0, 10000]. Default 0 (exactly num_starts starts).
+  int replacement_starts = 0;
   /// Record every evaluation in OptimizationSummary::history (for
   /// HistoryCsv()). Costs ~48 bytes per evaluation. Default true.
   bool record_history = true;
@@ -97,9 +108,15 @@ struct NLoptOptions {
   /// NLopt's AUGLAG when the problem has constraints), or "none" (local stage
   /// only). Global algorithms need finite bounds. Default "ISRES".
   std::string global_algorithm = "ISRES";
-  /// Derivative-free local polish started from the global stage's best point:
-  /// "COBYLA" (handles constraints), "BOBYQA" or "SBPLX" (wrapped in AUGLAG
-  /// when there are constraints), or "none". Default "COBYLA".
+  /// Local stage, started from the global stage's best point (from the start
+  /// point when global_algorithm is "none"): derivative-free "COBYLA" (handles
+  /// constraints), "BOBYQA" or "SBPLX" (wrapped in AUGLAG when there are
+  /// constraints); gradient-based "SLSQP", "MMA" or "CCSAQ" (handle inequality
+  /// constraints; the problem's gradients, else finite differences, 2n
+  /// evaluations each); or "none". Default "COBYLA". Why SLSQP on a problem
+  /// with exact gradients: tens of evaluations a start instead of hundreds, and
+  /// a start that ends at a local minimum of the violation ends early (see
+  /// nlopt_optimizer.h and OptimizerOptions::replacement_starts).
   std::string local_algorithm = "COBYLA";
   /// Evaluation budget of the global stage per start. Range >= 1. Default 4000:
   /// ISRES needs a few hundred generations of its default population 20(n+1) to

@@ -85,7 +85,11 @@ std::string OptimizationSummary::FullReport() const {
       << ", gradient sets " << num_gradient_evaluations << ")\n";
   out << "  iterations:         " << num_iterations << "\n";
   out << "  wall time:          " << FormatShort(wall_time_s) << " s\n";
-  out << "  starts:             " << starts.size() << " (best " << best_start << ", "
+  out << "  starts:             " << starts.size();
+  if (num_replacement_starts > 0) {
+    out << " (" << num_replacement_starts << " in place of failed ones)";
+  }
+  out << " (best " << best_start << ", "
       << num_converged_starts << " converged; spread of the feasible optima: x " << start_spread
       << ", f " << start_objective_spread << ")\n";
   for (const StartResult& start : starts) {

@@ -94,6 +94,10 @@ struct OptimizationSummary {
   /// Starts whose own termination is kConverged (the backend's x/f tolerance test) with a
   /// feasible best point. A start that stopped on a budget is not counted.
   int num_converged_starts = 0;
+  /// Starts run beyond OptimizerOptions::num_starts in place of failed ones
+  /// (OptimizerOptions::replacement_starts); starts.size() = num_starts + this (fewer when a
+  /// budget or an error cut the run short).
+  int num_replacement_starts = 0;
   /// Largest distance between the best point x and the best point of another feasible start,
   /// in the problem's variables (max-norm over coordinates); 0 with one feasible start, NaN
   /// with none. Small when the starts agree on the optimum (evidence it is not a local one).

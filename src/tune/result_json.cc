@@ -64,6 +64,7 @@ json ToJson(const OptimizationSummary& s) {
               // x/f test, and the largest distance of another feasible start's optimum from the
               // best one (max-norm in the optimizer's [0, 1] coordinates; relative objective).
               {"num_converged_starts", s.num_converged_starts},
+              {"num_replacement_starts", s.num_replacement_starts},
               {"start_spread_x", JsonNumber(s.start_spread)},
               {"start_spread_objective_fraction", JsonNumber(s.start_objective_spread)},
               {"starts", starts}};

@@ -102,9 +102,9 @@ std::optional<double> ResolveLimit(const YamlView& constraints, const char* key,
 }
 
 void ReadOptimizer(const YamlView& node, TuningConfig& config) {
-  node.CheckKeys({"backend", "seed", "num_starts", "max_evaluations", "max_time_s",
-                  "x_relative_tolerance", "f_relative_tolerance", "constraint_tolerance", "nlopt",
-                  "ipopt", "gradients"});
+  node.CheckKeys({"backend", "seed", "num_starts", "replacement_starts", "max_evaluations",
+                  "max_time_s", "x_relative_tolerance", "f_relative_tolerance",
+                  "constraint_tolerance", "nlopt", "ipopt", "gradients"});
   config.backend = node.Required("backend").AsChoice({"nlopt", "ipopt"});
   if (node.Has("gradients")) {
     config.gradients_explicit =
@@ -121,6 +121,7 @@ void ReadOptimizer(const YamlView& node, TuningConfig& config) {
     o.seed = static_cast<std::uint64_t>(*seed);
   }
   o.num_starts = node.GetInt("num_starts", o.num_starts);
+  o.replacement_starts = node.GetInt("replacement_starts", o.replacement_starts);
   if (node.Has("max_evaluations")) o.max_evaluations = node.Required("max_evaluations").AsInt();
   o.max_time_s = node.GetDouble("max_time_s", o.max_time_s);
   o.x_relative_tolerance = node.GetDouble("x_relative_tolerance", o.x_relative_tolerance);

@@ -378,7 +378,7 @@ def cases(source):
     tune_case("max_evaluations_negative", sub(r"^  max_evaluations: 6000", "  max_evaluations: -5"),
               match=r"max_evaluations")
     tune_case("seed_fraction", sub(r"^  seed: 1", "  seed: 1.5"), match=r"seed")
-    tune_case("algorithm_unknown", sub(r"global_algorithm: ISRES", "global_algorithm: MAGIC"),
+    tune_case("algorithm_unknown", sub(r"global_algorithm: none", "global_algorithm: MAGIC"),
               match=r"MAGIC")
     tune_case("constraints_unknown_key", sub(r"^constraints:\n", "constraints:\n  speed_limit: 3\n"),
               match=r"speed_limit")

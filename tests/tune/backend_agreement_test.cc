@@ -1,10 +1,11 @@
 // The two backends on the canonical first-order and robust configs themselves (issue 10 item 4):
 // configs/tune_iibm_frlq.yaml (NLopt) and configs/tune_iibm_frlq_ipopt.yaml (Ipopt, the same
-// problem) converge, by their tolerance tests, to the same optimum within 1 % (NLopt's starts'
-// spread is printed). About 0.9 s for NLopt and 0.4-0.6 s for Ipopt on one core (measured
-// 2026-12-17 on the shared 2-core VM at load 4; Ipopt took 10-15 s before its sampled rows were
-// aggregated over 0.1 s windows, constraints.constraint_window_s); tests/tune/tuning_test.cc has
-// the quick variant on a one-model problem.
+// problem) converge, by their tolerance tests, to the same optimum within 1 %, and the NLopt
+// robust config does so on several optimizer seeds (replacement starts, SLSQP). The configs'
+// paths are relative to the source root: run from there (ctest does). Measured 2026-12-18 on the
+// shared 2-core VM, one core: NLopt SLSQP 0.06-0.16 s (first-order) and 0.19-0.84 s (robust) of
+// optimizer, Ipopt 0.4-0.6 s (1.1-2.3 s on some seeds); tests/tune/tuning_test.cc has the quick
+// variant on a one-model problem.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -33,10 +34,12 @@ TEST(BackendAgreementLongTest, CanonicalFirstOrderConfigsConvergeToTheSameOptimu
     EXPECT_EQ(o->summary.termination, TerminationType::kConverged) << o->summary.FullReport();
     EXPECT_GE(o->summary.num_converged_starts, 1);
   }
-  // NLopt's starts are reported, not required to agree: with the 100-evaluation ISRES stage per
-  // start, both starts converged to within 3.4e-7 under GCC 12 -O3, but under clang 14 -O1 (the
-  // sanitizer build) one of the two ended unconverged, 0.34 % above the other (2026-12-17). The
-  // result is the best converged start, which is what must agree with Ipopt.
+  // NLopt's starts (SLSQP from the initial and random points, a failed one replaced: the
+  // config's replacement_starts) both converge; their spread is printed. The result is the best
+  // converged start, which is what must agree with Ipopt.
+  EXPECT_EQ(nlopt.summary.num_converged_starts,
+            static_cast<int>(nlopt.summary.starts.size()) - nlopt.summary.num_replacement_starts)
+      << nlopt.summary.FullReport();
   std::printf("nlopt: %d of %zu starts converged, spread of the starts' objectives %.2e\n",
               nlopt.summary.num_converged_starts, nlopt.summary.starts.size(),
               nlopt.summary.start_objective_spread);
@@ -69,13 +72,14 @@ TEST(BackendAgreementLongTest, CanonicalRobustConfigsConvergeToTheSameOptimum) {
     // fall back to the unbacked-off design's 43/600 (a 90 % yield is the floor asserted here).
     EXPECT_GE(o->validation->spec_met, (9 * o->validation->plants) / 10) << o->validation->Line();
   }
-  // Ipopt's starts all converge (2 of 2 for optimizer seeds 1-4). NLopt's are reported, as on
-  // the first-order configs: with seed 1 both converge (GCC 12 -O3), but COBYLA has a local
-  // minimum of the constraint violation (0.092) on the backed-off problem, and with seed 3 (or
-  // 200 ISRES evaluations instead of 300) one start ends there, infeasible (measured
-  // 2026-12-18); the result is then the other start's converged optimum.
+  // Ipopt's starts all converge with seed 1 (2 of 2 for optimizer seeds 1-7 and 10; with 8 and
+  // 9 one start ends infeasible, measured 2026-12-18). NLopt's: as many converged as planned
+  // starts (a start that ended infeasible is replaced; RobustNLoptConfigConvergesOnEverySeed).
   EXPECT_EQ(ipopt.summary.num_converged_starts, static_cast<int>(ipopt.summary.starts.size()))
       << ipopt.summary.FullReport();
+  EXPECT_EQ(nlopt.summary.num_converged_starts,
+            static_cast<int>(nlopt.summary.starts.size()) - nlopt.summary.num_replacement_starts)
+      << nlopt.summary.FullReport();
   std::printf("nlopt: %d of %zu starts converged\n", nlopt.summary.num_converged_starts,
               nlopt.summary.starts.size());
   const double a = nlopt.worst_objective_metric;
@@ -108,6 +112,45 @@ TEST(BackendAgreementLongTest, PeakConfigConvergesFromEveryStartToOneOptimum) {
               peak.summary.num_converged_starts, peak.summary.starts.size(),
               peak.summary.start_objective_spread, peak.worst_objective_metric,
               static_cast<long long>(peak.summary.num_evaluations));
+}
+
+// The NLopt robust config on optimizer seeds that used to fail or that need replacement starts
+// (issue 10 items 4, 6): with ISRES (300 evaluations) + COBYLA, seeds 3, 5, 7, 13, 15-17 and 19
+// ended one start at COBYLA's local minimum of the constraint violation (0.092, the command
+// limit with beta/alpha at its upper bound) and seed 9 both, the run infeasible; with SLSQP from
+// random starts, seeds 4 and 19 end 1 and 3 starts infeasible (violations 4.2; 0.79, 39, 0.64).
+// On each seed here every run must end with 2 converged feasible starts (the failed ones
+// replaced and reported as they ended), its optimum within 1 % of Ipopt's (measured 2026-12-18:
+// within 2.2e-7 on seeds 1-20) and the two starts' optima within 1 % of each other. Validation
+// draws are skipped (the yield is a property of the design, checked above).
+TEST(BackendAgreementLongTest, RobustNLoptConfigConvergesOnEverySeed) {
+  TuningConfig ipopt_config = LoadTuningConfig(std::string(FRLQ_SOURCE_DIR) +
+                                               "/configs/tune_iibm_frlq_robust_ipopt.yaml");
+  ipopt_config.models.validation_sample_count = 0;
+  const TuningOutcome ipopt = RunTuning(ipopt_config);
+  ASSERT_EQ(ipopt.status, TuningStatus::kSpecMet) << ipopt.summary.FullReport();
+  TuningConfig config =
+      LoadTuningConfig(std::string(FRLQ_SOURCE_DIR) + "/configs/tune_iibm_frlq_robust.yaml");
+  config.models.validation_sample_count = 0;
+  ASSERT_GT(config.optimizer.replacement_starts, 0);
+  for (const std::uint64_t seed : {1u, 4u, 9u, 19u}) {
+    config.optimizer.seed = seed;
+    const TuningOutcome nlopt = RunTuning(config);
+    const OptimizationSummary& s = nlopt.summary;
+    ASSERT_EQ(nlopt.status, TuningStatus::kSpecMet) << "seed " << seed << "\n" << s.FullReport();
+    EXPECT_EQ(s.termination, TerminationType::kConverged) << s.FullReport();
+    EXPECT_TRUE(s.feasible);
+    EXPECT_EQ(s.num_converged_starts, config.optimizer.num_starts) << s.FullReport();
+    EXPECT_LT(s.start_objective_spread, kBackendAgreement) << s.FullReport();
+    const double a = nlopt.worst_objective_metric;
+    const double b = ipopt.worst_objective_metric;
+    EXPECT_LT(std::abs(a - b) / std::min(a, b), kBackendAgreement)
+        << "seed " << seed << ": nlopt " << a << " m, ipopt " << b << " m";
+    std::printf("robust nlopt seed %llu: %d of %zu starts converged (%d replacements), %.9g m, "
+                "%.2e from ipopt, optimizer %.3f s\n",
+                static_cast<unsigned long long>(seed), s.num_converged_starts, s.starts.size(),
+                s.num_replacement_starts, a, std::abs(a - b) / std::min(a, b), s.wall_time_s);
+  }
 }
 
 }  // namespace

@@ -205,5 +205,32 @@ TEST(NLoptOptimizerTest, GlobalAlgorithmsNeedFiniteBounds) {
   EXPECT_EQ(local.termination, TerminationType::kConverged) << local.FullReport();
 }
 
+// The gradient-based local algorithms take the constraints themselves, with the problem's
+// gradients or, without them, finite differences through the evaluator: each reaches HS35's
+// known optimum from the initial point alone (no global stage) on its own tolerance test.
+TEST(NLoptOptimizerTest, GradientBasedLocalAlgorithmsSolveHs35WithAndWithoutGradients) {
+  for (const char* local : {"SLSQP", "MMA", "CCSAQ"}) {
+    for (const bool with_gradients : {true, false}) {
+      Hs35Problem problem(with_gradients);
+      NLoptOptions nlopt;
+      nlopt.global_algorithm = "none";
+      nlopt.local_algorithm = local;
+      NLoptOptimizer optimizer(TightOptions(), nlopt);
+      const OptimizationSummary summary = optimizer.Minimize(problem);
+      Print(summary);
+      const std::string what = std::string(local) + (with_gradients ? " exact" : " fd");
+      EXPECT_EQ(summary.termination, TerminationType::kConverged) << what << summary.FullReport();
+      EXPECT_NEAR(summary.objective, Hs35Problem::OptimalObjective(), kObjectiveTolerance) << what;
+      EXPECT_LT((summary.x - Hs35Problem::Solution()).cwiseAbs().maxCoeff(), kPointTolerance)
+          << what;
+      EXPECT_GT(summary.num_gradient_evaluations, 0) << what;
+      EXPECT_NE(summary.algorithm.find(with_gradients ? "(exact gradients)"
+                                                      : "(finite-difference gradients)"),
+                std::string::npos)
+          << summary.algorithm;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace frlq

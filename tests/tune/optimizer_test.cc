@@ -18,6 +18,7 @@ namespace frlq {
 namespace {
 
 using testing::Hs35Problem;
+using testing::InfeasibleProblem;
 using testing::RosenbrockProblem;
 using testing::SampledDiskProblem;
 
@@ -249,6 +250,143 @@ TEST(OptimizerTest, WallClockLimitStopsBothBackends) {
     EXPECT_TRUE(summary.feasible);
     EXPECT_LT(summary.num_evaluations, 1000);
   }
+}
+
+// One variable on [-2, 2]: minimize (x - 2)² subject to g(x) = (x² - 1)² + x/2 <= 0. g has a feasible
+// basin around x = -1 (g(-1) = -1/2) and, across a ridge (g(0) = 1), a local minimum of the
+// violation near x = 0.93 (g ≈ 0.48) that a local algorithm started on the right ends at (the
+// objective pulls it further right, away from the ridge). The optimum is the right end of the feasible interval, the root x* ≈ -0.654 of g in (-1, -0.5)
+// (found by bisection below: the analytic oracle). The initial point 1.5 lies in the infeasible
+// basin, so start 0 always ends there.
+class TwoBasinProblem : public OptimizationProblem {
+ public:
+  int num_variables() const override { return 1; }
+  int num_constraints() const override { return 1; }
+  Eigen::VectorXd lower_bounds() const override { return Eigen::VectorXd::Constant(1, -2.0); }
+  Eigen::VectorXd upper_bounds() const override { return Eigen::VectorXd::Constant(1, 2.0); }
+  Eigen::VectorXd initial_point() const override { return Eigen::VectorXd::Constant(1, 1.5); }
+  std::string name() const override { return "two_basin"; }
+  double Objective(const Eigen::VectorXd& x) override { return (x[0] - 2.0) * (x[0] - 2.0); }
+  Eigen::VectorXd Constraints(const Eigen::VectorXd& x) override {
+    return Eigen::VectorXd::Constant(1, G(x[0]));
+  }
+  bool HasGradients() const override { return true; }
+  Eigen::VectorXd ObjectiveGradient(const Eigen::VectorXd& x) override {
+    return Eigen::VectorXd::Constant(1, 2.0 * (x[0] - 2.0));
+  }
+  Eigen::MatrixXd ConstraintJacobian(const Eigen::VectorXd& x) override {
+    return Eigen::MatrixXd::Constant(1, 1, 4.0 * x[0] * (x[0] * x[0] - 1.0) + 0.5);
+  }
+  static double G(double x) { return (x * x - 1.0) * (x * x - 1.0) + 0.5 * x; }
+  static double Solution() {
+    double a = -1.0, b = -0.5;  // G(a) < 0 < G(b)
+    for (int i = 0; i < 200; ++i) {
+      const double m = 0.5 * (a + b);
+      (G(m) <= 0.0 ? a : b) = m;
+    }
+    return a;
+  }
+};
+
+// SLSQP on TwoBasinProblem: converges to x* to this (its own tolerance test at 1e-10 in f).
+constexpr double kTwoBasinPointTolerance = 1e-6;
+
+OptimizerOptions TwoBasinOptions(int replacement_starts) {
+  OptimizerOptions options;
+  options.num_starts = 2;
+  options.replacement_starts = replacement_starts;
+  options.seed = 7;
+  return options;
+}
+
+NLoptOptions SlsqpOnly() {
+  NLoptOptions nlopt;
+  nlopt.global_algorithm = "none";
+  nlopt.local_algorithm = "SLSQP";
+  return nlopt;
+}
+
+TEST(OptimizerReplacementStartsTest, FailedStartsAreReportedAndReplacedUntilEnoughConverge) {
+  const double solution = TwoBasinProblem::Solution();
+  ASSERT_LT(TwoBasinProblem::G(solution), 1e-12);
+  // Over 20 seeds: without replacements start 0 always ends infeasible (the problem is built
+  // so); with them every run ends with num_starts converged feasible starts at x*, the failed
+  // starts kept as they ended, and the first num_starts starts identical to the run without.
+  int seeds_with_replacements = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    OptimizerOptions plain = TwoBasinOptions(0), replaced = TwoBasinOptions(10);
+    plain.seed = replaced.seed = seed;
+    TwoBasinProblem p1, p2;
+    const OptimizationSummary a = MakeOptimizer("nlopt", plain, SlsqpOnly())->Minimize(p1);
+    const OptimizationSummary b = MakeOptimizer("nlopt", replaced, SlsqpOnly())->Minimize(p2);
+    ASSERT_EQ(a.starts.size(), 2u);
+    EXPECT_EQ(a.num_replacement_starts, 0);
+    EXPECT_EQ(a.starts[0].termination, TerminationType::kInfeasible) << a.FullReport();
+    EXPECT_FALSE(a.starts[0].feasible);
+    EXPECT_GT(a.starts[0].max_constraint_violation, 0.4) << a.FullReport();  // g ≈ 0.48 there
+
+    EXPECT_EQ(b.num_converged_starts, 2) << "seed " << seed << "\n" << b.FullReport();
+    EXPECT_EQ(b.termination, TerminationType::kConverged) << b.FullReport();
+    EXPECT_NEAR(b.x[0], solution, kTwoBasinPointTolerance) << b.FullReport();
+    EXPECT_EQ(static_cast<int>(b.starts.size()), 2 + b.num_replacement_starts);
+    EXPECT_LE(b.num_replacement_starts, 10);
+    EXPECT_GE(b.num_replacement_starts, 1);  // start 0 failed
+    if (b.num_replacement_starts > 0) ++seeds_with_replacements;
+    int failed = 0;
+    for (const StartResult& s : b.starts) {
+      if (!(s.feasible && s.termination == TerminationType::kConverged)) ++failed;
+    }
+    // Replacements run only while fewer than num_starts converged: every one replaced a failure.
+    EXPECT_EQ(failed, b.num_replacement_starts) << b.FullReport();
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_EQ(a.starts[k].seed, b.starts[k].seed);
+      EXPECT_EQ(a.starts[k].start_point, b.starts[k].start_point);
+      EXPECT_EQ(a.starts[k].x, b.starts[k].x);
+    }
+    EXPECT_NE(b.FullReport().find("in place of failed ones"), std::string::npos);
+  }
+  EXPECT_EQ(seeds_with_replacements, 20);
+}
+
+TEST(OptimizerReplacementStartsTest, NoneRunWhenEveryStartConvergesAndAtMostTheCapOtherwise) {
+  for (const char* backend : {"nlopt", "ipopt"}) {
+    OptimizerOptions options;
+    options.num_starts = 3;
+    options.replacement_starts = 5;
+    Hs35Problem hs35;
+    const OptimizationSummary good = MakeOptimizer(backend, options, SlsqpOnly())->Minimize(hs35);
+    EXPECT_EQ(good.starts.size(), 3u) << backend << "\n" << good.FullReport();
+    EXPECT_EQ(good.num_replacement_starts, 0);
+    EXPECT_EQ(good.num_converged_starts, 3) << backend << "\n" << good.FullReport();
+
+    InfeasibleProblem infeasible;
+    const OptimizationSummary bad =
+        MakeOptimizer(backend, options, SlsqpOnly())->Minimize(infeasible);
+    EXPECT_EQ(bad.starts.size(), 8u) << backend << "\n" << bad.FullReport();
+    EXPECT_EQ(bad.num_replacement_starts, 5);
+    // The run's termination is its best start's (INFEASIBLE, or SLSQP's round-off failure).
+    EXPECT_FALSE(bad.feasible);
+    EXPECT_FALSE(bad.IsUsable()) << bad.FullReport();
+    for (const StartResult& s : bad.starts) EXPECT_FALSE(s.feasible);
+  }
+}
+
+TEST(OptimizerReplacementStartsTest, BudgetStopsReplacementsAndIsReported) {
+  OptimizerOptions options;
+  options.num_starts = 2;
+  options.replacement_starts = 1000;
+  options.max_evaluations = 200;
+  InfeasibleProblem problem;
+  const OptimizationSummary s = MakeOptimizer("nlopt", options, SlsqpOnly())->Minimize(problem);
+  EXPECT_LE(s.num_evaluations, 200);
+  EXPECT_LT(s.num_replacement_starts, 1000);
+  EXPECT_EQ(s.termination, TerminationType::kInfeasible) << s.FullReport();
+  // No start is recorded without an evaluation of its own.
+  for (const StartResult& start : s.starts) EXPECT_GT(start.evaluations, 0) << s.FullReport();
+  std::string error;
+  options.replacement_starts = -1;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_EQ(error, "OptimizerOptions.replacement_starts = -1: must be in [0, 10000]");
 }
 
 }  // namespace
