@@ -35,8 +35,11 @@ optimizer:
   seed: 1
   num_starts: 2
   # A start that does not end converged and feasible is reported as it ended and replaced by
-  # another (the next random point), at most 4 times, until 2 starts have converged feasible.
-  replacement_starts: 4
+  # another (the next random point), at most 8 times, until 2 starts have converged feasible.
+  # A failed SLSQP start costs 10-40 evaluations (0.05-0.15 s on the robust set); with 4, one
+  # seed (4) of the robust config used them all after the margin refinement of 0a45d20 changed
+  # the rounding (5 of 6 starts infeasible; 2026-12-18).
+  replacement_starts: 8
   max_evaluations: 6000
   nlopt:
     # SLSQP with the exact gradients from the initial point and random points, no global stage.
@@ -44,8 +47,8 @@ optimizer:
     # seeds 1-10, COBYLA ended 3 starts at a local minimum of the constraint violation
     # (0.078-0.081), running to its 3,000-evaluation budget, and with seed 9 the run stopped on
     # the 6,000 budget at 0.0246 m, 94 % above the optimum (0.12-1.0 s). SLSQP from random
-    # starts: 4 of 44 starts over seeds 1-20 ended infeasible, each replaced; every one of
-    # seeds 1-20 ended with 2 converged starts at the same optimum (within 3.7e-7 of each
+    # starts: 2 of 42 starts over seeds 1-20 ended infeasible, each replaced; every one of
+    # seeds 1-20 ended with 2 converged starts at the same optimum (within 3.3e-7 of each
     # other), in 0.06-0.16 s of optimizer, one core (measured 2026-12-18). No configured NLopt
     # run is derivative-free now: COBYLA stays available (local_algorithm: COBYLA) for designs
     # without exact gradients.

@@ -52,8 +52,11 @@ optimizer:
   seed: 1
   num_starts: 2
   # A start that does not end converged and feasible is reported as it ended and replaced by
-  # another (the next random point), at most 4 times, until 2 starts have converged feasible.
-  replacement_starts: 4
+  # another (the next random point), at most 8 times, until 2 starts have converged feasible.
+  # A failed SLSQP start costs 10-40 evaluations (0.05-0.15 s on the robust set); with 4, one
+  # seed (4) of the robust config used them all after the margin refinement of 0a45d20 changed
+  # the rounding (5 of 6 starts infeasible; 2026-12-18).
+  replacement_starts: 8
   max_evaluations: 6000
   nlopt:
     # SLSQP with the exact gradients from the initial point and random points, no global stage.
@@ -63,10 +66,11 @@ optimizer:
     # seeds 1-10 with 300 ISRES evaluations a start, 5 of 20 starts ended there, seed 9 both
     # (the run infeasible), and such a start often runs COBYLA to its 3,000-evaluation budget
     # (over seeds 1-20: 10 of 40 starts; runs 0.96-3.0 s with one, 0.68-1.1 s without). SLSQP
-    # from random starts: 6 of 46 starts over seeds 1-20 ended infeasible (seed 19: 3 in a row),
-    # each within 10-40 evaluations; with the replacement starts every one of seeds 1-20 ended
-    # with 2 converged starts at the same optimum (within 2.2e-7 of Ipopt's), in 0.19-0.84 s of
-    # optimizer, one core (measured 2026-12-18; tests/tune/backend_agreement_test.cc). ISRES
+    # from random starts: 10 of 50 starts over seeds 1-20 ended infeasible (seed 4: 6), each
+    # within 10-40 evaluations; with the replacement starts every one of seeds 1-20 ended with
+    # 2 converged starts at the same optimum (within 2.2e-7 of Ipopt's), in 0.18-0.48 s of
+    # optimizer, 1.0 s for seed 4, one core (measured 2026-12-18 at 0a45d20 + this change;
+    # tests/tune/backend_agreement_test.cc). ISRES
     # (100 evaluations) before SLSQP did not help: 5 of 20 starts infeasible over seeds 1-10.
     global_algorithm: none
     local_algorithm: SLSQP

@@ -14,9 +14,10 @@
 // optimum, and a start that ends infeasible ends early; with
 // OptimizerOptions::replacement_starts another start then replaces it at little
 // cost. Measured on the robust FRLQ tuning config (nine truth models, 2026-12-18,
-// optimizer seeds 1-10): COBYLA after 300 ISRES evaluations, 5 of 20 starts at
-// the violation's local minimum (0.092), seed 9 both, 0.7-3.7 s; SLSQP from
-// random starts without a global stage, 3 of 20 starts infeasible, 0.14-0.39 s.
+// optimizer seeds 1-20, one core): COBYLA after 300 ISRES evaluations, 10 of 40
+// starts at the violation's local minimum (0.092), seed 9 both (no feasible
+// point), 0.68-3.0 s; SLSQP from random starts without a global stage, 10 of 50
+// starts infeasible and replaced, every run 2 converged starts, 0.18-1.0 s.
 // Each start seeds NLopt's random generator (nlopt_srand) with its own seed, so
 // runs are reproducible. Uses NLopt's C API; exceptions from the problem are
 // caught in the C callbacks, which force NLopt to stop.
