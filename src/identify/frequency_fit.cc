@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <complex>
 #include <iomanip>
 #include <map>
 #include <memory>
@@ -24,6 +25,10 @@ namespace frlq {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+// A narrow feature for the per-feature damping test: a local maximum of |d ln H / d ln omega|
+// of the model at a data point of at least this (a lightly damped pole or zero within ~1/10 of
+// its frequency, or a damping ratio below ~0.05).
+constexpr double kFeatureMinimumSlope = 10.0;
 // Levenberg-Marquardt iterations of each re-fit of the profile-likelihood walk (the others
 // re-fitted with one parameter pinned, warm-started from the previous probe). Enough to follow
 // a valley a few sd from the fit; a re-fit stopped by it only bounds the profile from above.
@@ -312,6 +317,9 @@ bool FrequencyFitOptions::IsValid(std::string* error) const {
                 "> adequacy_threshold (" + FormatNumber(adequacy_threshold) + ")");
   }
   if (adequacy_window < 3) return fail("adequacy_window", adequacy_window, ">= 3");
+  if (!(resonance_test_level >= 0.0 && resonance_test_level < 1.0)) {
+    return fail("resonance_test_level", resonance_test_level, "in [0, 1) (0: off)");
+  }
   if (!(confirmation_step > 0.0)) return fail("confirmation_step", confirmation_step, "> 0");
   if (!(profile_step >= 0.0) || !std::isfinite(profile_step)) {
     return fail("profile_step", profile_step, "finite and >= 0");
@@ -1145,7 +1153,41 @@ double SuccessiveDifferenceSd(const std::vector<double>& r) {
   return d[d.size() / 2] / (0.6745 * std::sqrt(2.0));
 }
 
+// Complex log-slope d ln H / d ln omega of the model at each omega (central difference in
+// ln omega, phase from the ratio so no 2 pi jump): near a lightly damped pole or zero it is
+// ~ -+1/d, d the relative distance to the feature. h = 1e-5 is far below the point spacing and
+// the relative distance of any point that can see a feature, far above the rounding of ln H.
+std::vector<std::complex<double>> LogSlopes(const FrequencyResponseModel& model,
+                                            const std::vector<double>& values,
+                                            const std::vector<double>& omega) {
+  constexpr double kStep = 1e-5;
+  std::vector<double> shifted;
+  for (double w : omega) {
+    shifted.push_back(w * std::exp(kStep));
+    shifted.push_back(w * std::exp(-kStep));
+  }
+  const std::vector<Complex<double>> h = model.Evaluate(values, shifted);
+  std::vector<std::complex<double>> out(omega.size());
+  for (std::size_t k = 0; k < omega.size(); ++k) {
+    const std::complex<double> up(h[2 * k].re, h[2 * k].im), down(h[2 * k + 1].re, h[2 * k + 1].im);
+    out[k] = std::log(up / down) / (2.0 * kStep);
+    if (!std::isfinite(out[k].real()) || !std::isfinite(out[k].imag())) out[k] = 0.0;
+  }
+  return out;
+}
+
+// |N(0,1)| quantile: z with erfc(z / sqrt 2) = p (bisection; p in (0, 1)).
+double TwoSidedNormalQuantile(double p) {
+  double low = 0.0, high = 40.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (low + high);
+    (std::erfc(mid / std::numbers::sqrt2) > p ? low : high) = mid;
+  }
+  return 0.5 * (low + high);
+}
+
 ModelAdequacy AssessAdequacy(const std::vector<PointResidual>& points,
+                             const std::vector<std::complex<double>>& slopes,
                              const FrequencyFitOptions& options) {
   ModelAdequacy out;
   const std::size_t n = points.size();
@@ -1220,7 +1262,63 @@ ModelAdequacy AssessAdequacy(const std::vector<PointResidual>& points,
       }
     }
   }
-  out.adequate = !globally_bad && out.worst_window_mean_square <= options.local_adequacy_threshold;
+  // Per-feature damping score test (see resonance_test_level). Why a score and not a window: a
+  // mode narrower than the point spacing whose damping the model gets wrong misfits the one or
+  // two points either side only, by a phase ~ zeta / d of OPPOSITE signs (d the relative
+  // distance: 0.023 rad at 1.5 % for zeta 3.5e-4, ~5 noise sd at 0.5 %), which the 9-point
+  // window mean dilutes below its limit. The derivative of ln H with respect to the damping
+  // ratio of a lightly damped pole p = omega_n (-zeta + j) is -omega_n / (j omega - p) =
+  // -j (omega_n / omega) d(ln H)/d(ln omega) restricted to that pole, and the same for a zero,
+  // so -j times the model's log-slope is the signature of more damping at the feature without
+  // knowing which parameter would supply it. T = (g'z)^2 / g'g is the Rao score statistic of a
+  // damping perturbation there: chi-square(1) on white noise, smaller after the fit (whatever
+  // part of g the fitted parameters can produce is already out of the residual), so the
+  // Bonferroni limit over the features is conservative. With a robust loss the normalised
+  // residuals are clipped at 4 (as the global test clips z^2 at 16).
+  if (options.resonance_test_level > 0.0 && slopes.size() == n && n >= 3) {
+    const double clip = options.loss == RobustLoss::kNone ? std::numeric_limits<double>::infinity()
+                                                          : 4.0;
+    std::vector<std::size_t> features;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double a = std::abs(slopes[k]);
+      if (a < kFeatureMinimumSlope) continue;
+      if (k > 0 && std::abs(slopes[k - 1]) > a) continue;
+      if (k + 1 < n && std::abs(slopes[k + 1]) >= a) continue;
+      features.push_back(k);
+    }
+    out.num_features = static_cast<int>(features.size());
+    if (!features.empty()) {
+      const double z = TwoSidedNormalQuantile(options.resonance_test_level /
+                                              static_cast<double>(features.size()));
+      out.feature_score_limit = z * z;
+      const int half = options.adequacy_window / 2;
+      for (std::size_t f : features) {
+        const std::size_t begin = f >= static_cast<std::size_t>(half) ? f - half : 0;
+        const std::size_t end = std::min(n, f + half + 1);
+        double score = 0.0, information = 0.0;
+        for (std::size_t k = begin; k < end; ++k) {
+          // Signature of more damping at the feature: -j times the log-slope.
+          const double gm = points[k].weight * slopes[k].imag() / sm;
+          const double gp = -points[k].weight * slopes[k].real() / sp;
+          const double em = std::clamp(rm[k] / sm, -clip, clip);
+          const double ep = std::clamp(rp[k] / sp, -clip, clip);
+          score += gm * em + gp * ep;
+          information += gm * gm + gp * gp;
+        }
+        const double t = information > 0.0 ? score * score / information : 0.0;
+        if (t > out.worst_feature_score) {
+          out.worst_feature_score = t;
+          out.worst_feature_hz = points[f].omega_rad_s / (2.0 * std::numbers::pi);
+        }
+        if (t > out.feature_score_limit) {
+          for (std::size_t k = begin; k < end; ++k) flagged[k] = true;
+        }
+      }
+    }
+  }
+  const bool feature_bad = out.num_features > 0 && out.worst_feature_score > out.feature_score_limit;
+  out.adequate = !globally_bad && !feature_bad &&
+                 out.worst_window_mean_square <= options.local_adequacy_threshold;
   // Bands: runs of flagged points, bridging gaps of up to 2 points.
   std::size_t k = 0;
   while (k < n) {
@@ -1268,7 +1366,14 @@ ModelAdequacy AssessAdequacy(const std::vector<PointResidual>& points,
        << FormatNumber(out.mean_square_limit, 3) << "), worst window "
        << FormatNumber(out.worst_window_mean_square, 3) << " at "
        << FormatNumber(out.worst_window_hz, 3) << " Hz (limit "
-       << FormatNumber(options.local_adequacy_threshold, 3) << "); noise "
+       << FormatNumber(options.local_adequacy_threshold, 3) << ")";
+  if (out.num_features > 0) {
+    text << ", damping score at the narrow features " << FormatNumber(out.worst_feature_score, 3)
+         << " at " << FormatNumber(out.worst_feature_hz, 4) << " Hz (limit "
+         << FormatNumber(out.feature_score_limit, 3) << ", " << out.num_features
+         << (out.num_features == 1 ? " feature)" : " features)");
+  }
+  text << "; noise "
        << (out.noise_estimated ? "estimated from the residuals' successive differences"
                                : "given (noise_level)")
        << ": " << FormatNumber(sm * 20.0 / std::log(10.0), 3) << " dB, "
@@ -1827,7 +1932,7 @@ FrequencyFitResult FitOnce(const FrequencyResponseModel& model, const FrequencyD
   result.rms_phase_error_deg = quality.rms_phase_error_deg;
   result.max_abs_magnitude_error_db = quality.max_abs_magnitude_error_db;
   result.max_abs_phase_error_deg = quality.max_abs_phase_error_deg;
-  result.adequacy = AssessAdequacy(result.points, options);
+  result.adequacy = AssessAdequacy(result.points, LogSlopes(model, values, data.omega_rad_s), options);
   if (!result.converged()) {
     result.status = FitStatus::kNoConvergence;
   } else if (!result.adequacy.adequate) {

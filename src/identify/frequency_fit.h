@@ -107,7 +107,12 @@
 // two points next to a resonance narrower than the point spacing, e.g. a missing damper, counts
 // in full) above `adequacy_threshold` (default 1 + 8/sqrt(N)), or above
 // `local_adequacy_threshold` in any window of `adequacy_window` neighbouring points (structure
-// near a resonance), makes the fit kFitInadequate, with the disagreeing bands listed. A parameter at a bound makes it kAtBound.
+// near a resonance), or a damping score at a narrow feature of the fitted model above its
+// Bonferroni limit (`resonance_test_level`: a pole or zero narrower than the point spacing whose
+// damping the model gets wrong leaves a phase residual ~ zeta / d on the one or two points at
+// relative distance d either side, odd about the feature, too small for a window mean but
+// matched by the score against -j d ln H / d ln omega), makes the fit kFitInadequate, with the
+// disagreeing bands listed. A parameter at a bound makes it kAtBound.
 //
 // Outliers (with a robust loss only, FrequencyFitOptions::outlier_threshold): after the robust
 // fit, points whose residual exceeds the threshold in robust sd (MAD) are rejected and the whole
@@ -260,6 +265,23 @@ struct FrequencyFitOptions {
   /// Range > adequacy_threshold.
   double local_adequacy_threshold = 6.0;
   int adequacy_window = 9;  ///< points per window; range >= 3
+  /// Family-wise false-alarm probability of the per-feature damping test (see the file
+  /// comment): at each narrow feature of the fitted model (a local maximum of
+  /// |d ln H / d ln omega| >= 10 at a data point: a lightly damped pole or zero), the score
+  /// statistic T = (g'z)^2 / g'g of the normalised residuals z in the window of adequacy_window
+  /// points around it against g = -j d ln H / d ln omega (the signature of more, or less,
+  /// damping of that feature: a phase residual ~ zeta / d at relative distance d, odd about the
+  /// feature, which a window mean cannot see when the feature is narrower than the point
+  /// spacing). T is chi-square(1) on white noise, less after the fit (the fit's own directions
+  /// are projected out); the fit is inadequate when T exceeds the two-sided normal quantile
+  /// squared at this level divided by the number of features (Bonferroni; 16.4 for 2 features
+  /// at 1e-4). 1e-4: over 260 fits of correct models (the 240 identification property fits:
+  /// three model families, clean / 2 % / outliers / 0.1-6 Hz; and 20 two-mass fits at 0.5 %
+  /// noise) the largest T was 0.25 x its limit (3.7 against 15.1), while the two-mass drive
+  /// fitted without its belt damper (damping ratio 3.5e-4) is caught on 18 / 20 draws (the
+  /// other two: T 10.9 and 6.5; on the second the full model's likelihood ratio cannot exclude
+  /// the undamped one either). 0 disables the test. Range [0, 1).
+  double resonance_test_level = 1e-4;
   /// Finite step (in theta) along each undetermined direction for the non-local confirmation,
   /// and along the null curves of the sum / product forms of combinations. 0.5 is a factor 1.65.
   /// Range > 0.
@@ -373,6 +395,13 @@ struct ModelAdequacy {
   double mean_square_limit = 0.0;      ///< the adequacy_threshold applied
   double worst_window_mean_square = 0.0;
   double worst_window_hz = 0.0;  ///< centre of the worst window
+  /// Per-feature damping test (FrequencyFitOptions::resonance_test_level): narrow features of
+  /// the fitted model tested, the largest score T (chi-square(1) units), the frequency of that
+  /// feature (Hz) and the limit T had to stay below (0 when no feature was tested).
+  int num_features = 0;
+  double worst_feature_score = 0.0;
+  double worst_feature_hz = 0.0;
+  double feature_score_limit = 0.0;
   std::vector<DisagreementBand> bands;
   std::string description;
 };

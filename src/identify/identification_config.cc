@@ -72,7 +72,8 @@ void ParseFitOptions(const YamlView& fit, FrequencyFitOptions* options) {
                  "maximum_determined_sd", "minimum_rms_sensitivity", "global_search",
                  "global_scan_factor", "global_scan_step", "global_scan_rounds", "noise_level",
                  "residual_floor", "adequacy_threshold", "local_adequacy_threshold",
-                 "adequacy_window", "confirmation_step", "outlier_threshold"});
+                 "adequacy_window", "resonance_test_level", "confirmation_step",
+                 "outlier_threshold"});
   if (const auto residual = fit.Optional("residual")) {
     options->residual_type =
         residual->AsChoice({"log_magnitude_phase", "relative_complex"}) == "log_magnitude_phase"
@@ -140,6 +141,10 @@ void ParseFitOptions(const YamlView& fit, FrequencyFitOptions* options) {
   if (const auto v = fit.Optional("adequacy_window")) {
     options->adequacy_window = v->AsInt();
     if (options->adequacy_window < 3) v->Fail("an integer >= 3");
+  }
+  if (const auto v = fit.Optional("resonance_test_level")) {
+    options->resonance_test_level = v->AsNonNegativeDouble();
+    if (!(options->resonance_test_level < 1.0)) v->Fail("0 (off) or a probability in (0, 1)");
   }
   options->confirmation_step =
       fit.GetPositiveDouble("confirmation_step", options->confirmation_step);
@@ -554,6 +559,10 @@ IdentificationOutcome RunIdentification(const IdentificationConfig& config,
                               {"mean_square_limit", a.mean_square_limit},
                               {"worst_window_mean_square", a.worst_window_mean_square},
                               {"worst_window_hz", a.worst_window_hz},
+                              {"num_features", a.num_features},
+                              {"worst_feature_score", a.worst_feature_score},
+                              {"worst_feature_hz", a.worst_feature_hz},
+                              {"feature_score_limit", a.feature_score_limit},
                               {"disagreement_bands", bands},
                               {"description", a.description}};
   }

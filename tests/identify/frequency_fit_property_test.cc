@@ -582,20 +582,26 @@ INSTANTIATE_TEST_SUITE_P(
     WrongCaseName);
 
 // The two-mass drive without its belt damper. The belt mode's damping ratio (~3.5e-4) makes the
-// mode narrower than the point spacing of a 300-point sweep, so on most draws the undamped model
-// explains the 0.5 %-noise data as well as the full model does: demanding fit_inadequate on every
-// draw would demand a false verdict (measured before this test: 1 / 20 fit_inadequate). What
-// the verdicts must get right instead, on every draw:
+// mode narrower than the point spacing of a 300-point sweep, so the undamped model misfits only
+// the one or two points either side of the belt antiresonance and resonance, by a phase of
+// ~zeta / d (d their relative distance): a window mean does not see it (9 / 20 fit_inadequate
+// with the window and global tests alone), the per-feature damping score does (18 / 20 with
+// FrequencyFitOptions::resonance_test_level; the other two draws score 10.9 and 6.5 against a
+// limit of 16.4, and on the second the full model's likelihood ratio cannot exclude the
+// undamped one). Demanding fit_inadequate on every draw would still demand a false verdict on
+// draws like that one. What the verdicts must get right, on every draw:
 //   (a) when leaving the damper out changes the response by more than the noise can hide
 //       (the noise-free response of the best undamped model against the truth's, in noise
 //       units: a window of adequacy_window points with mean square above twice
 //       local_adequacy_threshold, or an overall mean square above twice the global limit's
-//       excess), the undamped fit ends fit_inadequate;
+//       excess), or when the likelihood ratio of the full model against the undamped one
+//       (2 x cost difference / residual variance, chi-square(1) for a nested model) exceeds
+//       twice the damping score's limit, the undamped fit ends fit_inadequate;
 //   (b) when the data cannot exclude the undamped model (its cost within the profile level of
 //       the full model's: c_belt -> 0 is inside the full model's likelihood-ratio set), the
 //       full model reports c_belt not identifiable (or at its lower bound), never "determined".
-// Between (a) and (b) (a damper the likelihood ratio sees but no window shows) neither verdict
-// is forced; such draws are counted.
+// Between (a) and (b) (a damper the likelihood ratio sees, but not by twice the limit) neither
+// verdict is forced; such draws are counted.
 constexpr double kDamperMattersFactor = 2.0;  // margin of (a) over the adequacy thresholds
 
 TEST(MissingBeltDamperTest, InadequateWhenTheDamperMattersOtherwiseDampingNotDetermined) {
@@ -645,14 +651,18 @@ TEST(MissingBeltDamperTest, InadequateWhenTheDamperMattersOtherwiseDampingNotDet
     largest_window = std::max(largest_window, window);
     const double n = static_cast<double>(omega.size());
     const double global_limit = 1.0 + 8.0 / std::sqrt(n);  // the default adequacy_threshold
-    const bool damper_matters = window > kDamperMattersFactor * options.local_adequacy_threshold ||
-                                total / n > kDamperMattersFactor * (global_limit - 1.0);
+    bool damper_matters = window > kDamperMattersFactor * options.local_adequacy_threshold ||
+                          total / n > kDamperMattersFactor * (global_limit - 1.0);
     // Likelihood ratio of the two fits (plain cost, no loss), against the full fit's profile level.
     const double level =
         0.5 * options.profile_level * options.profile_level * full.residual_variance;
     const double ratio = PlainCost(model, data, fitted_values) -
                          PlainCost(truth_model, data, full.Values());
     const bool excluded = ratio > level;
+    const double likelihood_ratio = 2.0 * ratio / full.residual_variance;
+    ASSERT_GT(fit.adequacy.feature_score_limit, 0.0) << "no narrow feature tested, draw " << draw;
+    damper_matters = damper_matters ||
+                     likelihood_ratio > kDamperMattersFactor * fit.adequacy.feature_score_limit;
     const FittedParameter& damping = full.parameters[c_belt];
     const std::string context = "draw " + std::to_string(draw) + ": damper effect worst window " +
                                 std::to_string(window) + ", mean " + std::to_string(total / n) +
@@ -660,6 +670,8 @@ TEST(MissingBeltDamperTest, InadequateWhenTheDamperMattersOtherwiseDampingNotDet
                                 std::to_string(level) + ")\n undamped: " + Describe(fit, truth) +
                                 " full: " + Describe(full, truth);
     if (fit.status == FitStatus::kFitInadequate) ++inadequate;
+    // The full (right) model on the same data: no false verdict from the damping score.
+    EXPECT_NE(full.status, FitStatus::kFitInadequate) << context;
     if (damper_matters) {
       ++matters;
       EXPECT_EQ(fit.status, FitStatus::kFitInadequate) << context;
@@ -669,10 +681,14 @@ TEST(MissingBeltDamperTest, InadequateWhenTheDamperMattersOtherwiseDampingNotDet
       EXPECT_TRUE(!damping.identifiable || damping.at_bound) << context;
     }
     if (!damper_matters && excluded) ++neither;
-    std::cout << "[draw] " << draw << " " << ToString(fit.status) << " window " << window
+    std::cout << "[draw] " << draw << " " << ToString(fit.status) << " damping score "
+              << fit.adequacy.worst_feature_score << " at " << fit.adequacy.worst_feature_hz
+              << " Hz (limit " << fit.adequacy.feature_score_limit << "), likelihood ratio "
+              << likelihood_ratio << ", window " << window
               << " mean " << total / n << " ratio " << ratio << " level " << level << " c_belt "
               << (damping.identifiable ? "determined" : "not identifiable")
-              << (damping.at_bound ? " at bound" : "") << " rel sd " << damping.theta_sd << "\n";
+              << (damping.at_bound ? " at bound" : "") << " rel sd " << damping.theta_sd
+              << "; full model's damping score " << full.adequacy.worst_feature_score << "\n";
   }
   // The seeded draws exercise both verdicts (a test that cannot fail on its main claim is none).
   EXPECT_GT(matters, 0);

@@ -294,6 +294,62 @@ TEST(FrequencyFitTest, VerdictsKeepConvergenceAndAdequacyApart) {
   EXPECT_TRUE(FitFrequencyResponse(model, resonant, IntegratorSpecs(), tolerant).adequacy.adequate);
 }
 
+// Mass-spring with a FIXED damping c (parameters [m, k]): fitted with c far below the truth's it
+// is the "missing damper" model of a lightly damped mode.
+struct FixedDampingModel {
+  double c = 0.0;
+  std::vector<std::string> ParameterNames() const { return {"m", "k"}; }
+  template <typename T>
+  std::vector<Complex<T>> operator()(const std::vector<T>& p, const std::vector<double>& w) const {
+    return MassSpringDamperModel{}(std::vector<T>{p[0], T(c), p[1]}, w);
+  }
+};
+
+TEST(FrequencyFitTest, DampingScoreSeesAMissingDamperNarrowerThanThePointSpacing) {
+  // Truth: m = 1, k = 400 (omega_n = 20 rad/s), damping ratio 3e-4 (c = 0.012): the half-power
+  // width (0.06 %) is far below the 4.5 % point spacing of 120 points over 0.1-20 Hz. Fitted
+  // without the damper, the model misfits the phase of the two points next to the mode only,
+  // by ~zeta / d (d their relative distance), odd about it: a window mean cannot see it, the
+  // damping score at the feature can (0.5 % noise).
+  constexpr double kMissingDamperNoise = 0.005;
+  const std::vector<double> omega = LogSpacedOmega(0.1, 20, 120);
+  const FrequencyData data = MakeData(MassSpringDamperModel{}, {1.0, 0.012, 400.0}, omega,
+                                      kMissingDamperNoise, 21);
+  const TemplatedFrequencyResponseModel<FixedDampingModel> undamped{{1e-9}};
+  const std::vector<FitParameter> specs = {{"m", 1.2, 1e-2, 1e2, ParameterScale::kLog},
+                                           {"k", 380.0, 1.0, 1e5, ParameterScale::kLog}};
+  const FrequencyFitResult wrong = FitFrequencyResponse(undamped, data, specs);
+  EXPECT_EQ(wrong.status, FitStatus::kFitInadequate) << wrong.adequacy.description;
+  EXPECT_EQ(wrong.adequacy.num_features, 1) << wrong.adequacy.description;
+  EXPECT_GT(wrong.adequacy.worst_feature_score, wrong.adequacy.feature_score_limit);
+  // The feature named is the mode (3.18 Hz), within a point spacing (4.5 %: 0.14 Hz). Measured:
+  // score 38.6 (limit 15.1), worst window 2.94 (limit 6); the right model's score 0.0024.
+  EXPECT_NEAR(wrong.adequacy.worst_feature_hz, 20.0 / (2.0 * std::numbers::pi), 0.15)
+      << wrong.adequacy.description;
+  EXPECT_NE(wrong.adequacy.description.find("damping score"), std::string::npos);
+  ASSERT_FALSE(wrong.adequacy.bands.empty());
+  // Without the damping score the same fit passes: the window and global tests miss it.
+  FrequencyFitOptions without;
+  without.resonance_test_level = 0.0;
+  const FrequencyFitResult missed = FitFrequencyResponse(undamped, data, specs, without);
+  EXPECT_TRUE(missed.adequacy.adequate) << missed.adequacy.description;
+  EXPECT_EQ(missed.adequacy.num_features, 0);
+  // The right model (c free) on the same data: adequate, its score far below the limit.
+  const TemplatedFrequencyResponseModel<MassSpringDamperModel> full{{}};
+  const FrequencyFitResult right = FitFrequencyResponse(
+      full, data,
+      {specs[0], {"c", 0.05, 1e-4, 10.0, ParameterScale::kLog}, specs[1]});
+  EXPECT_EQ(right.status, FitStatus::kOk) << right.adequacy.description;
+  EXPECT_LT(right.adequacy.worst_feature_score, right.adequacy.feature_score_limit);
+  // The option's range.
+  std::string error;
+  without.resonance_test_level = 1.0;
+  EXPECT_FALSE(without.IsValid(&error));
+  EXPECT_NE(error.find("resonance_test_level"), std::string::npos);
+  without.resonance_test_level = -1e-3;
+  EXPECT_FALSE(without.IsValid(&error));
+}
+
 struct NotANumberModel {
   std::vector<std::string> ParameterNames() const { return {"K", "a"}; }
   template <typename T>
