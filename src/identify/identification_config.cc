@@ -211,11 +211,17 @@ std::string FormatSummary(const IdentificationConfig& config, const Identificati
     << " cost evaluations\n";
   for (const auto& warning : out.warnings) s << "WARNING: " << warning << "\n";
   s << "\nFitted parameters (sd: 1 standard deviation, linearised; rel: sd of ln p)\n";
-  s << std::left << std::setw(18) << "name" << std::setw(14) << "value" << std::setw(14) << "sd"
+  // The name column fits the longest name plus a space (a name as long as the old fixed 18
+  // characters ran into its value: "torque_per_command1.3").
+  int name_width = 18;
+  for (const auto& p : fit.parameters) {
+    name_width = std::max(name_width, static_cast<int>(p.name.size()) + 2);
+  }
+  s << std::left << std::setw(name_width) << "name" << std::setw(14) << "value" << std::setw(14) << "sd"
     << std::setw(10) << "rel sd" << std::setw(14) << "initial"
     << "notes\n";
   for (const auto& p : fit.parameters) {
-    s << std::left << std::setw(18) << p.name << std::setw(14) << Number(p.value, 6)
+    s << std::left << std::setw(name_width) << p.name << std::setw(14) << Number(p.value, 6)
       << std::setw(14) << (p.identifiable ? Number(p.sd, 3) : "inf") << std::setw(10)
       << (p.identifiable && p.scale == ParameterScale::kLog ? Number(100 * p.theta_sd, 3) + "%"
                                                             : "-")
