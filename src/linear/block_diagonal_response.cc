@@ -35,6 +35,14 @@ bool SolveSylvester(const Eigen::MatrixXd& T11, const Eigen::MatrixXd& T22,
   return true;
 }
 
+// a b without the C99 Annex G recovery of infinities that std::complex's operator* performs
+// when the product is NaN (a NaN test and a branch per product, a tenth of the derivative
+// evaluation's time). Same formula and rounding as the fast path of operator*; differs only
+// where an operand is infinite, i.e. at an exact pole, where the response is non-finite anyway.
+inline std::complex<double> Mul(std::complex<double> a, std::complex<double> b) {
+  return {a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real()};
+}
+
 }  // namespace
 
 BlockDiagonalFrequencyResponse::BlockDiagonalFrequencyResponse(const Eigen::Ref<const Eigen::MatrixXd>& A,
@@ -112,8 +120,20 @@ BlockDiagonalFrequencyResponse::BlockDiagonalFrequencyResponse(const Eigen::Ref<
     condition_bound_ = 1.0;
   }
   Eigen::Index offset = 0;
+  numerator_ = Eigen::MatrixXd::Zero(3 * C_.rows(), n);
   for (int size : block_size_) {
     block_offset_.push_back(static_cast<int>(offset));
+    if (size == 2) {
+      // c' adj b with adj = [q t12; t21 p]: c0 (q b0 + t12 b1) + c1 (t21 b0 + p b1).
+      const Eigen::Index o = offset;
+      const double b0 = b_[o], b1 = b_[o + 1], t12 = T_(o, o + 1), t21 = T_(o + 1, o);
+      for (Eigen::Index i = 0; i < C_.rows(); ++i) {
+        const double c0 = C_(i, o), c1 = C_(i, o + 1);
+        numerator_(3 * i, o) = c0 * b0;
+        numerator_(3 * i + 1, o) = c1 * b1;
+        numerator_(3 * i + 2, o) = c0 * t12 * b1 + c1 * t21 * b0;
+      }
+    }
     offset += size;
   }
   // Eigenvalues from the Schur blocks of T_ (in order).
@@ -170,14 +190,15 @@ std::array<std::complex<double>, 2> BlockDiagonalFrequencyResponse::EvaluatePair
       sum0 += c0[o * ld] * x;
       sum1 += c1[o * ld] * x;
     } else if (size == 2) {
-      // (sI - T_j)^{-1} b_j for T_j = [a b; c d]: adjugate over determinant.
+      // c'(sI - T_j)^{-1} b_j = (α q + β p + γ) / det, det = p q - t12 t21: the numerator's
+      // real coefficients per output are precomputed.
       const std::complex<double> p = s - T_(o, o), q = s - T_(o + 1, o + 1);
-      const double t12 = T_(o, o + 1), t21 = T_(o + 1, o);
-      const std::complex<double> inverse_det = ComplexReciprocal(p * q - t12 * t21);
-      const std::complex<double> x0 = (q * b_[o] + t12 * b_[o + 1]) * inverse_det;
-      const std::complex<double> x1 = (t21 * b_[o] + p * b_[o + 1]) * inverse_det;
-      sum0 += c0[o * ld] * x0 + c0[(o + 1) * ld] * x1;
-      sum1 += c1[o * ld] * x0 + c1[(o + 1) * ld] * x1;
+      const std::complex<double> inverse_det =
+          ComplexReciprocal(Mul(p, q) - T_(o, o + 1) * T_(o + 1, o));
+      const double* n0 = numerator_.data() + o * numerator_.rows() + 3 * first_output;
+      const double* n1 = numerator_.data() + o * numerator_.rows() + 3 * second_output;
+      sum0 += Mul(n0[0] * q + n0[1] * p + n0[2], inverse_det);
+      sum1 += Mul(n1[0] * q + n1[1] * p + n1[2], inverse_det);
     } else {
       const Eigen::MatrixXcd M = s * Eigen::MatrixXcd::Identity(size, size) -
                                  T_.block(o, o, size, size).cast<std::complex<double>>();
@@ -206,7 +227,7 @@ BlockDiagonalFrequencyResponse::EvaluatePairWithDerivativesAt(std::complex<doubl
     const int size = block_size_[j];
     if (size == 1) {
       const std::complex<double> r = ComplexReciprocal(s - T_(o, o));
-      const std::complex<double> x = b_[o] * r, x1 = -x * r, x2 = -2.0 * x1 * r;
+      const std::complex<double> x = b_[o] * r, x1 = -Mul(x, r), x2 = -2.0 * Mul(x1, r);
       const double a0 = c0[o * ld], a1 = c1[o * ld];
       sum[0][0] += a0 * x;
       sum[0][1] += a0 * x1;
@@ -215,29 +236,23 @@ BlockDiagonalFrequencyResponse::EvaluatePairWithDerivativesAt(std::complex<doubl
       sum[1][1] += a1 * x1;
       sum[1][2] += a1 * x2;
     } else if (size == 2) {
+      // f = N/D with N = α q + β p + γ (N' = α + β, N'' = 0) and D = p q - t12 t21 (D' = p + q,
+      // D'' = 2): from f D = N, f' = (N' - f D')/D and f'' = -2 (f' D' + f)/D. One reciprocal
+      // and five complex products per output instead of the adjugate applied three times.
       const std::complex<double> p = s - T_(o, o), q = s - T_(o + 1, o + 1);
-      const double t12 = T_(o, o + 1), t21 = T_(o + 1, o);
-      const std::complex<double> inverse_det = ComplexReciprocal(p * q - t12 * t21);
-      // R v = adj(sI - T_j) v / det, adj = [q t12; t21 p].
-      auto apply = [&](std::complex<double> v0, std::complex<double> v1) {
-        return std::array<std::complex<double>, 2>{(q * v0 + t12 * v1) * inverse_det,
-                                                   (t21 * v0 + p * v1) * inverse_det};
-      };
-      const auto x = apply(b_[o], b_[o + 1]);
-      auto x1 = apply(x[0], x[1]);
-      x1[0] = -x1[0];
-      x1[1] = -x1[1];
-      auto x2 = apply(x1[0], x1[1]);
-      x2[0] *= -2.0;
-      x2[1] *= -2.0;
-      const double a00 = c0[o * ld], a01 = c0[(o + 1) * ld];
-      const double a10 = c1[o * ld], a11 = c1[(o + 1) * ld];
-      sum[0][0] += a00 * x[0] + a01 * x[1];
-      sum[0][1] += a00 * x1[0] + a01 * x1[1];
-      sum[0][2] += a00 * x2[0] + a01 * x2[1];
-      sum[1][0] += a10 * x[0] + a11 * x[1];
-      sum[1][1] += a10 * x1[0] + a11 * x1[1];
-      sum[1][2] += a10 * x2[0] + a11 * x2[1];
+      const std::complex<double> r = ComplexReciprocal(Mul(p, q) - T_(o, o + 1) * T_(o + 1, o));
+      const std::complex<double> d1 = p + q;
+      const double* n0 = numerator_.data() + o * numerator_.rows() + 3 * first_output;
+      const double* n1 = numerator_.data() + o * numerator_.rows() + 3 * second_output;
+      for (int k = 0; k < 2; ++k) {
+        const double* nk = k == 0 ? n0 : n1;
+        const std::complex<double> f = Mul(nk[0] * q + nk[1] * p + nk[2], r);
+        const std::complex<double> f1 = Mul((nk[0] + nk[1]) - Mul(f, d1), r);
+        const std::complex<double> f2 = -2.0 * Mul(Mul(f1, d1) + f, r);
+        sum[k][0] += f;
+        sum[k][1] += f1;
+        sum[k][2] += f2;
+      }
     } else {
       const Eigen::MatrixXcd M = s * Eigen::MatrixXcd::Identity(size, size) -
                                  T_.block(o, o, size, size).cast<std::complex<double>>();

@@ -55,9 +55,10 @@ class BlockDiagonalFrequencyResponse {
                                                      Eigen::Index first_output,
                                                      Eigen::Index second_output) const;
   /// EvaluatePairAt with the first and second derivatives with respect to the point (d/ds, or
-  /// d/dz for a discrete system): [output][0, 1, 2] = value, first, second derivative. From the
-  /// same resolvent per block ((sI - T_j)^{-1} applied three times), for about twice the cost of
-  /// EvaluatePairAt: the Newton steps of the margins' peak refinement.
+  /// d/dz for a discrete system): [output][0, 1, 2] = value, first, second derivative. One
+  /// reciprocal per block (for a 2 × 2 block the output is N/D with N linear and D quadratic in
+  /// the point, differentiated in closed form), for about twice the cost of EvaluatePairAt: the
+  /// Newton steps of the margins' peak refinement.
   std::array<std::array<std::complex<double>, 3>, 2> EvaluatePairWithDerivativesAt(
       std::complex<double> point, Eigen::Index first_output, Eigen::Index second_output) const;
   /// 0 for a continuous system, else the sample time T of z = e^{jωT}.
@@ -76,6 +77,9 @@ class BlockDiagonalFrequencyResponse {
   Eigen::MatrixXd T_;    // block diagonal
   Eigen::VectorXd b_;    // V^{-1} b
   Eigen::MatrixXd C_;    // C V
+  // For a 2 × 2 block at offset o and output i: c'adj(sI - T_j) b_j = α q + β p + γ with
+  // p = s - T(o,o), q = s - T(o+1,o+1); (α, β, γ) = numerator_(3i .. 3i+2, o).
+  Eigen::MatrixXd numerator_;
   Eigen::VectorXcd eigenvalues_;
   double condition_bound_ = 1.0;
 };
