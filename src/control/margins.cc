@@ -19,6 +19,11 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // Relative rounding of a double (2^-53): the peak refinement's value-convergence threshold.
 constexpr double kValueRounding = 0x1p-53;
+// A Newton step whose predicted gain in φ = ln(value²) is below this is not evaluated: its
+// value is the quadratic model's, φ + ½ |φ' step|. The model's error is the cubic term,
+// O(|φ'''| step³); for a peak of width w in log ω (φ'' ~ 1/w², φ''' ~ 1/w³, the lightly damped
+// spike's scaling) that is O(gain^1.5) ~ 3e-17 here, below rounding of the value.
+constexpr double kExtrapolatedGain = 1e-11;
 
 double WrapDegrees(double degrees) {
   // To (-180, 180].
@@ -184,8 +189,18 @@ bool NewtonMaximum(const F& at, double a, double b, double x0, double tol, doubl
       const double newton = x - p.first / p.second;
       if (newton > lo && newton < hi) {
         // Converged also when the step's predicted gain, ½ |φ' step| in ln(value²), is below
-        // rounding (the value is then exact to the last bit; the frequency to |step|).
-        if (0.5 * std::abs(p.first * (newton - x)) <= kValueRounding) break;
+        // rounding (the value is then exact to the last bit; the frequency to |step|), or
+        // below kExtrapolatedGain (the step is then taken on the quadratic model, unevaluated).
+        const double gain = 0.5 * std::abs(p.first * (newton - x));
+        if (gain <= kValueRounding) break;
+        if (gain <= kExtrapolatedGain) {
+          const double extrapolated = p.value * (1.0 + 0.5 * gain);  // value = exp(φ/2)
+          if (extrapolated > best) {
+            best = extrapolated;
+            best_x = newton;
+          }
+          break;
+        }
         next = newton;
       }
     }
