@@ -3,7 +3,7 @@
 # (the paper's Fig. 10 test) subject to the step spec, on the calibrated 13th-order model at
 # three carriage positions along the stroke (the belt stiffness changes with position); the
 # design is judged on the worst of them.
-description: tuned first-order FRLQ (NLopt ISRES + COBYLA)
+description: tuned first-order FRLQ (NLopt SLSQP, exact gradients)
 output_directory: results/tune_iibm_frlq
 problem: problems/iibm_axis1
 parameters_file: results/identify_iibm/calibrated_parameters.yaml
@@ -34,17 +34,28 @@ optimizer:
   backend: nlopt
   seed: 1
   num_starts: 2
+  # A start that does not end converged and feasible is reported as it ended and replaced by
+  # another (the next random point), at most 8 times, until 2 starts have converged feasible.
+  # A failed SLSQP start costs 10-40 evaluations (0.05-0.15 s on the robust set); with 4, one
+  # seed (4) of the robust config used them all after the margin refinement of 0a45d20 changed
+  # the rounding (5 of 6 starts infeasible; 2026-12-18).
+  replacement_starts: 8
   max_evaluations: 6000
   nlopt:
-    global_algorithm: ISRES
-    local_algorithm: COBYLA
-    # One ISRES generation (population 20(n+1) = 80) picks COBYLA's start: measured (issue 10
-    # item 7) the same optimum as with 1500 to 4e-7 relative, in a fifth of the evaluations.
-    # COBYLA's budget is a guard, not the stop: after the identification changed the calibrated
-    # model (2026-12-18), the second start needed 1,408 evaluations (1,308 on the robust set) to
-    # converge to the same optimum (1e-6 relative); with 1,000 it stopped on the budget.
-    global_max_evaluations: 100
-    local_max_evaluations: 3000
+    # SLSQP with the exact gradients from the initial point and random points, no global stage.
+    # Why not ISRES (100 evaluations a start) + COBYLA, used until 2026-12-18: over optimizer
+    # seeds 1-10, COBYLA ended 3 starts at a local minimum of the constraint violation
+    # (0.078-0.081), running to its 3,000-evaluation budget, and with seed 9 the run stopped on
+    # the 6,000 budget at 0.0246 m, 94 % above the optimum (0.12-1.0 s). SLSQP from random
+    # starts: 2 of 42 starts over seeds 1-20 ended infeasible, each replaced; every one of
+    # seeds 1-20 ended with 2 converged starts at the same optimum (within 3.3e-7 of each
+    # other), in 0.06-0.16 s of optimizer, one core (measured 2026-12-18). No configured NLopt
+    # run is derivative-free now: COBYLA stays available (local_algorithm: COBYLA) for designs
+    # without exact gradients.
+    global_algorithm: none
+    local_algorithm: SLSQP
+    # A guard, not the stop: SLSQP converges in 10-40 evaluations (polishing restart included).
+    local_max_evaluations: 1000
 # Nonlinear verification of the design(s) (docs/config_reference.md, `nonlinear`): the step with
 # the spec's command limit as saturation, an ASSUMED 20 N Coulomb friction in the carriage's
 # linear bearing (the paper gives none) and the spec's encoder quantization; clamping

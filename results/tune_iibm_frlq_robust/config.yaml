@@ -6,7 +6,7 @@
 # (the paper's Fig. 10 test) subject to the step spec, on the calibrated 13th-order model at
 # three carriage positions along the stroke (the belt stiffness changes with position); the
 # design is judged on the worst of them.
-description: tuned first-order FRLQ over the identified uncertainty (NLopt ISRES + COBYLA)
+description: tuned first-order FRLQ over the identified uncertainty (NLopt SLSQP, exact gradients)
 output_directory: results/tune_iibm_frlq_robust
 problem: problems/iibm_axis1
 parameters_file: results/identify_iibm/calibrated_parameters.yaml
@@ -51,23 +51,31 @@ optimizer:
   backend: nlopt
   seed: 1
   num_starts: 2
+  # A start that does not end converged and feasible is reported as it ended and replaced by
+  # another (the next random point), at most 8 times, until 2 starts have converged feasible.
+  # A failed SLSQP start costs 10-40 evaluations (0.05-0.15 s on the robust set); with 4, one
+  # seed (4) of the robust config used them all after the margin refinement of 0a45d20 changed
+  # the rounding (5 of 6 starts infeasible; 2026-12-18).
+  replacement_starts: 8
   max_evaluations: 6000
   nlopt:
-    global_algorithm: ISRES
-    local_algorithm: COBYLA
-    # One ISRES generation (population 20(n+1) = 80) picks COBYLA's start: measured (issue 10
-    # item 7) the same optimum as with 1500 to 4e-7 relative, in a fifth of the evaluations.
-    # COBYLA's budget is a guard, not the stop: after the identification changed the calibrated
-    # model (2026-12-18), the second start needed 1,408 evaluations (1,308 on the robust set) to
-    # converge to the same optimum (1e-6 relative); with 1,000 it stopped on the budget.
-    # Three ISRES generations per start on the backed-off robust problem: with one (100), the
-    # second start's COBYLA began outside the feasible set and ended there on its 3,000 budget;
-    # with 300 both starts converge to the same optimum (1.6e-4 apart in x; measured 2026-12-18).
-    # Not a guarantee: COBYLA has a local minimum of the constraint violation (0.092) on this
-    # problem, and with optimizer seed 3 (or 200 ISRES evaluations) one start ends there,
-    # reported as infeasible (seeds 1, 2, 4: 2 of 2 converged). Ipopt converges from every start.
-    global_max_evaluations: 300
-    local_max_evaluations: 3000
+    # SLSQP with the exact gradients from the initial point and random points, no global stage.
+    # Why not ISRES + COBYLA (the first-order config's): on this backed-off problem COBYLA has a
+    # local minimum of the constraint violation (0.092: the command limit, beta/alpha at its
+    # upper bound), and ISRES's least-violating point often lies in its basin: over optimizer
+    # seeds 1-10 with 300 ISRES evaluations a start, 5 of 20 starts ended there, seed 9 both
+    # (the run infeasible), and such a start often runs COBYLA to its 3,000-evaluation budget
+    # (over seeds 1-20: 10 of 40 starts; runs 0.96-3.0 s with one, 0.68-1.1 s without). SLSQP
+    # from random starts: 10 of 50 starts over seeds 1-20 ended infeasible (seed 4: 6), each
+    # within 10-40 evaluations; with the replacement starts every one of seeds 1-20 ended with
+    # 2 converged starts at the same optimum (within 2.2e-7 of Ipopt's), in 0.18-0.48 s of
+    # optimizer, 1.0 s for seed 4, one core (measured 2026-12-18 at 0a45d20 + this change;
+    # tests/tune/backend_agreement_test.cc). ISRES
+    # (100 evaluations) before SLSQP did not help: 5 of 20 starts infeasible over seeds 1-10.
+    global_algorithm: none
+    local_algorithm: SLSQP
+    # A guard, not the stop: SLSQP converges in 10-40 evaluations (polishing restart included).
+    local_max_evaluations: 1000
 # Nonlinear verification of the design(s) (docs/config_reference.md, `nonlinear`): the step with
 # the spec's command limit as saturation, an ASSUMED 20 N Coulomb friction in the carriage's
 # linear bearing (the paper gives none) and the spec's encoder quantization; clamping

@@ -4,14 +4,14 @@
 #include <math.h>
 
 static const double kA[1][1] = {
-  {0.98271173738611539},
+  {0.98271200283963045},
 };
 static const double kB[1][3] = {
-  {0.43761468325844827, -0.43761468325844827, -0.016638548240861015},
+  {0.43760533266918189, -0.43760533266918189, -0.016638161100936764},
 };
-static const double kC[1] = {0.61910424267190045};
-static const double kD[3] = {1.1657438742106012, -1.1657438742106012, -0.044322748823503635};
-static const double kL[1] = {0.37539522440534784};
+static const double kC[1] = {0.61909101331373839};
+static const double kD[3] = {1.1662855675899799, -1.1662855675899799, -0.044343260272673858};
+static const double kL[1] = {0.37521285080587291};
 
 void frlq_controller_reset(frlq_controller_t* c) {
   int i;

@@ -13,19 +13,19 @@ static int32_t saturate32(int64_t a) {
 }
 
 static const int32_t kA[1][1] = {
-  {32201},
+  {32202},
 };
 static const int32_t kB[1][3] = {
-  {28680, -28680, -17447},
+  {28679, -28679, -17446},
 };
 static const int32_t kC[1][1] = {
-  {20287},
+  {20286},
 };
 static const int32_t kD[1][3] = {
-  {19100, -19100, -11619},
+  {19108, -19108, -11624},
 };
 static const int32_t kL[1][1] = {
-  {24602},
+  {24590},
 };
 
 void frlq_controller_fixed_reset(frlq_controller_fixed_t* c) {

@@ -28,7 +28,7 @@
  *   input position_m: F = 24 (LSB 5.96046e-08)
  *   input velocity_m_s: F = 20 (LSB 9.53674e-07)
  *   command (returned): F = 23 (LSB 1.19209e-07)
- *   state x[0]: F = 23 (range +-77.8916)
+ *   state x[0]: F = 23 (range +-77.8902)
  */
 #ifndef FRLQ_CONTROLLER_FIXED_H_
 #define FRLQ_CONTROLLER_FIXED_H_

@@ -4,14 +4,14 @@
 #include <math.h>
 
 static const float kA[1][1] = {
-  {0.982711732f},
+  {0.98271203f},
 };
 static const float kB[1][3] = {
-  {0.437614679f, -0.437614679f, -0.016638549f},
+  {0.437605321f, -0.437605321f, -0.0166381616f},
 };
-static const float kC[1] = {0.619104266f};
-static const float kD[3] = {1.16574383f, -1.16574383f, -0.0443227477f};
-static const float kL[1] = {0.375395238f};
+static const float kC[1] = {0.619091034f};
+static const float kD[3] = {1.16628551f, -1.16628551f, -0.0443432592f};
+static const float kL[1] = {0.375212848f};
 
 void frlq_controller_float_reset(frlq_controller_float_t* c) {
   int i;
