@@ -168,6 +168,9 @@ bool NewtonMaximum(const F& at, double a, double b, double x0, double tol, doubl
                    double* value) {
   double lo = a, hi = b, x = x0;
   double best = -kInfinity, best_x = x0;
+  // The previous point's x and φ'': their secant with this point's φ'' estimates φ''' for a
+  // Halley step (no third derivative is evaluated).
+  double x_previous = kInfinity, second_previous = 0.0;
   for (int iteration = 0; iteration < 60; ++iteration) {
     const PeakPoint p = at(x);
     if (!(std::isfinite(p.value) && std::isfinite(p.first) && std::isfinite(p.second))) {
@@ -202,8 +205,25 @@ bool NewtonMaximum(const F& at, double a, double b, double x0, double tol, doubl
           break;
         }
         next = newton;
+        // Halley's step on φ' with φ''' from the secant of φ'' through the previous point:
+        // step = Newton's / (1 + φ''' newton_step / (2 φ'')). The error after a Newton step is
+        // ~ (φ'''/2φ'') step², which this removes up to the secant's error; on the margin peaks
+        // it saves about one evaluation in three. Taken only when the correction factor is
+        // moderate ([0.5, 2]: the cubic model is trustworthy) and the step stays in the
+        // bracket; the convergence test above is on Newton's step either way.
+        if (std::isfinite(x_previous) && x != x_previous) {
+          const double third = (p.second - second_previous) / (x - x_previous);
+          const double step = newton - x;
+          const double factor = 1.0 + third * step / (2.0 * p.second);
+          if (factor >= 0.5 && factor <= 2.0) {
+            const double halley = x + step / factor;
+            if (halley > lo && halley < hi) next = halley;
+          }
+        }
       }
     }
+    x_previous = x;
+    second_previous = p.second;
     if (std::abs(next - x) <= tol + 1e-15 * std::abs(x)) break;
     x = next;
   }
@@ -521,6 +541,18 @@ LoopMargins ComputeMarginsRefined(const Eigen::Ref<const Eigen::VectorXd>& omega
     }
   }
   double peak_s = 0.0, peak_s_omega = omega_rad_s[0], peak_half = 0.0;
+  // The last exact evaluation (with derivatives) of each |S| peak search, by candidate sample.
+  // The peak of |S - 1/2| = |S| |1 - L| / 2 at the same sample lies within ~|d ln|1 - L|/dx| /
+  // φ'' of the |S| peak (1e-5 in log ω on the margin peaks, against 1e-4 to 1e-2 for the
+  // three-sample parabola): its search starts there, and its first point reuses that
+  // evaluation (the same L, L', L'' give φ for either peak function), so it typically needs
+  // one new evaluation instead of two to eight.
+  struct Seed {
+    Eigen::Index k = -1;
+    double log_omega = 0.0, omega = 0.0;
+    LoopGainDerivatives g;
+  };
+  std::array<Seed, kPeaksRefined> seeds{};
   for (int which = 0; which < 2; ++which) {
     // |S|^2 = 1/|1 + L|^2, |S - 1/2|^2 = |1 - L|^2 / (4 |1 + L|^2) at sample k.
     auto sample = [&](Eigen::Index k) {
@@ -563,12 +595,27 @@ LoopMargins ComputeMarginsRefined(const Eigen::Ref<const Eigen::VectorXd>& omega
               if (vertex > lo && vertex < hi) start = vertex;
             }
           }
+          const Seed* seed = nullptr;
+          if (which == 1) {
+            for (const Seed& candidate : seeds) {
+              if (candidate.k == k && candidate.log_omega > lo && candidate.log_omega < hi) {
+                seed = &candidate;
+              }
+            }
+            if (seed) start = seed->log_omega;
+          }
+          Seed last;
           newton = NewtonMaximum(
               [&](double log_omega) {
+                if (seed && log_omega == seed->log_omega) {
+                  return PeakFunctionAt(seed->g, seed->omega, which);
+                }
                 const double omega = std::exp(log_omega);
-                return PeakFunctionAt(exact.WithDerivatives(omega), omega, which);
+                last = Seed{k, log_omega, omega, exact.WithDerivatives(omega)};
+                return PeakFunctionAt(last.g, omega, which);
               },
               lo, hi, start, tol, &refined, &refined_value);
+          if (which == 0 && newton && last.k == k) seeds[j] = last;
         }
         if (!newton) {
           refined =
