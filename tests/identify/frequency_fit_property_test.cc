@@ -523,7 +523,9 @@ TEST_P(WrongModelTest, EndsFitInadequateOnEveryDraw) {
     for (const auto& [name, element] : {std::pair<std::string, std::string>{"b_L", "load_guide"},
                                         std::pair<std::string, std::string>{"b_m", "motor_bearing"}}) {
       yaml = WithoutLine(WithoutLine(yaml, name + ": {value"), "name: " + element);
-      std::erase_if(fitted.specs, [&](const FitParameter& p) { return p.name == name; });
+      // A copy to capture: clang before 16 cannot capture a structured binding.
+      const std::string removed = name;
+      std::erase_if(fitted.specs, [&](const FitParameter& p) { return p.name == removed; });
     }
   } else if (GetParam().fitted == "missing_damper") {
     // The linear bearing's friction b_f left out: the carriage no longer drags the structure.
