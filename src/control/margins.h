@@ -17,7 +17,7 @@
 // MarginOptions::refine_relative_tolerance (a peak also stops once the next step would change
 // its value by less than rounding). The maximization takes safeguarded Newton steps on the
 // exact dL/dω, d²L/dω² when the loop provides them (LoopGainFunction::has_derivatives, as
-// PlantControllerLoopGain does; about 3 evaluations a peak), else Brent's method (10-25). ComputeMarginsFromResponse is the grid-only
+// PlantControllerLoopGain does; 1-3 evaluations a peak, the |S - 1/2| peak usually 1 from the |S| search's last point), else Brent's method (10-25). ComputeMarginsFromResponse is the grid-only
 // version (crossings interpolated linearly in log ω, peaks = largest sample).
 //
 // Definitions:
@@ -129,7 +129,7 @@ class LoopGainFunction {
   virtual ~LoopGainFunction() = default;
   virtual std::complex<double> operator()(double omega_rad_s) const = 0;
   /// Whether WithDerivatives is available. Then the peaks of |S| and |S - 1/2| are refined by
-  /// safeguarded Newton steps (about 3 evaluations a peak) instead of Brent's method (10-25).
+  /// safeguarded Newton steps (1-3 evaluations a peak, up to ~7 from a poor bracket) instead of Brent's method (10-25).
   virtual bool has_derivatives() const { return false; }
   /// L, dL/dω and d²L/dω² at ω. Only called when has_derivatives(); the default throws
   /// ContractError.
