@@ -36,4 +36,6 @@ optimizer:
     global_algorithm: ISRES
     local_algorithm: COBYLA
     global_max_evaluations: 400
-    local_max_evaluations: 400
+    # A guard too: under clang's sanitizer build COBYLA's path rounds differently and 400 ran
+    # out before its tolerance test (not_converged); GCC's converges within the first 400.
+    local_max_evaluations: 2000

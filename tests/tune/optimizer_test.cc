@@ -380,7 +380,14 @@ TEST(OptimizerReplacementStartsTest, BudgetStopsReplacementsAndIsReported) {
   const OptimizationSummary s = MakeOptimizer("nlopt", options, SlsqpOnly())->Minimize(problem);
   EXPECT_LE(s.num_evaluations, 200);
   EXPECT_LT(s.num_replacement_starts, 1000);
-  EXPECT_EQ(s.termination, TerminationType::kInfeasible) << s.FullReport();
+  // INFEASIBLE, or SLSQP's round-off failure as the best start's termination: which one depends
+  // on the compiler's rounding (clang's sanitizer build ends NUMERICAL_FAILURE, GCC INFEASIBLE).
+  // Either way no point is feasible and the run is not usable.
+  EXPECT_TRUE(s.termination == TerminationType::kInfeasible ||
+              s.termination == TerminationType::kNumericalFailure)
+      << s.FullReport();
+  EXPECT_FALSE(s.feasible);
+  EXPECT_FALSE(s.IsUsable()) << s.FullReport();
   // No start is recorded without an evaluation of its own.
   for (const StartResult& start : s.starts) EXPECT_GT(start.evaluations, 0) << s.FullReport();
   std::string error;
